@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.22)
+project(mgtcal VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(MGTCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MGTCAL_BUILD_BENCH "Build the Google Benchmark suite" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(NLopt REQUIRED)
+list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+find_package(GeographicLib REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(TBB REQUIRED)
+find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+
+add_library(mgtcal_warnings INTERFACE)
+target_compile_options(mgtcal_warnings INTERFACE -Wall -Wextra -Wpedantic)
+
+# Every library includes headers as "core/...", "sim/...", "estimators/...".
+set(MGTCAL_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+# The WMM2025 coefficients ship with the source; sim converts them at load time.
+set(MGTCAL_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/sim/data)
+
+add_subdirectory(core)
+add_subdirectory(sim)
+add_subdirectory(estimators)
+add_subdirectory(app)
+
+if(MGTCAL_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MGTCAL_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

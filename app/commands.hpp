@@ -1,0 +1,22 @@
+#pragma once
+// Each subcommand of `mgtcal` lives in its own cmd_<name>.cpp and registers itself here.
+// Exit codes (documented in README.md):
+//   0 success, 1 runtime failure (an estimator or run failed), 2 bad usage or bad input file.
+#include <CLI/CLI.hpp>
+
+namespace mgtcal::cli {
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailure = 1;
+constexpr int kExitBadInput = 2;
+
+/// Thrown by a command's action to leave with a message and an exit code.
+struct CommandError {
+  int exit_code;
+  std::string message;
+};
+
+void add_field_command(CLI::App& app);
+void add_simulate_command(CLI::App& app);
+
+}  // namespace mgtcal::cli

@@ -1,0 +1,5 @@
+file(GLOB MGTCAL_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(MGTCAL_BENCH_SOURCES)
+  add_executable(mgtcal_bench ${MGTCAL_BENCH_SOURCES})
+  target_link_libraries(mgtcal_bench PRIVATE mgtcal_app_lib mgtcal_estimators mgtcal_sim benchmark::benchmark mgtcal_warnings)
+endif()

@@ -1,0 +1,80 @@
+#include "core/dataset.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace mgtcal {
+
+std::string to_string(ExperimentKind kind) {
+  switch (kind) {
+    case ExperimentKind::Intrinsic: return "intrinsic";
+    case ExperimentKind::InterSensor: return "inter_sensor";
+    case ExperimentKind::InsAlignment: return "ins_alignment";
+    case ExperimentKind::Validation: return "validation";
+  }
+  return "unknown";
+}
+
+ExperimentKind experiment_kind_from_string(const std::string& text) {
+  for (auto kind : {ExperimentKind::Intrinsic, ExperimentKind::InterSensor, ExperimentKind::InsAlignment,
+                    ExperimentKind::Validation}) {
+    if (to_string(kind) == text) return kind;
+  }
+  throw std::invalid_argument("unknown experiment kind '" + text +
+                              "' (expected intrinsic, inter_sensor, ins_alignment or validation)");
+}
+
+ArrayGeometry ArrayGeometry::cross(double baseline_m) {
+  const double r = 0.5 * baseline_m;
+  return ArrayGeometry{{Vec3(r, 0, 0), Vec3(0, r, 0), Vec3(-r, 0, 0), Vec3(0, -r, 0)}};
+}
+
+double ArrayGeometry::cross_baseline_m() const {
+  if (sensor_count() != 4) return kNaN;
+  const double d = position_array_m[0].x() - position_array_m[2].x();
+  const ArrayGeometry ideal = cross(d);
+  for (std::size_t v = 0; v < 4; ++v) {
+    if ((position_array_m[v] - ideal.position_array_m[v]).norm() > 1e-12 * std::abs(d)) return kNaN;
+  }
+  return d > 0 ? d : kNaN;
+}
+
+Calibration Calibration::identity(std::size_t sensors) {
+  Calibration c;
+  c.intrinsic.assign(sensors, IntrinsicParams{});
+  c.R_array_sensor.assign(sensors, Mat3::Identity());
+  return c;
+}
+
+Vec3 Calibration::to_array(std::size_t v, const Vec3& raw_nT) const {
+  return R_array_sensor[v] * intrinsic[v].apply(raw_nT);
+}
+
+std::vector<Vec3> Calibration::to_array(const std::vector<Vec3>& raw_nT) const {
+  std::vector<Vec3> out(raw_nT.size());
+  for (std::size_t v = 0; v < raw_nT.size(); ++v) out[v] = to_array(v, raw_nT[v]);
+  return out;
+}
+
+Vec3 Calibration::to_ins(std::size_t v, const Vec3& raw_nT) const { return R_ins_array * to_array(v, raw_nT); }
+
+Vec3 Calibration::to_nav(std::size_t v, const Vec3& raw_nT, const InsAttitudeDeg& ins) const {
+  return C_nav_ins_from_attitude(ins) * to_ins(v, raw_nT);
+}
+
+const Experiment* Dataset::find(ExperimentKind kind) const {
+  for (const auto& e : experiments) {
+    if (e.kind == kind) return &e;
+  }
+  return nullptr;
+}
+
+std::vector<const Experiment*> Dataset::all(ExperimentKind kind) const {
+  std::vector<const Experiment*> out;
+  for (const auto& e : experiments) {
+    if (e.kind == kind) out.push_back(&e);
+  }
+  return out;
+}
+
+}  // namespace mgtcal

@@ -1,0 +1,85 @@
+#pragma once
+// The shared data model: samples, experiments, array geometry, a whole calibration, the truth
+// of a synthetic dataset, and the dataset itself. Frames and units: see core/frames.hpp.
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/frames.hpp"
+#include "core/intrinsic.hpp"
+
+namespace mgtcal {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// One pose of the rig: what the instruments recorded there.
+struct Sample {
+  double time_s = 0.0;                     ///< seconds from the start of the recording
+  int sweep = 0;                           ///< single-axis sweep this sample belongs to (stage 3 groups by it)
+  InsAttitudeDeg ins_deg;                  ///< INS-reported attitude of the ins frame
+  std::optional<InsAttitudeDeg> true_deg;  ///< true attitude of the ins frame, where known
+  std::vector<Vec3> raw_nT;                ///< raw triaxial reading of each fluxgate, raw frame v
+  double scalar_nT = kNaN;                 ///< scalar reference (total field) reading, NaN if none
+};
+
+enum class ExperimentKind { Intrinsic, InterSensor, InsAlignment, Validation };
+std::string to_string(ExperimentKind kind);
+/// Parses "intrinsic", "inter_sensor", "ins_alignment", "validation"; throws std::invalid_argument.
+ExperimentKind experiment_kind_from_string(const std::string& text);
+
+struct Experiment {
+  ExperimentKind kind = ExperimentKind::Intrinsic;
+  std::string name;                        ///< unique within a dataset, used as the file stem
+  std::vector<Sample> samples;
+};
+
+/// Sensor positions in the array frame. The measurement point is the origin.
+struct ArrayGeometry {
+  std::vector<Vec3> position_array_m;
+  /// The paper's cross: S1 at +x, S2 at +y, S3 at -x, S4 at -y, pairs baseline_m apart.
+  static ArrayGeometry cross(double baseline_m);
+  std::size_t sensor_count() const { return position_array_m.size(); }
+  /// Baseline of a cross array, or NaN if the geometry is not the paper's cross.
+  double cross_baseline_m() const;
+};
+
+/// A whole calibration of the system.
+/// B_ins = R_ins_array * R_array_sensor[v] * intrinsic[v].apply(raw_v).
+struct Calibration {
+  std::vector<IntrinsicParams> intrinsic;  ///< per sensor (stage 1)
+  std::vector<Mat3> R_array_sensor;        ///< per sensor, sensor v to array (sensor 1) frame; [0] = I (stage 2)
+  Mat3 R_ins_array = Mat3::Identity();     ///< array to INS frame (stage 3)
+
+  static Calibration identity(std::size_t sensors);
+  std::size_t sensor_count() const { return intrinsic.size(); }
+  /// Sensor v's reading in the array frame.
+  Vec3 to_array(std::size_t v, const Vec3& raw_nT) const;
+  /// Every sensor's reading in the array frame.
+  std::vector<Vec3> to_array(const std::vector<Vec3>& raw_nT) const;
+  /// Sensor v's reading in the ins frame.
+  Vec3 to_ins(std::size_t v, const Vec3& raw_nT) const;
+  /// Sensor v's reading in the nav frame at the INS-reported attitude.
+  Vec3 to_nav(std::size_t v, const Vec3& raw_nT, const InsAttitudeDeg& ins) const;
+};
+
+/// What a synthetic dataset was made from. Absent for real recordings.
+struct Truth {
+  std::vector<IntrinsicErrors> intrinsic_errors;  ///< per sensor
+  Calibration calibration;                        ///< the exact inverse of the injected errors
+  Vec3 B_nav_background_nT = Vec3::Zero();        ///< background field at the site at the start
+  std::string description;                        ///< site, date and model, for people
+};
+
+struct Dataset {
+  ArrayGeometry geometry;
+  std::vector<Experiment> experiments;
+  std::optional<Truth> truth;
+
+  /// First experiment of that kind, or nullptr.
+  const Experiment* find(ExperimentKind kind) const;
+  /// All experiments of that kind.
+  std::vector<const Experiment*> all(ExperimentKind kind) const;
+};
+
+}  // namespace mgtcal

@@ -1,0 +1,75 @@
+#include "estimators/options_reader.hpp"
+
+namespace mgtcal {
+
+OptionReader::OptionReader(const nlohmann::json& settings, std::string context)
+    : settings_(settings), context_(std::move(context)) {
+  if (!settings_.is_null() && !settings_.is_object())
+    throw std::invalid_argument(context_ + ": options must be a mapping of names to values");
+}
+
+const nlohmann::json* OptionReader::find(const char* key) {
+  if (!settings_.is_object() || !settings_.contains(key)) return nullptr;
+  used_.insert(key);
+  return &settings_.at(key);
+}
+
+namespace {
+template <class T>
+void read_value(const nlohmann::json* value, const std::string& where, T* field) {
+  if (value == nullptr) return;
+  try {
+    *field = value->get<T>();
+  } catch (const nlohmann::json::exception&) {
+    throw std::invalid_argument(where + " has the wrong type (" + value->dump() + ")");
+  }
+}
+}  // namespace
+
+void OptionReader::read(const char* key, double* field) {
+  const auto* v = find(key);
+  if (v != nullptr && !v->is_number()) throw std::invalid_argument(context_ + "." + key + " must be a number");
+  read_value(v, context_ + "." + key, field);
+}
+
+void OptionReader::read(const char* key, int* field) {
+  const auto* v = find(key);
+  if (v != nullptr && !v->is_number_integer()) throw std::invalid_argument(context_ + "." + key + " must be an integer");
+  read_value(v, context_ + "." + key, field);
+}
+
+void OptionReader::read(const char* key, bool* field) {
+  const auto* v = find(key);
+  if (v != nullptr && !v->is_boolean()) throw std::invalid_argument(context_ + "." + key + " must be true or false");
+  read_value(v, context_ + "." + key, field);
+}
+
+void OptionReader::read(const char* key, std::string* field) {
+  const auto* v = find(key);
+  if (v != nullptr && !v->is_string()) throw std::invalid_argument(context_ + "." + key + " must be a string");
+  read_value(v, context_ + "." + key, field);
+}
+
+void OptionReader::read(SolverOptions* solver) {
+  std::string backend = to_string(solver->backend);
+  read("solver", &backend);
+  try {
+    solver->backend = backend_from_string(backend);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(context_ + ".solver: " + e.what());
+  }
+  read("max_iterations", &solver->max_iterations);
+  read("max_evaluations", &solver->max_evaluations);
+  read("function_tolerance", &solver->function_tolerance);
+  read("parameter_tolerance", &solver->parameter_tolerance);
+  read("huber_scale", &solver->huber_scale);
+}
+
+void OptionReader::finish() const {
+  if (!settings_.is_object()) return;
+  for (const auto& [key, value] : settings_.items()) {
+    if (used_.count(key) == 0) throw std::invalid_argument(context_ + ": unknown option '" + key + "'");
+  }
+}
+
+}  // namespace mgtcal

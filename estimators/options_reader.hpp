@@ -1,0 +1,48 @@
+#pragma once
+// Reads an estimator's Options from JSON (a scenario file's or the command line's settings):
+// each known key overwrites its field, any other key is an error naming it. This is an edge,
+// so it throws std::invalid_argument.
+#include <set>
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "estimators/solver/least_squares.hpp"
+
+namespace mgtcal {
+
+class OptionReader {
+ public:
+  OptionReader(const nlohmann::json& settings, std::string context);
+
+  void read(const char* key, double* field);
+  void read(const char* key, int* field);
+  void read(const char* key, bool* field);
+  void read(const char* key, std::string* field);
+  /// The shared solver settings, under the key "solver" (backend name) and "max_iterations",
+  /// "huber_scale" and friends at the same level.
+  void read(SolverOptions* solver);
+  /// Throws if any key was not read.
+  void finish() const;
+
+ private:
+  const nlohmann::json* find(const char* key);
+  const nlohmann::json& settings_;
+  std::string context_;
+  std::set<std::string> used_;
+};
+
+/// Reads Options with its own fields: `Options` must have `void read(OptionReader&)`.
+template <class Options>
+Options options_from_json(const nlohmann::json& settings, const std::string& context) {
+  Options options;
+  OptionReader reader(settings, context);
+  options.read(reader);
+  reader.finish();
+  if (const std::string problem = options.validate(); !problem.empty())
+    throw std::invalid_argument(context + ": " + problem);
+  return options;
+}
+
+}  // namespace mgtcal

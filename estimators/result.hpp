@@ -1,0 +1,49 @@
+#pragma once
+// What every estimator returns, in the manner of ceres::Solver::Summary: why the solve
+// stopped and whether its answer is usable.
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "core/dataset.hpp"
+
+namespace mgtcal {
+
+enum class Status {
+  Converged,            ///< usable
+  NotConverged,         ///< iteration limit or solver failure; the answer is the last iterate
+  IllConditioned,       ///< the data determine the parameters poorly (condition number too large)
+  Unobservable,         ///< a direction of the parameters is not constrained by the data
+  NotPositiveDefinite,  ///< a fitted quadric is not an ellipsoid, so no Q exists
+  TooFewSamples,        ///< fewer usable samples than the method needs
+  BadInput,             ///< NaN, mismatched sizes, invalid options
+};
+std::string to_string(Status status);
+
+struct SolveSummary {
+  Status status = Status::BadInput;
+  std::string reason;                ///< human-readable, says why the solve stopped
+  int iterations = 0;
+  double initial_cost = kNaN;        ///< objective at the start, in the objective's own units
+  double final_cost = kNaN;
+  double wall_time_s = 0.0;
+  double condition_number = kNaN;    ///< of the design matrix or Jacobian, where the method has one
+  std::optional<Eigen::MatrixXd> covariance;  ///< of the estimated parameters, where available
+  bool usable() const { return status == Status::Converged; }
+};
+
+/// Stage 1 result for one sensor.
+struct IntrinsicResult {
+  IntrinsicParams params;
+  SolveSummary summary;
+};
+
+/// Stage 2 (R_array_sensor for one sensor) or stage 3 (R_ins_array) result.
+/// Covariance, where given, is of the rotation vector of a small rotation on the left of R.
+struct RotationResult {
+  Mat3 R = Mat3::Identity();
+  SolveSummary summary;
+};
+
+}  // namespace mgtcal

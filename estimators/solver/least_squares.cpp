@@ -1,0 +1,186 @@
+#include "estimators/solver/least_squares.hpp"
+
+#include <Eigen/SVD>
+#include <cmath>
+#include <nlopt.hpp>
+#include <sstream>
+#include <stdexcept>
+
+namespace mgtcal {
+
+std::string to_string(Backend backend) {
+  switch (backend) {
+    case Backend::CeresAutoDiff: return "ceres";
+    case Backend::CeresAnalytic: return "ceres_analytic";
+    case Backend::NloptSubplex: return "nlopt_sbplx";
+    case Backend::NloptNelderMead: return "nlopt_neldermead";
+    case Backend::NloptLbfgs: return "nlopt_lbfgs";
+  }
+  return "unknown";
+}
+
+Backend backend_from_string(const std::string& text) {
+  for (auto b : {Backend::CeresAutoDiff, Backend::CeresAnalytic, Backend::NloptSubplex, Backend::NloptNelderMead,
+                 Backend::NloptLbfgs}) {
+    if (to_string(b) == text) return b;
+  }
+  throw std::invalid_argument("unknown solver '" + text +
+                              "' (expected ceres, ceres_analytic, nlopt_sbplx, nlopt_neldermead or nlopt_lbfgs)");
+}
+
+std::string SolverOptions::validate() const {
+  if (max_iterations < 1) return "solver.max_iterations must be at least 1";
+  if (max_evaluations < 1) return "solver.max_evaluations must be at least 1";
+  if (!(function_tolerance > 0.0)) return "solver.function_tolerance must be positive";
+  if (!(parameter_tolerance > 0.0)) return "solver.parameter_tolerance must be positive";
+  if (!(gradient_tolerance > 0.0)) return "solver.gradient_tolerance must be positive";
+  if (!(huber_scale >= 0.0)) return "solver.huber_scale must be zero (off) or positive";
+  if (!(initial_step > 0.0)) return "solver.initial_step must be positive";
+  return {};
+}
+
+namespace detail {
+
+Linearization linearize(const CostSet& costs, const double* x) {
+  const int n = costs.num_parameters, k = costs.block_size;
+  const int m = k * static_cast<int>(costs.blocks.size());
+  Linearization lin;
+  lin.gradient = Eigen::VectorXd::Zero(n);
+  lin.jacobian.resize(m, n);
+  lin.residuals.resize(m);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J_block(k, n);
+  for (std::size_t i = 0; i < costs.blocks.size(); ++i) {
+    const int row = k * static_cast<int>(i);
+    double* jacobians[1] = {J_block.data()};
+    double* r = lin.residuals.data() + row;
+    if (!costs.blocks[i]->Evaluate(&x, r, jacobians)) return lin;
+    lin.jacobian.middleRows(row, k) = J_block;
+    const double s = lin.residuals.segment(row, k).squaredNorm();
+    double rho[3] = {s, 1.0, 0.0};
+    if (costs.loss) costs.loss->Evaluate(s, rho);
+    lin.cost += 0.5 * rho[0];
+    // d/dx 1/2 rho(||r||^2) = rho'(s) J^T r
+    lin.gradient += rho[1] * J_block.transpose() * lin.residuals.segment(row, k);
+  }
+  lin.finite = std::isfinite(lin.cost) && lin.gradient.allFinite();
+  return lin;
+}
+
+SolveSummary run_ceres(const CostSet& costs, const SolverOptions& options, Eigen::VectorXd* x) {
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  for (const auto& block : costs.blocks) problem.AddResidualBlock(block.get(), costs.loss.get(), x->data());
+
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.parameter_tolerance = options.parameter_tolerance;
+  solver_options.gradient_tolerance = options.gradient_tolerance;
+  solver_options.num_threads = 1;  // trials run in parallel; a solve stays on one thread
+  solver_options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary ceres_summary;
+  ceres::Solve(solver_options, &problem, &ceres_summary);
+
+  SolveSummary summary;
+  summary.iterations = static_cast<int>(ceres_summary.iterations.size()) - 1;
+  summary.initial_cost = ceres_summary.initial_cost;
+  summary.final_cost = ceres_summary.final_cost;
+  summary.reason = "ceres: " + ceres_summary.message;
+  const bool converged = ceres_summary.termination_type == ceres::CONVERGENCE;
+  summary.status = converged && std::isfinite(summary.final_cost) ? Status::Converged : Status::NotConverged;
+  return summary;
+}
+
+struct NloptContext {
+  const CostSet* costs;
+  int evaluations = 0;
+};
+
+double nlopt_cost(unsigned n, const double* x, double* gradient, void* data) {
+  auto* context = static_cast<NloptContext*>(data);
+  ++context->evaluations;
+  const Linearization lin = linearize(*context->costs, x);
+  if (gradient != nullptr) Eigen::Map<Eigen::VectorXd>(gradient, n) = lin.gradient;
+  return lin.finite ? lin.cost : HUGE_VAL;
+}
+
+nlopt::algorithm nlopt_algorithm(Backend backend) {
+  switch (backend) {
+    case Backend::NloptSubplex: return nlopt::LN_SBPLX;
+    case Backend::NloptNelderMead: return nlopt::LN_NELDERMEAD;
+    default: return nlopt::LD_LBFGS;
+  }
+}
+
+std::string describe(nlopt::result result) {
+  switch (result) {
+    case nlopt::SUCCESS: return "success";
+    case nlopt::STOPVAL_REACHED: return "stop value reached";
+    case nlopt::FTOL_REACHED: return "function tolerance reached";
+    case nlopt::XTOL_REACHED: return "parameter tolerance reached";
+    case nlopt::MAXEVAL_REACHED: return "evaluation limit reached";
+    case nlopt::MAXTIME_REACHED: return "time limit reached";
+    default: return "failure";
+  }
+}
+
+SolveSummary run_nlopt(const CostSet& costs, const SolverOptions& options, Eigen::VectorXd* x) {
+  const auto n = static_cast<unsigned>(costs.num_parameters);
+  NloptContext context{&costs};
+  SolveSummary summary;
+  summary.initial_cost = linearize(costs, x->data()).cost;
+  // nlopt::opt::optimize leaves its best point in xv even when it throws.
+  std::vector<double> xv(x->data(), x->data() + n);
+  try {
+    nlopt::opt opt(nlopt_algorithm(options.backend), n);
+    opt.set_min_objective(nlopt_cost, &context);
+    opt.set_ftol_rel(options.function_tolerance);
+    opt.set_xtol_rel(options.parameter_tolerance);
+    const bool gradient_based = options.backend == Backend::NloptLbfgs;
+    opt.set_maxeval(gradient_based ? std::min(options.max_evaluations, 10 * options.max_iterations)
+                                   : options.max_evaluations);
+    if (!gradient_based) opt.set_initial_step(options.initial_step);
+    double cost = 0.0;
+    const nlopt::result result = opt.optimize(xv, cost);
+    summary.reason = std::string("nlopt ") + opt.get_algorithm_name() + ": " + describe(result);
+    const bool converged = result == nlopt::SUCCESS || result == nlopt::FTOL_REACHED || result == nlopt::XTOL_REACHED;
+    summary.status = converged ? Status::Converged : Status::NotConverged;
+  } catch (const nlopt::roundoff_limited&) {
+    // Round-off stops a gradient method at an answer already at double precision.
+    summary.reason = "nlopt: stopped by round-off (the cost cannot decrease further in double precision)";
+    summary.status = Status::Converged;
+  } catch (const std::exception& e) {
+    summary.reason = std::string("nlopt: ") + e.what();
+    summary.status = Status::NotConverged;
+  }
+  *x = Eigen::Map<Eigen::VectorXd>(xv.data(), n);
+  summary.final_cost = linearize(costs, x->data()).cost;
+  if (!std::isfinite(summary.final_cost)) summary.status = Status::NotConverged;
+  // NLopt reports no iteration count: iterations holds the number of cost evaluations.
+  summary.iterations = context.evaluations;
+  return summary;
+}
+
+void add_quality(const CostSet& costs, const Eigen::VectorXd& x, SolveSummary* summary) {
+  const Linearization lin = linearize(costs, x.data());
+  if (!lin.finite || !lin.jacobian.allFinite()) {
+    summary->status = Status::NotConverged;
+    summary->reason += "; the cost is not finite at the answer";
+    return;
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(lin.jacobian);
+  const Eigen::VectorXd& s = svd.singularValues();
+  summary->condition_number = s(s.size() - 1) > 0.0 ? s(0) / s(s.size() - 1) : HUGE_VAL;
+  const auto m = lin.jacobian.rows(), n = lin.jacobian.cols();
+  if (m <= n || !(s(s.size() - 1) > 0.0)) return;
+  const double sigma2 = lin.residuals.squaredNorm() / static_cast<double>(m - n);
+  const Eigen::MatrixXd V = svd.matrixV();
+  const Eigen::VectorXd inv_s2 = s.array().square().inverse();
+  summary->covariance = sigma2 * V * inv_s2.asDiagonal() * V.transpose();
+}
+
+}  // namespace detail
+}  // namespace mgtcal
