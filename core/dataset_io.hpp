@@ -3,10 +3,13 @@
 //   dataset.yaml        header: format version, sensor positions, experiments and their files
 //   <experiment>.csv    one row per sample, units in the column names
 //   truth.json          optional: the injected errors and exact calibration (synthetic data)
-// The format is documented in README.md ("Dataset format"). Numbers are written in the
-// shortest form that reads back to the same double, so write -> read -> write is exact.
-// Errors (unreadable file, missing column, bad value) throw DatasetError naming the file,
-// the line and the problem.
+// The format is documented in core/dataset_format.md. Numbers are written in the shortest form
+// that reads back to the same double, so write -> read -> write is byte identical and samples,
+// positions and calibrations come back bit for bit. The one exception: truth.json holds the
+// intrinsic error angles in degrees, and degrees -> radians can land one ulp from the radians
+// written (the file itself stays stable, and so do the values after their first trip).
+// Errors (unreadable file, missing or unknown column, bad value, bad YAML or JSON) throw
+// DatasetError, whose message starts "<file>:<line>: " (or "<file>: ") and names the problem.
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -30,11 +33,17 @@ std::string format_double(double value);
 
 /// Calibration as JSON: {"sensors": [{"Q": 3x3, "h": [3] (nT), "R_inter": 3x3}, ...],
 /// "R_ins": 3x3}. Matrices are row-major nested lists; R_inter is R_array_sensor[v].
+/// JSON has no NaN: a NaN entry is written as null and null reads back as NaN. The readers
+/// (*_from_json) throw DatasetError naming the key path, e.g. "calibration.sensors[1]: missing
+/// key \"Q\"".
 nlohmann::json to_json(const Calibration& calibration);
 Calibration calibration_from_json(const nlohmann::json& j);
 nlohmann::json to_json(const Truth& truth);
 Truth truth_from_json(const nlohmann::json& j);
 nlohmann::json matrix_to_json(const Mat3& m);
 Mat3 matrix_from_json(const nlohmann::json& j);
+/// JSON text for people: two-space indent, each list of numbers (a vector, a matrix row) on one
+/// line, a final newline. Numbers keep nlohmann's round-trip form.
+std::string json_text(const nlohmann::json& j);
 
 }  // namespace mgtcal

@@ -10,7 +10,7 @@ function(mgtcal_add_test_folder folder)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest_main mgtcal_warnings)
   target_compile_definitions(${target} PRIVATE MGTCAL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/${folder}")
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(${target} TEST_PREFIX "${folder}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
 mgtcal_add_test_folder(core mgtcal_core)
