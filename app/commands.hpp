@@ -18,5 +18,11 @@ struct CommandError {
 
 void add_field_command(CLI::App& app);
 void add_simulate_command(CLI::App& app);
+void add_run_command(CLI::App& app);
+void add_sweep_command(CLI::App& app);
+void add_validate_command(CLI::App& app);
+void add_merge_command(CLI::App& app);
+void add_calibrate_command(CLI::App& app);
+void add_apply_command(CLI::App& app);
 
 }  // namespace mgtcal::cli

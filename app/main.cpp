@@ -9,6 +9,12 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", MGTCAL_VERSION);
   mgtcal::cli::add_field_command(app);
   mgtcal::cli::add_simulate_command(app);
+  mgtcal::cli::add_run_command(app);
+  mgtcal::cli::add_sweep_command(app);
+  mgtcal::cli::add_validate_command(app);
+  mgtcal::cli::add_merge_command(app);
+  mgtcal::cli::add_calibrate_command(app);
+  mgtcal::cli::add_apply_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -56,6 +56,12 @@ std::vector<Vec3> Calibration::to_array(const std::vector<Vec3>& raw_nT) const {
   return out;
 }
 
+Vec3 Calibration::array_mean(const std::vector<Vec3>& raw_nT) const {
+  Vec3 sum = Vec3::Zero();
+  for (std::size_t v = 0; v < raw_nT.size(); ++v) sum += to_array(v, raw_nT[v]);
+  return sum / static_cast<double>(raw_nT.size());
+}
+
 Vec3 Calibration::to_ins(std::size_t v, const Vec3& raw_nT) const { return R_ins_array * to_array(v, raw_nT); }
 
 Vec3 Calibration::to_nav(std::size_t v, const Vec3& raw_nT, const InsAttitudeDeg& ins) const {

@@ -57,6 +57,9 @@ struct Calibration {
   Vec3 to_array(std::size_t v, const Vec3& raw_nT) const;
   /// Every sensor's reading in the array frame.
   std::vector<Vec3> to_array(const std::vector<Vec3>& raw_nT) const;
+  /// Mean over sensors of the array-frame readings: the field at the array's centroid, where a
+  /// linear gradient cancels.
+  Vec3 array_mean(const std::vector<Vec3>& raw_nT) const;
   /// Sensor v's reading in the ins frame.
   Vec3 to_ins(std::size_t v, const Vec3& raw_nT) const;
   /// Sensor v's reading in the nav frame at the INS-reported attitude.

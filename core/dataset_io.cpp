@@ -471,9 +471,11 @@ Calibration calibration_at(const json& j, const std::string& where) {
     p.Q = mat3(member(sensors[v], "Q", at), at + ".Q");
     p.h_nT = vec3(member(sensors[v], "h", at), at + ".h");
     c.intrinsic.push_back(p);
-    c.R_array_sensor.push_back(mat3(member(sensors[v], "R_inter", at), at + ".R_inter"));
+    // A calibration of the earlier stages only (one sensor's stage 1, say) leaves the rest at identity.
+    const bool has_inter = sensors[v].is_object() && sensors[v].contains("R_inter");
+    c.R_array_sensor.push_back(has_inter ? mat3(sensors[v]["R_inter"], at + ".R_inter") : Mat3::Identity());
   }
-  c.R_ins_array = mat3(member(j, "R_ins", where), where + ".R_ins");
+  c.R_ins_array = j.contains("R_ins") ? mat3(j["R_ins"], where + ".R_ins") : Mat3::Identity();
   return c;
 }
 

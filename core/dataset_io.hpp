@@ -32,7 +32,8 @@ Dataset read_dataset(const std::filesystem::path& folder);
 std::string format_double(double value);
 
 /// Calibration as JSON: {"sensors": [{"Q": 3x3, "h": [3] (nT), "R_inter": 3x3}, ...],
-/// "R_ins": 3x3}. Matrices are row-major nested lists; R_inter is R_array_sensor[v].
+/// "R_ins": 3x3}. Matrices are row-major nested lists; R_inter is R_array_sensor[v]. Reading,
+/// an absent "R_inter" or "R_ins" is the identity (a calibration of stage 1 only).
 /// JSON has no NaN: a NaN entry is written as null and null reads back as NaN. The readers
 /// (*_from_json) throw DatasetError naming the key path, e.g. "calibration.sensors[1]: missing
 /// key \"Q\"".

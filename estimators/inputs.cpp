@@ -22,12 +22,19 @@ InterSensorData inter_sensor_data(const Experiment& experiment, const Calibratio
   return data;
 }
 
+IntegratedData integrated_data(const Experiment& experiment, const Calibration& c, std::size_t sensor) {
+  IntegratedData data;
+  for (const auto& s : experiment.samples) {
+    data.B_reference_nT.push_back(c.intrinsic.at(0).apply(s.raw_nT.at(0)));
+    data.raw_sensor_nT.push_back(s.raw_nT.at(sensor));
+  }
+  return data;
+}
+
 InsData ins_data(const Experiment& experiment, const Calibration& c) {
   InsData data;
   for (const auto& s : experiment.samples) {
-    Vec3 mean = Vec3::Zero();
-    for (std::size_t v = 0; v < s.raw_nT.size(); ++v) mean += c.to_array(v, s.raw_nT[v]);
-    data.B_array_nT.push_back(mean / static_cast<double>(s.raw_nT.size()));
+    data.B_array_nT.push_back(c.array_mean(s.raw_nT));
     data.ins_deg.push_back(s.ins_deg);
     data.sweep.push_back(s.sweep);
   }

@@ -23,6 +23,14 @@ struct InterSensorData {
 };
 InterSensorData inter_sensor_data(const Experiment& experiment, const Calibration& intrinsic_only, std::size_t sensor);
 
+/// Stage 2, `integrated` estimator, one sensor v >= 2: sensor 1 calibrated, sensor v raw.
+/// Model: B_reference = M (raw_sensor - o), a general linear map and offset.
+struct IntegratedData {
+  std::vector<Vec3> B_reference_nT;  ///< sensor 1, intrinsic calibration applied (array frame)
+  std::vector<Vec3> raw_sensor_nT;   ///< sensor v, raw reading
+};
+IntegratedData integrated_data(const Experiment& experiment, const Calibration& intrinsic_only, std::size_t sensor);
+
 /// Stage 3: array-frame readings (stages 1 and 2 applied) with the INS attitude at each sample.
 struct InsData {
   std::vector<Vec3> B_array_nT;        ///< field in the array frame (mean of sensors or sensor 1)

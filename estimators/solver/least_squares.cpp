@@ -171,7 +171,7 @@ void add_quality(const CostSet& costs, const Eigen::VectorXd& x, SolveSummary* s
     summary->reason += "; the cost is not finite at the answer";
     return;
   }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(lin.jacobian);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(lin.jacobian, Eigen::ComputeThinV);
   const Eigen::VectorXd& s = svd.singularValues();
   summary->condition_number = s(s.size() - 1) > 0.0 ? s(0) / s(s.size() - 1) : HUGE_VAL;
   const auto m = lin.jacobian.rows(), n = lin.jacobian.cols();

@@ -515,12 +515,23 @@ std::string calibration_error(const json& j) {
   return {};
 }
 
+TEST(CalibrationJson, AbsentRotationsReadAsIdentity) {
+  Calibration c = Calibration::identity(2);
+  c.intrinsic[1].h_nT = Vec3(1.0, 2.0, 3.0);
+  json j = to_json(c);
+  j.erase("R_ins");
+  j["sensors"][1].erase("R_inter");
+  j["sensors"][0]["R_inter"][0][1] = 0.5;
+  const Calibration back = calibration_from_json(j);
+  EXPECT_EQ(back.R_ins_array, Mat3::Identity());
+  EXPECT_EQ(back.R_array_sensor[1], Mat3::Identity());
+  EXPECT_EQ(back.R_array_sensor[0](0, 1), 0.5);
+  EXPECT_EQ(back.intrinsic[1].h_nT, c.intrinsic[1].h_nT);
+}
+
 TEST(CalibrationJson, BadJsonNamesTheProblem) {
   const json good = to_json(Calibration::identity(2));
   json j = good;
-  j.erase("R_ins");
-  EXPECT_CONTAINS(calibration_error(j), "calibration: missing key \"R_ins\"");
-  j = good;
   j["sensors"][1].erase("Q");
   EXPECT_CONTAINS(calibration_error(j), "calibration.sensors[1]: missing key \"Q\"");
   j = good;

@@ -1,0 +1,148 @@
+#include "app/crlb.hpp"
+
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
+namespace mgtcal::app {
+
+namespace {
+
+constexpr double kMaxFisherCondition = 1e14;
+
+/// F^-1, or nothing when F is not safely invertible.
+template <int N>
+std::optional<Eigen::Matrix<double, N, N>> invert_fisher(const Eigen::Matrix<double, N, N>& F) {
+  // Equilibrate first: the parameters have different units, which alone would make F's
+  // condition number large without the problem being ill-posed.
+  const Eigen::Matrix<double, N, 1> d = F.diagonal().cwiseMax(0.0).cwiseSqrt();
+  if (!(d.array() > 0.0).all() || !F.allFinite()) return std::nullopt;
+  const Eigen::Matrix<double, N, N> scaled = d.cwiseInverse().asDiagonal() * F * d.cwiseInverse().asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> eig(scaled);
+  const auto& lambda = eig.eigenvalues();
+  if (!(lambda(0) > 0.0) || lambda(N - 1) / lambda(0) > kMaxFisherCondition) return std::nullopt;
+  const Eigen::Matrix<double, N, N> inverse_scaled =
+      eig.eigenvectors() * lambda.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  return d.cwiseInverse().asDiagonal() * inverse_scaled * d.cwiseInverse().asDiagonal();
+}
+
+using Vec9 = Eigen::Matrix<double, 9, 1>;
+
+// The nine free parameters of stage 1: the six entries of Q's pattern (eq. 8), then h.
+Vec9 pack(const IntrinsicParams& p) {
+  Vec9 t;
+  t << p.Q(0, 0), p.Q(0, 2), p.Q(1, 0), p.Q(1, 1), p.Q(1, 2), p.Q(2, 2), p.h_nT;
+  return t;
+}
+
+IntrinsicParams unpack(const Vec9& t) {
+  IntrinsicParams p;
+  p.Q << t(0), 0.0, t(1), t(2), t(3), t(4), 0.0, 0.0, t(5);
+  p.h_nT = t.tail<3>();
+  return p;
+}
+
+/// The physical parameters (offsets, scales, angles) as one vector.
+Vec9 physical(const Vec9& t) {
+  const IntrinsicErrors e = to_errors(unpack(t));
+  Vec9 g;
+  g << e.offset_nT, e.scale, e.alpha_rad, e.beta_rad, e.gamma_rad;
+  return g;
+}
+
+}  // namespace
+
+std::optional<IntrinsicBound> intrinsic_bound(const IntrinsicData& data, const IntrinsicParams& truth,
+                                              double fluxgate_noise_nT, double scalar_noise_nT) {
+  Eigen::Matrix<double, 9, 9> F = Eigen::Matrix<double, 9, 9>::Zero();
+  for (std::size_t i = 0; i < data.raw_nT.size(); ++i) {
+    if (!std::isfinite(data.scalar_nT[i])) continue;
+    const Vec3 d = data.raw_nT[i] - truth.h_nT;
+    const Vec3 b = truth.Q * d;
+    const Vec3 u = b.normalized();
+    const Vec3 Qtu = truth.Q.transpose() * u;
+    // d|Q (m - h)| / d Q_jk = u_j d_k;  d / d h = -Q^T u.
+    Vec9 J;
+    J << u(0) * d(0), u(0) * d(2), u(1) * d(0), u(1) * d(1), u(1) * d(2), u(2) * d(2), -Qtu;
+    const double variance = scalar_noise_nT * scalar_noise_nT + fluxgate_noise_nT * fluxgate_noise_nT * Qtu.squaredNorm();
+    if (!(variance > 0.0)) return std::nullopt;
+    F += J * J.transpose() / variance;
+  }
+  const auto cov = invert_fisher<9>(F);
+  if (!cov) return std::nullopt;
+  // Central differences of to_errors(); the parameters are O(1) (Q) and linear (h).
+  const Vec9 t0 = pack(truth);
+  Eigen::Matrix<double, 9, 9> G;
+  for (int j = 0; j < 9; ++j) {
+    const double step = 1e-6 * std::max(1.0, std::abs(t0(j)));
+    Vec9 plus = t0, minus = t0;
+    plus(j) += step;
+    minus(j) -= step;
+    G.col(j) = (physical(plus) - physical(minus)) / (2.0 * step);
+  }
+  const Vec9 var = (G * *cov * G.transpose()).diagonal();
+  IntrinsicBound bound;
+  bound.offset_var_nT2 = var.segment<3>(0);
+  bound.scale_var = var.segment<3>(3);
+  bound.angle_var_rad2 = var.segment<3>(6);
+  return bound;
+}
+
+double inter_sensor_bound(const InterSensorData& data, const Mat3& R_true, const Mat3& Q_reference,
+                          const Mat3& Q_sensor, double noise_reference_nT, double noise_sensor_nT) {
+  const Mat3 M = R_true * Q_sensor;
+  const Mat3 Sigma = noise_reference_nT * noise_reference_nT * Q_reference * Q_reference.transpose() +
+                     noise_sensor_nT * noise_sensor_nT * M * M.transpose();
+  Eigen::FullPivLU<Mat3> lu(Sigma);
+  if (!lu.isInvertible()) return kNaN;
+  const Mat3 W = lu.inverse();
+  Mat3 F = Mat3::Zero();
+  for (const Vec3& B : data.B_sensor_nT) {
+    // exp([d]x) R B = R B - [R B]x d to first order.
+    const Mat3 J = -skew(R_true * B);
+    F += J.transpose() * W * J;
+  }
+  const auto cov = invert_fisher<3>(F);
+  return cov ? cov->trace() : kNaN;
+}
+
+double ins_bound(const InsData& data, const std::vector<InsAttitudeDeg>& true_deg, const Mat3& R_ins_array_true,
+                 const Vec3& B_nav_nT, const Mat3& fluxgate_cov_array_nT2, const InsAttitudeDeg& attitude_noise_deg) {
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  const Mat3 Rt = R_ins_array_true.transpose();
+  const Vec3 attitude_var_rad2(std::pow(deg_to_rad(attitude_noise_deg.roll_deg), 2),
+                               std::pow(deg_to_rad(attitude_noise_deg.pitch_deg), 2),
+                               std::pow(deg_to_rad(attitude_noise_deg.yaw_deg), 2));
+  const auto field_in_ins = [&B_nav_nT](const InsAttitudeDeg& a) {
+    return Vec3(C_nav_ins_from_attitude(a).transpose() * B_nav_nT);
+  };
+  Mat6 F = Mat6::Zero();
+  for (std::size_t i = 0; i < data.B_array_nT.size() && i < true_deg.size(); ++i) {
+    const Mat3 C = C_nav_ins_from_attitude(true_deg[i]);
+    const Vec3 w = C.transpose() * B_nav_nT;
+    Eigen::Matrix<double, 3, 6> J;
+    // R^T = R_true^T exp(-[d]x): R^T w = R_true^T w + R_true^T [w]x d.
+    J.leftCols<3>() = Rt * skew(w);
+    J.rightCols<3>() = Rt * C.transpose();
+    // d(C^T b) / d(roll, pitch, yaw) by central differences, 1e-6 rad.
+    const double step_deg = rad_to_deg(1e-6);
+    Mat3 A;
+    for (int k = 0; k < 3; ++k) {
+      InsAttitudeDeg plus = true_deg[i], minus = true_deg[i];
+      double* p = k == 0 ? &plus.roll_deg : k == 1 ? &plus.pitch_deg : &plus.yaw_deg;
+      double* m = k == 0 ? &minus.roll_deg : k == 1 ? &minus.pitch_deg : &minus.yaw_deg;
+      *p += step_deg;
+      *m -= step_deg;
+      A.col(k) = (field_in_ins(plus) - field_in_ins(minus)) / (2.0 * 1e-6);
+    }
+    const Mat3 Sigma = fluxgate_cov_array_nT2 + Rt * A * attitude_var_rad2.asDiagonal() * A.transpose() * Rt.transpose();
+    Eigen::FullPivLU<Mat3> lu(Sigma);
+    if (!lu.isInvertible()) return kNaN;
+    F += J.transpose() * lu.inverse() * J;
+  }
+  const auto cov = invert_fisher<6>(F);
+  return cov ? cov->topLeftCorner<3, 3>().trace() : kNaN;
+}
+
+}  // namespace mgtcal::app

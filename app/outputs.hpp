@@ -1,0 +1,74 @@
+#pragma once
+// Output files of a run. Every file appears atomically: it is written to a temporary file in
+// the same folder, then renamed, so a reader (or an interrupted run) never sees half a file.
+//
+// An output folder holds
+//   run.json            what was run (scenario text hash, trials, seed, points, shard): --resume
+//                       and merge check it
+//   scenario.yaml       the scenario as read
+//   points/point_NNNNNN.{summary,failures,timing,trials}.csv and point_NNNNNN.json: each sweep
+//                       point's results; the .json is written last and marks the point finished
+//   summary.csv         tidy statistics, one row per point, estimator and metric
+//   failures.csv        failures per point, estimator and status
+//   timing.csv          estimate() wall times (not reproducible, so kept apart)
+//   trials.csv          one row per trial, estimator and metric (only with per_trial_csv)
+//   manifest.json       scenario copy, seed, version, timing, threads, points, outputs
+// summary.csv, failures.csv and trials.csv are byte for byte the same whatever the thread count,
+// the shards and the interruptions: numbers are written in their shortest round-trip form.
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/aggregate.hpp"
+#include "app/sweep.hpp"
+
+namespace mgtcal::app {
+
+namespace fs = std::filesystem;
+
+/// A file being written: to `<path>.tmp-<pid>` until commit() renames it to `path`. Destroyed
+/// without commit(), it removes the temporary file. Throws std::runtime_error on I/O failure.
+class AtomicFile {
+ public:
+  explicit AtomicFile(fs::path path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  std::ostream& stream() { return out_; }
+  void commit();
+
+ private:
+  fs::path path_;
+  fs::path temp_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
+
+void write_file_atomically(const fs::path& path, const std::string& text);
+void copy_file_atomically(const fs::path& from, const fs::path& to);
+std::string read_file(const fs::path& path);
+
+/// File names inside an output folder.
+fs::path point_file(const fs::path& out, std::size_t point, const std::string& suffix);
+
+/// The CSV of one point's statistics, failures and timings, each with its header. `axis_keys`
+/// and `labels` give the sweep columns (empty for a single run).
+std::string summary_csv(const std::vector<std::string>& axis_keys, const SweepPoint& point, const PointAccumulator& acc);
+std::string failures_csv(const std::vector<std::string>& axis_keys, const SweepPoint& point, const PointAccumulator& acc);
+std::string timing_csv(const std::vector<std::string>& axis_keys, const SweepPoint& point, const PointAccumulator& acc);
+/// Per-trial rows: the header, then rows appended trial by trial.
+std::string trials_csv_header();
+std::string trials_csv_rows(std::size_t point, std::size_t trial, const TrialResult& result);
+
+/// Concatenates the point files with `suffix` of `points` (in that order) under one header.
+void combine_point_files(const fs::path& out, const std::vector<std::size_t>& points, const std::string& suffix,
+                         const fs::path& target);
+
+/// 64-bit FNV-1a of a text, as 16 hex digits: identifies a scenario's text in run.json.
+std::string text_hash(const std::string& text);
+
+}  // namespace mgtcal::app

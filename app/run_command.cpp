@@ -1,0 +1,74 @@
+#include "app/run_command.hpp"
+
+#include <iomanip>
+#include <iostream>
+#include <regex>
+
+#include "app/commands.hpp"
+#include "app/runner.hpp"
+#include "app/summary_table.hpp"
+
+namespace mgtcal::cli {
+
+namespace {
+
+/// "i/n" with 0 <= i < n.
+void parse_shard(const std::string& text, app::RunOptions* run) {
+  std::smatch m;
+  if (!std::regex_match(text, m, std::regex(R"((\d+)/(\d+))"))) {
+    throw CommandError{kExitBadInput, "--shard must be i/n (0 <= i < n), got '" + text + "'"};
+  }
+  run->shard = std::stoul(m[1].str());
+  run->shards = std::stoul(m[2].str());
+  if (run->shards < 1 || run->shard >= run->shards) {
+    throw CommandError{kExitBadInput, "--shard " + text + ": need 0 <= i < n"};
+  }
+}
+
+}  // namespace
+
+void add_run_options(CLI::App* cmd, RunCommandOptions* o) {
+  cmd->add_option("FILE", o->file, "Scenario file (YAML)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--trials", o->trials, "Trials per point (default: the scenario's)")->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", o->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
+  cmd->add_option_function<std::uint32_t>(
+      "--seed", [o](const std::uint32_t& s) { o->seed = s, o->seed_given = true; },
+      "Master seed (default: the scenario's)");
+  cmd->add_option("--out", o->out, "Output folder (default: runs/<scenario name>)");
+  cmd->add_flag("--quiet", o->quiet, "No progress output");
+  cmd->add_flag("--per-trial", o->per_trial, "Also write trials.csv, one row per trial, estimator and metric");
+}
+
+void execute_run(const RunCommandOptions& o, bool sweep) {
+  try {
+    app::Scenario scenario = app::load_scenario(o.file);
+    if (o.per_trial) scenario.per_trial_csv = true;
+    app::RunOptions run;
+    run.out_dir = o.out.empty() ? std::filesystem::path("runs") / scenario.name : std::filesystem::path(o.out);
+    run.threads = o.threads;
+    if (o.trials > 0) run.trials = o.trials;
+    if (o.seed_given) run.seed = o.seed;
+    run.sweep = sweep;
+    run.resume = o.resume;
+    run.command = sweep ? "sweep" : "run";
+    run.progress = o.quiet ? app::ProgressStyle::Quiet : app::ProgressStyle::Auto;
+    if (!o.shard.empty()) parse_shard(o.shard, &run);
+    if (!sweep) {
+      run.on_point = [&](const app::SweepPoint& point, const app::PointAccumulator& acc) {
+        std::cout << "\n" << scenario.name << ": " << app::summary_table(acc, app::point_scenario(scenario, point, run).sim);
+      };
+    }
+    const app::RunReport report = app::run_scenario(scenario, run);
+    std::cout << "\nmgtcal: " << report.points_run << " point(s) run, " << report.points_resumed << " resumed, "
+              << report.trials_run << " trials on " << report.threads << " thread(s) in " << std::fixed
+              << std::setprecision(1) << report.wall_time_s << " s; results in " << run.out_dir.string() << "\n";
+  } catch (const app::ScenarioError& e) {
+    throw CommandError{kExitBadInput, e.what()};
+  } catch (const app::RunError& e) {
+    throw CommandError{kExitBadInput, e.what()};
+  } catch (const std::runtime_error& e) {
+    throw CommandError{kExitFailure, e.what()};
+  }
+}
+
+}  // namespace mgtcal::cli

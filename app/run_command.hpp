@@ -1,0 +1,28 @@
+#pragma once
+// What `mgtcal run` and `mgtcal sweep` share: their options and their action.
+#include <cstdint>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace mgtcal::cli {
+
+struct RunCommandOptions {
+  std::string file;                 ///< the scenario
+  int trials = 0;                   ///< 0: the scenario's
+  int threads = 0;                  ///< 0: every core
+  std::uint32_t seed = 0;
+  bool seed_given = false;
+  std::string out;                  ///< empty: runs/<scenario name>
+  bool quiet = false;
+  bool per_trial = false;           ///< also write trials.csv
+  bool resume = false;              ///< sweep only
+  std::string shard;                ///< sweep only: "i/n", 0 <= i < n
+};
+
+/// Adds FILE, --trials, --threads, --seed, --out, --quiet and --per-trial to `cmd`.
+void add_run_options(CLI::App* cmd, RunCommandOptions* options);
+/// Runs the scenario (sweep = false: the scenario alone; true: its sweep). Throws CommandError.
+void execute_run(const RunCommandOptions& options, bool sweep);
+
+}  // namespace mgtcal::cli

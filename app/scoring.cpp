@@ -1,0 +1,375 @@
+#include "app/scoring.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <exception>
+
+#include <Eigen/LU>
+
+#include "app/crlb.hpp"
+#include "app/paper_metrics.hpp"
+#include "core/tensor.hpp"
+#include "estimators/pipeline.hpp"
+
+namespace mgtcal::app {
+
+namespace {
+
+constexpr const char* kUncalibrated = "uncalibrated";
+constexpr const char* kTruth = "truth";
+constexpr const char* kParameters = "parameters";
+constexpr double kPpm = 1e6;
+
+// ---------------------------------------------------------------------------------------------
+// The truth of every sample, for the metrics that compare with it
+
+/// Per sample: the true field at each sensor in the array frame, and the tensor at the origin.
+struct ExperimentTruth {
+  std::vector<std::vector<Vec3>> B_array_nT;
+  std::vector<Mat3> G_array_nT_per_m;
+};
+
+ExperimentTruth experiment_truth(const Experiment& experiment, const sim::ExperimentPlan& plan,
+                                 const sim::TrialErrors& errors, const ArrayGeometry& geometry,
+                                 const sim::MagneticEnvironment& environment) {
+  ExperimentTruth truth;
+  for (const Sample& s : experiment.samples) {
+    // The generator always records the true attitude (sim/generator.hpp).
+    const Mat3 C_nav_array = C_nav_ins_from_attitude(s.true_deg.value_or(s.ins_deg)) * errors.R_ins_array;
+    std::vector<Vec3> B(geometry.sensor_count());
+    for (std::size_t v = 0; v < B.size(); ++v) {
+      const Vec3 p_nav_m = plan.center_nav_m + C_nav_array * geometry.position_array_m[v];
+      B[v] = C_nav_array.transpose() * environment.field_nav_nT(p_nav_m, s.time_s);
+    }
+    truth.B_array_nT.push_back(std::move(B));
+    truth.G_array_nT_per_m.push_back(C_nav_array.transpose() * environment.gradient_nav_nT_per_m(plan.center_nav_m) *
+                                     C_nav_array);
+  }
+  return truth;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Metrics of calibrated readings
+
+double rms(double sum_of_squares, std::size_t n) {
+  return n == 0 ? kNaN : std::sqrt(sum_of_squares / static_cast<double>(n));
+}
+
+double total_field_error_rms(const Experiment& e, const IntrinsicParams& p, std::size_t v, const ExperimentTruth& t) {
+  double ss = 0.0;
+  for (std::size_t i = 0; i < e.samples.size(); ++i) {
+    ss += std::pow(p.apply(e.samples[i].raw_nT[v]).norm() - t.B_array_nT[i][v].norm(), 2);
+  }
+  return rms(ss, e.samples.size());
+}
+
+double vector_error_rms(const Experiment& e, const Calibration& c, std::size_t v, const ExperimentTruth& t) {
+  double ss = 0.0;
+  for (std::size_t i = 0; i < e.samples.size(); ++i) {
+    ss += (c.to_array(v, e.samples[i].raw_nT[v]) - t.B_array_nT[i][v]).squaredNorm();
+  }
+  return rms(ss, e.samples.size());
+}
+
+double tensor_error_rms(const Experiment& e, const Calibration& c, const ArrayGeometry& g, const ExperimentTruth& t) {
+  double ss = 0.0;
+  for (std::size_t i = 0; i < e.samples.size(); ++i) {
+    const Mat3 G = gradient_tensor_nT_per_m(c.to_array(e.samples[i].raw_nT), g);
+    ss += (G - t.G_array_nT_per_m[i]).squaredNorm();
+  }
+  return rms(ss, e.samples.size());
+}
+
+/// Angle of the rotation nearest to M_est M_true^-1: of R_est R_true^T when the Q parts agree.
+double rotation_error_arcsec(const Mat3& M_est, const Mat3& M_true) {
+  return rotation_angle_rad(nearest_rotation(M_est * M_true.inverse())) * kArcsecPerRad;
+}
+
+Mat3 sensor_to_array(const Calibration& c, std::size_t v) { return c.R_array_sensor[v] * c.intrinsic[v].Q; }
+
+// ---------------------------------------------------------------------------------------------
+// The result sheet of one trial
+
+class Sheet {
+ public:
+  explicit Sheet(TrialResult* result) : result_(result) {}
+
+  std::size_t solve(const std::string& stage, const std::string& estimator, int sensor, Status status,
+                    double wall_time_s) {
+    result_->solves.push_back(SolveRecord{EstimatorKey{stage, estimator, sensor}, status, wall_time_s});
+    return result_->solves.size() - 1;
+  }
+  /// A failed solve's values are NaN; its bounds are kept (they do not depend on the estimate).
+  void put(std::size_t solve, int sensor, const std::string& metric, const std::string& data, double value,
+           double bound_variance = kNaN) {
+    const bool usable = result_->solves[solve].status == Status::Converged;
+    result_->keys.push_back(MetricKey{solve, sensor, metric, data});
+    result_->values.push_back(usable ? value : kNaN);
+    result_->bound_variance.push_back(bound_variance);
+  }
+  void put_xyz(std::size_t solve, int sensor, const std::string& stem, const std::string& unit,
+               const std::string& data, const Vec3& value, const Vec3& bound_variance = Vec3::Constant(kNaN),
+               const char* axes = "xyz") {
+    for (int k = 0; k < 3; ++k) {
+      put(solve, sensor, stem + "_" + axes[k] + "_" + unit, data, value(k), bound_variance(k));
+    }
+  }
+
+ private:
+  TrialResult* result_;
+};
+
+/// Runs an estimator, timing it; an exception (which estimators should not throw) is a BadInput.
+template <class Call, class Result>
+double timed(const Call& call, Result* result) {
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    *result = call();
+  } catch (const std::exception& e) {
+    result->summary = SolveSummary{};
+    result->summary.reason = std::string("the estimator threw: ") + e.what();
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+template <class Estimator>
+const Estimator& find_estimator(const std::vector<Estimator>& all, const std::string& label) {
+  for (const auto& e : all) {
+    if (e.name == label) return e;
+  }
+  return all.front();  // the scenario reader has checked every pipeline's labels
+}
+
+/// What every scoring step of one trial reads.
+struct Trial {
+  const Dataset& data;
+  const sim::TrialErrors& errors;
+  Calibration truth;
+  std::vector<ExperimentTruth> truths;  ///< per experiment, in dataset order
+  std::optional<Vec3> reference_field;
+  std::size_t sensors = 0;
+
+  const ExperimentTruth& truth_of(const Experiment& e) const {
+    return truths[static_cast<std::size_t>(&e - data.experiments.data())];
+  }
+  /// `own` first, then every validation experiment.
+  std::vector<const Experiment*> scored_on(const Experiment& own) const {
+    std::vector<const Experiment*> out{&own};
+    for (const Experiment* v : data.all(ExperimentKind::Validation)) out.push_back(v);
+    return out;
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Stage 1
+
+void score_intrinsic_one(const Trial& t, const Experiment& own, std::size_t v, std::size_t solve,
+                         const IntrinsicParams& p, const std::optional<IntrinsicBound>& bound, Sheet* sheet) {
+  const IntrinsicErrors e = to_errors(p);
+  const IntrinsicErrors& truth = t.errors.intrinsic[v];
+  const int sensor = static_cast<int>(v + 1);
+  const Vec3 no_bound = Vec3::Constant(kNaN);
+  sheet->put_xyz(solve, sensor, "offset_error", "nT", kParameters, e.offset_nT - truth.offset_nT,
+                 bound ? bound->offset_var_nT2 : no_bound);
+  sheet->put_xyz(solve, sensor, "scale_error", "ppm", kParameters, (e.scale - truth.scale) * kPpm,
+                 bound ? Vec3(bound->scale_var * kPpm * kPpm) : no_bound);
+  const Vec3 angle_error(e.alpha_rad - truth.alpha_rad, e.beta_rad - truth.beta_rad, e.gamma_rad - truth.gamma_rad);
+  const Vec3 angle_bound = bound ? Vec3(bound->angle_var_rad2 * kArcsecPerRad * kArcsecPerRad) : no_bound;
+  const char* names[] = {"alpha", "beta", "gamma"};
+  for (int k = 0; k < 3; ++k) {
+    sheet->put(solve, sensor, std::string(names[k]) + "_error_arcsec", kParameters, angle_error(k) * kArcsecPerRad,
+               angle_bound(k));
+  }
+  for (const Experiment* x : t.scored_on(own)) {
+    sheet->put(solve, sensor, "total_field_sd_nT", x->name, total_field_sd_nT(*x, p, v));
+    sheet->put(solve, sensor, "total_field_error_rms_nT", x->name, total_field_error_rms(*x, p, v, t.truth_of(*x)));
+  }
+}
+
+void score_intrinsic(const Trial& t, const EstimatorSet& estimators, Sheet* sheet) {
+  const Experiment* own = t.data.find(ExperimentKind::Intrinsic);
+  if (own == nullptr) return;
+  for (std::size_t v = 0; v < t.sensors; ++v) {
+    const int sensor = static_cast<int>(v + 1);
+    const IntrinsicData data = intrinsic_data(*own, v);
+    const auto bound = intrinsic_bound(data, t.truth.intrinsic[v], t.errors.fluxgate_noise_nT[v], t.errors.scalar_noise_nT);
+    score_intrinsic_one(t, *own, v, sheet->solve("intrinsic", kUncalibrated, sensor, Status::Converged, 0.0),
+                        IntrinsicParams{}, std::nullopt, sheet);
+    score_intrinsic_one(t, *own, v, sheet->solve("intrinsic", kTruth, sensor, Status::Converged, 0.0),
+                        t.truth.intrinsic[v], std::nullopt, sheet);
+    for (const auto& estimator : estimators.intrinsic) {
+      IntrinsicResult r;
+      const double time_s = timed([&] { return estimator.estimate(data); }, &r);
+      const std::size_t solve = sheet->solve("intrinsic", estimator.name, sensor, r.summary.status, time_s);
+      score_intrinsic_one(t, *own, v, solve, r.params, bound, sheet);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Stage 2
+
+void score_inter_sensor_one(const Trial& t, const Experiment& own, std::size_t v, std::size_t solve,
+                            const Calibration& c, double bound, Sheet* sheet) {
+  const int sensor = static_cast<int>(v + 1);
+  sheet->put(solve, sensor, "rotation_error_arcsec", kParameters,
+             rotation_error_arcsec(sensor_to_array(c, v), sensor_to_array(t.truth, v)),
+             bound * kArcsecPerRad * kArcsecPerRad);
+  for (const Experiment* x : t.scored_on(own)) sheet->put_xyz(solve, sensor, "rmsd", "nT", x->name, rmsd_to_sensor1_nT(*x, c, v));
+}
+
+void score_inter_sensor(const Trial& t, const EstimatorSet& estimators, Sheet* sheet) {
+  const Experiment* own = t.data.find(ExperimentKind::InterSensor);
+  if (own == nullptr) return;
+  Calibration intrinsic_only = Calibration::identity(t.sensors);
+  intrinsic_only.intrinsic = t.truth.intrinsic;
+  for (std::size_t v = 1; v < t.sensors; ++v) {
+    const int sensor = static_cast<int>(v + 1);
+    const double bound = inter_sensor_bound(inter_sensor_data(*own, intrinsic_only, v), t.truth.R_array_sensor[v],
+                                            t.truth.intrinsic[0].Q, t.truth.intrinsic[v].Q,
+                                            t.errors.fluxgate_noise_nT[0], t.errors.fluxgate_noise_nT[v]);
+    score_inter_sensor_one(t, *own, v, sheet->solve("inter_sensor", kUncalibrated, sensor, Status::Converged, 0.0),
+                           intrinsic_only, kNaN, sheet);
+    Calibration exact = intrinsic_only;
+    exact.R_array_sensor[v] = t.truth.R_array_sensor[v];
+    score_inter_sensor_one(t, *own, v, sheet->solve("inter_sensor", kTruth, sensor, Status::Converged, 0.0), exact,
+                           kNaN, sheet);
+    for (const auto& estimator : estimators.inter_sensor) {
+      InterSensorOutcome r;
+      const double time_s = timed([&] { return estimator.estimate(*own, intrinsic_only, v); }, &r);
+      Calibration c = intrinsic_only;
+      c.R_array_sensor[v] = r.R_array_sensor;
+      if (r.replaces_intrinsic) c.intrinsic[v] = *r.replaces_intrinsic;
+      score_inter_sensor_one(t, *own, v, sheet->solve("inter_sensor", estimator.name, sensor, r.summary.status, time_s),
+                             c, bound, sheet);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Stage 3
+
+void score_ins_one(const Trial& t, const Experiment& own, std::size_t solve, const Calibration& c, double bound,
+                   Sheet* sheet) {
+  sheet->put(solve, 0, "rotation_error_arcsec", kParameters,
+             rotation_angle_rad(c.R_ins_array * t.truth.R_ins_array.transpose()) * kArcsecPerRad,
+             bound * kArcsecPerRad * kArcsecPerRad);
+  for (const Experiment* x : t.scored_on(own)) {
+    sheet->put_xyz(solve, 0, "common_sd", "nT", x->name, common_frame_sd_nT(*x, c), Vec3::Constant(kNaN), "enu");
+  }
+}
+
+/// Noise covariance of the mean over sensors of the array-frame readings (true calibration).
+Mat3 mean_reading_covariance(const Trial& t) {
+  Mat3 cov = Mat3::Zero();
+  for (std::size_t v = 0; v < t.sensors; ++v) {
+    const Mat3 M = sensor_to_array(t.truth, v);
+    cov += std::pow(t.errors.fluxgate_noise_nT[v], 2) * M * M.transpose();
+  }
+  return cov / static_cast<double>(t.sensors * t.sensors);
+}
+
+void score_ins(const Trial& t, const EstimatorSet& estimators, Sheet* sheet) {
+  const Experiment* own = t.data.find(ExperimentKind::InsAlignment);
+  if (own == nullptr) return;
+  Calibration stages_1_2 = t.truth;
+  stages_1_2.R_ins_array = Mat3::Identity();
+  InsData data = ins_data(*own, stages_1_2);
+  data.B_nav_nT = t.reference_field;
+  std::vector<InsAttitudeDeg> true_deg;
+  for (const Sample& s : own->samples) true_deg.push_back(s.true_deg.value_or(s.ins_deg));
+  const double bound = ins_bound(data, true_deg, t.truth.R_ins_array, t.data.truth->B_nav_background_nT,
+                                 mean_reading_covariance(t), t.errors.attitude_noise_deg);
+  score_ins_one(t, *own, sheet->solve("ins", kUncalibrated, 0, Status::Converged, 0.0), stages_1_2, kNaN, sheet);
+  score_ins_one(t, *own, sheet->solve("ins", kTruth, 0, Status::Converged, 0.0), t.truth, kNaN, sheet);
+  for (const auto& estimator : estimators.ins) {
+    RotationResult r;
+    const double time_s = timed([&] { return estimator.estimate(data); }, &r);
+    Calibration c = stages_1_2;
+    c.R_ins_array = r.R;
+    score_ins_one(t, *own, sheet->solve("ins", estimator.name, 0, r.summary.status, time_s), c, bound, sheet);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Pipelines
+
+void score_pipeline_one(const Trial& t, std::size_t solve, const Calibration& c, Sheet* sheet) {
+  for (std::size_t v = 1; v < t.sensors; ++v) {
+    sheet->put(solve, static_cast<int>(v + 1), "rotation_error_arcsec", kParameters,
+               rotation_error_arcsec(sensor_to_array(c, v), sensor_to_array(t.truth, v)));
+  }
+  sheet->put(solve, 0, "rotation_error_arcsec", kParameters,
+             rotation_angle_rad(c.R_ins_array * t.truth.R_ins_array.transpose()) * kArcsecPerRad);
+  for (const Experiment& x : t.data.experiments) {
+    const ExperimentTruth& truth = t.truth_of(x);
+    for (std::size_t v = 0; v < t.sensors; ++v) {
+      const int sensor = static_cast<int>(v + 1);
+      sheet->put(solve, sensor, "total_field_sd_nT", x.name, total_field_sd_nT(x, c.intrinsic[v], v));
+      sheet->put(solve, sensor, "total_field_error_rms_nT", x.name, total_field_error_rms(x, c.intrinsic[v], v, truth));
+      sheet->put(solve, sensor, "vector_error_rms_nT", x.name, vector_error_rms(x, c, v, truth));
+      if (v > 0) sheet->put_xyz(solve, sensor, "rmsd", "nT", x.name, rmsd_to_sensor1_nT(x, c, v));
+    }
+    sheet->put_xyz(solve, 0, "common_sd", "nT", x.name, common_frame_sd_nT(x, c), Vec3::Constant(kNaN), "enu");
+    sheet->put(solve, 0, "tensor_error_rms_nT_per_m", x.name, tensor_error_rms(x, c, t.data.geometry, truth));
+  }
+}
+
+/// The first unusable status of a pipeline's solves, or Converged.
+Status pipeline_status(const PipelineResult& r) {
+  for (const auto& s : r.intrinsic) {
+    if (!s.summary.usable()) return s.summary.status;
+  }
+  for (const auto& s : r.inter_sensor) {
+    if (!s.summary.usable()) return s.summary.status;
+  }
+  return r.ins.summary.status;
+}
+
+void score_pipelines(const Trial& t, const Scenario& scenario, const EstimatorSet& estimators, Sheet* sheet) {
+  if (scenario.pipelines.empty()) return;
+  score_pipeline_one(t, sheet->solve("pipeline", kUncalibrated, 0, Status::Converged, 0.0),
+                     Calibration::identity(t.sensors), sheet);
+  score_pipeline_one(t, sheet->solve("pipeline", kTruth, 0, Status::Converged, 0.0), t.truth, sheet);
+  for (const auto& spec : scenario.pipelines) {
+    const PipelineChoice choice{find_estimator(estimators.intrinsic, spec.intrinsic),
+                                find_estimator(estimators.inter_sensor, spec.inter_sensor),
+                                find_estimator(estimators.ins, spec.ins)};
+    PipelineResult r;
+    Status status = Status::BadInput;
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      r = run_pipeline(t.data, choice, KnownField{t.reference_field, std::nullopt});
+      status = pipeline_status(r);
+    } catch (const std::exception&) {
+      r.calibration = Calibration::identity(t.sensors);
+    }
+    const double time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    score_pipeline_one(t, sheet->solve("pipeline", spec.label, 0, status, time_s), r.calibration, sheet);
+  }
+}
+
+}  // namespace
+
+TrialScorer::TrialScorer(const Scenario& scenario, const EstimatorSet& estimators, const sim::TrialGenerator& generator)
+    : scenario_(scenario), estimators_(estimators), generator_(generator) {}
+
+TrialResult TrialScorer::score(const sim::StreamId& id) const {
+  const sim::TrialErrors errors = generator_.draw_errors(id);
+  const Dataset data = generator_.simulate(errors, id);
+  Trial t{data, errors, errors.calibration(), {}, std::nullopt, data.geometry.sensor_count()};
+  const auto& plans = generator_.config().experiments;
+  for (std::size_t i = 0; i < data.experiments.size(); ++i) {
+    t.truths.push_back(experiment_truth(data.experiments[i], plans[i], errors, data.geometry, generator_.environment()));
+  }
+  if (scenario_.ins_reference_field) t.reference_field = generator_.environment().background().B_nav_nT();
+  TrialResult result;
+  Sheet sheet(&result);
+  score_intrinsic(t, estimators_, &sheet);
+  score_inter_sensor(t, estimators_, &sheet);
+  score_ins(t, estimators_, &sheet);
+  score_pipelines(t, scenario_, estimators_, &sheet);
+  return result;
+}
+
+}  // namespace mgtcal::app

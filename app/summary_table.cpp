@@ -1,0 +1,193 @@
+#include "app/summary_table.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+namespace mgtcal::app {
+
+namespace {
+
+/// RMS over the matching metrics of their RMSE, of their bound and mean of their means.
+struct Pooled {
+  double rmse = kNaN;
+  double bound = kNaN;
+  double mean = kNaN;
+};
+
+class Table {
+ public:
+  explicit Table(const PointAccumulator& acc) : acc_(acc) {}
+
+  std::vector<std::string> estimators(const std::string& stage) const {
+    std::vector<std::string> labels;
+    for (const auto& s : acc_.solves()) {
+      if (s.key.stage == stage && std::find(labels.begin(), labels.end(), s.key.estimator) == labels.end())
+        labels.push_back(s.key.estimator);
+    }
+    return labels;
+  }
+
+  double failure_rate(const std::string& stage, const std::string& estimator) const {
+    double sum = 0.0;
+    int n = 0;
+    for (const auto& s : acc_.solves()) {
+      if (s.key.stage != stage || s.key.estimator != estimator) continue;
+      sum += static_cast<double>(s.failure_count()) / static_cast<double>(std::max<std::size_t>(1, s.trials));
+      ++n;
+    }
+    return n == 0 ? kNaN : sum / n;
+  }
+
+  Pooled pool(const std::string& stage, const std::string& estimator, const std::vector<std::string>& metrics,
+              const std::string& data, int sensor = -1) const {
+    double rmse2 = 0.0, bound2 = 0.0, mean = 0.0;
+    int n = 0;
+    bool bounded = true;
+    for (std::size_t i = 0; i < acc_.keys().size(); ++i) {
+      const MetricKey& k = acc_.keys()[i];
+      const EstimatorKey& e = acc_.solves()[k.solve].key;
+      if (e.stage != stage || e.estimator != estimator || k.data != data) continue;
+      if (std::find(metrics.begin(), metrics.end(), k.metric) == metrics.end()) continue;
+      if (sensor >= 0 && k.sensor != sensor) continue;
+      const MetricAccumulator& m = acc_.metrics()[i];
+      rmse2 += std::pow(m.values.rms(), 2);
+      mean += m.values.mean();
+      const double b = m.bound_sd();
+      bounded = bounded && std::isfinite(b);
+      bound2 += b * b;
+      ++n;
+    }
+    if (n == 0) return {};
+    return {std::sqrt(rmse2 / n), bounded ? std::sqrt(bound2 / n) : kNaN, mean / n};
+  }
+
+ private:
+  const PointAccumulator& acc_;
+};
+
+std::string cell(double x, int precision = 1) {
+  if (!std::isfinite(x)) return "-";
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(precision) << x;
+  return out.str();
+}
+
+std::string percent(double fraction) { return std::isfinite(fraction) ? cell(100.0 * fraction, 1) + "%" : "-"; }
+
+std::string render(const std::string& title, const std::vector<std::string>& header,
+                   const std::vector<std::vector<std::string>>& rows) {
+  std::vector<std::size_t> width(header.size());
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    width[c] = header[c].size();
+    for (const auto& r : rows) width[c] = std::max(width[c], r[c].size());
+  }
+  std::ostringstream out;
+  out << title << "\n";
+  const auto line = [&](const std::vector<std::string>& r) {
+    for (std::size_t c = 0; c < r.size(); ++c) {
+      out << (c == 0 ? "  " : "  ") << (c == 0 ? std::left : std::right) << std::setw(static_cast<int>(width[c])) << r[c];
+    }
+    out << "\n";
+  };
+  line(header);
+  for (const auto& r : rows) line(r);
+  return out.str();
+}
+
+std::vector<std::string> xyz(const std::string& stem, const std::string& unit, const char* axes = "xyz") {
+  std::vector<std::string> names;
+  for (int k = 0; k < 3; ++k) names.push_back(stem + "_" + axes[k] + "_" + unit);
+  return names;
+}
+
+std::string experiment_of(const sim::SimConfig& c, ExperimentKind kind) {
+  for (const auto& e : c.experiments) {
+    if (e.kind == kind) return e.name;
+  }
+  return {};
+}
+
+}  // namespace
+
+std::string summary_table(const PointAccumulator& acc, const sim::SimConfig& config) {
+  const Table t(acc);
+  std::ostringstream out;
+  const std::string intrinsic = experiment_of(config, ExperimentKind::Intrinsic);
+  const std::string inter = experiment_of(config, ExperimentKind::InterSensor);
+  const std::string ins = experiment_of(config, ExperimentKind::InsAlignment);
+  std::vector<std::string> validation;
+  for (const auto& e : config.experiments) {
+    if (e.kind == ExperimentKind::Validation) validation.push_back(e.name);
+  }
+  out << acc.trials() << " trials. RMSE pooled over sensors and axes; CRLB = Cramer-Rao bound (sd), eff = RMSE / CRLB;\n"
+      << "paper metrics are means over trials on the calibration data.\n\n";
+
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& e : t.estimators("intrinsic")) {
+    const Pooled offset = t.pool("intrinsic", e, xyz("offset_error", "nT"), "parameters");
+    const Pooled scale = t.pool("intrinsic", e, xyz("scale_error", "ppm"), "parameters");
+    const Pooled angle = t.pool("intrinsic", e, {"alpha_error_arcsec", "beta_error_arcsec", "gamma_error_arcsec"}, "parameters");
+    const Pooled sd = t.pool("intrinsic", e, {"total_field_sd_nT"}, intrinsic);
+    rows.push_back({e, percent(t.failure_rate("intrinsic", e)), cell(offset.rmse, 2), cell(offset.rmse / offset.bound, 2),
+                    cell(scale.rmse, 0), cell(angle.rmse, 1), cell(sd.mean, 2)});
+  }
+  if (!rows.empty()) {
+    out << render("Stage 1, intrinsic (Table 1 metric: sd of |B| on '" + intrinsic + "')",
+                  {"estimator", "failed", "offset nT", "eff", "scale ppm", "angles arcsec", "|B| sd nT"}, rows)
+        << "\n";
+  }
+
+  rows.clear();
+  for (const auto& e : t.estimators("inter_sensor")) {
+    const Pooled rot = t.pool("inter_sensor", e, {"rotation_error_arcsec"}, "parameters");
+    const Pooled rmsd = t.pool("inter_sensor", e, xyz("rmsd", "nT"), inter);
+    rows.push_back({e, percent(t.failure_rate("inter_sensor", e)), cell(rot.rmse, 1), cell(rot.bound, 1),
+                    cell(rot.rmse / rot.bound, 2), cell(rmsd.mean, 1)});
+  }
+  if (!rows.empty()) {
+    out << render("Stage 2, inter-sensor (Table 2 metric: RMSD to sensor 1 on '" + inter + "')",
+                  {"estimator", "failed", "rotation arcsec", "CRLB", "eff", "RMSD nT"}, rows)
+        << "\n";
+  }
+
+  rows.clear();
+  for (const auto& e : t.estimators("ins")) {
+    const Pooled rot = t.pool("ins", e, {"rotation_error_arcsec"}, "parameters");
+    const Pooled sd = t.pool("ins", e, xyz("common_sd", "nT", "enu"), ins);
+    rows.push_back({e, percent(t.failure_rate("ins", e)), cell(rot.rmse, 1), cell(rot.bound, 1),
+                    cell(rot.rmse / rot.bound, 2), cell(sd.mean, 1)});
+  }
+  if (!rows.empty()) {
+    out << render("Stage 3, INS alignment (Table 3 metric: sd per nav axis on '" + ins + "')",
+                  {"estimator", "failed", "rotation arcsec", "CRLB", "eff", "nav sd nT"}, rows)
+        << "\n";
+  }
+
+  rows.clear();
+  std::vector<std::string> header{"pipeline", "failed", "stage 2 arcsec", "stage 3 arcsec"};
+  for (const auto& v : validation) {
+    header.push_back("|B| err nT " + v);
+    header.push_back("G err nT/m " + v);
+  }
+  for (const auto& e : t.estimators("pipeline")) {
+    std::vector<std::string> row{e, percent(t.failure_rate("pipeline", e))};
+    // Stage 2 rotations are per sensor (sensor >= 2), stage 3's for the system (sensor 0).
+    double stage2 = 0.0;
+    for (std::size_t v = 2; v <= config.geometry.sensor_count(); ++v) {
+      stage2 += std::pow(t.pool("pipeline", e, {"rotation_error_arcsec"}, "parameters", static_cast<int>(v)).rmse, 2);
+    }
+    row.push_back(cell(std::sqrt(stage2 / static_cast<double>(config.geometry.sensor_count() - 1)), 1));
+    row.push_back(cell(t.pool("pipeline", e, {"rotation_error_arcsec"}, "parameters", 0).rmse, 1));
+    for (const auto& v : validation) {
+      row.push_back(cell(t.pool("pipeline", e, {"total_field_error_rms_nT"}, v).rmse, 2));
+      row.push_back(cell(t.pool("pipeline", e, {"tensor_error_rms_nT_per_m"}, v).rmse, 2));
+    }
+    rows.push_back(row);
+  }
+  if (!rows.empty()) out << render("Whole calibration (RMSE over trials; validation data)", header, rows);
+  return out.str();
+}
+
+}  // namespace mgtcal::app

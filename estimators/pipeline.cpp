@@ -1,0 +1,100 @@
+#include "estimators/pipeline.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mgtcal {
+namespace {
+
+SolveSummary missing_experiment(ExperimentKind kind) {
+  SolveSummary s;
+  s.status = Status::BadInput;
+  s.reason = "the dataset has no " + to_string(kind) + " experiment";
+  return s;
+}
+
+void run_intrinsic(const Dataset& dataset, const IntrinsicEstimator& estimator, const KnownField& known,
+                   PipelineResult* out) {
+  const std::size_t sensors = dataset.geometry.sensor_count();
+  const Experiment* experiment = dataset.find(ExperimentKind::Intrinsic);
+  for (std::size_t v = 0; v < sensors; ++v) {
+    IntrinsicResult r;
+    if (experiment == nullptr) {
+      r.summary = missing_experiment(ExperimentKind::Intrinsic);
+    } else {
+      r = estimator.estimate(intrinsic_data(*experiment, v, known));
+    }
+    if (r.summary.usable()) out->calibration.intrinsic[v] = r.params;
+    out->intrinsic.push_back(r);
+  }
+}
+
+void run_inter_sensor(const Dataset& dataset, const InterSensorEstimator& estimator, PipelineResult* out) {
+  const std::size_t sensors = dataset.geometry.sensor_count();
+  const Experiment* experiment = dataset.find(ExperimentKind::InterSensor);
+  InterSensorOutcome reference;
+  reference.summary.status = Status::Converged;
+  reference.summary.reason = "sensor 1 defines the array frame";
+  out->inter_sensor.push_back(reference);
+  const Calibration intrinsic_only = out->calibration;
+  for (std::size_t v = 1; v < sensors; ++v) {
+    InterSensorOutcome r;
+    if (experiment == nullptr) {
+      r.summary = missing_experiment(ExperimentKind::InterSensor);
+    } else {
+      r = estimator.estimate(*experiment, intrinsic_only, v);
+    }
+    if (r.summary.usable()) {
+      out->calibration.R_array_sensor[v] = r.R_array_sensor;
+      if (r.replaces_intrinsic) out->calibration.intrinsic[v] = *r.replaces_intrinsic;
+    }
+    out->inter_sensor.push_back(r);
+  }
+}
+
+void run_ins(const Dataset& dataset, const InsEstimator& estimator, const KnownField& known, PipelineResult* out) {
+  const Experiment* experiment = dataset.find(ExperimentKind::InsAlignment);
+  if (experiment == nullptr) {
+    out->ins.summary = missing_experiment(ExperimentKind::InsAlignment);
+    return;
+  }
+  InsData data = ins_data(*experiment, out->calibration);
+  data.B_nav_nT = known.B_nav_nT;
+  out->ins = estimator.estimate(data);
+  if (out->ins.summary.usable()) out->calibration.R_ins_array = out->ins.R;
+}
+
+}  // namespace
+
+std::optional<double> KnownField::magnitude() const {
+  if (magnitude_nT) return magnitude_nT;
+  if (B_nav_nT) return B_nav_nT->norm();
+  return std::nullopt;
+}
+
+IntrinsicData intrinsic_data(const Experiment& experiment, std::size_t sensor, const KnownField& known) {
+  IntrinsicData data = intrinsic_data(experiment, sensor);
+  if (const auto F = known.magnitude()) {
+    for (double& s : data.scalar_nT) {
+      if (std::isnan(s)) s = *F;
+    }
+  }
+  return data;
+}
+
+bool PipelineResult::usable() const {
+  const auto ok = [](const auto& r) { return r.summary.usable(); };
+  return std::all_of(intrinsic.begin(), intrinsic.end(), ok) &&
+         std::all_of(inter_sensor.begin(), inter_sensor.end(), ok) && ins.summary.usable();
+}
+
+PipelineResult run_pipeline(const Dataset& dataset, const PipelineChoice& choice, const KnownField& known) {
+  PipelineResult out;
+  out.calibration = Calibration::identity(dataset.geometry.sensor_count());
+  run_intrinsic(dataset, choice.intrinsic, known, &out);
+  run_inter_sensor(dataset, choice.inter_sensor, &out);
+  run_ins(dataset, choice.ins, known, &out);
+  return out;
+}
+
+}  // namespace mgtcal

@@ -1,0 +1,42 @@
+#pragma once
+// The whole calibration: stage 1 on the intrinsic experiment (each sensor), stage 2 on the
+// inter-sensor experiment with stage 1 applied, stage 3 on the INS experiment with stages 1
+// and 2 applied. One chosen estimator per stage.
+#include <optional>
+#include <vector>
+
+#include "core/dataset.hpp"
+#include "estimators/registry.hpp"
+
+namespace mgtcal {
+
+struct PipelineChoice {
+  IntrinsicEstimator intrinsic;
+  InterSensorEstimator inter_sensor;
+  InsEstimator ins;
+};
+
+struct PipelineResult {
+  Calibration calibration;                    ///< stages that failed leave their part at identity
+  std::vector<IntrinsicResult> intrinsic;      ///< per sensor
+  std::vector<InterSensorOutcome> inter_sensor;///< per sensor; [0] is the reference (identity, Converged)
+  RotationResult ins;
+  /// True when every stage's every solve is usable.
+  bool usable() const;
+};
+
+/// What is known of the field at the calibration site apart from the data (a geomagnetic model,
+/// a survey): the nav-frame vector goes to the stage-3 estimators that use it; the magnitude
+/// (|B_nav_nT| when only the vector is given) stands in for missing scalar-reference readings.
+struct KnownField {
+  std::optional<Vec3> B_nav_nT;
+  std::optional<double> magnitude_nT;
+  std::optional<double> magnitude() const;
+};
+
+/// Stage 1's data for one sensor, missing scalar readings filled from the known magnitude.
+IntrinsicData intrinsic_data(const Experiment& experiment, std::size_t sensor, const KnownField& known);
+
+PipelineResult run_pipeline(const Dataset& dataset, const PipelineChoice& choice, const KnownField& known = {});
+
+}  // namespace mgtcal

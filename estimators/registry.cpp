@@ -1,0 +1,140 @@
+#include "estimators/registry.hpp"
+
+#include <map>
+#include <stdexcept>
+
+#include "estimators/options_reader.hpp"
+#include "estimators/stage1/ellipsoid.hpp"
+#include "estimators/stage1/ml.hpp"
+#include "estimators/stage1/paper_ls.hpp"
+#include "estimators/stage1/twostep.hpp"
+#include "estimators/stage2/integrated.hpp"
+#include "estimators/stage2/kabsch.hpp"
+#include "estimators/stage2/paper_lm.hpp"
+#include "estimators/stage3/dot_product.hpp"
+#include "estimators/stage3/plane_normal.hpp"
+#include "estimators/stage3/wahba.hpp"
+#include "estimators/stage3/wahba_known_field.hpp"
+
+namespace mgtcal {
+namespace {
+
+/// Settings of a preset merged under the user's: the user's keys win.
+nlohmann::json merged(const nlohmann::json& preset, const nlohmann::json& settings) {
+  nlohmann::json out = preset;
+  if (settings.is_object()) {
+    for (const auto& [key, value] : settings.items()) out[key] = value;
+  } else if (!settings.is_null()) {
+    out = settings;  // let OptionReader report the wrong type
+  }
+  return out;
+}
+
+template <class Options, class Data, class Result>
+std::function<Result(const Data&)> bind(Result (*estimate)(const Data&, const Options&), const nlohmann::json& settings,
+                                        const std::string& name) {
+  const Options options = options_from_json<Options>(settings, name);
+  return [estimate, options](const Data& data) { return estimate(data, options); };
+}
+
+template <class Factory>
+struct Entry {
+  Factory make;
+  nlohmann::json preset;  ///< fixed settings of a named variant (e.g. another solver)
+};
+
+using IntrinsicFactory = std::function<IntrinsicEstimator::Fn(const nlohmann::json&, const std::string&)>;
+using InterFactory = std::function<InterSensorEstimator::Fn(const nlohmann::json&, const std::string&)>;
+using InsFactory = std::function<InsEstimator::Fn(const nlohmann::json&, const std::string&)>;
+
+template <class Options>
+InterSensorEstimator::Fn rotation_inter_sensor(RotationResult (*estimate)(const InterSensorData&, const Options&),
+                                               const nlohmann::json& settings, const std::string& name) {
+  const auto fit = bind(estimate, settings, name);
+  return [fit](const Experiment& experiment, const Calibration& intrinsic_only, std::size_t sensor) {
+    const RotationResult r = fit(inter_sensor_data(experiment, intrinsic_only, sensor));
+    return InterSensorOutcome{r.R, std::nullopt, r.summary};
+  };
+}
+
+InterSensorEstimator::Fn integrated_inter_sensor(const nlohmann::json& settings, const std::string& name) {
+  const auto fit = bind(&integrated::estimate, settings, name);
+  return [fit](const Experiment& experiment, const Calibration& intrinsic_only, std::size_t sensor) {
+    const IntegratedResult r = fit(integrated_data(experiment, intrinsic_only, sensor));
+    return InterSensorOutcome{Mat3::Identity(), r.params, r.summary};
+  };
+}
+
+const std::map<std::string, Entry<IntrinsicFactory>>& intrinsic_table() {
+  static const std::map<std::string, Entry<IntrinsicFactory>> table = {
+      {"paper_ls", {[](const auto& s, const auto& n) { return bind(&paper_ls::estimate, s, n); }, {}}},
+      {"ellipsoid", {[](const auto& s, const auto& n) { return bind(&ellipsoid::estimate, s, n); }, {}}},
+      {"ml", {[](const auto& s, const auto& n) { return bind(&ml::estimate, s, n); }, {}}},
+      {"twostep", {[](const auto& s, const auto& n) { return bind(&twostep::estimate, s, n); }, {}}},
+  };
+  return table;
+}
+
+const std::map<std::string, Entry<InterFactory>>& inter_sensor_table() {
+  const auto paper = [](const auto& s, const auto& n) { return rotation_inter_sensor(&paper_lm::estimate, s, n); };
+  static const std::map<std::string, Entry<InterFactory>> table = {
+      {"paper_lm", {paper, {}}},
+      {"paper_lm_nlopt_sbplx", {paper, {{"solver", "nlopt_sbplx"}}}},
+      {"paper_lm_nlopt_lbfgs", {paper, {{"solver", "nlopt_lbfgs"}}}},
+      {"kabsch", {[](const auto& s, const auto& n) { return rotation_inter_sensor(&kabsch::estimate, s, n); }, {}}},
+      {"integrated", {integrated_inter_sensor, {}}},
+  };
+  return table;
+}
+
+const std::map<std::string, Entry<InsFactory>>& ins_table() {
+  static const std::map<std::string, Entry<InsFactory>> table = {
+      {"plane_normal", {[](const auto& s, const auto& n) { return bind(&plane_normal::estimate, s, n); }, {}}},
+      {"dot_product", {[](const auto& s, const auto& n) { return bind(&dot_product::estimate, s, n); }, {}}},
+      {"wahba", {[](const auto& s, const auto& n) { return bind(&wahba::estimate, s, n); }, {}}},
+      {"wahba_known_field",
+       {[](const auto& s, const auto& n) { return bind(&wahba_known_field::estimate, s, n); }, {}}},
+  };
+  return table;
+}
+
+template <class Table>
+std::vector<std::string> names_of(const Table& table) {
+  std::vector<std::string> names;
+  for (const auto& [name, entry] : table) names.push_back(name);
+  return names;
+}
+
+template <class Table>
+const auto& lookup(const Table& table, const std::string& name, const char* stage) {
+  const auto it = table.find(name);
+  if (it == table.end()) {
+    std::string known;
+    for (const auto& n : names_of(table)) known += (known.empty() ? "" : ", ") + n;
+    throw std::invalid_argument(std::string("unknown ") + stage + " estimator '" + name + "' (known: " + known + ")");
+  }
+  return it->second;
+}
+
+}  // namespace
+
+std::vector<std::string> intrinsic_estimator_names() { return names_of(intrinsic_table()); }
+std::vector<std::string> inter_sensor_estimator_names() { return names_of(inter_sensor_table()); }
+std::vector<std::string> ins_estimator_names() { return names_of(ins_table()); }
+
+IntrinsicEstimator make_intrinsic_estimator(const std::string& name, const nlohmann::json& settings) {
+  const auto& entry = lookup(intrinsic_table(), name, "intrinsic");
+  return {name, entry.make(merged(entry.preset, settings), name)};
+}
+
+InterSensorEstimator make_inter_sensor_estimator(const std::string& name, const nlohmann::json& settings) {
+  const auto& entry = lookup(inter_sensor_table(), name, "inter-sensor");
+  return {name, entry.make(merged(entry.preset, settings), name)};
+}
+
+InsEstimator make_ins_estimator(const std::string& name, const nlohmann::json& settings) {
+  const auto& entry = lookup(ins_table(), name, "INS alignment");
+  return {name, entry.make(merged(entry.preset, settings), name)};
+}
+
+}  // namespace mgtcal

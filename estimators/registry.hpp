@@ -1,0 +1,54 @@
+#pragma once
+// Names -> estimators, so that scenario files and the command line select them by name.
+// Each entry wraps an estimator's pure estimate() with its Options read from JSON settings
+// (unknown keys are errors). Making an estimator is an edge and throws std::invalid_argument;
+// running one never throws.
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "estimators/inputs.hpp"
+#include "estimators/result.hpp"
+
+namespace mgtcal {
+
+/// Stage 2 outcome for one sensor: a rotation, or (for `integrated`) a general linear model
+/// that replaces the sensor's intrinsic calibration and leaves R_array_sensor = I.
+struct InterSensorOutcome {
+  Mat3 R_array_sensor = Mat3::Identity();
+  std::optional<IntrinsicParams> replaces_intrinsic;
+  SolveSummary summary;
+};
+
+struct IntrinsicEstimator {
+  using Fn = std::function<IntrinsicResult(const IntrinsicData&)>;
+  std::string name;  ///< the registry name (a scenario may relabel a configured variant)
+  Fn estimate;
+};
+
+struct InterSensorEstimator {
+  /// Sensor v (>= 1, zero-based) of the experiment against sensor 0, given stage 1's calibration.
+  using Fn = std::function<InterSensorOutcome(const Experiment&, const Calibration& intrinsic_only, std::size_t sensor)>;
+  std::string name;
+  Fn estimate;
+};
+
+struct InsEstimator {
+  using Fn = std::function<RotationResult(const InsData&)>;
+  std::string name;
+  Fn estimate;
+};
+
+std::vector<std::string> intrinsic_estimator_names();
+std::vector<std::string> inter_sensor_estimator_names();
+std::vector<std::string> ins_estimator_names();
+
+/// `settings` are the estimator's options by field name (null for the defaults).
+IntrinsicEstimator make_intrinsic_estimator(const std::string& name, const nlohmann::json& settings = {});
+InterSensorEstimator make_inter_sensor_estimator(const std::string& name, const nlohmann::json& settings = {});
+InsEstimator make_ins_estimator(const std::string& name, const nlohmann::json& settings = {});
+
+}  // namespace mgtcal

@@ -1,0 +1,429 @@
+#include "estimators/stage1/common.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+namespace mgtcal::stage1 {
+
+namespace {
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+}  // namespace
+
+std::string format(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.4g", value);
+  return text;
+}
+
+IntrinsicResult failure(Status status, std::string reason) {
+  IntrinsicResult result;
+  result.summary.status = status;
+  result.summary.reason = std::move(reason);
+  return result;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Inputs
+
+bool check_raw(const IntrinsicData& data, std::size_t min_samples, SolveSummary* summary) {
+  for (std::size_t i = 0; i < data.raw_nT.size(); ++i) {
+    if (!data.raw_nT[i].allFinite()) {
+      summary->status = Status::BadInput;
+      summary->reason = "raw reading " + std::to_string(i) + " is not finite";
+      return false;
+    }
+  }
+  if (data.raw_nT.size() < min_samples) {
+    summary->status = Status::TooFewSamples;
+    summary->reason = std::to_string(data.raw_nT.size()) + " samples, the method needs at least " +
+                      std::to_string(min_samples);
+    return false;
+  }
+  return true;
+}
+
+bool check_scalars(const IntrinsicData& data, SolveSummary* summary) {
+  if (data.scalar_nT.size() != data.raw_nT.size()) {
+    summary->status = Status::BadInput;
+    summary->reason = std::to_string(data.scalar_nT.size()) + " scalar readings for " +
+                      std::to_string(data.raw_nT.size()) + " raw readings";
+    return false;
+  }
+  for (std::size_t i = 0; i < data.scalar_nT.size(); ++i) {
+    if (!(std::isfinite(data.scalar_nT[i]) && data.scalar_nT[i] > 0.0)) {
+      summary->status = Status::BadInput;
+      summary->reason = "scalar reading " + std::to_string(i) + " is missing, not finite or not positive (" +
+                        format(data.scalar_nT[i]) + ")";
+      return false;
+    }
+  }
+  return true;
+}
+
+std::string to_string(FieldSource source) {
+  switch (source) {
+    case FieldSource::Scalar: return "scalar";
+    case FieldSource::ScalarMean: return "scalar_mean";
+    case FieldSource::Option: return "option";
+  }
+  return "unknown";
+}
+
+FieldSource field_source_from_string(const std::string& text) {
+  for (auto s : {FieldSource::Scalar, FieldSource::ScalarMean, FieldSource::Option}) {
+    if (to_string(s) == text) return s;
+  }
+  throw std::invalid_argument("unknown field source '" + text + "' (expected scalar, scalar_mean or option)");
+}
+
+void read_field_source(OptionReader& reader, const char* key, FieldSource* source) {
+  std::string name = to_string(*source);
+  reader.read(key, &name);
+  try {
+    *source = field_source_from_string(name);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string(key) + ": " + e.what());
+  }
+}
+
+bool reference_magnitudes(const IntrinsicData& data, FieldSource source, double field_magnitude_nT,
+                          std::vector<double>* F_nT, SolveSummary* summary) {
+  const std::size_t n = data.raw_nT.size();
+  if (source == FieldSource::Option) {
+    F_nT->assign(n, field_magnitude_nT);
+    return true;
+  }
+  if (!check_scalars(data, summary)) return false;
+  if (source == FieldSource::Scalar) {
+    *F_nT = data.scalar_nT;
+  } else {
+    const double sum = std::accumulate(data.scalar_nT.begin(), data.scalar_nT.end(), 0.0);
+    F_nT->assign(n, sum / static_cast<double>(n));
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Linear algebra
+
+Eigen::MatrixXd ten_term_design(const std::vector<Vec3>& points) {
+  Eigen::MatrixXd M(static_cast<Eigen::Index>(points.size()), 10);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec3& b = points[i];
+    M.row(static_cast<Eigen::Index>(i)) << b.x() * b.x(), b.y() * b.y(), b.z() * b.z(), b.x() * b.y(),
+        b.x() * b.z(), b.y() * b.z(), b.x(), b.y(), b.z(), 1.0;
+  }
+  return M;
+}
+
+Mat3 quadratic_part(const Eigen::VectorXd& k) {
+  Mat3 A;
+  A << k(0), k(3) / 2, k(4) / 2, k(3) / 2, k(1), k(5) / 2, k(4) / 2, k(5) / 2, k(2);
+  return A;
+}
+
+std::string ConditioningLimits::validate() const {
+  if (!(max_condition >= 1.0)) return "max_condition must be at least 1";
+  if (!(max_error_bound > 0.0)) return "max_error_bound must be positive";
+  return {};
+}
+
+void ConditioningLimits::read(OptionReader& reader) {
+  reader.read("max_condition", &max_condition);
+  reader.read("max_error_bound", &max_error_bound);
+}
+
+double condition(const Eigen::VectorXd& singular_values, int directions) {
+  if (directions > singular_values.size()) return HUGE_VAL;
+  const double weakest = singular_values(directions - 1);
+  return weakest > 0.0 ? singular_values(0) / weakest : HUGE_VAL;
+}
+
+namespace {
+bool numerically_zero(const Eigen::VectorXd& s, Eigen::Index rows, int directions) {
+  if (directions > s.size()) return true;
+  const double size = static_cast<double>(std::max<Eigen::Index>(rows, s.size()));
+  return !(s(directions - 1) > size * kEps * s(0));
+}
+}  // namespace
+
+Status verdict(const Eigen::VectorXd& singular_values, Eigen::Index rows, int directions, double rho,
+               const ConditioningLimits& limits, std::string* why) {
+  const double kappa = condition(singular_values, directions);
+  const double bound = kappa * std::max(rho, kEps);
+  const std::string figures = "scaled condition number " + format(kappa) + " over " + std::to_string(directions) +
+                              " directions, noise floor " + format(rho) + ", error bound " + format(bound);
+  if (numerically_zero(singular_values, rows, directions)) {
+    *why = "rank deficient (" + figures + "): the poses leave a direction of the parameters unconstrained";
+    return Status::Unobservable;
+  }
+  if (kappa > limits.max_condition) {
+    *why = "ill-conditioned (" + figures + " > max_condition " + format(limits.max_condition) + ")";
+    return Status::IllConditioned;
+  }
+  if (bound > limits.max_error_bound) {
+    *why = "ill-conditioned (" + figures + " > max_error_bound " + format(limits.max_error_bound) +
+           "): the data fix the weakest direction no better than the fit's residual (a large noise floor "
+           "means the model does not fit)";
+    return Status::IllConditioned;
+  }
+  *why = figures;
+  return Status::Converged;
+}
+
+Eigen::VectorXd scaled_singular_values(const Eigen::MatrixXd& J) {
+  const Eigen::VectorXd norm = J.colwise().norm().transpose();
+  const Eigen::VectorXd scale = (norm.array() > 0.0).select(norm.cwiseInverse(), 1.0);
+  return Eigen::JacobiSVD<Eigen::MatrixXd>(J * scale.asDiagonal()).singularValues();
+}
+
+double noise_floor(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT) {
+  return rms(magnitude_residuals(p, raw_nT, F_nT)) / rms(F_nT);
+}
+
+Status pose_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT,
+                    const ConditioningLimits& limits, std::string* why, double* condition_number) {
+  const double F = rms(F_nT);
+  std::vector<Vec3> centred;
+  for (const Vec3& b : raw_nT) centred.push_back((b - p.h_nT) / F);
+  const Eigen::MatrixXd D = ten_term_design(centred);
+  const Eigen::VectorXd s = scaled_singular_values(D);
+  *condition_number = condition(s, 9);
+  return verdict(s, D.rows(), 9, noise_floor(p, raw_nT, F_nT), limits, why);
+}
+
+ScaledLeastSquares::ScaledLeastSquares(const Eigen::MatrixXd& M, const Eigen::VectorXd& rhs)
+    : rhs_(rhs), rows_(M.rows()) {
+  // A zero column (every point with x = 0, say) stays zero: its direction is then rank deficient.
+  const Eigen::VectorXd norm = M.colwise().norm().transpose();
+  const Eigen::VectorXd scale = (norm.array() > 0.0).select(norm.cwiseInverse(), 1.0);
+  column_norm_ = scale.cwiseInverse();
+  svd_.compute(M * scale.asDiagonal(), Eigen::ComputeThinU | Eigen::ComputeThinV);
+  raw_condition_ = stage1::condition(Eigen::JacobiSVD<Eigen::MatrixXd>(M).singularValues(), columns());
+}
+
+bool ScaledLeastSquares::rank_deficient(int directions) const {
+  return numerically_zero(singular_values(), rows_, directions);
+}
+
+Eigen::VectorXd ScaledLeastSquares::solve(int directions) const {
+  const auto d = static_cast<Eigen::Index>(directions);
+  const Eigen::VectorXd coefficients =
+      (svd_.matrixU().leftCols(d).transpose() * rhs_).cwiseQuotient(svd_.singularValues().head(d));
+  return column_norm_.cwiseInverse().asDiagonal() * (svd_.matrixV().leftCols(d) * coefficients);
+}
+
+Eigen::VectorXd ScaledLeastSquares::direction(int j) const {
+  return column_norm_.cwiseInverse().asDiagonal() * svd_.matrixV().col(j);
+}
+
+namespace {
+
+/// Root of f near 0 by the secant method, from the points 0 and `step`. The stopping test is
+/// loose because the iteration converges superlinearly: the last step is far below it.
+bool secant_root(const std::function<double(double)>& f, double step, double* root) {
+  double s0 = 0.0, s1 = step, f0 = f(s0), f1 = f(s1);
+  for (int i = 0; i < 100; ++i) {
+    if (!std::isfinite(f0) || !std::isfinite(f1)) return false;
+    if (f1 == 0.0 || std::abs(s1 - s0) <= 1e-10 * (std::abs(s1) + std::abs(step))) {
+      *root = s1;
+      return true;
+    }
+    if (f1 == f0) return false;
+    const double s2 = s1 - f1 * (s1 - s0) / (f1 - f0);
+    s0 = s1, f0 = f1, s1 = s2, f1 = f(s2);
+  }
+  return false;
+}
+
+}  // namespace
+
+bool constrained_solution(const ScaledLeastSquares& ls, const std::function<double(const Eigen::VectorXd&)>& constraint,
+                          Eigen::VectorXd* x) {
+  const int weakest = ls.columns() - 1;
+  const Eigen::VectorXd x0 = ls.solve(weakest), v = ls.direction(weakest);
+  // A first step of the solution's size, in the scaled variables where v has unit length.
+  const double step = ls.scaled_norm(x0) > 0.0 ? ls.scaled_norm(x0) : 1.0;
+  double s = 0.0;
+  if (!secant_root([&](double t) { return constraint(x0 + t * v); }, step, &s)) return false;
+  *x = x0 + s * v;
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parameters
+
+Eigen::VectorXd to_vector(const IntrinsicParams& p, double offset_unit_nT) {
+  Eigen::VectorXd x(kParameters);
+  x << p.Q(0, 0), p.Q(0, 2), p.Q(1, 0), p.Q(1, 1), p.Q(1, 2), p.Q(2, 2), p.h_nT / offset_unit_nT;
+  return x;
+}
+
+IntrinsicParams to_params(const Eigen::VectorXd& x, double offset_unit_nT) {
+  IntrinsicParams p;
+  p.Q = pattern_matrix(x.data());
+  p.h_nT = offsets_nT(x.data(), offset_unit_nT);
+  return p;
+}
+
+ParameterVector half_squared_norm_gradient(const Mat3& Q, const Vec3& u, const Vec3& v, double offset_unit_nT) {
+  ParameterVector g;
+  g << v(0) * u(0), v(0) * u(2), v(1) * u(0), v(1) * u(1), v(1) * u(2), v(2) * u(2),
+      -offset_unit_nT * (Q.transpose() * v);
+  return g;
+}
+
+void canonical_signs(Eigen::VectorXd* x, std::optional<Eigen::MatrixXd>* covariance) {
+  // Parameters in each row of Q: row 0 (q11, q13), row 1 (q21, q22, q23), row 2 (q33).
+  const int first[3] = {0, 2, 5}, count[3] = {2, 3, 1}, diagonal[3] = {0, 3, 5};
+  Eigen::VectorXd sign = Eigen::VectorXd::Ones(kParameters);
+  for (int row = 0; row < 3; ++row) {
+    if ((*x)(diagonal[row]) < 0.0) sign.segment(first[row], count[row]).setConstant(-1.0);
+  }
+  *x = sign.asDiagonal() * *x;
+  if (covariance->has_value()) **covariance = sign.asDiagonal() * **covariance * sign.asDiagonal();
+}
+
+bool params_from_quadric(const Mat3& A, const Vec3& h_nT, IntrinsicParams* params, SolveSummary* summary) {
+  Mat3 Q;
+  if (!A.allFinite() || !h_nT.allFinite() || !pattern_factor(A, &Q)) {
+    summary->status = Status::NotPositiveDefinite;
+    summary->reason = "the fitted quadric is not an ellipsoid (A = Q^T Q is not positive definite)";
+    return false;
+  }
+  params->Q = Q;
+  params->h_nT = h_nT;
+  return true;
+}
+
+std::vector<double> magnitude_residuals(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT,
+                                        const std::vector<double>& F_nT) {
+  std::vector<double> e(raw_nT.size());
+  for (std::size_t i = 0; i < raw_nT.size(); ++i) e[i] = p.apply(raw_nT[i]).norm() - F_nT[i];
+  return e;
+}
+
+double rms(const std::vector<double>& values) {
+  if (values.empty()) return 0.0;
+  double sum = 0.0;
+  for (double v : values) sum += v * v;
+  return std::sqrt(sum / static_cast<double>(values.size()));
+}
+
+IntrinsicResult finish_refinement(Eigen::VectorXd x, SolveSummary summary, double offset_unit_nT,
+                                  const Eigen::MatrixXd& jacobian, const std::vector<Vec3>& raw_nT,
+                                  const std::vector<double>& F_nT, const ConditioningLimits& limits) {
+  IntrinsicResult result;
+  canonical_signs(&x, &summary.covariance);
+  result.params = to_params(x, offset_unit_nT);
+  if (summary.covariance.has_value()) {
+    ParameterVector to_nT = ParameterVector::Ones();
+    to_nT.tail<3>().setConstant(offset_unit_nT);
+    *summary.covariance = to_nT.asDiagonal() * *summary.covariance * to_nT.asDiagonal();
+  }
+  if (summary.status != Status::Converged) {
+    result.summary = std::move(summary);
+    return result;
+  }
+  const Eigen::VectorXd s = scaled_singular_values(jacobian);
+  const double rho = noise_floor(result.params, raw_nT, F_nT);
+  std::string poses, jacobian_why;
+  double pose_condition = 0.0;
+  const Status pose_status = pose_verdict(result.params, raw_nT, F_nT, limits, &poses, &pose_condition);
+  const Status jacobian_status = verdict(s, jacobian.rows(), kParameters, rho, limits, &jacobian_why);
+  summary.status = pose_status != Status::Converged ? pose_status : jacobian_status;
+  summary.condition_number = condition(s, kParameters);
+  summary.reason += "; poses (ten-term design about the centre): " + poses + "; Jacobian: " + jacobian_why +
+                    "; rms total-field residual " + format(rho * rms(F_nT)) + " nT";
+  result.summary = std::move(summary);
+  return result;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Robust fitting
+
+std::string OutlierRejection::validate() const {
+  if (outlier_rounds < 0) return "outlier_rounds must be zero (off) or positive";
+  if (!(outlier_threshold > 0.0)) return "outlier_threshold must be positive";
+  return {};
+}
+
+void OutlierRejection::read(OptionReader& reader) {
+  reader.read("outlier_rounds", &outlier_rounds);
+  reader.read("outlier_threshold", &outlier_threshold);
+}
+
+namespace {
+
+double median(std::vector<double> values) {
+  const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), mid, values.end());
+  if (values.size() % 2 == 1) return *mid;
+  return 0.5 * (*mid + *std::max_element(values.begin(), mid));
+}
+
+IntrinsicData subset(const IntrinsicData& data, const std::vector<bool>& keep) {
+  IntrinsicData out;
+  for (std::size_t i = 0; i < keep.size(); ++i) {
+    if (!keep[i]) continue;
+    out.raw_nT.push_back(data.raw_nT[i]);
+    if (i < data.scalar_nT.size()) out.scalar_nT.push_back(data.scalar_nT[i]);
+  }
+  return out;
+}
+
+/// Inliers of the current fit: within threshold robust deviations of the inliers' median residual.
+std::vector<bool> inliers(const std::vector<double>& residual, const std::vector<bool>& current,
+                          const std::vector<double>& F_nT, double threshold) {
+  std::vector<double> kept, deviation;
+  for (std::size_t i = 0; i < residual.size(); ++i)
+    if (current[i]) kept.push_back(residual[i]);
+  const double centre = median(kept);
+  for (double r : kept) deviation.push_back(std::abs(r - centre));
+  const double F_mean = std::accumulate(F_nT.begin(), F_nT.end(), 0.0) / static_cast<double>(F_nT.size());
+  const double limit = std::max(threshold * 1.4826 * median(deviation), std::sqrt(kEps) * F_mean);
+  std::vector<bool> keep(residual.size());
+  for (std::size_t i = 0; i < residual.size(); ++i) keep[i] = std::abs(residual[i] - centre) <= limit;
+  return keep;
+}
+
+}  // namespace
+
+IntrinsicResult fit_rejecting_outliers(const IntrinsicData& data, const std::vector<double>& F_nT,
+                                       const OutlierRejection& rejection, std::size_t min_samples,
+                                       const std::function<IntrinsicResult(const IntrinsicData&)>& fit) {
+  IntrinsicResult result = fit(data);
+  std::vector<bool> keep(data.raw_nT.size(), true);
+  std::string stop;
+  int refits = 0;
+  for (; refits < rejection.outlier_rounds && result.summary.usable(); ++refits) {
+    const std::vector<bool> next =
+        inliers(magnitude_residuals(result.params, data.raw_nT, F_nT), keep, F_nT, rejection.outlier_threshold);
+    if (next == keep) break;
+    if (static_cast<std::size_t>(std::count(next.begin(), next.end(), true)) < min_samples) {
+      stop = ", stopped: a refit would have too few samples";
+      break;
+    }
+    IntrinsicResult refit = fit(subset(data, next));
+    if (!refit.summary.usable()) {
+      stop = ", stopped: a refit failed (" + refit.summary.reason + ")";
+      break;
+    }
+    result = std::move(refit);
+    keep = next;
+  }
+  result.summary.iterations = 1 + refits;
+  if (rejection.outlier_rounds > 0 && result.summary.usable()) {
+    const auto rejected = std::count(keep.begin(), keep.end(), false);
+    result.summary.reason += "; outlier rejection left out " + std::to_string(rejected) + " of " +
+                             std::to_string(keep.size()) + " samples" + stop;
+  }
+  return result;
+}
+
+}  // namespace mgtcal::stage1

@@ -1,0 +1,101 @@
+#include "estimators/stage1/ml.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "estimators/stage1/ellipsoid.hpp"
+#include "estimators/stage1/paper_ls.hpp"
+
+namespace mgtcal::ml {
+
+bool MagnitudeModel::jacobian(int i, const double* x, double* r, double* J) const {
+  const Mat3 Q = stage1::pattern_matrix(x);
+  const Vec3 u = (*raw_nT)[i] - stage1::offsets_nT(x, offset_unit_nT);
+  const Vec3 v = Q * u;
+  const double norm = v.norm();
+  r[0] = norm - (*F_nT)[i];
+  Eigen::Map<stage1::ParameterVector> gradient(J);
+  gradient = stage1::half_squared_norm_gradient(Q, u, v, offset_unit_nT) / norm;
+  return norm > 0.0;
+}
+
+std::string to_string(Start start) { return start == Start::Ellipsoid ? "ellipsoid" : "paper_ls"; }
+
+Start start_from_string(const std::string& text) {
+  for (auto s : {Start::Ellipsoid, Start::PaperLs}) {
+    if (to_string(s) == text) return s;
+  }
+  throw std::invalid_argument("unknown start '" + text + "' (expected ellipsoid or paper_ls)");
+}
+
+std::string Options::validate() const {
+  if (field_source == stage1::FieldSource::Option && !(std::isfinite(field_magnitude_nT) && field_magnitude_nT > 0.0))
+    return "field_magnitude_nT must be positive when field_source is option";
+  if (start == Start::PaperLs && field_source == stage1::FieldSource::Option)
+    return "start paper_ls needs the scalar readings, field_source option says there are none";
+  if (std::string problem = solver.validate(); !problem.empty()) return problem;
+  return conditioning.validate();
+}
+
+void Options::read(OptionReader& reader) {
+  stage1::read_field_source(reader, "field_source", &field_source);
+  reader.read("field_magnitude_nT", &field_magnitude_nT);
+  std::string start_name = to_string(start);
+  reader.read("start", &start_name);
+  try {
+    start = start_from_string(start_name);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("start: ") + e.what());
+  }
+  reader.read(&solver);
+  conditioning.read(reader);
+}
+
+namespace {
+
+IntrinsicResult start_point(const IntrinsicData& data, const Options& options) {
+  if (options.start == Start::PaperLs) {
+    paper_ls::Options start;
+    start.conditioning = options.conditioning;
+    return paper_ls::estimate(data, start);
+  }
+  ellipsoid::Options start;
+  start.conditioning = options.conditioning;
+  if (options.field_source == stage1::FieldSource::Option) {
+    start.field_source = stage1::FieldSource::Option;
+    start.field_magnitude_nT = options.field_magnitude_nT;
+  }
+  return ellipsoid::estimate(data, start);
+}
+
+/// An ill-conditioned start is still a calibration to start from; ml's own verdicts judge the answer.
+bool has_start(const IntrinsicResult& start) {
+  return start.summary.status == Status::Converged || start.summary.status == Status::IllConditioned;
+}
+
+}  // namespace
+
+IntrinsicResult estimate(const IntrinsicData& data, const Options& options) {
+  const stage1::Stopwatch clock;
+  IntrinsicResult result;
+  std::vector<double> F;
+  if (const std::string problem = options.validate(); !problem.empty()) {
+    result = stage1::failure(Status::BadInput, "ml: " + problem);
+  } else if (!stage1::check_raw(data, stage1::kParameters, &result.summary) ||
+             !stage1::reference_magnitudes(data, options.field_source, options.field_magnitude_nT, &F,
+                                           &result.summary)) {
+    result.summary.reason = "ml: " + result.summary.reason;
+  } else if (const IntrinsicResult start = start_point(data, options); !has_start(start)) {
+    result = stage1::failure(start.summary.status, "ml: the start failed: " + start.summary.reason);
+    result.summary.condition_number = start.summary.condition_number;
+  } else {
+    const MagnitudeModel model{&data.raw_nT, &F, stage1::rms(F)};
+    result = stage1::refine(model, start.params, options.solver, options.conditioning, data.raw_nT, F);
+    result.summary.reason = "ml from " + to_string(options.start) + " (" + to_string(start.summary.status) +
+                            "): " + result.summary.reason;
+  }
+  result.summary.wall_time_s = clock.seconds();
+  return result;
+}
+
+}  // namespace mgtcal::ml

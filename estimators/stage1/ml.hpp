@@ -1,0 +1,76 @@
+#pragma once
+// Maximum-likelihood calibration of one fluxgate from total-field magnitudes.
+//
+// Measurement model: F_i = |Q (Bm_i - h)| + e_i, Q with the pattern of eq. (8), F_i the scalar
+// reference (or one given magnitude), e_i Gaussian with one variance for all samples (fluxgate
+// noise along the field plus scalar noise). Estimate: min_x sum_i rho(r_i^2),
+// r_i = |Q (Bm_i - h)| - F_i in nT, rho the identity or a Huber loss (solver.huber_scale, nT),
+// over x = (q11, q13, q21, q22, q23, q33, hx, hy, hz), started from the ellipsoid fit (default)
+// or paper_ls and solved by the shared back-end (solver.backend: ceres, ceres_analytic,
+// nlopt_sbplx, nlopt_neldermead, nlopt_lbfgs).
+//
+// Result: Q with positive diagonal (rows of Q are negated where needed: |Q u| does not see their
+// sign). summary.covariance = sigma^2 (J^T J)^-1, sigma^2 = RSS / (N - 9), in the order of x
+// above (Q dimensionless, h in nT), for the Gaussian model (with a Huber loss it ignores the
+// loss). summary.condition_number: of the column-scaled Jacobian at the answer, which the
+// verdict of stage1::ConditioningLimits uses. Costs, iterations: the back-end's.
+#include <string>
+#include <vector>
+
+#include "estimators/inputs.hpp"
+#include "estimators/options_reader.hpp"
+#include "estimators/result.hpp"
+#include "estimators/solver/least_squares.hpp"
+#include "estimators/stage1/common.hpp"
+
+namespace mgtcal::ml {
+
+/// r_i = |Q (Bm_i - h)| - F_i (nT), parameters as in the header comment.
+struct MagnitudeModel {
+  static constexpr int kBlockSize = 1;
+  static constexpr int kParameters = stage1::kParameters;
+  static constexpr bool kHasAnalyticJacobian = true;
+
+  const std::vector<Vec3>* raw_nT;
+  const std::vector<double>* F_nT;
+  double offset_unit_nT = 1.0;  ///< unit of x[6..8] (see stage1::offsets_nT)
+
+  int num_blocks() const { return static_cast<int>(raw_nT->size()); }
+
+  template <class T>
+  bool operator()(int i, const T* x, T* r) const {
+    using std::sqrt;
+    const Eigen::Matrix<T, 3, 3> Q = stage1::pattern_matrix(x);
+    const Eigen::Matrix<T, 3, 1> u = (*raw_nT)[i].cast<T>() - stage1::offsets_nT(x, offset_unit_nT);
+    r[0] = sqrt((Q * u).squaredNorm()) - T((*F_nT)[i]);
+    return true;
+  }
+
+  /// dr/dx = d(|v|^2 / 2)/dx / |v|, v = Q (Bm - h).
+  bool jacobian(int i, const double* x, double* r, double* J) const;
+};
+
+/// Where the iterations start.
+enum class Start { Ellipsoid, PaperLs };
+std::string to_string(Start start);
+/// "ellipsoid", "paper_ls"; throws std::invalid_argument.
+Start start_from_string(const std::string& text);
+
+struct Options {
+  /// Scalar (default): each sample's scalar reading; ScalarMean; or Option (field_magnitude_nT),
+  /// for a recording without a scalar reference.
+  stage1::FieldSource field_source = stage1::FieldSource::Scalar;
+  double field_magnitude_nT = 0.0;          ///< F when field_source is Option (then required, > 0)
+  /// Ellipsoid (default: needs no scalar reading) or PaperLs (needs them). The start runs with
+  /// its default options, this field source (scalar_mean for Scalar) and these conditioning
+  /// limits; an IllConditioned start is still used (ml's own verdicts judge the answer).
+  Start start = Start::Ellipsoid;
+  SolverOptions solver;                     ///< backend (key "solver"), huber_scale (nT) and friends
+  stage1::ConditioningLimits conditioning;  ///< max_condition, max_error_bound
+  std::string validate() const;
+  void read(OptionReader& reader);          ///< keys: field_source, field_magnitude_nT, start, the members'
+};
+
+IntrinsicResult estimate(const IntrinsicData& data, const Options& options = {});
+
+}  // namespace mgtcal::ml

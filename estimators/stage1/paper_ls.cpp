@@ -1,0 +1,107 @@
+#include "estimators/stage1/paper_ls.hpp"
+
+#include <Eigen/LU>
+
+namespace mgtcal::paper_ls {
+
+namespace {
+
+constexpr std::size_t kMinSamples = 10;  // ten unknowns in k
+
+Eigen::VectorXd squared_scalars(const IntrinsicData& data) {
+  return Eigen::Map<const Eigen::VectorXd>(data.scalar_nT.data(), static_cast<Eigen::Index>(data.scalar_nT.size()))
+      .array()
+      .square();
+}
+
+Vec3 centre(const Mat3& A, const Eigen::VectorXd& k) { return -0.5 * A.fullPivLu().solve(Vec3(k.segment<3>(6))); }
+
+/// k10 - h^T A h for the k of eq. (12), zero for every k of the form of eq. (13).
+double k10_inconsistency(const Eigen::VectorXd& k) {
+  const Mat3 A = stage1::quadratic_part(k);
+  const Vec3 h = centre(A, k);
+  return k(9) - h.dot(A * h);
+}
+
+using stage1::format;
+
+/// The calibration for the ten-term solution k over the design's d strongest directions.
+IntrinsicResult evaluate(const stage1::ScaledLeastSquares& ls, int directions, const Eigen::VectorXd& k,
+                         const IntrinsicData& data, const Options& options) {
+  IntrinsicResult result;
+  SolveSummary& summary = result.summary;
+  summary.condition_number = ls.condition(directions);
+  if (ls.rank_deficient(directions)) {
+    summary.status = stage1::verdict(ls.singular_values(), ls.rows(), directions, 0.0, options.conditioning,
+                                     &summary.reason);
+    return result;
+  }
+  const Mat3 A = stage1::quadratic_part(k);
+  if (!stage1::params_from_quadric(A, centre(A, k), &result.params, &summary)) return result;
+  const double rho = stage1::noise_floor(result.params, data.raw_nT, data.scalar_nT);
+  summary.status =
+      stage1::verdict(ls.singular_values(), ls.rows(), directions, rho, options.conditioning, &summary.reason);
+  const Eigen::MatrixXd M = stage1::ten_term_design(data.raw_nT);
+  const Eigen::VectorXd H = squared_scalars(data);
+  Eigen::VectorXd k_identity = Eigen::VectorXd::Zero(10);
+  k_identity.head<3>().setOnes();
+  summary.initial_cost = 0.5 * (M * k_identity - H).squaredNorm();
+  summary.final_cost = 0.5 * (M * k - H).squaredNorm();
+  summary.reason += "; k10 - h^T A h = " + format(k10_inconsistency(k) / H.mean()) + " of mean H; rms total-field residual " +
+                    format(rho * stage1::rms(data.scalar_nT)) + " nT";
+  return result;
+}
+
+IntrinsicResult fit(const IntrinsicData& data, const Options& options) {
+  const stage1::ScaledLeastSquares ls(stage1::ten_term_design(data.raw_nT), squared_scalars(data));
+  const std::string design = "paper_ls: ten-term design with raw condition number " + format(ls.raw_condition()) +
+                             ", scaled " + format(ls.condition(10)) + "; ";
+  IntrinsicResult plain = evaluate(ls, 10, ls.rank_deficient(10) ? Eigen::VectorXd() : ls.solve(10), data, options);
+  plain.summary.reason = design + "eq. (14): " + plain.summary.reason;
+  if (plain.summary.usable() || !options.impose_k10) return plain;
+  Eigen::VectorXd k;
+  IntrinsicResult imposed = ls.rank_deficient(9) || stage1::constrained_solution(ls, k10_inconsistency, &k)
+                                ? evaluate(ls, 9, k, data, options)
+                                : stage1::failure(Status::NotPositiveDefinite, "k10 = h^T A h has no root");
+  imposed.summary.reason = plain.summary.reason + "; with the weakest direction from k10 = h^T A h: " +
+                           imposed.summary.reason;
+  return imposed;
+}
+
+}  // namespace
+
+std::string Options::validate() const {
+  if (std::string problem = conditioning.validate(); !problem.empty()) return problem;
+  return outliers.validate();
+}
+
+void Options::read(OptionReader& reader) {
+  reader.read("impose_k10", &impose_k10);
+  conditioning.read(reader);
+  outliers.read(reader);
+}
+
+IntrinsicResult estimate(const IntrinsicData& data, const Options& options) {
+  const stage1::Stopwatch clock;
+  IntrinsicResult result;
+  if (const std::string problem = options.validate(); !problem.empty()) {
+    result = stage1::failure(Status::BadInput, "paper_ls: " + problem);
+  } else if (!stage1::check_raw(data, kMinSamples, &result.summary) ||
+             !stage1::check_scalars(data, &result.summary)) {
+    result.summary.reason = "paper_ls: " + result.summary.reason;
+  } else {
+    result = stage1::fit_rejecting_outliers(data, data.scalar_nT, options.outliers, kMinSamples,
+                                            [&](const IntrinsicData& d) { return fit(d, options); });
+  }
+  result.summary.wall_time_s = clock.seconds();
+  return result;
+}
+
+DesignConditioning design_conditioning(const IntrinsicData& data) {
+  if (data.raw_nT.size() < kMinSamples) return {kNaN, kNaN, kNaN};
+  const Eigen::VectorXd unused_rhs = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(data.raw_nT.size()));
+  const stage1::ScaledLeastSquares ls(stage1::ten_term_design(data.raw_nT), unused_rhs);
+  return {ls.raw_condition(), ls.condition(10), ls.condition(9)};
+}
+
+}  // namespace mgtcal::paper_ls

@@ -1,0 +1,60 @@
+#include "estimators/stage2/paper_lm.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "estimators/stage2/kabsch.hpp"
+#include "estimators/stage2/rotation_fit.hpp"
+
+namespace mgtcal::paper_lm {
+
+Objective17::Objective17(const InterSensorData& data)
+    : data_(data), weight_(std::sqrt(2.0 / static_cast<double>(data.B_sensor_nT.size()))) {}
+
+bool Objective17::jacobian(int block, const double* euler, double* r, double* J_row_major) const {
+  const Mat3 R = rotation_fit::euler_rotation(euler);
+  const Vec3 c = R * data_.B_sensor_nT[block];
+  Eigen::Map<Vec3> residual(r);
+  residual = weight_ * (c - data_.B_reference_nT[block]);
+  const Mat3 G = rotation_fit::euler_left_jacobian(Vec3(euler[0], euler[1], euler[2]));
+  Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> J(J_row_major);
+  for (int k = 0; k < 3; ++k) J.col(k) = weight_ * G.col(k).cross(c);
+  return true;
+}
+
+std::string Options::validate() const {
+  if (std::string problem = solver.validate(); !problem.empty()) return problem;
+  return rotation_fit::ProcrustesOptions{rank_tolerance, max_condition_number}.validate();
+}
+
+void Options::read(OptionReader& reader) {
+  reader.read(&solver);
+  reader.read("start_from_kabsch", &start_from_kabsch);
+  reader.read("rank_tolerance", &rank_tolerance);
+  reader.read("max_condition_number", &max_condition_number);
+}
+
+RotationResult estimate(const InterSensorData& data, const Options& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (const std::string problem = options.validate(); !problem.empty())
+    return rotation_fit::failure(Status::BadInput, problem);
+  if (const auto problem = kabsch::input_problem(data)) return rotation_fit::failure(*problem);
+  const Mat3 H = rotation_fit::cross_covariance(data.B_sensor_nT, data.B_reference_nT);
+  if (std::string problem = rotation_fit::rank_problem(H, options.rank_tolerance); !problem.empty())
+    return rotation_fit::failure(Status::Unobservable, problem);
+
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(3);
+  if (options.start_from_kabsch) x = rotation_fit::euler_vector(nearest_rotation(H));
+  const Objective17 objective(data);
+  RotationResult result;
+  result.summary = minimize(objective, options.solver, &x);
+  result.R = rotation_fit::euler_rotation(x.data());
+  SolveSummary& summary = result.summary;
+  if (summary.covariance)
+    summary.covariance = Eigen::MatrixXd(rotation_fit::rotation_vector_covariance(x, *summary.covariance));
+  rotation_fit::check_condition(options.max_condition_number, &summary);
+  summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace mgtcal::paper_lm

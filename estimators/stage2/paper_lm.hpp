@@ -1,0 +1,61 @@
+#pragma once
+// Stage 2, the paper's method (section 3.2): objective (17),
+//   F(alpha, beta, gamma) = 1/N sum_s ||R(alpha, beta, gamma) B_v^s - B_1^s||^2,
+// with R(a, b, g) = Rz(g) Ry(b) Rx(a) (eq. 15), minimised by Levenberg-Marquardt (eq. 19)
+// through the shared back-end, so that the same objective can also be handed to NLopt.
+// Start: zero angles (the paper's) or the closed-form Kabsch answer.
+//
+// Status: Unobservable when the readings span one direction only (checked before solving,
+// as for kabsch); the back-end's status otherwise, IllConditioned when the Jacobian's condition
+// number exceeds max_condition_number. Summary: cost = F (nT^2) at the solver's start and end;
+// covariance of the left rotation vector (rad^2), converted from the Euler angles' covariance.
+#include <string>
+
+#include "estimators/inputs.hpp"
+#include "estimators/options_reader.hpp"
+#include "estimators/result.hpp"
+#include "estimators/solver/least_squares.hpp"
+
+namespace mgtcal::paper_lm {
+
+/// Objective (17) as residual blocks: block s is sqrt(2/N) (R(e) B_v^s - B_1^s), so the
+/// back-end's cost 1/2 sum ||r_s||^2 equals F. Holds a reference to the data.
+class Objective17 {
+ public:
+  static constexpr int kBlockSize = 3;
+  static constexpr int kParameters = 3;  ///< alpha, beta, gamma (rad)
+  static constexpr bool kHasAnalyticJacobian = true;
+
+  explicit Objective17(const InterSensorData& data);
+  int num_blocks() const { return static_cast<int>(data_.B_sensor_nT.size()); }
+
+  template <class T>
+  bool operator()(int block, const T* euler, T* r) const {
+    const Eigen::Matrix<T, 3, 3> R = euler_zyx_matrix(euler[0], euler[1], euler[2]);
+    const Eigen::Matrix<T, 3, 1> e =
+        R * data_.B_sensor_nT[block].template cast<T>() - data_.B_reference_nT[block].template cast<T>();
+    for (int k = 0; k < 3; ++k) r[k] = T(weight_) * e[k];
+    return true;
+  }
+
+  /// dr/de_k = weight (G_k x R B_v) with G the Euler left Jacobian (rotation_fit.hpp).
+  bool jacobian(int block, const double* euler, double* r, double* J_row_major) const;
+
+ private:
+  const InterSensorData& data_;
+  double weight_;
+};
+
+struct Options {
+  SolverOptions solver;                ///< default: Ceres LM with automatic derivatives (the paper's LM)
+  bool start_from_kabsch = false;      ///< default false: start at zero angles, as the paper does
+  double rank_tolerance = 1e-10;       ///< default 1e-10: as kabsch::Options::rank_tolerance
+  double max_condition_number = 1e3;   ///< default 1e3: Jacobian condition above which the answer is IllConditioned
+  std::string validate() const;
+  void read(OptionReader& reader);
+};
+
+/// R = R_array_sensor[v]: sensor v's frame to the array (sensor 1) frame.
+RotationResult estimate(const InterSensorData& data, const Options& options = {});
+
+}  // namespace mgtcal::paper_lm

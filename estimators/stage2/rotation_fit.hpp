@@ -1,0 +1,90 @@
+#pragma once
+// Rotation fitting shared by the stage-2 and stage-3 estimators.
+//
+// Orthogonal Procrustes (Wahba's problem with unit weights):
+//   min over rotations R of  sum_i ||R a_i - b_i||^2,
+// solved by one SVD of the cross-covariance H = sum_i b_i a_i^T = U S V^T:
+//   R = U diag(1, 1, d) V^T,  d = det(U V^T)  (d = -1 would otherwise give a reflection),
+// which is nearest_rotation(H) of core/frames.hpp.
+// R is unique iff H has rank >= 2; with rank 1 (all a_i parallel) the rotation about that
+// direction is free.
+//
+// Uncertainty, first order: perturb on the left, R = exp([w]x) R_hat. The residual
+// r_i = R a_i - b_i has dr_i/dw = -[c_i]x with c_i = R_hat a_i, so the Gauss-Newton
+// information is
+//   J^T J = sum_i [c_i]x^T [c_i]x = sum_i (|c_i|^2 I - c_i c_i^T) = tr(A) I - A,  A = sum c_i c_i^T,
+// and with isotropic residual noise of variance sigma^2 per component (estimated as
+// RSS / (3N - 3)) the covariance of w is sigma^2 (J^T J)^-1. The eigenvalues of A are the
+// squared singular values of the stacked readings, so the condition number
+// sqrt(lambda_max / lambda_min) of J^T J is that of the data's directional spread.
+//
+// The LM estimators parametrise R by the paper's Euler angles, R(a, b, g) = Rz(g) Ry(b) Rx(a)
+// (eqs. 15 and 20). A change of the angles is a left rotation: dR = [G de]x R with
+// G = [Rz(g) Ry(b) e_x, Rz(g) e_y, e_z] (euler_left_jacobian), which converts both Jacobians
+// and covariances between the two parametrisations.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "estimators/result.hpp"
+
+namespace mgtcal::rotation_fit {
+
+/// H = sum_i target_i source_i^T.
+Mat3 cross_covariance(const std::vector<Vec3>& source, const std::vector<Vec3>& target);
+
+/// "" if H has rank >= 2 (second singular value above rank_tolerance times the first), else why not.
+std::string rank_problem(const Mat3& H, double rank_tolerance);
+
+/// J^T J of the residuals R a_i - b_i in the left rotation vector, given c_i = R a_i.
+Mat3 left_information(const std::vector<Vec3>& rotated_source);
+
+/// sqrt(lambda_max / lambda_min) of a symmetric positive semi-definite information matrix (inf if singular).
+double condition_of_information(const Mat3& information);
+
+/// Downgrades a Converged summary to IllConditioned, with the reason, when its condition
+/// number exceeds max_condition_number.
+void check_condition(double max_condition_number, SolveSummary* summary);
+
+/// Mean of ||R a_i - b_i||^2.
+double mean_squared_residual(const Mat3& R, const std::vector<Vec3>& source, const std::vector<Vec3>& target);
+
+struct ProcrustesOptions {
+  double rank_tolerance = 1e-10;       ///< relative second singular value of H below which R is unobservable
+  double max_condition_number = 1e3;   ///< above this (see condition_of_information) the answer is IllConditioned
+  std::string validate() const;        ///< names rank_tolerance or max_condition_number
+};
+
+/// The Procrustes rotation with its summary: cost = mean squared residual (initial at R = I,
+/// final at R_hat), iterations 0, the condition number and covariance described above.
+/// Inputs must be finite and of equal length >= 2 (the caller checks, with its own names).
+RotationResult procrustes_fit(const std::vector<Vec3>& source, const std::vector<Vec3>& target,
+                              const ProcrustesOptions& options);
+
+/// G(e) with dR = [G de]x R for R = euler_zyx_matrix(e(0), e(1), e(2)).
+Mat3 euler_left_jacobian(const Vec3& euler_rad);
+/// Euler angles (alpha, beta, gamma) of R as a vector, the inverse of euler_rotation.
+Vec3 euler_vector(const Mat3& R);
+Mat3 euler_rotation(const double* euler_rad);
+/// Covariance of the left rotation vector from the covariance of the Euler angles at e.
+Mat3 rotation_vector_covariance(const Vec3& euler_rad, const Mat3& euler_covariance);
+
+/// "" if every vector is finite, else "<name>[i] is not finite".
+std::string non_finite(const std::vector<Vec3>& values, const std::string& name);
+
+/// Why an input cannot be used, before any solving.
+struct InputProblem {
+  Status status;
+  std::string reason;
+};
+/// Paired readings: mismatched lengths (BadInput), fewer than min_pairs (TooFewSamples), a
+/// non-finite value (BadInput); nullopt if usable.
+std::optional<InputProblem> pair_problem(const std::vector<Vec3>& source, const std::string& source_name,
+                                         const std::vector<Vec3>& target, const std::string& target_name,
+                                         std::size_t min_pairs);
+
+/// A result that failed before solving: R = I (not an estimate), the status and reason.
+RotationResult failure(Status status, std::string reason);
+RotationResult failure(const InputProblem& problem);
+
+}  // namespace mgtcal::rotation_fit

@@ -1,0 +1,86 @@
+#include "estimators/stage3/wahba.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "estimators/stage2/rotation_fit.hpp"
+#include "estimators/stage3/dot_product.hpp"
+
+namespace mgtcal::wahba {
+
+FreeField::FreeField(std::vector<Mat3> C_nav_ins, std::vector<Vec3> B_array_nT)
+    : C_nav_ins_(std::move(C_nav_ins)),
+      B_array_nT_(std::move(B_array_nT)),
+      weight_(std::sqrt(2.0 / static_cast<double>(C_nav_ins_.size()))) {
+  double sum = 0.0;
+  for (const Vec3& B : B_array_nT_) sum += B.squaredNorm();
+  scale_nT_ = std::sqrt(sum / static_cast<double>(B_array_nT_.size()));
+}
+
+bool FreeField::jacobian(int block, const double* x, double* r, double* J_row_major) const {
+  const Mat3& C = C_nav_ins_[block];
+  const Vec3 c = rotation_fit::euler_rotation(x) * B_array_nT_[block];
+  Eigen::Map<Vec3> residual(r);
+  residual = weight_ * (C * c - scale_nT_ * Vec3(x[3], x[4], x[5]));
+  const Mat3 G = rotation_fit::euler_left_jacobian(Vec3(x[0], x[1], x[2]));
+  Eigen::Map<Eigen::Matrix<double, 3, 6, Eigen::RowMajor>> J(J_row_major);
+  for (int k = 0; k < 3; ++k) J.col(k) = weight_ * C * G.col(k).cross(c);
+  J.rightCols<3>() = -weight_ * scale_nT_ * Mat3::Identity();
+  return true;
+}
+
+std::string Options::validate() const {
+  if (std::string problem = solver.validate(); !problem.empty()) return problem;
+  if (!(max_condition_number >= 1.0)) return "max_condition_number must be at least 1";
+  return observability.validate();
+}
+
+void Options::read(OptionReader& reader) {
+  reader.read(&solver);
+  reader.read("start_from_dot_product", &start_from_dot_product);
+  reader.read("max_condition_number", &max_condition_number);
+  observability.read(reader);
+}
+
+RotationResult estimate(const InsData& data, const Options& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (const std::string problem = options.validate(); !problem.empty())
+    return rotation_fit::failure(Status::BadInput, problem);
+  if (const auto problem = observability::check(data, observability::Needs::TwoRotationAxes, 3, options.observability))
+    return rotation_fit::failure(*problem);
+
+  Mat3 R0 = Mat3::Identity();
+  std::string start_note = "start at R = I";
+  if (options.start_from_dot_product) {
+    dot_product::Options dot;
+    dot.observability = options.observability;
+    const RotationResult first = dot_product::estimate(data, dot);
+    if (first.summary.usable()) {
+      R0 = first.R;
+      start_note = "start at the dot-product answer";
+    } else {
+      start_note = "start at R = I (the dot product failed: " + first.summary.reason + ")";
+    }
+  }
+  const std::vector<Mat3> C = observability::ins_rotations(data);
+  const FreeField model(C, data.B_array_nT);
+  Vec3 B_n = Vec3::Zero();
+  for (std::size_t i = 0; i < C.size(); ++i) B_n += C[i] * R0 * data.B_array_nT[i];
+  B_n /= static_cast<double>(C.size());
+  Eigen::VectorXd x(6);
+  x << rotation_fit::euler_vector(R0), B_n / model.scale_nT();
+
+  RotationResult result;
+  result.summary = minimize(model, options.solver, &x);
+  result.R = rotation_fit::euler_rotation(x.data());
+  SolveSummary& summary = result.summary;
+  if (summary.covariance)
+    summary.covariance = Eigen::MatrixXd(
+        rotation_fit::rotation_vector_covariance(x.head<3>(), summary.covariance->topLeftCorner<3, 3>()));
+  summary.reason = start_note + "; " + summary.reason;
+  rotation_fit::check_condition(options.max_condition_number, &summary);
+  summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace mgtcal::wahba

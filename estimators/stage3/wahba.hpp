@@ -1,0 +1,73 @@
+#pragma once
+// Stage 3, Wahba's problem with the navigation-frame field unknown: R and B_n together,
+//   min over R, B_n of  1/m sum_i ||C_i R B_i - B_n||^2,
+// C_i = C_nav_ins(ins_i). For a given R the best B_n is the mean of C_i R B_i, so the objective
+// is the spread of the readings in the navigation frame: the quantity that the paper's
+// section 4.3 reports (std per axis in the common frame), minimised directly. Solved by LM over
+// (psi, theta, phi) of eq. (20) and B_n (6 parameters) through the shared back-end, from the
+// identity (misalignments are small) or from the dot-product answer.
+//
+// The gauge. A left perturbation R' = Q R, Q a rotation about the ins-frame axis q, gives
+// C_i R' B_i = (C_i Q C_i^T) B_nav, B_nav rotated about the nav axis C_i q. B_n absorbs it iff
+// C_i q is the same at every sample, i.e. q is the axis of every relative INS rotation: one
+// rotation axis leaves R free about it (Unobservable, checked before solving). Two non-parallel
+// axes fix R, and, unlike objective (34) and the dot product on turntable data, with no
+// 180-degree mirror: Rot(pi, q) with q across the sweep axes would turn B_nav about a nav axis
+// that moves with the table.
+//
+// Summary: cost in nT^2 at the solver's start and end; covariance of the left rotation vector
+// (rad^2), the marginal of R with B_n free.
+#include <string>
+#include <vector>
+
+#include "estimators/inputs.hpp"
+#include "estimators/options_reader.hpp"
+#include "estimators/result.hpp"
+#include "estimators/solver/least_squares.hpp"
+#include "estimators/stage3/observability.hpp"
+
+namespace mgtcal::wahba {
+
+/// Residual blocks sqrt(2/m) (C_i R(e) B_i - S x_n), parameters (psi, theta, phi, x_n = B_n / S),
+/// S the RMS norm of the readings, so the back-end's cost is the objective above.
+class FreeField {
+ public:
+  static constexpr int kBlockSize = 3;
+  static constexpr int kParameters = 6;
+  static constexpr bool kHasAnalyticJacobian = true;
+
+  FreeField(std::vector<Mat3> C_nav_ins, std::vector<Vec3> B_array_nT);
+  int num_blocks() const { return static_cast<int>(C_nav_ins_.size()); }
+  double scale_nT() const { return scale_nT_; }
+
+  template <class T>
+  bool operator()(int block, const T* x, T* r) const {
+    const Eigen::Matrix<T, 3, 3> R = euler_zyx_matrix(x[0], x[1], x[2]);
+    const Eigen::Matrix<T, 3, 1> e = C_nav_ins_[block].template cast<T>() * (R * B_array_nT_[block].template cast<T>());
+    for (int k = 0; k < 3; ++k) r[k] = T(weight_) * (e[k] - T(scale_nT_) * x[3 + k]);
+    return true;
+  }
+
+  /// dr/de_k = w C_i (G_k x R B_i), dr/dx_n = -w S I.
+  bool jacobian(int block, const double* x, double* r, double* J_row_major) const;
+
+ private:
+  std::vector<Mat3> C_nav_ins_;
+  std::vector<Vec3> B_array_nT_;
+  double weight_;
+  double scale_nT_;
+};
+
+struct Options {
+  SolverOptions solver;                   ///< default: Ceres LM with automatic derivatives
+  bool start_from_dot_product = false;    ///< default false: start at R = I; true: at the dot-product answer
+  double max_condition_number = 1e3;      ///< default 1e3: Jacobian condition above which the answer is IllConditioned
+  observability::Options observability;   ///< default: see observability.hpp
+  std::string validate() const;
+  void read(OptionReader& reader);
+};
+
+/// R = R_ins_array: B_ins = R B_array.
+RotationResult estimate(const InsData& data, const Options& options = {});
+
+}  // namespace mgtcal::wahba

@@ -1,0 +1,150 @@
+#include "sim/config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+namespace mgtcal::sim {
+
+namespace {
+
+// The anomaly of the default scenario and the validation sweep beside it.
+const Vec3 kAnomalyPosition_nav_m(30.0, 0.0, -1.0);
+const Vec3 kAnomalyMoment_nav_Am2(0.0, 20.0, -40.0);
+const Vec3 kAnomalySweepCenter_nav_m(30.0, 0.0, 1.5);
+
+// Below this distance from a dipole the field of a sensor would be dominated by the dipole's
+// near-field singularity; no experiment is meant to go there.
+constexpr double kMinDipoleClearance_m = 0.1;
+
+std::string check_range(const std::string& name, const Spread& s, double lo, double hi) {
+  std::string problem = s.validate();
+  if (!problem.empty()) return name + ": " + problem;
+  if (s.lowest() < lo || s.highest() > hi) {
+    return name + ": " + s.to_string() + " can draw values outside [" + std::to_string(lo) + ", " + std::to_string(hi) +
+           "]";
+  }
+  return {};
+}
+
+std::string check_range(const std::string& name, const SensorSpread& s, std::size_t sensors, double lo, double hi) {
+  std::string problem = s.validate(name, sensors);
+  if (!problem.empty()) return problem;
+  for (std::size_t v = 0; v < s.spreads.size(); ++v) {
+    problem = check_range(name + "[" + std::to_string(v) + "]", s.spreads[v], lo, hi);
+    if (!problem.empty()) return problem;
+  }
+  return {};
+}
+
+double array_radius_m(const ArrayGeometry& geometry) {
+  double r = 0.0;
+  for (const auto& p : geometry.position_array_m) r = std::max(r, p.norm());
+  return r;
+}
+
+std::string validate_dipoles(const SimConfig& c) {
+  const double reach_m = array_radius_m(c.geometry) + kMinDipoleClearance_m;
+  for (std::size_t k = 0; k < c.dipoles.size(); ++k) {
+    const Dipole& d = c.dipoles[k];
+    const std::string name = "dipoles[" + std::to_string(k) + "]";
+    if (!d.position_nav_m.allFinite() || !d.moment_nav_Am2.allFinite()) return name + " is not finite";
+    for (const auto& e : c.experiments) {
+      if ((d.position_nav_m - e.center_nav_m).norm() < reach_m) {
+        return name + " is within reach of the sensors of experiment '" + e.name + "' (closer than " +
+               std::to_string(reach_m) + " m to its center)";
+      }
+    }
+    if (c.scalar.enabled && (d.position_nav_m - c.scalar.position_nav_m).norm() < kMinDipoleClearance_m) {
+      return name + " is at the scalar reference's position";
+    }
+  }
+  return {};
+}
+
+std::string validate_experiments(const std::vector<ExperimentPlan>& experiments) {
+  if (experiments.empty()) return "experiments is empty";
+  std::set<std::string> names;
+  for (const auto& e : experiments) {
+    const std::string problem = e.validate();
+    if (!problem.empty()) return problem;
+    if (!names.insert(e.name).second) return "experiment name '" + e.name + "' is used twice";
+  }
+  return {};
+}
+
+std::string validate_errors(const SimConfig& c) {
+  const std::size_t n = c.geometry.sensor_count();
+  const auto& f = c.fluxgates;
+  // Angles beyond these are not "small errors" any more and break the stage models.
+  std::string problem = check_range("fluxgates.non_orthogonality_deg", f.non_orthogonality_deg, n, -10.0, 10.0);
+  if (problem.empty()) problem = check_range("fluxgates.scale_error", f.scale_error, n, -0.5, 0.5);
+  if (problem.empty()) problem = check_range("fluxgates.offset_nT", f.offset_nT, n, -1e6, 1e6);
+  if (problem.empty()) problem = check_range("fluxgates.noise_nT", f.noise_nT, n, 0.0, 1e6);
+  if (problem.empty()) problem = check_range("fluxgates.misalignment_deg", f.misalignment_deg, n, -180.0, 180.0);
+  if (problem.empty() && !(f.outlier_probability >= 0.0 && f.outlier_probability <= 1.0)) {
+    problem = "fluxgates.outlier_probability must be in [0, 1]";
+  }
+  if (problem.empty()) problem = check_range("fluxgates.outlier_nT", f.outlier_nT, 0.0, 1e7);
+  if (problem.empty()) problem = check_range("ins.misalignment_deg", c.ins.misalignment_deg, -180.0, 180.0);
+  if (problem.empty()) problem = check_range("ins.roll_noise_deg", c.ins.roll_noise_deg, 0.0, 90.0);
+  if (problem.empty()) problem = check_range("ins.pitch_noise_deg", c.ins.pitch_noise_deg, 0.0, 90.0);
+  if (problem.empty()) problem = check_range("ins.yaw_noise_deg", c.ins.yaw_noise_deg, 0.0, 90.0);
+  if (problem.empty()) problem = check_range("scalar.noise_nT", c.scalar.noise_nT, 0.0, 1e6);
+  return problem;
+}
+
+}  // namespace
+
+std::string SimConfig::validate() const {
+  std::string problem = site.validate();
+  if (!problem.empty()) return problem;
+  if (!std::isfinite(decimal_year)) return "decimal_year is not finite";
+  if (explicit_B_nav_nT && !explicit_B_nav_nT->allFinite()) return "explicit_B_nav_nT is not finite";
+  if (!explicit_B_nav_nT && model.empty()) return "model is empty and no explicit_B_nav_nT is given";
+  problem = time_variation.validate();
+  if (!problem.empty()) return problem;
+  if (geometry.sensor_count() == 0) return "geometry has no sensors";
+  for (const auto& p : geometry.position_array_m) {
+    if (!p.allFinite()) return "geometry has a non-finite sensor position";
+  }
+  problem = validate_errors(*this);
+  if (!problem.empty()) return problem;
+  if (!scalar.position_nav_m.allFinite()) return "scalar.position_nav_m is not finite";
+  problem = validate_experiments(experiments);
+  if (!problem.empty()) return problem;
+  if (!(std::isfinite(seconds_between_experiments) && seconds_between_experiments >= 0)) {
+    return "seconds_between_experiments must be >= 0";
+  }
+  return validate_dipoles(*this);
+}
+
+TimeVariation SimConfig::default_time_variation() {
+  TimeVariation t;
+  t.drift_nT_per_h = Vec3(0.5, -0.8, 1.0);
+  t.diurnal_amplitude_nT = Vec3(10.0, 20.0, 12.0);
+  t.diurnal_phase_deg = Vec3(30.0, -60.0, 120.0);
+  return t;
+}
+
+Dipole SimConfig::default_anomaly() { return Dipole{kAnomalyPosition_nav_m, kAnomalyMoment_nav_Am2}; }
+
+std::vector<ExperimentPlan> SimConfig::paper_experiments() {
+  ExperimentPlan random;
+  random.kind = ExperimentKind::Validation;
+  random.name = "validation_random";
+  random.poses = RandomAttitudePlan{36};
+
+  ExperimentPlan anomaly;
+  anomaly.kind = ExperimentKind::Validation;
+  anomaly.name = "validation_anomaly";
+  SweepPlan sweeps;
+  sweeps.axes = {ArrayAxis::Z, ArrayAxis::X};
+  sweeps.step_deg = 30.0;
+  anomaly.poses = sweeps;
+  anomaly.center_nav_m = kAnomalySweepCenter_nav_m;
+
+  return {paper_intrinsic_plan(), paper_inter_sensor_plan(), paper_ins_alignment_plan(), random, anomaly};
+}
+
+}  // namespace mgtcal::sim

@@ -1,0 +1,163 @@
+#include "sim/generator.hpp"
+
+#include <Eigen/LU>
+#include <sstream>
+#include <stdexcept>
+
+namespace mgtcal::sim {
+
+namespace {
+
+constexpr std::uint32_t kTruthSubstream = 0;
+
+std::uint32_t experiment_substream(std::size_t index) { return static_cast<std::uint32_t>(1 + index); }
+// Outliers draw from their own substreams, so that enabling them changes no other draw.
+std::uint32_t outlier_substream(std::size_t index) { return static_cast<std::uint32_t>(0x80000000u + index); }
+
+/// The extra error of one reading: with probability outlier_probability, outlier_nT in a random
+/// direction, else zero. Always consumes the same words.
+Vec3 draw_outlier(const FluxgateErrorSpec& f, RandomStream& rng) {
+  const bool outlier = rng.uniform01() <= f.outlier_probability;  // uniform01 is in (0, 1]
+  const Vec3 direction = rng.unit_vector();
+  const double size_nT = f.outlier_nT.draw(rng);
+  return outlier ? Vec3(size_nT * direction) : Vec3::Zero();
+}
+
+MagneticEnvironment make_environment(const SimConfig& c) {
+  const std::string problem = c.validate();
+  if (!problem.empty()) throw std::invalid_argument("simulation config: " + problem);
+  BackgroundField background =
+      c.explicit_B_nav_nT
+          ? BackgroundField(*c.explicit_B_nav_nT, c.time_variation)
+          : BackgroundField::from_model(GeomagneticModel(c.model), c.site, c.decimal_year, c.time_variation);
+  return MagneticEnvironment(std::move(background), c.dipoles);
+}
+
+IntrinsicErrors draw_intrinsic(const FluxgateErrorSpec& f, std::size_t v, RandomStream& rng) {
+  IntrinsicErrors e;
+  e.alpha_rad = deg_to_rad(f.non_orthogonality_deg[v].draw(rng));
+  e.beta_rad = deg_to_rad(f.non_orthogonality_deg[v].draw(rng));
+  e.gamma_rad = deg_to_rad(f.non_orthogonality_deg[v].draw(rng));
+  for (int i = 0; i < 3; ++i) e.scale(i) = 1.0 + f.scale_error[v].draw(rng);
+  for (int i = 0; i < 3; ++i) e.offset_nT(i) = f.offset_nT[v].draw(rng);
+  return e;
+}
+
+}  // namespace
+
+Calibration TrialErrors::calibration() const {
+  Calibration c;
+  for (const auto& e : intrinsic) c.intrinsic.push_back(to_params(e));
+  c.R_array_sensor = R_array_sensor;
+  c.R_ins_array = R_ins_array;
+  return c;
+}
+
+TrialGenerator::TrialGenerator(SimConfig config)
+    : config_(std::move(config)), environment_(make_environment(config_)) {}
+
+TrialErrors TrialGenerator::draw_errors(const StreamId& id) const {
+  RandomStream rng(id, kTruthSubstream);
+  const FluxgateErrorSpec& f = config_.fluxgates;
+  TrialErrors t;
+  for (std::size_t v = 0; v < config_.geometry.sensor_count(); ++v) {
+    t.intrinsic.push_back(draw_intrinsic(f, v, rng));
+    t.fluxgate_noise_nT.push_back(f.noise_nT[v].draw(rng));
+    // Sensor 1 defines the array frame.
+    t.R_array_sensor.push_back(v == 0 ? Mat3::Identity() : draw_small_rotation(f.misalignment_deg[v], rng));
+  }
+  t.R_ins_array = draw_small_rotation(config_.ins.misalignment_deg, rng);
+  t.attitude_noise_deg.roll_deg = config_.ins.roll_noise_deg.draw(rng);
+  t.attitude_noise_deg.pitch_deg = config_.ins.pitch_noise_deg.draw(rng);
+  t.attitude_noise_deg.yaw_deg = config_.ins.yaw_noise_deg.draw(rng);
+  t.scalar_noise_nT = config_.scalar.noise_nT.draw(rng);
+  return t;
+}
+
+Dataset TrialGenerator::generate(const StreamId& id) const { return simulate(draw_errors(id), id); }
+
+Dataset TrialGenerator::simulate(const TrialErrors& errors, const StreamId& id) const {
+  const std::size_t n = config_.geometry.sensor_count();
+  if (errors.intrinsic.size() != n || errors.R_array_sensor.size() != n || errors.fluxgate_noise_nT.size() != n) {
+    throw std::invalid_argument("TrialErrors has a sensor count different from the geometry's " + std::to_string(n));
+  }
+  Dataset dataset;
+  dataset.geometry = config_.geometry;
+  double start_s = 0.0;
+  for (std::size_t i = 0; i < config_.experiments.size(); ++i) {
+    dataset.experiments.push_back(simulate_experiment(i, errors, id, start_s));
+    const ExperimentPlan& plan = config_.experiments[i];
+    start_s += static_cast<double>(plan.pose_count()) * plan.seconds_per_pose + config_.seconds_between_experiments;
+  }
+  Truth truth;
+  truth.intrinsic_errors = errors.intrinsic;
+  truth.calibration = errors.calibration();
+  truth.B_nav_background_nT = environment_.background().at(0.0);
+  std::ostringstream description;
+  description << environment_.background().description() << "; seed " << id.seed << ", stream " << id.stream
+              << ", trial " << id.trial;
+  truth.description = description.str();
+  dataset.truth = std::move(truth);
+  return dataset;
+}
+
+Experiment TrialGenerator::simulate_experiment(std::size_t index, const TrialErrors& errors, const StreamId& id,
+                                               double start_s) const {
+  const ExperimentPlan& plan = config_.experiments[index];
+  const std::size_t n = config_.geometry.sensor_count();
+  RandomStream rng(id, experiment_substream(index));
+  RandomStream outlier_rng(id, outlier_substream(index));
+  const std::vector<Pose> poses = realize_poses(plan.poses, errors.R_ins_array, rng);
+
+  // The parts of the measurement model that do not change from pose to pose. K T = Q^-1 is
+  // IntrinsicParams::distort's matrix, inverted once per sensor instead of once per reading.
+  std::vector<Mat3> KT(n), R_sensor_ins(n);
+  std::vector<Vec3> position_ins_m(n);
+  for (std::size_t v = 0; v < n; ++v) {
+    KT[v] = to_params(errors.intrinsic[v]).Q.inverse();
+    R_sensor_ins[v] = (errors.R_ins_array * errors.R_array_sensor[v]).transpose();
+    position_ins_m[v] = errors.R_ins_array * config_.geometry.position_array_m[v];
+  }
+  const Vec3 scalar_anomaly_nT = environment_.anomaly_field_nT(config_.scalar.position_nav_m);
+  const InsAttitudeDeg& attitude_sd = errors.attitude_noise_deg;
+  // Per pose: 3 per sensor, 3 attitude angles, 1 scalar; drawn even when a level is zero so
+  // that the noise of one instrument does not depend on another's level.
+  std::vector<double> z(3 * n + 4);
+
+  Experiment experiment;
+  experiment.kind = plan.kind;
+  experiment.name = plan.name;
+  experiment.samples.reserve(poses.size());
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    Sample s;
+    s.time_s = start_s + static_cast<double>(k) * plan.seconds_per_pose;
+    s.sweep = poses[k].sweep;
+    // The reported true attitude defines the pose, so data and truth agree exactly even where
+    // the angles are ill-conditioned (pitch near 90 deg).
+    const InsAttitudeDeg true_deg = attitude_from_C_nav_ins(poses[k].C_nav_ins);
+    const Mat3 C_ins_nav = C_nav_ins_from_attitude(true_deg).transpose();
+    rng.fill_normal(z.data(), z.size());
+    s.true_deg = true_deg;
+    s.ins_deg.roll_deg = true_deg.roll_deg + attitude_sd.roll_deg * z[3 * n];
+    s.ins_deg.pitch_deg = true_deg.pitch_deg + attitude_sd.pitch_deg * z[3 * n + 1];
+    s.ins_deg.yaw_deg = true_deg.yaw_deg + attitude_sd.yaw_deg * z[3 * n + 2];
+
+    const Vec3 B_background_nT = environment_.background().at(s.time_s);
+    s.raw_nT.resize(n);
+    for (std::size_t v = 0; v < n; ++v) {
+      const Vec3 p_nav_m = plan.center_nav_m + C_ins_nav.transpose() * position_ins_m[v];
+      const Vec3 B_nav_nT = B_background_nT + environment_.anomaly_field_nT(p_nav_m);
+      const Vec3 B_sensor_nT = R_sensor_ins[v] * (C_ins_nav * B_nav_nT);
+      const Vec3 noise_nT = errors.fluxgate_noise_nT[v] * Vec3(z[3 * v], z[3 * v + 1], z[3 * v + 2]);
+      s.raw_nT[v] = KT[v] * B_sensor_nT + errors.intrinsic[v].offset_nT + noise_nT +
+                    draw_outlier(config_.fluxgates, outlier_rng);
+    }
+    s.scalar_nT = config_.scalar.enabled
+                      ? (B_background_nT + scalar_anomaly_nT).norm() + errors.scalar_noise_nT * z[3 * n + 3]
+                      : kNaN;
+    experiment.samples.push_back(std::move(s));
+  }
+  return experiment;
+}
+
+}  // namespace mgtcal::sim

@@ -1,0 +1,87 @@
+#pragma once
+// A tiny generator of stage-1 data for the tests (independent of the sim library):
+// raw_i = to_params(e).distort(R_i^T B) + fluxgate noise, scalar_i = |B| + scalar noise,
+// R_i the sensor's attitude in a fixed field B (nav frame).
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "core/intrinsic.hpp"
+#include "estimators/inputs.hpp"
+
+namespace mgtcal::stage1_test {
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+/// A field of about 50000 nT (mid-latitude), nav frame.
+inline Vec3 field_nT() { return Vec3(1500.0, 28000.0, -41000.0); }
+
+/// A fluxgate with errors of the size the paper reports (about 1% scale, 1 degree, 100 nT).
+inline IntrinsicErrors typical_errors() {
+  IntrinsicErrors e;
+  e.alpha_rad = deg_to_rad(0.8);
+  e.beta_rad = deg_to_rad(-1.1);
+  e.gamma_rad = deg_to_rad(0.6);
+  e.scale = Vec3(1.012, 0.987, 1.021);
+  e.offset_nT = Vec3(120.0, -85.0, 47.0);
+  return e;
+}
+
+/// The paper's plan (section 4.1): `steps` rotations of step_deg about each of the first `axes`
+/// sensor axes (x, y, z); 3 axes x 12 x 30 degrees = 36 poses.
+inline std::vector<Mat3> paper_plan(int axes = 3, int steps = 12, double step_deg = 30.0) {
+  std::vector<Mat3> R;
+  for (int axis = 0; axis < axes; ++axis) {
+    for (int k = 0; k < steps; ++k) {
+      const double a = deg_to_rad(step_deg * k);
+      R.push_back(axis == 0 ? Rx(a) : axis == 1 ? Ry(a) : Rz(a));
+    }
+  }
+  return R;
+}
+
+/// Attitudes uniform on SO(3) (normalised Gaussian quaternions).
+inline std::vector<Mat3> random_attitudes(int n, std::mt19937_64& rng) {
+  std::normal_distribution<double> normal;
+  std::vector<Mat3> R;
+  for (int i = 0; i < n; ++i) {
+    Eigen::Quaterniond q(normal(rng), normal(rng), normal(rng), normal(rng));
+    R.push_back(q.normalized().toRotationMatrix());
+  }
+  return R;
+}
+
+struct Noise {
+  double fluxgate_nT = 0.0;  ///< per axis, Gaussian
+  double scalar_nT = 0.0;
+};
+
+/// Data at the attitudes R (sensor to nav) in the field B_nav; field_scale[i], if given, scales
+/// the field at pose i (a field of varying magnitude, as on an orbit).
+inline IntrinsicData generate(const IntrinsicErrors& e, const std::vector<Mat3>& R, const Noise& noise,
+                              std::mt19937_64& rng, const Vec3& B_nav_nT = field_nT(),
+                              const std::vector<double>& field_scale = {}) {
+  std::normal_distribution<double> normal;
+  const IntrinsicParams p = to_params(e);
+  IntrinsicData data;
+  for (std::size_t i = 0; i < R.size(); ++i) {
+    const Vec3 B = B_nav_nT * (field_scale.empty() ? 1.0 : field_scale[i]);
+    const Vec3 n(normal(rng), normal(rng), normal(rng));
+    data.raw_nT.push_back(p.distort(R[i].transpose() * B) + noise.fluxgate_nT * n);
+    data.scalar_nT.push_back(B.norm() + noise.scalar_nT * normal(rng));
+  }
+  return data;
+}
+
+/// |Q - Q_true| / |Q_true| (Frobenius).
+inline double relative_Q_error(const IntrinsicParams& estimate, const IntrinsicParams& truth) {
+  return (estimate.Q - truth.Q).norm() / truth.Q.norm();
+}
+
+/// |h - h_true| / |h_true|.
+inline double relative_h_error(const IntrinsicParams& estimate, const IntrinsicParams& truth) {
+  return (estimate.h_nT - truth.h_nT).norm() / truth.h_nT.norm();
+}
+
+}  // namespace mgtcal::stage1_test

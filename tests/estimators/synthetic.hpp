@@ -1,0 +1,173 @@
+#pragma once
+// Synthetic stage-2 and stage-3 data from a known truth, for the estimator tests (independent of
+// the sim library on purpose: the tests check the estimators against the model in its plainest
+// form, B_array_i = C_nav_array_i^T B_nav with C_nav_array_i = C_nav_ins_i R_ins_array).
+//
+// Poses follow the turntable of sim/plans.hpp: the table axis is nav up, a sweep about array
+// axis a mounts the array with a up (M_z = I, M_x = Ry(-90 deg), M_y = Rx(+90 deg)) and turns it
+// through 360 deg. Stage-3 tests use the x and z sweeps only: with y up the INS pitch is 90 deg,
+// the gimbal lock of C_nav_ins = Rz Rx Ry.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/frames.hpp"
+#include "estimators/inputs.hpp"
+#include "estimators/solver/least_squares.hpp"
+
+namespace mgtcal::synthetic {
+
+constexpr double kEpsilon = std::numeric_limits<double>::epsilon();
+
+/// A northern mid-latitude field, ENU: 28000 nT north, 40000 nT down.
+inline Vec3 field_nav_nT() { return Vec3(0.0, 28000.0, -40000.0); }
+
+inline Mat3 rotation_deg(double x_deg, double y_deg, double z_deg) {
+  return so3_exp(Vec3(deg_to_rad(x_deg), deg_to_rad(y_deg), deg_to_rad(z_deg)));
+}
+/// Stage-3 truth: a few degrees.
+inline Mat3 true_R_ins_array() { return rotation_deg(2.0, -3.0, 1.5); }
+/// Stage-2 truth: about half a degree.
+inline Mat3 true_R_array_sensor() { return rotation_deg(0.4, -0.3, 0.5); }
+
+struct Pose {
+  Mat3 C_nav_array;
+  int sweep = 0;
+};
+
+inline Mat3 mounting(char axis) {
+  switch (axis) {
+    case 'x': return Ry(deg_to_rad(-90.0));
+    case 'y': return Rx(deg_to_rad(90.0));
+    default: return Mat3::Identity();
+  }
+}
+
+/// One 360-degree sweep per character of `axes` ("zx", "xyz"), table step step_deg.
+inline std::vector<Pose> sweeps(const std::string& axes, double step_deg) {
+  std::vector<Pose> poses;
+  for (std::size_t k = 0; k < axes.size(); ++k) {
+    for (double angle = 0.0; angle < 360.0 - 1e-9; angle += step_deg)
+      poses.push_back({Rz(deg_to_rad(angle)) * mounting(axes[k]), static_cast<int>(k)});
+  }
+  return poses;
+}
+
+/// Haar-random attitudes (from normalised Gaussian quaternions), each its own sweep index -1.
+inline std::vector<Pose> random_poses(std::size_t count, std::mt19937_64& rng) {
+  std::normal_distribution<double> normal;
+  std::vector<Pose> poses;
+  while (poses.size() < count) {
+    const Eigen::Quaterniond q(normal(rng), normal(rng), normal(rng), normal(rng));
+    const Mat3 C = q.normalized().toRotationMatrix();
+    if (std::abs(attitude_from_C_nav_ins(C).pitch_deg) < 70.0) poses.push_back({C, -1});
+  }
+  return poses;
+}
+
+inline Vec3 gaussian(double sigma, std::mt19937_64& rng) {
+  std::normal_distribution<double> normal(0.0, sigma);
+  return Vec3(normal(rng), normal(rng), normal(rng));
+}
+
+/// Sensor 1 and sensor v see the same field: B_1 = C^T B_nav, B_v = R_array_sensor^T B_1, each
+/// with independent Gaussian noise of noise_nT per component.
+inline InterSensorData inter_sensor(const std::vector<Pose>& poses, const Mat3& R_array_sensor, double noise_nT,
+                                    std::mt19937_64& rng) {
+  InterSensorData data;
+  for (const Pose& p : poses) {
+    const Vec3 B_1 = p.C_nav_array.transpose() * field_nav_nT();
+    data.B_reference_nT.push_back(B_1 + gaussian(noise_nT, rng));
+    data.B_sensor_nT.push_back(R_array_sensor.transpose() * B_1 + gaussian(noise_nT, rng));
+  }
+  return data;
+}
+
+/// B_array_i = C_nav_array_i^T B_nav + noise; the INS reports C_nav_ins_i = C_nav_array_i R^T,
+/// each angle with Gaussian noise of attitude_noise_deg. B_nav_nT is filled when with_field.
+inline InsData ins(const std::vector<Pose>& poses, const Mat3& R_ins_array, double noise_nT, double attitude_noise_deg,
+                   std::mt19937_64& rng, bool with_field = false, const Vec3& B_nav_nT = field_nav_nT()) {
+  std::normal_distribution<double> attitude_noise(0.0, attitude_noise_deg);
+  InsData data;
+  for (const Pose& p : poses) {
+    InsAttitudeDeg a = attitude_from_C_nav_ins(p.C_nav_array * R_ins_array.transpose());
+    if (attitude_noise_deg > 0.0) {
+      a.roll_deg += attitude_noise(rng);
+      a.pitch_deg += attitude_noise(rng);
+      a.yaw_deg += attitude_noise(rng);
+    }
+    data.ins_deg.push_back(a);
+    data.B_array_nT.push_back(p.C_nav_array.transpose() * B_nav_nT + gaussian(noise_nT, rng));
+    data.sweep.push_back(p.sweep);
+  }
+  if (with_field) data.B_nav_nT = B_nav_nT;
+  return data;
+}
+
+inline std::vector<std::size_t> permutation(std::size_t n, std::uint64_t seed) {
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::mt19937_64 rng(seed);
+  std::shuffle(order.begin(), order.end(), rng);
+  return order;
+}
+
+template <class T>
+std::vector<T> permuted(const std::vector<T>& values, const std::vector<std::size_t>& order) {
+  std::vector<T> out;
+  for (std::size_t i : order) out.push_back(values[i]);
+  return out;
+}
+
+inline InterSensorData shuffled(const InterSensorData& d, std::uint64_t seed) {
+  const auto order = permutation(d.B_sensor_nT.size(), seed);
+  return {permuted(d.B_reference_nT, order), permuted(d.B_sensor_nT, order)};
+}
+
+inline InsData shuffled(const InsData& d, std::uint64_t seed) {
+  const auto order = permutation(d.B_array_nT.size(), seed);
+  InsData out = d;
+  out.B_array_nT = permuted(d.B_array_nT, order);
+  out.ins_deg = permuted(d.ins_deg, order);
+  out.sweep = permuted(d.sweep, order);
+  return out;
+}
+
+inline double angle_between(const Mat3& A, const Mat3& B) { return rotation_angle_rad(A * B.transpose()); }
+
+/// Checks a model's analytic Jacobian against central differences and against Ceres' automatic
+/// derivatives at x. Central differences with step h have truncation error ~ h^2 |f'''| / 6 and
+/// round-off ~ eps |f| / h; h = eps^(1/3) (scaled) balances them at ~ eps^(2/3) relative.
+template <class Model>
+void expect_jacobians_agree(const Model& model, const Eigen::VectorXd& x) {
+  SolverOptions analytic_options;
+  analytic_options.backend = Backend::CeresAnalytic;
+  const Linearization analytic = linearize(model, x, analytic_options);
+  const Linearization automatic = linearize(model, x);
+  ASSERT_TRUE(analytic.finite);
+  ASSERT_TRUE(automatic.finite);
+  const double J_scale = automatic.jacobian.cwiseAbs().maxCoeff();
+  EXPECT_LE((analytic.jacobian - automatic.jacobian).cwiseAbs().maxCoeff(), 1e3 * kEpsilon * J_scale);
+  EXPECT_LE((analytic.residuals - automatic.residuals).cwiseAbs().maxCoeff(),
+            1e3 * kEpsilon * automatic.residuals.cwiseAbs().maxCoeff());
+
+  const double h_relative = std::cbrt(kEpsilon);
+  Eigen::MatrixXd numeric(analytic.jacobian.rows(), x.size());
+  for (Eigen::Index k = 0; k < x.size(); ++k) {
+    const double h = h_relative * std::max(1.0, std::abs(x(k)));
+    Eigen::VectorXd plus = x, minus = x;
+    plus(k) += h;
+    minus(k) -= h;
+    numeric.col(k) = (linearize(model, plus).residuals - linearize(model, minus).residuals) / (2.0 * h);
+  }
+  const double residual_scale = std::max(automatic.residuals.cwiseAbs().maxCoeff(), J_scale);
+  EXPECT_LE((analytic.jacobian - numeric).cwiseAbs().maxCoeff(), 1e2 * std::pow(kEpsilon, 2.0 / 3.0) * residual_scale);
+}
+
+}  // namespace mgtcal::synthetic

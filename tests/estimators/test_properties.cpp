@@ -1,0 +1,285 @@
+// The generic property harness, run over every estimator in the registry (Sophus style):
+//   1. noiseless, well-conditioned data recovers the truth;
+//   2. shuffling the samples changes nothing;
+//   3. data that is already calibrated calibrates to the identity;
+//   4. on the paper's own plans, an estimator either recovers the truth or says why it cannot:
+//      a usable status with a wrong answer is the one outcome that is never acceptable.
+// Data come from the simulator with every noise, drift and anomaly switched off, so the field
+// is the same at every sensor and pose and the measurement model holds exactly.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <string>
+
+#include "estimators/inputs.hpp"
+#include "estimators/registry.hpp"
+#include "sim/generator.hpp"
+
+namespace mgtcal {
+namespace {
+
+// The bar for exact recovery: angles and relative errors below 1e-8. The estimators'
+// own round-off is about condition number x epsilon; 1e-8 leaves room for condition numbers up
+// to ~1e7, far above those of the well-conditioned designs used here (checked in the tests of
+// each stage).
+constexpr double kExact = 1e-8;
+// Shuffling reorders sums, which changes results by round-off only.
+constexpr double kRoundOff = 1e-10;
+
+sim::SimConfig noiseless_config(sim::PoseSource intrinsic_poses, sim::PoseSource inter_poses,
+                                sim::PoseSource ins_poses) {
+  sim::SimConfig c;
+  c.time_variation = sim::TimeVariation{};
+  c.dipoles.clear();
+  c.fluxgates.noise_nT = sim::Spread::fixed(0.0);
+  c.ins.roll_noise_deg = c.ins.pitch_noise_deg = c.ins.yaw_noise_deg = sim::Spread::fixed(0.0);
+  c.scalar.noise_nT = sim::Spread::fixed(0.0);
+  c.experiments = {sim::paper_intrinsic_plan(), sim::paper_inter_sensor_plan(), sim::paper_ins_alignment_plan()};
+  c.experiments[0].poses = std::move(intrinsic_poses);
+  c.experiments[1].poses = std::move(inter_poses);
+  c.experiments[2].poses = std::move(ins_poses);
+  return c;
+}
+
+/// Random attitudes for stages 1 and 2 (the best-conditioned designs); the paper's two
+/// sweeps for stage 3, whose methods need sweeps.
+sim::SimConfig well_conditioned() {
+  return noiseless_config(sim::RandomAttitudePlan{60}, sim::RandomAttitudePlan{60}, sim::paper_ins_alignment_plan().poses);
+}
+
+sim::SimConfig paper_plans() {
+  return noiseless_config(sim::paper_intrinsic_plan().poses, sim::paper_inter_sensor_plan().poses,
+                          sim::paper_ins_alignment_plan().poses);
+}
+
+Dataset trial(const sim::SimConfig& config, std::uint64_t k) {
+  return sim::TrialGenerator(config).generate(sim::StreamId{2025, 0, k});
+}
+
+const Experiment& experiment(const Dataset& d, ExperimentKind kind) {
+  const Experiment* e = d.find(kind);
+  EXPECT_NE(e, nullptr);
+  return *e;
+}
+
+Experiment shuffled(Experiment e) {
+  std::mt19937 rng(11);
+  std::shuffle(e.samples.begin(), e.samples.end(), rng);
+  return e;
+}
+
+double relative_error(const Mat3& estimate, const Mat3& truth) { return (estimate - truth).norm() / truth.norm(); }
+double relative_error(const Vec3& estimate, const Vec3& truth, double scale) { return (estimate - truth).norm() / scale; }
+
+Calibration intrinsic_only(const Calibration& c) {
+  Calibration out = Calibration::identity(c.sensor_count());
+  out.intrinsic = c.intrinsic;
+  return out;
+}
+
+/// The sensor-to-array map M_v = R_array_sensor[v] Q_v of an outcome (integrated replaces Q).
+Mat3 sensor_to_array(const InterSensorOutcome& r, const IntrinsicParams& upstream) {
+  const Mat3 Q = r.replaces_intrinsic ? r.replaces_intrinsic->Q : upstream.Q;
+  return r.R_array_sensor * Q;
+}
+
+// ---- stage 1 ----------------------------------------------------------------------------
+
+class IntrinsicLaws : public ::testing::TestWithParam<std::string> {
+ protected:
+  IntrinsicEstimator estimator = make_intrinsic_estimator(GetParam());
+};
+
+TEST_P(IntrinsicLaws, NoiselessDataRecoversTheTruth) {
+  for (std::uint64_t k = 0; k < 3; ++k) {
+    const Dataset d = trial(well_conditioned(), k);
+    const Experiment& e = experiment(d, ExperimentKind::Intrinsic);
+    for (std::size_t v = 0; v < d.geometry.sensor_count(); ++v) {
+      const IntrinsicResult r = estimator.estimate(intrinsic_data(e, v));
+      const IntrinsicParams& truth = d.truth->calibration.intrinsic[v];
+      ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
+      EXPECT_LT(relative_error(r.params.Q, truth.Q), kExact) << "sensor " << v + 1;
+      EXPECT_LT(relative_error(r.params.h_nT, truth.h_nT, d.truth->B_nav_background_nT.norm()), kExact);
+    }
+  }
+}
+
+TEST_P(IntrinsicLaws, ShuffledSamplesGiveTheSameAnswer) {
+  const Dataset d = trial(well_conditioned(), 4);
+  const Experiment& e = experiment(d, ExperimentKind::Intrinsic);
+  const IntrinsicResult a = estimator.estimate(intrinsic_data(e, 2));
+  const IntrinsicResult b = estimator.estimate(intrinsic_data(shuffled(e), 2));
+  ASSERT_TRUE(a.summary.usable() && b.summary.usable());
+  EXPECT_LT(relative_error(b.params.Q, a.params.Q), kRoundOff);
+  EXPECT_LT(relative_error(b.params.h_nT, a.params.h_nT, d.truth->B_nav_background_nT.norm()), kRoundOff);
+}
+
+TEST_P(IntrinsicLaws, CalibratedDataCalibratesToIdentity) {
+  Dataset d = trial(well_conditioned(), 5);
+  Experiment e = experiment(d, ExperimentKind::Intrinsic);
+  for (Sample& s : e.samples) s.raw_nT[1] = d.truth->calibration.intrinsic[1].apply(s.raw_nT[1]);
+  const IntrinsicResult r = estimator.estimate(intrinsic_data(e, 1));
+  ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
+  EXPECT_LT(relative_error(r.params.Q, Mat3::Identity()), kExact);
+  EXPECT_LT(r.params.h_nT.norm() / d.truth->B_nav_background_nT.norm(), kExact);
+}
+
+TEST_P(IntrinsicLaws, OnThePaperPlanRecoversOrSaysWhyNot) {
+  const Dataset d = trial(paper_plans(), 6);
+  const Experiment& e = experiment(d, ExperimentKind::Intrinsic);
+  for (std::size_t v = 0; v < d.geometry.sensor_count(); ++v) {
+    const IntrinsicResult r = estimator.estimate(intrinsic_data(e, v));
+    if (r.summary.usable()) {
+      EXPECT_LT(relative_error(r.params.Q, d.truth->calibration.intrinsic[v].Q), kExact) << r.summary.reason;
+    } else {
+      EXPECT_FALSE(r.summary.reason.empty());
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Registry, IntrinsicLaws, ::testing::ValuesIn(intrinsic_estimator_names()));
+
+// ---- stage 2 ----------------------------------------------------------------------------
+
+class InterSensorLaws : public ::testing::TestWithParam<std::string> {
+ protected:
+  InterSensorEstimator estimator = make_inter_sensor_estimator(GetParam());
+};
+
+TEST_P(InterSensorLaws, NoiselessDataRecoversTheTruth) {
+  for (std::uint64_t k = 0; k < 3; ++k) {
+    const Dataset d = trial(well_conditioned(), k);
+    const Calibration& truth = d.truth->calibration;
+    const Experiment& e = experiment(d, ExperimentKind::InterSensor);
+    for (std::size_t v = 1; v < d.geometry.sensor_count(); ++v) {
+      const InterSensorOutcome r = estimator.estimate(e, intrinsic_only(truth), v);
+      ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
+      const Mat3 M_true = truth.R_array_sensor[v] * truth.intrinsic[v].Q;
+      EXPECT_LT(relative_error(sensor_to_array(r, truth.intrinsic[v]), M_true), kExact) << "sensor " << v + 1;
+    }
+  }
+}
+
+TEST_P(InterSensorLaws, ShuffledSamplesGiveTheSameAnswer) {
+  const Dataset d = trial(well_conditioned(), 4);
+  const Calibration upstream = intrinsic_only(d.truth->calibration);
+  const Experiment& e = experiment(d, ExperimentKind::InterSensor);
+  const InterSensorOutcome a = estimator.estimate(e, upstream, 3);
+  const InterSensorOutcome b = estimator.estimate(shuffled(e), upstream, 3);
+  ASSERT_TRUE(a.summary.usable() && b.summary.usable());
+  EXPECT_LT(relative_error(sensor_to_array(b, upstream.intrinsic[3]), sensor_to_array(a, upstream.intrinsic[3])),
+            kRoundOff);
+}
+
+TEST_P(InterSensorLaws, CalibratedDataCalibratesToIdentity) {
+  const Dataset d = trial(well_conditioned(), 5);
+  const Calibration& truth = d.truth->calibration;
+  Experiment e = experiment(d, ExperimentKind::InterSensor);
+  for (Sample& s : e.samples) {
+    for (std::size_t v = 0; v < s.raw_nT.size(); ++v) s.raw_nT[v] = truth.to_array(v, s.raw_nT[v]);
+  }
+  const InterSensorOutcome r = estimator.estimate(e, Calibration::identity(d.geometry.sensor_count()), 2);
+  ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
+  EXPECT_LT(relative_error(sensor_to_array(r, IntrinsicParams{}), Mat3::Identity()), kExact);
+  if (r.replaces_intrinsic) EXPECT_LT(r.replaces_intrinsic->h_nT.norm() / d.truth->B_nav_background_nT.norm(), kExact);
+}
+
+TEST_P(InterSensorLaws, OnThePaperPlanRecoversOrSaysWhyNot) {
+  const Dataset d = trial(paper_plans(), 6);
+  const Calibration& truth = d.truth->calibration;
+  const Experiment& e = experiment(d, ExperimentKind::InterSensor);
+  for (std::size_t v = 1; v < d.geometry.sensor_count(); ++v) {
+    const InterSensorOutcome r = estimator.estimate(e, intrinsic_only(truth), v);
+    if (r.summary.usable()) {
+      EXPECT_LT(relative_error(sensor_to_array(r, truth.intrinsic[v]), truth.R_array_sensor[v] * truth.intrinsic[v].Q),
+                kExact);
+    } else {
+      EXPECT_FALSE(r.summary.reason.empty());
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Registry, InterSensorLaws, ::testing::ValuesIn(inter_sensor_estimator_names()));
+
+// ---- stage 3 ----------------------------------------------------------------------------
+
+class InsLaws : public ::testing::TestWithParam<std::string> {
+ protected:
+  InsEstimator estimator = make_ins_estimator(GetParam());
+
+  InsData data_of(const Dataset& d, const Experiment& e, const Calibration& upstream) const {
+    InsData data = ins_data(e, upstream);
+    data.B_nav_nT = d.truth->B_nav_background_nT;  // wahba_known_field's model value, exact here
+    return data;
+  }
+};
+
+TEST_P(InsLaws, NoiselessDataRecoversTheTruth) {
+  for (std::uint64_t k = 0; k < 3; ++k) {
+    const Dataset d = trial(well_conditioned(), k);
+    const RotationResult r = estimator.estimate(data_of(d, experiment(d, ExperimentKind::InsAlignment), d.truth->calibration));
+    ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
+    EXPECT_LT(rotation_angle_rad(r.R * d.truth->calibration.R_ins_array.transpose()), kExact);
+  }
+}
+
+TEST_P(InsLaws, ShuffledSamplesGiveTheSameAnswer) {
+  const Dataset d = trial(well_conditioned(), 4);
+  const Experiment& e = experiment(d, ExperimentKind::InsAlignment);
+  const RotationResult a = estimator.estimate(data_of(d, e, d.truth->calibration));
+  const RotationResult b = estimator.estimate(data_of(d, shuffled(e), d.truth->calibration));
+  ASSERT_TRUE(a.summary.usable() && b.summary.usable());
+  EXPECT_LT(rotation_angle_rad(b.R * a.R.transpose()), kRoundOff);
+}
+
+TEST_P(InsLaws, CalibratedDataCalibratesToIdentity) {
+  const Dataset d = trial(well_conditioned(), 5);
+  Calibration aligned = d.truth->calibration;
+  Experiment e = experiment(d, ExperimentKind::InsAlignment);
+  for (Sample& s : e.samples) {
+    for (std::size_t v = 0; v < s.raw_nT.size(); ++v) s.raw_nT[v] = aligned.to_ins(v, s.raw_nT[v]);
+  }
+  const RotationResult r = estimator.estimate(data_of(d, e, Calibration::identity(d.geometry.sensor_count())));
+  ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
+  EXPECT_LT(rotation_angle_rad(r.R), kExact);
+}
+
+TEST_P(InsLaws, OneSweepAxisIsReportedUnobservable) {
+  sim::SimConfig c = well_conditioned();
+  sim::SweepPlan one_axis;
+  one_axis.axes = {sim::ArrayAxis::Z};
+  one_axis.step_deg = 10.0;
+  c.experiments[2].poses = one_axis;
+  const Dataset d = trial(c, 7);
+  const RotationResult r = estimator.estimate(data_of(d, experiment(d, ExperimentKind::InsAlignment), d.truth->calibration));
+  if (GetParam() == "wahba_known_field") {
+    // With the nav field known, one axis still fixes R: the readings span the plane normal to
+    // the axis and the known field adds the third direction.
+    ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
+    EXPECT_LT(rotation_angle_rad(r.R * d.truth->calibration.R_ins_array.transpose()), kExact);
+  } else {
+    EXPECT_EQ(r.summary.status, Status::Unobservable) << to_string(r.summary.status) << ": " << r.summary.reason;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Registry, InsLaws, ::testing::ValuesIn(ins_estimator_names()));
+
+TEST(Registry, UnknownNamesAndOptionsAreClearErrors) {
+  EXPECT_THROW(make_intrinsic_estimator("ellipse"), std::invalid_argument);
+  try {
+    make_inter_sensor_estimator("paper_lm", nlohmann::json{{"solvr", "ceres"}});
+    FAIL() << "an unknown option was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("solvr"), std::string::npos) << e.what();
+  }
+  try {
+    make_ins_estimator("plane_normal", nlohmann::json{{"solver", "gauss"}});
+    FAIL() << "an unknown solver was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("gauss"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace mgtcal

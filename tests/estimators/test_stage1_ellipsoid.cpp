@@ -1,0 +1,111 @@
+// ellipsoid: Li and Griffiths' ellipsoid-specific fit, with the field magnitude from outside.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "estimators/stage1/ellipsoid.hpp"
+#include "stage1_data.hpp"
+
+namespace mgtcal {
+namespace {
+
+using namespace stage1_test;
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+TEST(Ellipsoid, FieldMagnitudeFromOptionNeedsNoScalars) {
+  std::mt19937_64 rng(31);
+  IntrinsicData data = generate(typical_errors(), random_attitudes(30, rng), {}, rng);
+  data.scalar_nT.assign(data.raw_nT.size(), kNaN);
+  EXPECT_EQ(ellipsoid::estimate(data).summary.status, Status::BadInput);
+  ellipsoid::Options o;
+  o.field_source = stage1::FieldSource::Option;
+  o.field_magnitude_nT = field_nT().norm();
+  const IntrinsicResult r = ellipsoid::estimate(data, o);
+  ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
+  EXPECT_LT(relative_Q_error(r.params, to_params(typical_errors())), 100 * r.summary.condition_number * kEps);
+}
+
+// The trap of a magnitude from a model: a wrong F scales Q by F / F_true and leaves h alone.
+TEST(Ellipsoid, WrongFieldMagnitudeScalesQ) {
+  std::mt19937_64 rng(32);
+  const IntrinsicData data = generate(typical_errors(), random_attitudes(30, rng), {}, rng);
+  ellipsoid::Options o;
+  o.field_source = stage1::FieldSource::Option;
+  o.field_magnitude_nT = 1.01 * field_nT().norm();
+  const IntrinsicResult r = ellipsoid::estimate(data, o);
+  ASSERT_TRUE(r.summary.usable());
+  const IntrinsicParams truth = to_params(typical_errors());
+  const double tolerance = 100 * r.summary.condition_number * kEps;
+  EXPECT_LT((r.params.Q - 1.01 * truth.Q).norm() / truth.Q.norm(), tolerance);
+  EXPECT_LT(relative_h_error(r.params, truth), tolerance * field_nT().norm() / truth.h_nT.norm());
+}
+
+TEST(Ellipsoid, ReadingsOffAnEllipsoidFail) {
+  // A hyperboloid of one sheet, x^2 + y^2 - z^2 = F^2: no ellipsoid fits it.
+  std::mt19937_64 rng(33);
+  std::uniform_real_distribution<double> angle(0.0, 2 * kPi), height(-0.8, 0.8);
+  const double F = field_nT().norm();
+  IntrinsicData data;
+  for (int i = 0; i < 40; ++i) {
+    const double t = angle(rng), z = height(rng) * F, r = std::sqrt(F * F + z * z);
+    data.raw_nT.emplace_back(r * std::cos(t), r * std::sin(t), z);
+    data.scalar_nT.push_back(F);
+  }
+  const IntrinsicResult result = ellipsoid::estimate(data);
+  EXPECT_FALSE(result.summary.usable()) << result.summary.reason;
+  EXPECT_FALSE(result.summary.reason.empty());
+  RecordProperty("status", to_string(result.summary.status));
+}
+
+TEST(Ellipsoid, OutlierRejectionRemovesAGrossOutlier) {
+  std::mt19937_64 rng(34);
+  const double noise_nT = 0.5;
+  IntrinsicData data = generate(typical_errors(), random_attitudes(60, rng), {noise_nT, 0.2}, rng);
+  data.raw_nT[11] += Vec3(300.0, 0.0, -300.0);
+  const IntrinsicParams truth = to_params(typical_errors());
+  ellipsoid::Options robust;
+  robust.outliers.outlier_rounds = 3;
+  const IntrinsicResult plain = ellipsoid::estimate(data), cleaned = ellipsoid::estimate(data, robust);
+  ASSERT_TRUE(cleaned.summary.usable()) << cleaned.summary.reason;
+  EXPECT_TRUE(contains(cleaned.summary.reason, "left out 1 of 60")) << cleaned.summary.reason;
+  EXPECT_LT((cleaned.params.h_nT - truth.h_nT).norm(), noise_nT);
+  EXPECT_GT((plain.params.h_nT - truth.h_nT).norm(), 4 * (cleaned.params.h_nT - truth.h_nT).norm());
+}
+
+TEST(Ellipsoid, SmallCapOfTheSphereIsIllConditioned) {
+  // +-18 degrees about each axis at 0.5 nT: the centre is fixed no better than the noise allows.
+  std::mt19937_64 rng(35);
+  const IntrinsicResult r = ellipsoid::estimate(generate(typical_errors(), paper_plan(3, 7, 6.0), {0.5, 0.2}, rng));
+  EXPECT_EQ(r.summary.status, Status::IllConditioned) << r.summary.reason;
+  EXPECT_TRUE(r.params.Q.allFinite());
+}
+
+TEST(Ellipsoid, ValidateNamesTheField) {
+  ellipsoid::Options o;
+  EXPECT_EQ(o.validate(), "");
+  o.field_source = stage1::FieldSource::Scalar;
+  EXPECT_TRUE(contains(o.validate(), "field_source"));
+  o.field_source = stage1::FieldSource::Option;
+  EXPECT_TRUE(contains(o.validate(), "field_magnitude_nT"));
+  o.field_magnitude_nT = -1.0;
+  EXPECT_TRUE(contains(o.validate(), "field_magnitude_nT"));
+  o.field_magnitude_nT = 48000.0;
+  EXPECT_EQ(o.validate(), "");
+  o.conditioning.max_condition = kNaN;
+  EXPECT_TRUE(contains(o.validate(), "max_condition"));
+}
+
+TEST(Ellipsoid, ReadsOptionsByName) {
+  const auto o = options_from_json<ellipsoid::Options>(
+      {{"field_source", "option"}, {"field_magnitude_nT", 48500.0}, {"outlier_rounds", 1}}, "ellipsoid");
+  EXPECT_EQ(o.field_source, stage1::FieldSource::Option);
+  EXPECT_EQ(o.field_magnitude_nT, 48500.0);
+  EXPECT_EQ(o.outliers.outlier_rounds, 1);
+  EXPECT_THROW(options_from_json<ellipsoid::Options>({{"field_source", "wmm"}}, "ellipsoid"), std::invalid_argument);
+  EXPECT_THROW(options_from_json<ellipsoid::Options>({{"field_source", "option"}}, "ellipsoid"),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace mgtcal

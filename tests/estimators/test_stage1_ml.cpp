@@ -1,0 +1,234 @@
+// ml: the nine-parameter maximum-likelihood fit of total-field magnitudes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "estimators/stage1/ml.hpp"
+#include "estimators/stage1/twostep.hpp"
+#include "stage1_data.hpp"
+
+namespace mgtcal {
+namespace {
+
+using namespace stage1_test;
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+/// Analytic Jacobian rows of a model, stacked.
+template <class Model>
+Eigen::MatrixXd analytic_jacobian(const Model& model, const Eigen::VectorXd& x) {
+  Eigen::MatrixXd J(model.num_blocks(), stage1::kParameters);
+  for (int i = 0; i < model.num_blocks(); ++i) {
+    double r = 0.0;
+    stage1::ParameterVector row;
+    EXPECT_TRUE(model.jacobian(i, x.data(), &r, row.data()));
+    J.row(i) = row.transpose();
+  }
+  return J;
+}
+
+/// Central difference of residual i in parameter j with step delta.
+template <class Model>
+double central_difference(const Model& model, int i, Eigen::VectorXd x, int j, double delta) {
+  double plus = 0.0, minus = 0.0;
+  x(j) += delta;
+  model(i, x.data(), &plus);
+  x(j) -= 2 * delta;
+  model(i, x.data(), &minus);
+  return (plus - minus) / (2 * delta);
+}
+
+/// Checks a model's analytic Jacobian against central differences and Ceres' automatic ones.
+template <class Model>
+void check_jacobian(const Model& model, const Eigen::VectorXd& x) {
+  const Eigen::MatrixXd J = analytic_jacobian(model, x);
+  const Eigen::MatrixXd J_auto = linearize(model, x).jacobian;
+  // Steps near the optimum of truncation (~ f''' delta^2) against rounding (~ eps |r| / delta):
+  // Q entries are dimensionless and multiply 5e4 nT, offsets are in nT.
+  const double delta[stage1::kParameters] = {1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1.0, 1.0, 1.0};
+  for (int i = 0; i < model.num_blocks(); ++i) {
+    // Automatic and analytic derivatives are the same formula up to rounding.
+    EXPECT_LT((J.row(i) - J_auto.row(i)).norm(), 16 * kEps * J.row(i).norm()) << "residual " << i;
+    for (int j = 0; j < stage1::kParameters; ++j) {
+      const double d1 = central_difference(model, i, x, j, delta[j]);
+      const double d2 = central_difference(model, i, x, j, delta[j] / 2);
+      // Richardson: the truncation error of d2 is (d1 - d2) / 3; rounding adds eps |B| / delta.
+      const double rounding = 4 * kEps * field_nT().norm() / delta[j];
+      const double tolerance = std::abs(d1 - d2) + rounding;
+      EXPECT_NEAR(J(i, j), d2, tolerance) << "residual " << i << ", parameter " << j;
+      EXPECT_LT(tolerance, 1e-6 * std::max(1.0, std::abs(J(i, j))));  // the check has teeth
+    }
+  }
+}
+
+Eigen::VectorXd perturbed_truth() {
+  Eigen::VectorXd x = stage1::to_vector(to_params(typical_errors()));
+  x.head<6>().array() += 3e-3;
+  x.tail<3>().array() += 25.0;
+  return x;
+}
+
+TEST(Ml, AnalyticJacobianMatchesNumericAndAutomatic) {
+  std::mt19937_64 rng(41);
+  const IntrinsicData data = generate(typical_errors(), random_attitudes(12, rng), {0.5, 0.2}, rng);
+  const ml::MagnitudeModel model{&data.raw_nT, &data.scalar_nT};
+  check_jacobian(model, perturbed_truth());
+}
+
+TEST(Twostep, AnalyticJacobianMatchesNumericAndAutomatic) {
+  std::mt19937_64 rng(42);
+  const IntrinsicData data = generate(typical_errors(), random_attitudes(12, rng), {0.5, 0.2}, rng);
+  const twostep::SquaredMagnitudeModel model{&data.raw_nT, &data.scalar_nT};
+  check_jacobian(model, perturbed_truth());
+}
+
+TEST(Ml, EveryBackendReachesTheSameMinimum) {
+  std::mt19937_64 rng(43);
+  const IntrinsicData data = generate(typical_errors(), random_attitudes(60, rng), {1.0, 0.5}, rng);
+  const IntrinsicResult reference = ml::estimate(data);
+  ASSERT_TRUE(reference.summary.usable()) << reference.summary.reason;
+  ASSERT_TRUE(reference.summary.covariance.has_value());
+  const Eigen::VectorXd x_ref = stage1::to_vector(reference.params);
+  const Eigen::VectorXd sigma = reference.summary.covariance->diagonal().cwiseSqrt();
+  for (Backend backend : {Backend::CeresAnalytic, Backend::NloptLbfgs, Backend::NloptSubplex}) {
+    ml::Options o;
+    o.solver.backend = backend;
+    const IntrinsicResult r = ml::estimate(data, o);
+    ASSERT_TRUE(r.summary.usable()) << to_string(backend) << ": " << r.summary.reason;
+    // The same minimum: every parameter within 1% of its own standard error.
+    const Eigen::VectorXd difference = (stage1::to_vector(r.params) - x_ref).cwiseQuotient(sigma);
+    EXPECT_LT(difference.cwiseAbs().maxCoeff(), 0.01) << to_string(backend) << ": " << r.summary.reason;
+    EXPECT_NEAR(r.summary.final_cost, reference.summary.final_cost, 1e-6 * reference.summary.final_cost);
+    RecordProperty(to_string(backend) + "_max_difference_in_sigma", std::to_string(difference.cwiseAbs().maxCoeff()));
+  }
+}
+
+// With Gaussian noise the estimate's scatter over repeated experiments must match the covariance
+// the estimator predicts. For each parameter, (n - 1) s^2 / sigma^2 ~ chi^2(n - 1) with n trials;
+// the Wilson-Hilferty approximation gives its quantiles. A two-sided 1e-3 test per parameter,
+// Bonferroni-corrected over nine parameters (z = 3.87), bounds the ratio s^2 / sigma^2 to
+// [0.66, 1.44] for n = 200. The predicted variance is the mean over trials of the first-order
+// covariance, whose own scatter (N - 9 = 51 degrees of freedom each, averaged 200 times) is
+// negligible beside that.
+TEST(Ml, CovarianceAgreesWithMonteCarlo) {
+  constexpr int kTrials = 200;
+  std::mt19937_64 rng(44);
+  const std::vector<Mat3> poses = random_attitudes(60, rng);
+  const IntrinsicErrors truth = typical_errors();
+  std::vector<Eigen::VectorXd> estimates;
+  Eigen::MatrixXd predicted = Eigen::MatrixXd::Zero(stage1::kParameters, stage1::kParameters);
+  for (int t = 0; t < kTrials; ++t) {
+    const IntrinsicResult r = ml::estimate(generate(truth, poses, {1.0, 0.5}, rng));
+    ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
+    ASSERT_TRUE(r.summary.covariance.has_value());
+    estimates.push_back(stage1::to_vector(r.params));
+    predicted += *r.summary.covariance / kTrials;
+  }
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(stage1::kParameters);
+  for (const auto& x : estimates) mean += x / kTrials;
+  Eigen::VectorXd variance = Eigen::VectorXd::Zero(stage1::kParameters);
+  for (const auto& x : estimates) variance += (x - mean).cwiseAbs2() / (kTrials - 1);
+
+  const double dof = kTrials - 1, z = 3.87, a = 2.0 / (9.0 * dof);
+  const double low = std::pow(1 - a - z * std::sqrt(a), 3), high = std::pow(1 - a + z * std::sqrt(a), 3);
+  for (int j = 0; j < stage1::kParameters; ++j) {
+    const double ratio = variance(j) / predicted(j, j);
+    EXPECT_GT(ratio, low) << "parameter " << j;
+    EXPECT_LT(ratio, high) << "parameter " << j;
+    RecordProperty("variance_ratio_" + std::to_string(j), std::to_string(ratio));
+  }
+  // And no bias beyond the sampling error of the mean (3.87 standard errors).
+  const Eigen::VectorXd x_truth = stage1::to_vector(to_params(truth));
+  for (int j = 0; j < stage1::kParameters; ++j)
+    EXPECT_LT(std::abs(mean(j) - x_truth(j)), z * std::sqrt(predicted(j, j) / kTrials)) << "parameter " << j;
+}
+
+TEST(Ml, HuberLossResistsOutliers) {
+  std::mt19937_64 rng(45);
+  const double noise_nT = 0.5;
+  IntrinsicData data = generate(typical_errors(), random_attitudes(60, rng), {noise_nT, 0.2}, rng);
+  for (int i : {3, 17, 40}) data.scalar_nT[i] += 200.0;
+  const IntrinsicParams truth = to_params(typical_errors());
+  ml::Options robust;
+  robust.solver.huber_scale = 2 * noise_nT;  // quadratic within two standard deviations
+  const IntrinsicResult plain = ml::estimate(data), huber = ml::estimate(data, robust);
+  ASSERT_TRUE(huber.summary.usable()) << huber.summary.reason;
+  const double huber_error = (huber.params.h_nT - truth.h_nT).norm();
+  EXPECT_LT(huber_error, noise_nT);
+  EXPECT_GT((plain.params.h_nT - truth.h_nT).norm(), 4 * huber_error);
+}
+
+TEST(Ml, FieldMagnitudeFromOptionNeedsNoScalars) {
+  std::mt19937_64 rng(46);
+  IntrinsicData data = generate(typical_errors(), random_attitudes(30, rng), {}, rng);
+  data.scalar_nT.assign(data.raw_nT.size(), kNaN);
+  EXPECT_EQ(ml::estimate(data).summary.status, Status::BadInput);
+  ml::Options o;
+  o.field_source = stage1::FieldSource::Option;
+  o.field_magnitude_nT = field_nT().norm();
+  const IntrinsicResult r = ml::estimate(data, o);
+  ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
+  EXPECT_LT(relative_Q_error(r.params, to_params(typical_errors())), 100 * r.summary.condition_number * kEps);
+}
+
+TEST(Ml, StartFromPaperLsReachesTheSameMinimum) {
+  std::mt19937_64 rng(47);
+  const IntrinsicData data = generate(typical_errors(), paper_plan(), {1.0, 0.5}, rng);
+  ml::Options o;
+  o.start = ml::Start::PaperLs;
+  const IntrinsicResult a = ml::estimate(data), b = ml::estimate(data, o);
+  ASSERT_TRUE(a.summary.usable() && b.summary.usable()) << a.summary.reason << "\n" << b.summary.reason;
+  const Eigen::VectorXd sigma = a.summary.covariance->diagonal().cwiseSqrt();
+  const Eigen::VectorXd difference = (stage1::to_vector(a.params) - stage1::to_vector(b.params)).cwiseQuotient(sigma);
+  EXPECT_LT(difference.cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_TRUE(contains(b.summary.reason, "ml from paper_ls"));
+}
+
+TEST(Ml, NaNScalarIsBadInput) {
+  std::mt19937_64 rng(48);
+  IntrinsicData data = generate(typical_errors(), paper_plan(), {}, rng);
+  data.scalar_nT[0] = kNaN;
+  EXPECT_EQ(ml::estimate(data).summary.status, Status::BadInput);
+}
+
+TEST(Ml, ValidateNamesTheField) {
+  ml::Options o;
+  EXPECT_EQ(o.validate(), "");
+  o.field_source = stage1::FieldSource::Option;
+  EXPECT_TRUE(contains(o.validate(), "field_magnitude_nT"));
+  o.field_magnitude_nT = 48000.0;
+  EXPECT_EQ(o.validate(), "");
+  o.start = ml::Start::PaperLs;
+  EXPECT_TRUE(contains(o.validate(), "start"));
+  o = {};
+  o.solver.max_iterations = 0;
+  EXPECT_TRUE(contains(o.validate(), "max_iterations"));
+  o = {};
+  o.solver.huber_scale = -1.0;
+  EXPECT_TRUE(contains(o.validate(), "huber_scale"));
+  o = {};
+  o.conditioning.max_error_bound = 0.0;
+  EXPECT_TRUE(contains(o.validate(), "max_error_bound"));
+}
+
+TEST(Ml, ReadsOptionsByName) {
+  const auto o = options_from_json<ml::Options>({{"field_source", "scalar_mean"},
+                                                 {"start", "paper_ls"},
+                                                 {"solver", "nlopt_lbfgs"},
+                                                 {"huber_scale", 1.5},
+                                                 {"max_iterations", 50},
+                                                 {"max_condition", 1e10}},
+                                                "ml");
+  EXPECT_EQ(o.field_source, stage1::FieldSource::ScalarMean);
+  EXPECT_EQ(o.start, ml::Start::PaperLs);
+  EXPECT_EQ(o.solver.backend, Backend::NloptLbfgs);
+  EXPECT_EQ(o.solver.huber_scale, 1.5);
+  EXPECT_EQ(o.solver.max_iterations, 50);
+  EXPECT_EQ(o.conditioning.max_condition, 1e10);
+  EXPECT_THROW(options_from_json<ml::Options>({{"start", "twostep"}}, "ml"), std::invalid_argument);
+  EXPECT_THROW(options_from_json<ml::Options>({{"solver", "gauss"}}, "ml"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace mgtcal

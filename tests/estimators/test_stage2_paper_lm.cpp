@@ -1,0 +1,128 @@
+#include <gtest/gtest.h>
+
+#include "estimators/stage2/kabsch.hpp"
+#include "estimators/stage2/paper_lm.hpp"
+#include "synthetic.hpp"
+
+namespace mgtcal {
+namespace {
+
+using synthetic::angle_between;
+using synthetic::kEpsilon;
+
+// LM on a zero-residual problem converges quadratically, so the answer is exact to round-off
+// in the residuals, ~ eps |B| per component, i.e. ~ kappa eps in the angles; LM stops one
+// step short of that, at the function tolerance (1e-14 relative cost decrease): sqrt(1e-14)
+// relative residual = 1e-7 of the initial misalignment (~ 1e-2 rad), i.e. ~ 1e-9 rad.
+constexpr double kNoiselessTolerance_rad = 1e-9;
+
+InterSensorData noisy_data(std::uint64_t seed, double noise_nT = 5.0) {
+  std::mt19937_64 rng(seed);
+  return synthetic::inter_sensor(synthetic::sweeps("xyz", 15.0), synthetic::true_R_array_sensor(), noise_nT, rng);
+}
+
+TEST(Stage2PaperLm, AnalyticJacobianMatchesNumericAndAutomatic) {
+  const InterSensorData data = noisy_data(1);
+  const paper_lm::Objective17 objective(data);
+  for (const Vec3& e : {Vec3(0.0, 0.0, 0.0), Vec3(0.3, -0.7, 1.9), Vec3(-2.5, 1.2, -0.4)})
+    synthetic::expect_jacobians_agree(objective, Eigen::VectorXd(e));
+}
+
+TEST(Stage2PaperLm, RecoversTruthFromNoiselessData) {
+  std::mt19937_64 rng(2);
+  const Mat3 R_true = synthetic::true_R_array_sensor();
+  const InterSensorData data = synthetic::inter_sensor(synthetic::sweeps("xyz", 15.0), R_true, 0.0, rng);
+  for (bool from_kabsch : {false, true}) {
+    paper_lm::Options options;
+    options.start_from_kabsch = from_kabsch;
+    const RotationResult r = paper_lm::estimate(data, options);
+    ASSERT_EQ(r.summary.status, Status::Converged) << r.summary.reason;
+    EXPECT_LT(angle_between(r.R, R_true), kNoiselessTolerance_rad) << "from_kabsch " << from_kabsch;
+    EXPECT_GT(r.summary.iterations, from_kabsch ? -1 : 0);
+  }
+}
+
+// The objective's unique minimum is the Kabsch answer; every back-end must reach it from zero
+// angles. The spread allowed is a thousandth of the estimate's own standard deviation
+// (sqrt of the largest predicted variance): far below anything that matters statistically,
+// far above what the solvers' tolerances leave.
+TEST(Stage2PaperLm, AllBackendsReachTheKabschMinimum) {
+  const InterSensorData data = noisy_data(3);
+  const RotationResult global = kabsch::estimate(data);
+  ASSERT_TRUE(global.summary.usable());
+  const double sd = std::sqrt(global.summary.covariance->diagonal().maxCoeff());
+  for (Backend backend : {Backend::CeresAutoDiff, Backend::CeresAnalytic, Backend::NloptSubplex,
+                          Backend::NloptNelderMead, Backend::NloptLbfgs}) {
+    paper_lm::Options options;
+    options.solver.backend = backend;
+    const RotationResult r = paper_lm::estimate(data, options);
+    EXPECT_EQ(r.summary.status, Status::Converged) << to_string(backend) << ": " << r.summary.reason;
+    EXPECT_LT(angle_between(r.R, global.R), 1e-3 * sd) << to_string(backend);
+    EXPECT_NEAR(r.summary.final_cost, global.summary.final_cost, 1e-9 * global.summary.final_cost)
+        << to_string(backend);
+  }
+}
+
+// Both covariances are sigma^2 (J^T J)^-1 of objective (17) at the same minimum, once in the
+// rotation vector directly and once through the Euler angles and G: they must coincide.
+TEST(Stage2PaperLm, CovarianceAgreesWithKabsch) {
+  const InterSensorData data = noisy_data(4);
+  const RotationResult lm = paper_lm::estimate(data);
+  const RotationResult closed = kabsch::estimate(data);
+  ASSERT_TRUE(lm.summary.covariance && closed.summary.covariance);
+  const Eigen::MatrixXd difference = *lm.summary.covariance - *closed.summary.covariance;
+  EXPECT_LT(difference.norm(), 1e-6 * closed.summary.covariance->norm());
+}
+
+TEST(Stage2PaperLm, ShuffledSamplesGiveTheSameAnswer) {
+  const InterSensorData data = noisy_data(5);
+  const RotationResult a = paper_lm::estimate(data);
+  const RotationResult b = paper_lm::estimate(synthetic::shuffled(data, 7));
+  ASSERT_TRUE(a.summary.usable() && b.summary.usable());
+  EXPECT_LT(angle_between(a.R, b.R), 1e-3 * std::sqrt(a.summary.covariance->diagonal().maxCoeff()));
+}
+
+TEST(Stage2PaperLm, AlignedDataGivesTheIdentity) {
+  std::mt19937_64 rng(6);
+  const InterSensorData data = synthetic::inter_sensor(synthetic::sweeps("xz", 30.0), Mat3::Identity(), 0.0, rng);
+  const RotationResult r = paper_lm::estimate(data);
+  ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
+  EXPECT_LT(angle_between(r.R, Mat3::Identity()), 1e3 * kEpsilon);
+}
+
+TEST(Stage2PaperLm, DegenerateDataFailsWithAReason) {
+  std::mt19937_64 rng(7);
+  const std::vector<synthetic::Pose> identical(10, synthetic::Pose{Mat3::Identity(), 0});
+  const RotationResult same = paper_lm::estimate(synthetic::inter_sensor(identical, Mat3::Identity(), 0.0, rng));
+  EXPECT_EQ(same.summary.status, Status::Unobservable) << same.summary.reason;
+
+  InterSensorData with_nan = noisy_data(8);
+  with_nan.B_reference_nT[3].x() = kNaN;
+  const RotationResult nan_result = paper_lm::estimate(with_nan);
+  EXPECT_EQ(nan_result.summary.status, Status::BadInput);
+  EXPECT_NE(nan_result.summary.reason.find("B_reference_nT[3]"), std::string::npos);
+
+  const InterSensorData full = noisy_data(9);
+  const InterSensorData one{{full.B_reference_nT[0]}, {full.B_sensor_nT[0]}};
+  EXPECT_EQ(paper_lm::estimate(one).summary.status, Status::TooFewSamples);
+}
+
+TEST(Stage2PaperLm, BadOptionsNameTheField) {
+  paper_lm::Options options;
+  EXPECT_EQ(options.validate(), "");
+  options.solver.max_iterations = 0;
+  EXPECT_NE(options.validate().find("solver.max_iterations"), std::string::npos);
+  const RotationResult r = paper_lm::estimate(noisy_data(10), options);
+  EXPECT_EQ(r.summary.status, Status::BadInput);
+  options = {};
+  options.max_condition_number = -1.0;
+  EXPECT_NE(options.validate().find("max_condition_number"), std::string::npos);
+
+  const auto read = options_from_json<paper_lm::Options>(
+      {{"solver", "nlopt_sbplx"}, {"start_from_kabsch", true}}, "paper_lm");
+  EXPECT_EQ(read.solver.backend, Backend::NloptSubplex);
+  EXPECT_TRUE(read.start_from_kabsch);
+}
+
+}  // namespace
+}  // namespace mgtcal
