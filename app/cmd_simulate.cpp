@@ -33,7 +33,8 @@ void run_simulate(const SimulateOptions& options) {
 
 void add_simulate_command(CLI::App& app) {
   auto options = std::make_shared<SimulateOptions>();
-  CLI::App* cmd = app.add_subcommand("simulate", "Write one simulated trial of the paper's scenario as a dataset folder");
+  CLI::App* cmd =
+      app.add_subcommand("simulate", "Write one simulated trial of the paper's scenario as a dataset folder");
   cmd->add_option("--out", options->out, "Output dataset folder")->required();
   cmd->add_option("--seed", options->seed, "Random seed")->capture_default_str();
   cmd->add_option("--trial", options->trial, "Trial index")->capture_default_str();

@@ -545,7 +545,7 @@ void read_sweep(MapReader& root, Scenario* s) {
 }
 
 Scenario parse_root(const ScenarioNode& root, const std::string& file, const std::string& text) {
-  if (!root.is_map()) root.fail("a scenario file must be a mapping of keys to values");
+  if (!root.is_map() && !root.is_null()) root.fail("a scenario file must be a mapping of keys to values");
   Scenario s;
   s.file = file;
   s.source_text = text;
@@ -584,7 +584,15 @@ Scenario parse_root(const ScenarioNode& root, const std::string& file, const std
 }  // namespace
 
 Scenario parse_scenario(const std::string& text, const std::string& file_name, const Overrides& overrides) {
-  return parse_root(parse_document(text, file_name, overrides), file_name, text);
+  Scenario s = parse_root(parse_document(text, file_name, overrides), file_name, text);
+  // The file itself (no overrides): every sweep point must read too, so that a bad sweep key
+  // or value is found before anything runs.
+  if (overrides.empty() && !s.sweep.axes.empty()) {
+    for (std::size_t p = 0; p < point_count(s.sweep); ++p) {
+      parse_root(parse_document(text, file_name, sweep_point(s.sweep, p).overrides), file_name, text);
+    }
+  }
+  return s;
 }
 
 Scenario load_scenario(const std::string& file, const Overrides& overrides) {

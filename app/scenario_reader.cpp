@@ -75,6 +75,14 @@ ScenarioNode::ScenarioNode(YAML::Node node, std::string path, std::shared_ptr<Do
   context_->locations[path_] = where();
 }
 
+ScenarioNode& ScenarioNode::operator=(const ScenarioNode& other) {
+  node_.reset(other.node_);
+  path_ = other.path_;
+  context_ = other.context_;
+  fallback_ = other.fallback_;
+  return *this;
+}
+
 SourceLocation ScenarioNode::where() const {
   if (node_.Mark().is_null() && !fallback_.file.empty()) return fallback_;
   return location_of(node_.Mark(), context_->file);

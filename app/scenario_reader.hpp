@@ -74,6 +74,12 @@ class ScenarioNode {
   /// `fallback` is where() for a node without a place in the file (and its children).
   ScenarioNode(YAML::Node node, std::string path, std::shared_ptr<DocumentContext> context,
                SourceLocation fallback = {});
+  ScenarioNode(const ScenarioNode&) = default;
+  ScenarioNode(ScenarioNode&&) = default;
+  /// Rebinds to the other node. (YAML::Node's own assignment writes the other node's value into
+  /// the node it refers to, which would change the document.)
+  ScenarioNode& operator=(const ScenarioNode& other);
+  ScenarioNode& operator=(ScenarioNode&& other) { return *this = static_cast<const ScenarioNode&>(other); }
 
   const std::string& path() const { return path_; }
   SourceLocation where() const;

@@ -24,8 +24,9 @@ def number(text):
 class Run:
     """One output folder: its rows, sweep axes and manifest."""
 
-    def __init__(self, folder):
+    def __init__(self, folder, trials_file=None):
         self.folder = folder
+        self.trials_file = trials_file
         with open(os.path.join(folder, "manifest.json")) as f:
             self.manifest = json.load(f)
         with open(os.path.join(folder, "summary.csv"), newline="") as f:
@@ -62,6 +63,9 @@ class Run:
         return self.manifest["scenario"].get("description", "")
 
     def trials_csv(self):
+        """The per-trial rows: `trials_file` when set (the same run written elsewhere), else the folder's."""
+        if self.trials_file:
+            return self.trials_file
         path = os.path.join(self.folder, "trials.csv")
         return path if os.path.exists(path) else None
 

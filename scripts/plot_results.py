@@ -1,12 +1,12 @@
 #!/usr/bin/python3
 """Figures and a Markdown report for mgtcal output folders.
 
-Usage: scripts/plot_results.py RUN_DIR [RUN_DIR ...]
+Usage: scripts/plot_results.py [--trials-csv FILE] RUN_DIR [RUN_DIR ...]
 
 For each folder (written by `mgtcal run` or `mgtcal sweep`) writes RUN_DIR/figures/*.png and
 RUN_DIR/report.md, which links them. A single run gets the paper's before/after tables as bars,
 errors against the Cramer-Rao bound, efficiency, the distribution of rotation errors (from
-trials.csv when the run has one, else from the quantiles) and the whole calibration's errors; a
+trials.csv, or the FILE given for it, when there is one, else from the quantiles) and the whole calibration's errors; a
 sweep gets each stage's main metrics against the sweep axis (median with a 5-95 % band), the
 efficiency and the failure rate against it.
 """
@@ -46,6 +46,17 @@ def colors(names):
     return out
 
 
+def set_scale(ax, values, axis="y"):
+    """Log when the positive values span more than a decade, else linear from zero."""
+    finite = [v for v in values if v is not None and math.isfinite(v)]
+    positive = [v for v in finite if v > 0]
+    setter = ax.set_yscale if axis == "y" else ax.set_xscale
+    if positive and len(positive) == len(finite) and max(positive) / min(positive) > 10:
+        setter("log")
+    elif finite and min(finite) >= 0 and axis == "y":
+        ax.set_ylim(bottom=0)
+
+
 def save(fig, run, name, figures):
     os.makedirs(os.path.join(run.folder, "figures"), exist_ok=True)
     fig.tight_layout()
@@ -58,15 +69,14 @@ def save(fig, run, name, figures):
 # Single runs
 
 
-def bars(ax, groups, series, values, errors, palette, log=True):
+def bars(ax, groups, series, values, errors, palette):
     width = 0.8 / max(1, len(series))
     for j, s in enumerate(series):
         xs = [i + (j - (len(series) - 1) / 2) * width for i in range(len(groups))]
         ax.bar(xs, values[s], width, yerr=errors[s], color=palette[s], label=s, capsize=2, error_kw={"lw": 0.7})
     ax.set_xticks(range(len(groups)))
     ax.set_xticklabels(groups, fontsize=8)
-    if log:
-        ax.set_yscale("log")
+    set_scale(ax, [v for s in series for v in values[s]])
 
 
 def paper_tables(run, figures):
@@ -145,7 +155,7 @@ def errors_and_efficiency(run, figures):
         ax = axes[0][j]
         ax.bar(range(len(names)), rmse, color="tab:blue", label="RMSE")
         ax.scatter(range(len(names)), bound, marker="_", s=300, color="k", zorder=5, label="Cramer-Rao bound")
-        ax.set_yscale("log")
+        set_scale(ax, rmse + bound)
         ax.set_title(f"{dict(STAGES)[stage]}\n{label}", fontsize=9)
         ax.set_xticks(range(len(names)))
         ax.set_xticklabels(names, rotation=45, ha="right", fontsize=7)
@@ -154,7 +164,7 @@ def errors_and_efficiency(run, figures):
         ax = axes[1][j]
         ax.bar(range(len(names)), eff, color="tab:orange")
         ax.axhline(1.0, color="k", lw=0.8)
-        ax.set_yscale("log")
+        set_scale(ax, eff + [1.0])
         ax.set_title("efficiency = RMSE / bound", fontsize=9)
         ax.set_xticks(range(len(names)))
         ax.set_xticklabels(names, rotation=45, ha="right", fontsize=7)
@@ -264,9 +274,12 @@ def sweep_figures(run, figures):
     fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 3.9 * rows), squeeze=False)
     for k, (stage, metric, data, sensor, title) in enumerate(panels):
         ax = axes[k // cols][k % cols]
-        names = [e for e in run.estimators(stage)]
-        palette = colors(names)
+        palette = colors(run.estimators(stage))
+        # Parameter errors: the references would only squash the scale (the exact calibration's are
+        # zero, the uncalibrated ones the injected errors); their paper metrics show before and floor.
+        names = [e for e in run.estimators(stage) if not (e in REFERENCES and data == "parameters")]
         signed = "offset_error" in metric or "scale_error" in metric
+        plotted = []
         for n in names:
             pts = [run.select(stage, n, metric, data, sensor, p) for p in run.points]
             med = [r[0]["median"] if r and r[0]["n"] > 0 else math.nan for r in pts]
@@ -274,8 +287,9 @@ def sweep_figures(run, figures):
             hi = [r[0]["p95"] if r and r[0]["n"] > 0 else math.nan for r in pts]
             ax.plot(xs, med, "-o", ms=3, color=palette[n], label=n)
             ax.fill_between(xs, lo, hi, color=palette[n], alpha=0.15)
+            plotted += med + lo + hi
         if not signed:
-            ax.set_yscale("log")
+            set_scale(ax, plotted)
         if log_x:
             ax.set_xscale("log")
         ax.set_xticks(xs)
@@ -295,13 +309,15 @@ def sweep_figures(run, figures):
     for j, (stage, metrics, what) in enumerate(eff_panels):
         names = run.estimators(stage, references=False)
         palette = colors(run.estimators(stage))
+        efficiencies = [1.0]
         for n in names:
             eff = [(run.pooled(stage, n, metrics, "parameters", p) or {}).get("efficiency", math.nan) for p in run.points]
             fail = [(run.pooled(stage, n, metrics, "parameters", p) or {}).get("failure_rate", math.nan) for p in run.points]
             axes[0][j].plot(xs, eff, "-o", ms=3, color=palette[n], label=n)
+            efficiencies += eff
             axes[1][j].plot(xs, [100 * f for f in fail], "-o", ms=3, color=palette[n], label=n)
         axes[0][j].axhline(1.0, color="k", lw=0.8)
-        axes[0][j].set_yscale("log")
+        set_scale(axes[0][j], efficiencies)
         axes[0][j].set_title(f"{dict(STAGES)[stage]}: efficiency ({what}) = RMSE / CRLB", fontsize=9)
         axes[1][j].set_title(f"{dict(STAGES)[stage]}: failed trials (%)", fontsize=9)
         for i in (0, 1):
@@ -404,9 +420,12 @@ def report(run, figures):
         f.write("\n".join(lines))
 
 
-def main(folders):
-    for folder in folders:
-        run = Run(folder)
+def main(args):
+    trials_csv = None
+    if args[:1] == ["--trials-csv"]:
+        trials_csv, args = args[1], args[2:]
+    for folder in args:
+        run = Run(folder, trials_csv)
         figures = []
         if run.axes:
             sweep_figures(run, figures)

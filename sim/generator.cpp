@@ -123,6 +123,7 @@ Experiment TrialGenerator::simulate_experiment(std::size_t index, const TrialErr
   // Per pose: 3 per sensor, 3 attitude angles, 1 scalar; drawn even when a level is zero so
   // that the noise of one instrument does not depend on another's level.
   std::vector<double> z(3 * n + 4);
+  const bool with_outliers = config_.fluxgates.outlier_probability > 0.0;
 
   Experiment experiment;
   experiment.kind = plan.kind;
@@ -149,8 +150,9 @@ Experiment TrialGenerator::simulate_experiment(std::size_t index, const TrialErr
       const Vec3 B_nav_nT = B_background_nT + environment_.anomaly_field_nT(p_nav_m);
       const Vec3 B_sensor_nT = R_sensor_ins[v] * (C_ins_nav * B_nav_nT);
       const Vec3 noise_nT = errors.fluxgate_noise_nT[v] * Vec3(z[3 * v], z[3 * v + 1], z[3 * v + 2]);
-      s.raw_nT[v] = KT[v] * B_sensor_nT + errors.intrinsic[v].offset_nT + noise_nT +
-                    draw_outlier(config_.fluxgates, outlier_rng);
+      s.raw_nT[v] = KT[v] * B_sensor_nT + errors.intrinsic[v].offset_nT + noise_nT;
+      // Outliers have their own substream, so skipping it when they are off shifts no draw.
+      if (with_outliers) s.raw_nT[v] += draw_outlier(config_.fluxgates, outlier_rng);
     }
     s.scalar_nT = config_.scalar.enabled
                       ? (B_background_nT + scalar_anomaly_nT).norm() + errors.scalar_noise_nT * z[3 * n + 3]

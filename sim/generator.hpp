@@ -7,8 +7,9 @@
 // and sees, in its own ideal frame,
 //   B_v = R_array_sensor[v]^T R_ins_array^T C_nav_ins^T B_nav(p_v, t),
 //   B_nav(p, t) = B_background(t) + sum_k B_dipole_k(p)         (sim/environment.hpp).
-// Its raw reading is raw_v = to_params(errors_v).distort(B_v) + n_v = K T B_v + h + n_v, with
-// white noise n_v. The INS reports ins_deg = true_deg + white noise per angle. The scalar
+// Its raw reading is raw_v = to_params(errors_v).distort(B_v) + n_v + o_v = K T B_v + h + n_v + o_v,
+// with white noise n_v and o_v an outlier's extra error (zero unless
+// FluxgateErrorSpec::outlier_probability > 0). The INS reports ins_deg = true_deg + white noise per angle. The scalar
 // reference, fixed in nav, reads |B_nav(p_scalar, t)| + white noise.
 // Truth.calibration is the exact inverse: intrinsic = to_params(errors), R_array_sensor and
 // R_ins_array, so that Calibration::to_ins(v, noiseless raw_v) = C_nav_ins^T B_nav(p_v, t).

@@ -79,7 +79,9 @@ WmmCoefficients read_wmm_cof(const fs::path& file) {
     if (first.rfind("9999", 0) == 0) break;
     Term t{};
     std::istringstream rest(text);
-    if (!(rest >> t.n >> t.m >> t.g >> t.h >> t.g_dot >> t.h_dot)) fail_cof(file, line, "expected 'n m g h g_dot h_dot'");
+    if (!(rest >> t.n >> t.m >> t.g >> t.h >> t.g_dot >> t.h_dot)) {
+      fail_cof(file, line, "expected 'n m g h g_dot h_dot'");
+    }
     if (t.n < 1 || t.m < 0 || t.m > t.n) fail_cof(file, line, "degree/order out of range");
     terms.push_back(t);
   }
@@ -127,7 +129,8 @@ void put_coefficient_set(std::string& out, const std::vector<std::vector<double>
 std::string geographiclib_id(const std::string& model_name) {
   std::string id;
   for (char ch : model_name) {
-    if (std::isalnum(static_cast<unsigned char>(ch))) id.push_back(static_cast<char>(std::toupper(static_cast<unsigned char>(ch))));
+    const auto byte = static_cast<unsigned char>(ch);
+    if (std::isalnum(byte)) id.push_back(static_cast<char>(std::toupper(byte)));
   }
   id.resize(kGeographicLibIdLength, 'M');
   return id;
@@ -283,7 +286,9 @@ double parse_decimal_year(const std::string& text) {
       !(date >> extra)) {
     const bool leap = (year % 4 == 0 && year % 100 != 0) || year % 400 == 0;
     const int month_days[12] = {31, leap ? 29 : 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
-    if (month < 1 || month > 12) throw std::invalid_argument(usage + " (month " + std::to_string(month) + " does not exist)");
+    if (month < 1 || month > 12) {
+      throw std::invalid_argument(usage + " (month " + std::to_string(month) + " does not exist)");
+    }
     if (day < 1 || day > month_days[month - 1]) {
       throw std::invalid_argument(usage + " (day " + std::to_string(day) + " does not exist in that month)");
     }

@@ -122,7 +122,8 @@ std::vector<Pose> realize_poses(const PoseSource& poses, const Mat3& R_ins_array
 }
 
 ExperimentPlan paper_intrinsic_plan() {
-  return make_plan(ExperimentKind::Intrinsic, "intrinsic", paper_sweeps({ArrayAxis::X, ArrayAxis::Y, ArrayAxis::Z}, 30.0));
+  return make_plan(ExperimentKind::Intrinsic, "intrinsic",
+                   paper_sweeps({ArrayAxis::X, ArrayAxis::Y, ArrayAxis::Z}, 30.0));
 }
 
 ExperimentPlan paper_inter_sensor_plan() {

@@ -1,7 +1,10 @@
 #include "estimators/solver/least_squares.hpp"
 
+#include <Eigen/QR>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <nlopt.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -94,6 +97,11 @@ SolveSummary run_ceres(const CostSet& costs, const SolverOptions& options, Eigen
   return summary;
 }
 
+/// A failed NLopt stop counts as a minimum when the Gauss-Newton step from it is below this
+/// many parameter tolerances: NLopt's own tolerance tests are on consecutive iterates, which
+/// sit closer together than the distance to the minimum, so allow a margin of 1000.
+constexpr double kStationaryStepFactor = 1e3;
+
 struct NloptContext {
   const CostSet* costs;
   int evaluations = 0;
@@ -149,15 +157,26 @@ SolveSummary run_nlopt(const CostSet& costs, const SolverOptions& options, Eigen
     const bool converged = result == nlopt::SUCCESS || result == nlopt::FTOL_REACHED || result == nlopt::XTOL_REACHED;
     summary.status = converged ? Status::Converged : Status::NotConverged;
   } catch (const nlopt::roundoff_limited&) {
-    // Round-off stops a gradient method at an answer already at double precision.
-    summary.reason = "nlopt: stopped by round-off (the cost cannot decrease further in double precision)";
-    summary.status = Status::Converged;
+    summary.reason = "nlopt: stopped by round-off";
+    summary.status = Status::NotConverged;
   } catch (const std::exception& e) {
     summary.reason = std::string("nlopt: ") + e.what();
     summary.status = Status::NotConverged;
   }
   *x = Eigen::Map<Eigen::VectorXd>(xv.data(), n);
-  summary.final_cost = linearize(costs, x->data()).cost;
+  const Linearization end = linearize(costs, x->data());
+  summary.final_cost = end.cost;
+  // L-BFGS stops with a generic failure or a round-off error when the cost reaches zero (exact
+  // data): there its relative tests divide by zero. Such a stop is a minimum when a Gauss-Newton
+  // step from it is below the parameter tolerance.
+  if (summary.status == Status::NotConverged && end.finite && end.jacobian.allFinite()) {
+    const Eigen::VectorXd step = end.jacobian.colPivHouseholderQr().solve(-end.residuals);
+    const double scale = std::max(1.0, x->norm());
+    if (step.allFinite() && step.norm() <= kStationaryStepFactor * options.parameter_tolerance * scale) {
+      summary.status = Status::Converged;
+      summary.reason += " at a minimum (a Gauss-Newton step from it is below the parameter tolerance)";
+    }
+  }
   if (!std::isfinite(summary.final_cost)) summary.status = Status::NotConverged;
   // NLopt reports no iteration count: iterations holds the number of cost evaluations.
   summary.iterations = context.evaluations;

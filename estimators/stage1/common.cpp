@@ -258,23 +258,23 @@ bool constrained_solution(const ScaledLeastSquares& ls, const std::function<doub
 // ---------------------------------------------------------------------------------------------
 // Parameters
 
-Eigen::VectorXd to_vector(const IntrinsicParams& p, double offset_unit_nT) {
+Eigen::VectorXd to_vector(const IntrinsicParams& p, double unit_nT) {
   Eigen::VectorXd x(kParameters);
-  x << p.Q(0, 0), p.Q(0, 2), p.Q(1, 0), p.Q(1, 1), p.Q(1, 2), p.Q(2, 2), p.h_nT / offset_unit_nT;
+  x << p.Q(0, 0), p.Q(0, 2), p.Q(1, 0), p.Q(1, 1), p.Q(1, 2), p.Q(2, 2), p.h_nT / unit_nT;
   return x;
 }
 
-IntrinsicParams to_params(const Eigen::VectorXd& x, double offset_unit_nT) {
+IntrinsicParams to_params(const Eigen::VectorXd& x, double unit_nT) {
   IntrinsicParams p;
   p.Q = pattern_matrix(x.data());
-  p.h_nT = offsets_nT(x.data(), offset_unit_nT);
+  p.h_nT = offsets_nT(x.data(), unit_nT);
   return p;
 }
 
-ParameterVector half_squared_norm_gradient(const Mat3& Q, const Vec3& u, const Vec3& v, double offset_unit_nT) {
+ParameterVector half_squared_norm_gradient(const Mat3& Q, const Vec3& u, const Vec3& v, double unit_nT) {
   ParameterVector g;
   g << v(0) * u(0), v(0) * u(2), v(1) * u(0), v(1) * u(1), v(1) * u(2), v(2) * u(2),
-      -offset_unit_nT * (Q.transpose() * v);
+      -unit_nT * (Q.transpose() * v);
   return g;
 }
 
@@ -315,15 +315,17 @@ double rms(const std::vector<double>& values) {
   return std::sqrt(sum / static_cast<double>(values.size()));
 }
 
-IntrinsicResult finish_refinement(Eigen::VectorXd x, SolveSummary summary, double offset_unit_nT,
+IntrinsicResult finish_refinement(Eigen::VectorXd x, SolveSummary summary, double unit_nT,
                                   const Eigen::MatrixXd& jacobian, const std::vector<Vec3>& raw_nT,
                                   const std::vector<double>& F_nT, const ConditioningLimits& limits) {
   IntrinsicResult result;
   canonical_signs(&x, &summary.covariance);
-  result.params = to_params(x, offset_unit_nT);
+  result.params = to_params(x, unit_nT);
+  summary.initial_cost *= unit_nT * unit_nT;
+  summary.final_cost *= unit_nT * unit_nT;
   if (summary.covariance.has_value()) {
     ParameterVector to_nT = ParameterVector::Ones();
-    to_nT.tail<3>().setConstant(offset_unit_nT);
+    to_nT.tail<3>().setConstant(unit_nT);
     *summary.covariance = to_nT.asDiagonal() * *summary.covariance * to_nT.asDiagonal();
   }
   if (summary.status != Status::Converged) {

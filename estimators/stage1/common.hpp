@@ -60,9 +60,11 @@ struct ConditioningLimits {
   double max_condition = 1e12;
   /// Largest first-order error bound kappa * max(rho, eps) accepted, rho the noise floor (the
   /// fitted calibration's rms total-field residual over the rms field). A direction that the data
-  /// leave undetermined has a singular value at the noise floor itself, so its kappa * rho is of
-  /// order 1 whatever the noise; a determined one gives about kappa * noise / F, 1e-4 for the
-  /// paper's 36-pose plan at 1 nT. 0.1 sits an order of magnitude below the undetermined case.
+  /// leave undetermined has a singular value at the noise floor itself (kappa ~ F / noise,
+  /// rho ~ noise / F), so its bound does not fall with the noise: measured 0.57 to 130 for one-
+  /// and two-axis plans at 0.1 to 10 nT. A determined direction gives about kappa * noise / F:
+  /// 8e-5 per nT of noise for the paper's 36-pose plan. 0.1 sits between the two; a large noise
+  /// floor (a model that does not fit) also exceeds it.
   double max_error_bound = 0.1;
   std::string validate() const;
   void read(OptionReader& reader);  ///< keys "max_condition", "max_error_bound"
@@ -141,10 +143,12 @@ bool constrained_solution(const ScaledLeastSquares& ls, const std::function<doub
 constexpr int kParameters = 9;
 using ParameterVector = Eigen::Matrix<double, kParameters, 1>;
 
-/// Inside the iterative solvers the offsets are in units of offset_unit_nT (the estimators use
-/// the rms field magnitude): then a unit of every parameter moves |Q (Bm - h)| by about F, and
-/// the problem is well scaled for quasi-Newton and derivative-free back-ends (in nT the Hessian
-/// spans (5e4)^2 and L-BFGS stalls). Results and covariances are given in nT.
+/// The iterative solvers see the problem in units of the field: offsets and residuals divided by
+/// unit_nT (the estimators use the rms field magnitude). Every parameter is then dimensionless
+/// and moves the residual by about one per unit, which the back-ends' absolute tolerances need:
+/// in nT the Hessian spans (5e4)^2 and NLopt's L-BFGS, whose gradient tolerance is an absolute
+/// 1e-8, stalls or stops with a failure (measured on 40 data sets: 40 of 40 reach the minimum in
+/// units of F, 6 of 40 in nT). Results, costs and covariances are given in nT.
 template <class T>
 Eigen::Matrix<T, 3, 3> pattern_matrix(const T* x) {
   Eigen::Matrix<T, 3, 3> Q;
@@ -152,14 +156,14 @@ Eigen::Matrix<T, 3, 3> pattern_matrix(const T* x) {
   return Q;
 }
 template <class T>
-Eigen::Matrix<T, 3, 1> offsets_nT(const T* x, double offset_unit_nT) {
-  return Eigen::Matrix<T, 3, 1>(x[6], x[7], x[8]) * T(offset_unit_nT);
+Eigen::Matrix<T, 3, 1> offsets_nT(const T* x, double unit_nT) {
+  return Eigen::Matrix<T, 3, 1>(x[6], x[7], x[8]) * T(unit_nT);
 }
-Eigen::VectorXd to_vector(const IntrinsicParams& p, double offset_unit_nT = 1.0);
-IntrinsicParams to_params(const Eigen::VectorXd& x, double offset_unit_nT = 1.0);
+Eigen::VectorXd to_vector(const IntrinsicParams& p, double unit_nT = 1.0);
+IntrinsicParams to_params(const Eigen::VectorXd& x, double unit_nT = 1.0);
 
-/// d(|v|^2 / 2)/dx for v = Q (Bm - h), in the parameter order above, offsets in offset_unit_nT.
-ParameterVector half_squared_norm_gradient(const Mat3& Q, const Vec3& u, const Vec3& v, double offset_unit_nT);
+/// d(|v|^2 / 2)/dx for v = Q (Bm - h), in the parameter order above, offsets in unit_nT.
+ParameterVector half_squared_norm_gradient(const Mat3& Q, const Vec3& u, const Vec3& v, double unit_nT);
 
 /// Every row of Q with a negative diagonal negated (|Q u| does not change), and the covariance's
 /// signs with it, so that an iterative solver's answer is in the gauge of pattern_factor.
@@ -174,23 +178,25 @@ std::vector<double> magnitude_residuals(const IntrinsicParams& p, const std::vec
                                         const std::vector<double>& F_nT);
 double rms(const std::vector<double>& values);
 
-/// The answer of an iterative solve of a stage-1 model from x: signs made canonical, the status
+/// The answer of an iterative solve of a stage-1 model from x (in units of unit_nT), converted to
+/// nT (parameters, costs, covariance): signs made canonical, the status
 /// of the back-end unless it converged, then pose_verdict and the conditioning verdict on the
 /// column-scaled Jacobian at the answer (whose condition number replaces the back-end's
 /// unscaled one in summary.condition_number).
-IntrinsicResult finish_refinement(Eigen::VectorXd x, SolveSummary summary, double offset_unit_nT,
+IntrinsicResult finish_refinement(Eigen::VectorXd x, SolveSummary summary, double unit_nT,
                                   const Eigen::MatrixXd& jacobian, const std::vector<Vec3>& raw_nT,
                                   const std::vector<double>& F_nT, const ConditioningLimits& limits);
 
-/// Minimises a nine-parameter stage-1 model (offsets in model.offset_unit_nT) from start
-/// through the shared back-end.
+/// Minimises a nine-parameter stage-1 model (offsets and residuals in model.unit_nT) from start
+/// through the shared back-end; solver.huber_scale is in nT.
 template <class Model>
-IntrinsicResult refine(const Model& model, const IntrinsicParams& start, const SolverOptions& solver,
+IntrinsicResult refine(const Model& model, const IntrinsicParams& start, SolverOptions solver,
                        const ConditioningLimits& limits, const std::vector<Vec3>& raw_nT,
                        const std::vector<double>& F_nT) {
-  Eigen::VectorXd x = to_vector(start, model.offset_unit_nT);
+  solver.huber_scale /= model.unit_nT;
+  Eigen::VectorXd x = to_vector(start, model.unit_nT);
   SolveSummary summary = minimize(model, solver, &x);
-  return finish_refinement(x, std::move(summary), model.offset_unit_nT, linearize(model, x).jacobian, raw_nT, F_nT,
+  return finish_refinement(x, std::move(summary), model.unit_nT, linearize(model, x, solver).jacobian, raw_nT, F_nT,
                            limits);
 }
 

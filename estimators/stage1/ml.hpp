@@ -9,11 +9,16 @@
 // or paper_ls and solved by the shared back-end (solver.backend: ceres, ceres_analytic,
 // nlopt_sbplx, nlopt_neldermead, nlopt_lbfgs).
 //
+// The solver works in units of the field (offsets and residuals over the rms F, see
+// stage1::offsets_nT), where all nine parameters are dimensionless; results are in nT.
+//
 // Result: Q with positive diagonal (rows of Q are negated where needed: |Q u| does not see their
 // sign). summary.covariance = sigma^2 (J^T J)^-1, sigma^2 = RSS / (N - 9), in the order of x
 // above (Q dimensionless, h in nT), for the Gaussian model (with a Huber loss it ignores the
-// loss). summary.condition_number: of the column-scaled Jacobian at the answer, which the
-// verdict of stage1::ConditioningLimits uses. Costs, iterations: the back-end's.
+// loss). Status: the back-end's, then stage1::pose_verdict (how well the poses fix the quadric,
+// independent of where the solver went) and the verdict on the column-scaled Jacobian at the
+// answer, whose condition number is summary.condition_number. Costs (nT^2), iterations: the
+// back-end's (NLopt counts cost evaluations).
 #include <string>
 #include <vector>
 
@@ -25,7 +30,8 @@
 
 namespace mgtcal::ml {
 
-/// r_i = |Q (Bm_i - h)| - F_i (nT), parameters as in the header comment.
+/// r_i = (|Q (Bm_i - h)| - F_i) / unit_nT, parameters as in the header comment with the offsets
+/// in unit_nT (see stage1::offsets_nT; ml uses the rms field magnitude, 1 gives nT).
 struct MagnitudeModel {
   static constexpr int kBlockSize = 1;
   static constexpr int kParameters = stage1::kParameters;
@@ -33,7 +39,7 @@ struct MagnitudeModel {
 
   const std::vector<Vec3>* raw_nT;
   const std::vector<double>* F_nT;
-  double offset_unit_nT = 1.0;  ///< unit of x[6..8] (see stage1::offsets_nT)
+  double unit_nT = 1.0;  ///< unit of the offsets x[6..8] and of the residual
 
   int num_blocks() const { return static_cast<int>(raw_nT->size()); }
 
@@ -41,12 +47,12 @@ struct MagnitudeModel {
   bool operator()(int i, const T* x, T* r) const {
     using std::sqrt;
     const Eigen::Matrix<T, 3, 3> Q = stage1::pattern_matrix(x);
-    const Eigen::Matrix<T, 3, 1> u = (*raw_nT)[i].cast<T>() - stage1::offsets_nT(x, offset_unit_nT);
-    r[0] = sqrt((Q * u).squaredNorm()) - T((*F_nT)[i]);
+    const Eigen::Matrix<T, 3, 1> u = (*raw_nT)[i].cast<T>() - stage1::offsets_nT(x, unit_nT);
+    r[0] = (sqrt((Q * u).squaredNorm()) - T((*F_nT)[i])) / T(unit_nT);
     return true;
   }
 
-  /// dr/dx = d(|v|^2 / 2)/dx / |v|, v = Q (Bm - h).
+  /// dr/dx = d(|v|^2 / 2)/dx / (|v| unit_nT), v = Q (Bm - h).
   bool jacobian(int i, const double* x, double* r, double* J) const;
 };
 

@@ -25,9 +25,19 @@ double k10_inconsistency(const Eigen::VectorXd& k) {
 
 using stage1::format;
 
+/// Eq. (14)'s problem: m_c, H and their scaled least squares.
+struct Design {
+  Eigen::MatrixXd M;
+  Eigen::VectorXd H;
+  stage1::ScaledLeastSquares ls;
+  explicit Design(const IntrinsicData& data)
+      : M(stage1::ten_term_design(data.raw_nT)), H(squared_scalars(data)), ls(M, H) {}
+};
+
 /// The calibration for the ten-term solution k over the design's d strongest directions.
-IntrinsicResult evaluate(const stage1::ScaledLeastSquares& ls, int directions, const Eigen::VectorXd& k,
-                         const IntrinsicData& data, const Options& options) {
+IntrinsicResult evaluate(const Design& design, int directions, const Eigen::VectorXd& k, const IntrinsicData& data,
+                         const Options& options) {
+  const stage1::ScaledLeastSquares& ls = design.ls;
   IntrinsicResult result;
   SolveSummary& summary = result.summary;
   summary.condition_number = ls.condition(directions);
@@ -41,8 +51,8 @@ IntrinsicResult evaluate(const stage1::ScaledLeastSquares& ls, int directions, c
   const double rho = stage1::noise_floor(result.params, data.raw_nT, data.scalar_nT);
   summary.status =
       stage1::verdict(ls.singular_values(), ls.rows(), directions, rho, options.conditioning, &summary.reason);
-  const Eigen::MatrixXd M = stage1::ten_term_design(data.raw_nT);
-  const Eigen::VectorXd H = squared_scalars(data);
+  const Eigen::MatrixXd& M = design.M;
+  const Eigen::VectorXd& H = design.H;
   Eigen::VectorXd k_identity = Eigen::VectorXd::Zero(10);
   k_identity.head<3>().setOnes();
   summary.initial_cost = 0.5 * (M * k_identity - H).squaredNorm();
@@ -53,15 +63,17 @@ IntrinsicResult evaluate(const stage1::ScaledLeastSquares& ls, int directions, c
 }
 
 IntrinsicResult fit(const IntrinsicData& data, const Options& options) {
-  const stage1::ScaledLeastSquares ls(stage1::ten_term_design(data.raw_nT), squared_scalars(data));
-  const std::string design = "paper_ls: ten-term design with raw condition number " + format(ls.raw_condition()) +
-                             ", scaled " + format(ls.condition(10)) + "; ";
-  IntrinsicResult plain = evaluate(ls, 10, ls.rank_deficient(10) ? Eigen::VectorXd() : ls.solve(10), data, options);
-  plain.summary.reason = design + "eq. (14): " + plain.summary.reason;
+  const Design design(data);
+  const stage1::ScaledLeastSquares& ls = design.ls;
+  const std::string figures = "paper_ls: ten-term design with raw condition number " + format(ls.raw_condition()) +
+                              ", scaled " + format(ls.condition(10)) + "; ";
+  IntrinsicResult plain =
+      evaluate(design, 10, ls.rank_deficient(10) ? Eigen::VectorXd() : ls.solve(10), data, options);
+  plain.summary.reason = figures + "eq. (14): " + plain.summary.reason;
   if (plain.summary.usable() || !options.impose_k10) return plain;
   Eigen::VectorXd k;
   IntrinsicResult imposed = ls.rank_deficient(9) || stage1::constrained_solution(ls, k10_inconsistency, &k)
-                                ? evaluate(ls, 9, k, data, options)
+                                ? evaluate(design, 9, k, data, options)
                                 : stage1::failure(Status::NotPositiveDefinite, "k10 = h^T A h has no root");
   imposed.summary.reason = plain.summary.reason + "; with the weakest direction from k10 = h^T A h: " +
                            imposed.summary.reason;

@@ -12,19 +12,19 @@
 // The uniform-field degeneracy. In a uniform field (constant H) the readings lie on the quadric
 // m k0 = 0, k0 = k - H e10, so m_c k0 = 0: the ten-term design is singular, every k + t k0 fits
 // equally well, and t scales A. (Measured: the scaled design of the paper's 36-pose plan has
-// sigma_10 / sigma_1 = 1e-16 noise-free, 3e-6 at 0.1 nT, where sigma_9 / sigma_1 = 0.17.) The
-// relation k10 = h^T A h of eq. (13), which the linear model drops, fixes t. So with impose_k10
-// (default) a weakest direction that the data leave undetermined is taken from the k10 relation
-// instead of the data; the remaining nine directions come from eq. (14) unchanged. A design whose
-// ten directions are all determined (a field of varying magnitude) is solved by eq. (14) alone.
-// The reason always states how far the eq. (14) answer is from k10 = h^T A h.
+// sigma_1 / sigma_10 = 1.5e16 noise-free and 1.2e5 at 0.5 nT, while sigma_1 / sigma_9 = 5.7.)
+// The relation k10 = h^T A h of eq. (13), which the linear model drops, fixes t. So eq. (14) over
+// all ten directions is used when its answer passes (the design is not rank deficient, A is
+// positive definite, the conditioning verdict holds: a field of varying magnitude); otherwise,
+// with impose_k10 (default), the nine strongest directions come from eq. (14) and the weakest
+// from k10 = h^T A h. The reason always states how far the answer is from k10 = h^T A h.
 //
-// Conditioning: summary.condition_number is sigma_1 / sigma_d of the column-equilibrated design
-// over the d directions the solve used (10, or 9 when k10 fixed the weakest); the verdict uses
-// it (see stage1::ConditioningLimits). The raw design's condition number (about 1e24: columns of
-// nT^2 next to a column of ones) is only reported in the reason. Iterations: number of fits kept
-// (1 + accepted outlier-rejection refits). Costs: 1/2 |m_c k - H|^2 in nT^4, initial at Q = I, h = 0.
-// No covariance.
+// Conditioning: summary.condition_number is sigma_1 / sigma_d of the column-equilibrated m_c over
+// the d directions the solve used (10, or 9 when k10 fixed the weakest); the verdict of
+// stage1::ConditioningLimits uses it with the noise floor of the fitted calibration. The raw
+// design's condition number (about 1e25: columns of nT^2 next to a column of ones) is only
+// reported in the reason. Iterations: fits kept (1 + accepted outlier-rejection refits). Costs:
+// 1/2 |m_c k - H|^2 in nT^4, initial at Q = I, h = 0. No covariance.
 #include <string>
 
 #include "estimators/inputs.hpp"

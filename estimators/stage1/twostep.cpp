@@ -7,12 +7,12 @@ namespace mgtcal::twostep {
 
 bool SquaredMagnitudeModel::jacobian(int k, const double* x, double* r, double* J) const {
   const Mat3 Q = stage1::pattern_matrix(x);
-  const Vec3 u = (*raw_nT)[k] - stage1::offsets_nT(x, offset_unit_nT);
+  const Vec3 u = (*raw_nT)[k] - stage1::offsets_nT(x, unit_nT);
   const Vec3 v = Q * u;
   const double F = (*F_nT)[k];
-  r[0] = (v.squaredNorm() - F * F) / (2 * F);
+  r[0] = (v.squaredNorm() - F * F) / (2 * F * unit_nT);
   Eigen::Map<stage1::ParameterVector> gradient(J);
-  gradient = stage1::half_squared_norm_gradient(Q, u, v, offset_unit_nT) / F;
+  gradient = stage1::half_squared_norm_gradient(Q, u, v, unit_nT) / (F * unit_nT);
   return true;
 }
 

@@ -31,9 +31,12 @@
 // - The noise bias of z_k (A&S's mu_k = -3 sigma^2 for isotropic noise, 1e-9 of F^2 for a
 //   fluxgate) is neglected: sigma is not known, and the back-end estimates it from the residuals.
 //
-// Result: as ml (covariance sigma^2 (J^T J)^-1 of step 2 in the order (q11, q13, q21, q22, q23,
-// q33, hx, hy, hz); condition number of the column-scaled step-2 Jacobian); the reason also gives
-// step 1's centred-design figures. Iterations and costs: step 2's, from the back-end.
+// Result: as ml (step 2 in units of the field; covariance sigma^2 (J^T J)^-1 of step 2 in the
+// order (q11, q13, q21, q22, q23, q33, hx, hy, hz); status from the back-end, stage1::pose_verdict
+// and the column-scaled step-2 Jacobian, whose condition number is summary.condition_number); the
+// reason also gives step 1's centred-design figures. Step 1 fails with Unobservable when the
+// centred design is rank deficient over 8 directions, NotPositiveDefinite when neither candidate
+// gives a positive definite I + E. Iterations and costs (nT^2): step 2's, from the back-end.
 #include <string>
 #include <vector>
 
@@ -45,7 +48,8 @@
 
 namespace mgtcal::twostep {
 
-/// Step 2's residual r_k = (|Q (Bm_k - h)|^2 - F_k^2) / (2 F_k) (nT).
+/// Step 2's residual r_k = (|Q (Bm_k - h)|^2 - F_k^2) / (2 F_k unit_nT), offsets in unit_nT (see
+/// stage1::offsets_nT; twostep uses the rms field magnitude, 1 gives nT).
 struct SquaredMagnitudeModel {
   static constexpr int kBlockSize = 1;
   static constexpr int kParameters = stage1::kParameters;
@@ -53,20 +57,20 @@ struct SquaredMagnitudeModel {
 
   const std::vector<Vec3>* raw_nT;
   const std::vector<double>* F_nT;
-  double offset_unit_nT = 1.0;  ///< unit of x[6..8] (see stage1::offsets_nT)
+  double unit_nT = 1.0;  ///< unit of the offsets x[6..8] and of the residual
 
   int num_blocks() const { return static_cast<int>(raw_nT->size()); }
 
   template <class T>
   bool operator()(int k, const T* x, T* r) const {
     const Eigen::Matrix<T, 3, 3> Q = stage1::pattern_matrix(x);
-    const Eigen::Matrix<T, 3, 1> u = (*raw_nT)[k].cast<T>() - stage1::offsets_nT(x, offset_unit_nT);
+    const Eigen::Matrix<T, 3, 1> u = (*raw_nT)[k].cast<T>() - stage1::offsets_nT(x, unit_nT);
     const double F = (*F_nT)[k];
-    r[0] = ((Q * u).squaredNorm() - T(F * F)) / T(2 * F);
+    r[0] = ((Q * u).squaredNorm() - T(F * F)) / T(2 * F * unit_nT);
     return true;
   }
 
-  /// dr/dx = d(|v|^2 / 2)/dx / F, v = Q (Bm - h).
+  /// dr/dx = d(|v|^2 / 2)/dx / (F unit_nT), v = Q (Bm - h).
   bool jacobian(int k, const double* x, double* r, double* J) const;
 };
 

@@ -11,12 +11,6 @@
 namespace mgtcal::integrated {
 namespace {
 
-double rms_norm(const std::vector<Vec3>& values) {
-  double sum = 0.0;
-  for (const Vec3& v : values) sum += v.squaredNorm();
-  return std::sqrt(sum / static_cast<double>(values.size()));
-}
-
 IntegratedResult failure(Status status, std::string reason) {
   IntegratedResult result;
   result.summary.status = status;
@@ -59,8 +53,8 @@ std::string linear_fit(const IntegratedData& data, double rank_tolerance, double
 
 LinearModel::LinearModel(const IntegratedData& data)
     : data_(data),
-      weight_(std::sqrt(2.0 / static_cast<double>(data.raw_sensor_nT.size()))),
-      scale_nT_(rms_norm(data.raw_sensor_nT)) {}
+      scale_nT_(rotation_fit::rms_norm(data.raw_sensor_nT)),
+      weight_(std::sqrt(2.0 / static_cast<double>(data.raw_sensor_nT.size())) / scale_nT_) {}
 
 bool LinearModel::jacobian(int block, const double* x, double* r, double* J_row_major) const {
   const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> M(x);
@@ -95,17 +89,18 @@ IntegratedResult estimate(const IntegratedData& data, const Options& options) {
 
   const LinearModel model(data);
   Eigen::VectorXd x;
-  if (std::string problem = linear_fit(data, options.rank_tolerance, model.offset_scale_nT(), &x); !problem.empty())
+  if (std::string problem = linear_fit(data, options.rank_tolerance, model.scale_nT(), &x); !problem.empty())
     return failure(Status::Unobservable, problem);
 
   IntegratedResult result;
   result.summary = minimize(model, options.solver, &x);
   result.params.Q = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(x.data());
-  result.params.h_nT = model.offset_scale_nT() * x.tail<3>();
+  result.params.h_nT = model.scale_nT() * x.tail<3>();
   SolveSummary& summary = result.summary;
+  rotation_fit::scale_costs(model.scale_nT(), &summary);
   if (summary.covariance) {
     Eigen::VectorXd to_physical = Eigen::VectorXd::Ones(12);
-    to_physical.tail<3>().setConstant(model.offset_scale_nT());
+    to_physical.tail<3>().setConstant(model.scale_nT());
     summary.covariance = Eigen::MatrixXd(to_physical.asDiagonal() * *summary.covariance * to_physical.asDiagonal());
   }
   summary.reason = "least squares, then " + summary.reason;

@@ -32,9 +32,10 @@ struct IntegratedResult {
 
 namespace integrated {
 
-/// The model as residual blocks: block s is sqrt(2/N) (M (Bm^s - S x_o) - B_1^s) with parameters
-/// x = (M row-major, x_o = o / S), S the RMS norm of the raw readings, so that every parameter
-/// is of order one. The back-end's cost is then the objective above. Holds a reference to the data.
+/// The model as residual blocks: block s is sqrt(2/N) (M (Bm^s - S x_o) - B_1^s) / S with
+/// parameters x = (M row-major, x_o = o / S), S the RMS norm of the raw readings, so that every
+/// parameter and the cost (the objective above over S^2) are of order one (rotation_fit.hpp).
+/// Holds a reference to the data.
 class LinearModel {
  public:
   static constexpr int kBlockSize = 3;
@@ -43,7 +44,7 @@ class LinearModel {
 
   explicit LinearModel(const IntegratedData& data);
   int num_blocks() const { return static_cast<int>(data_.raw_sensor_nT.size()); }
-  double offset_scale_nT() const { return scale_nT_; }
+  double scale_nT() const { return scale_nT_; }
 
   template <class T>
   bool operator()(int block, const T* x, T* r) const {
@@ -55,13 +56,13 @@ class LinearModel {
     return true;
   }
 
-  /// dr/dM_jk = w e_j (Bm - o)_k, dr/dx_o = -w S M.
+  /// dr/dM_jk = w e_j (Bm - o)_k, dr/dx_o = -w S M, w = sqrt(2/N) / S.
   bool jacobian(int block, const double* x, double* r, double* J_row_major) const;
 
  private:
   const IntegratedData& data_;
-  double weight_;
   double scale_nT_;
+  double weight_;  ///< sqrt(2/N) / S
 };
 
 struct Options {

@@ -9,7 +9,9 @@
 namespace mgtcal::paper_lm {
 
 Objective17::Objective17(const InterSensorData& data)
-    : data_(data), weight_(std::sqrt(2.0 / static_cast<double>(data.B_sensor_nT.size()))) {}
+    : data_(data),
+      scale_nT_(rotation_fit::rms_norm(data.B_sensor_nT)),
+      weight_(std::sqrt(2.0 / static_cast<double>(data.B_sensor_nT.size())) / scale_nT_) {}
 
 bool Objective17::jacobian(int block, const double* euler, double* r, double* J_row_major) const {
   const Mat3 R = rotation_fit::euler_rotation(euler);
@@ -50,6 +52,7 @@ RotationResult estimate(const InterSensorData& data, const Options& options) {
   result.summary = minimize(objective, options.solver, &x);
   result.R = rotation_fit::euler_rotation(x.data());
   SolveSummary& summary = result.summary;
+  rotation_fit::scale_costs(objective.scale_nT(), &summary);
   if (summary.covariance)
     summary.covariance = Eigen::MatrixXd(rotation_fit::rotation_vector_covariance(x, *summary.covariance));
   rotation_fit::check_condition(options.max_condition_number, &summary);

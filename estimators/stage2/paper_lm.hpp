@@ -18,8 +18,9 @@
 
 namespace mgtcal::paper_lm {
 
-/// Objective (17) as residual blocks: block s is sqrt(2/N) (R(e) B_v^s - B_1^s), so the
-/// back-end's cost 1/2 sum ||r_s||^2 equals F. Holds a reference to the data.
+/// Objective (17) as residual blocks: block s is sqrt(2/N) (R(e) B_v^s - B_1^s) / S, so the
+/// back-end's cost 1/2 sum ||r_s||^2 equals F / S^2, S the RMS norm of the readings (see
+/// rotation_fit.hpp). Holds a reference to the data.
 class Objective17 {
  public:
   static constexpr int kBlockSize = 3;
@@ -28,6 +29,7 @@ class Objective17 {
 
   explicit Objective17(const InterSensorData& data);
   int num_blocks() const { return static_cast<int>(data_.B_sensor_nT.size()); }
+  double scale_nT() const { return scale_nT_; }
 
   template <class T>
   bool operator()(int block, const T* euler, T* r) const {
@@ -43,7 +45,8 @@ class Objective17 {
 
  private:
   const InterSensorData& data_;
-  double weight_;
+  double scale_nT_;
+  double weight_;  ///< sqrt(2/N) / S
 };
 
 struct Options {

@@ -44,6 +44,17 @@ void check_condition(double max_condition_number, SolveSummary* summary) {
   summary->reason += reason.str();
 }
 
+double rms_norm(const std::vector<Vec3>& values) {
+  double sum = 0.0;
+  for (const Vec3& v : values) sum += v.squaredNorm();
+  return std::sqrt(sum / static_cast<double>(values.size()));
+}
+
+void scale_costs(double scale, SolveSummary* summary) {
+  summary->initial_cost *= scale * scale;
+  summary->final_cost *= scale * scale;
+}
+
 double mean_squared_residual(const Mat3& R, const std::vector<Vec3>& source, const std::vector<Vec3>& target) {
   double sum = 0.0;
   for (std::size_t i = 0; i < source.size(); ++i) sum += (R * source[i] - target[i]).squaredNorm();

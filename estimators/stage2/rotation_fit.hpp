@@ -18,6 +18,12 @@
 // squared singular values of the stacked readings, so the condition number
 // sqrt(lambda_max / lambda_min) of J^T J is that of the data's directional spread.
 //
+// The LM models divide their residuals by S, the RMS norm of the readings, so that costs are
+// of the order of the squared misalignment (rad^2) whatever the field: every back-end then sees
+// a well-scaled problem (NLopt's L-BFGS starts with a unit step along the gradient, its
+// derivative-free methods with solver.initial_step in parameter units). Their estimate()
+// functions report the costs back in nT^2.
+//
 // The LM estimators parametrise R by the paper's Euler angles, R(a, b, g) = Rz(g) Ry(b) Rx(a)
 // (eqs. 15 and 20). A change of the angles is a left rotation: dR = [G de]x R with
 // G = [Rz(g) Ry(b) e_x, Rz(g) e_y, e_z] (euler_left_jacobian), which converts both Jacobians
@@ -45,6 +51,11 @@ double condition_of_information(const Mat3& information);
 /// Downgrades a Converged summary to IllConditioned, with the reason, when its condition
 /// number exceeds max_condition_number.
 void check_condition(double max_condition_number, SolveSummary* summary);
+
+/// RMS norm of the vectors (their unit): the scale S above.
+double rms_norm(const std::vector<Vec3>& values);
+/// Costs of a model with residuals divided by scale back in the residuals' own units.
+void scale_costs(double scale, SolveSummary* summary);
 
 /// Mean of ||R a_i - b_i||^2.
 double mean_squared_residual(const Mat3& R, const std::vector<Vec3>& source, const std::vector<Vec3>& target);

@@ -10,12 +10,6 @@
 namespace mgtcal::dot_product {
 namespace {
 
-double rms_norm(const std::vector<Vec3>& values) {
-  double sum = 0.0;
-  for (const Vec3& v : values) sum += v.squaredNorm();
-  return std::sqrt(sum / static_cast<double>(values.size()));
-}
-
 /// Mean of u_i . R B_i: the best constant c for R.
 double best_constant(const Mat3& R, const std::vector<Vec3>& u, const std::vector<Vec3>& B) {
   double sum = 0.0;
@@ -110,8 +104,8 @@ LinearAnswer linear_solve(const std::vector<Vec3>& u, const std::vector<Vec3>& B
 Invariant::Invariant(std::vector<Vec3> u_ins, std::vector<Vec3> B_array_nT)
     : u_ins_(std::move(u_ins)),
       B_array_nT_(std::move(B_array_nT)),
-      weight_(std::sqrt(2.0 / static_cast<double>(u_ins_.size()))),
-      scale_nT_(rms_norm(B_array_nT_)) {}
+      scale_nT_(rotation_fit::rms_norm(B_array_nT_)),
+      weight_(std::sqrt(2.0 / static_cast<double>(u_ins_.size())) / scale_nT_) {}
 
 bool Invariant::jacobian(int block, const double* x, double* r, double* J_row_major) const {
   const Vec3 c = rotation_fit::euler_rotation(x) * B_array_nT_[block];
@@ -176,6 +170,7 @@ RotationResult estimate(const InsData& data, const Options& options) {
     x << rotation_fit::euler_vector(linear.R), best_constant(linear.R, u, data.B_array_nT) / invariant.scale_nT();
     summary = minimize(invariant, options.solver, &x);
     result.R = rotation_fit::euler_rotation(x.data());
+    rotation_fit::scale_costs(invariant.scale_nT(), &summary);
     if (summary.covariance)
       summary.covariance = Eigen::MatrixXd(
           rotation_fit::rotation_vector_covariance(x.head<3>(), summary.covariance->topLeftCorner<3, 3>()));

@@ -53,8 +53,8 @@
 
 namespace mgtcal::dot_product {
 
-/// The invariant as residual blocks: sample i gives sqrt(2/m) (u_i . R(e) B_i - S x_c), with
-/// parameters (psi, theta, phi, x_c = c / S), S the RMS norm of the readings.
+/// The invariant as residual blocks: sample i gives sqrt(2/m) (u_i . R(e) B_i - S x_c) / S, with
+/// parameters (psi, theta, phi, x_c = c / S), S the RMS norm of the readings (rotation_fit.hpp).
 class Invariant {
  public:
   static constexpr int kBlockSize = 1;
@@ -73,14 +73,14 @@ class Invariant {
     return true;
   }
 
-  /// dr/de_k = w G_k . (R B x u), dr/dx_c = -w S.
+  /// dr/de_k = w G_k . (R B x u), dr/dx_c = -w S, w = sqrt(2/m) / S.
   bool jacobian(int block, const double* x, double* r, double* J_row_major) const;
 
  private:
   std::vector<Vec3> u_ins_;
   std::vector<Vec3> B_array_nT_;
-  double weight_;
   double scale_nT_;
+  double weight_;  ///< sqrt(2/m) / S
 };
 
 struct Options {

@@ -125,12 +125,12 @@ std::optional<rotation_fit::InputProblem> axes_problem(const std::vector<Sweep>&
   return rotation_fit::InputProblem{Status::Unobservable, reason.str()};
 }
 
-std::vector<Objective34::Term> terms(const InsData& data, const std::vector<Sweep>& sweeps) {
+std::vector<Objective34::Term> terms(const InsData& data, const std::vector<Sweep>& sweeps, double scale_nT) {
   double pairs = 0.0;
   for (const Sweep& k : sweeps) pairs += 0.5 * static_cast<double>(k.samples.size() * (k.samples.size() - 1));
   std::vector<Objective34::Term> out;
   for (const Sweep& k : sweeps) {
-    const double weight = std::sqrt(2.0 * static_cast<double>(k.samples.size()) / pairs);
+    const double weight = std::sqrt(2.0 * static_cast<double>(k.samples.size()) / pairs) / scale_nT;
     for (std::size_t i : k.samples) out.push_back({k.V_ins, data.B_array_nT[i] - k.B_mean_array, weight});
   }
   return out;
@@ -199,13 +199,15 @@ RotationResult estimate(const InsData& data, const Options& options) {
   if (found.problem) return rotation_fit::failure(*found.problem);
   if (const auto problem = axes_problem(found.sweeps, options)) return rotation_fit::failure(*problem);
 
-  const Objective34 objective(terms(data, found.sweeps));
+  const double scale_nT = rotation_fit::rms_norm(data.B_array_nT);
+  const Objective34 objective(terms(data, found.sweeps, scale_nT));
   Eigen::VectorXd x = Eigen::VectorXd::Zero(3);
   if (options.start_from_normals) x = rotation_fit::euler_vector(rotation_from_normals(found.sweeps));
   RotationResult result;
   result.summary = minimize(objective, options.solver, &x);
   result.R = rotation_fit::euler_rotation(x.data());
   SolveSummary& summary = result.summary;
+  rotation_fit::scale_costs(scale_nT, &summary);
   if (summary.covariance)
     summary.covariance = Eigen::MatrixXd(rotation_fit::rotation_vector_covariance(x, *summary.covariance));
   if (const std::string mirror = mirror_problem(result.R, found.sweeps);

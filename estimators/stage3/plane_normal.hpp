@@ -45,8 +45,8 @@
 
 namespace mgtcal::plane_normal {
 
-/// Objective (34) as residual blocks: term i of sweep k is sqrt(2 m_k / P) V_k . R (B_i - Bbar_k),
-/// so that the back-end's cost equals g.
+/// Objective (34) as residual blocks: term i of sweep k is sqrt(2 m_k / P) V_k . R (B_i - Bbar_k) / S,
+/// so that the back-end's cost is g / S^2, S the RMS norm of the readings (rotation_fit.hpp).
 class Objective34 {
  public:
   static constexpr int kBlockSize = 1;

@@ -11,11 +11,8 @@ namespace mgtcal::wahba {
 FreeField::FreeField(std::vector<Mat3> C_nav_ins, std::vector<Vec3> B_array_nT)
     : C_nav_ins_(std::move(C_nav_ins)),
       B_array_nT_(std::move(B_array_nT)),
-      weight_(std::sqrt(2.0 / static_cast<double>(C_nav_ins_.size()))) {
-  double sum = 0.0;
-  for (const Vec3& B : B_array_nT_) sum += B.squaredNorm();
-  scale_nT_ = std::sqrt(sum / static_cast<double>(B_array_nT_.size()));
-}
+      scale_nT_(rotation_fit::rms_norm(B_array_nT_)),
+      weight_(std::sqrt(2.0 / static_cast<double>(C_nav_ins_.size())) / scale_nT_) {}
 
 bool FreeField::jacobian(int block, const double* x, double* r, double* J_row_major) const {
   const Mat3& C = C_nav_ins_[block];
@@ -32,6 +29,7 @@ bool FreeField::jacobian(int block, const double* x, double* r, double* J_row_ma
 std::string Options::validate() const {
   if (std::string problem = solver.validate(); !problem.empty()) return problem;
   if (!(max_condition_number >= 1.0)) return "max_condition_number must be at least 1";
+  if (!(max_relative_residual > 0.0)) return "max_relative_residual must be positive";
   return observability.validate();
 }
 
@@ -39,6 +37,7 @@ void Options::read(OptionReader& reader) {
   reader.read(&solver);
   reader.read("start_from_dot_product", &start_from_dot_product);
   reader.read("max_condition_number", &max_condition_number);
+  reader.read("max_relative_residual", &max_relative_residual);
   observability.read(reader);
 }
 
@@ -74,10 +73,18 @@ RotationResult estimate(const InsData& data, const Options& options) {
   result.summary = minimize(model, options.solver, &x);
   result.R = rotation_fit::euler_rotation(x.data());
   SolveSummary& summary = result.summary;
+  rotation_fit::scale_costs(model.scale_nT(), &summary);
   if (summary.covariance)
     summary.covariance = Eigen::MatrixXd(
         rotation_fit::rotation_vector_covariance(x.head<3>(), summary.covariance->topLeftCorner<3, 3>()));
   summary.reason = start_note + "; " + summary.reason;
+  // The cost is the mean squared residual norm.
+  const double relative_residual = std::sqrt(summary.final_cost) / model.scale_nT();
+  if (summary.status == Status::Converged && !(relative_residual <= options.max_relative_residual)) {
+    summary.status = Status::NotConverged;
+    summary.reason += "; a spurious local minimum: the RMS residual is " + std::to_string(relative_residual) +
+                      " of the field (max_relative_residual); try start_from_dot_product";
+  }
   rotation_fit::check_condition(options.max_condition_number, &summary);
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

@@ -15,6 +15,11 @@
 // 180-degree mirror: Rot(pi, q) with q across the sweep axes would turn B_nav about a nav axis
 // that moves with the table.
 //
+// LM from the identity can stop in a spurious local minimum when the truth is far from it (a
+// rotation near 180 deg); its residuals are then of the order of the field itself. An answer
+// whose RMS residual exceeds max_relative_residual of the readings' RMS norm is reported as
+// NotConverged.
+//
 // Summary: cost in nT^2 at the solver's start and end; covariance of the left rotation vector
 // (rad^2), the marginal of R with B_n free.
 #include <string>
@@ -28,8 +33,9 @@
 
 namespace mgtcal::wahba {
 
-/// Residual blocks sqrt(2/m) (C_i R(e) B_i - S x_n), parameters (psi, theta, phi, x_n = B_n / S),
-/// S the RMS norm of the readings, so the back-end's cost is the objective above.
+/// Residual blocks sqrt(2/m) (C_i R(e) B_i - S x_n) / S, parameters (psi, theta, phi, x_n = B_n / S),
+/// S the RMS norm of the readings, so the back-end's cost is the objective above over S^2
+/// (rotation_fit.hpp).
 class FreeField {
  public:
   static constexpr int kBlockSize = 3;
@@ -48,20 +54,21 @@ class FreeField {
     return true;
   }
 
-  /// dr/de_k = w C_i (G_k x R B_i), dr/dx_n = -w S I.
+  /// dr/de_k = w C_i (G_k x R B_i), dr/dx_n = -w S I, w = sqrt(2/m) / S.
   bool jacobian(int block, const double* x, double* r, double* J_row_major) const;
 
  private:
   std::vector<Mat3> C_nav_ins_;
   std::vector<Vec3> B_array_nT_;
-  double weight_;
   double scale_nT_;
+  double weight_;  ///< sqrt(2/m) / S
 };
 
 struct Options {
   SolverOptions solver;                   ///< default: Ceres LM with automatic derivatives
   bool start_from_dot_product = false;    ///< default false: start at R = I; true: at the dot-product answer
   double max_condition_number = 1e3;      ///< default 1e3: Jacobian condition above which the answer is IllConditioned
+  double max_relative_residual = 0.1;     ///< default 0.1: RMS residual over RMS |B| above which the answer is a local minimum, not a fit
   observability::Options observability;   ///< default: see observability.hpp
   std::string validate() const;
   void read(OptionReader& reader);

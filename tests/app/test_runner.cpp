@@ -144,7 +144,8 @@ std::vector<std::vector<std::string>> rows(const fs::path& dir, const std::strin
     std::stringstream cells(line);
     std::string c;
     while (std::getline(cells, c, ',')) f.push_back(c);
-    // point, noise label, stage, estimator, sensor, metric, data, trials, n, failure_rate, mean, sd, rmse, ...
+    // point, noise, stage, estimator, sensor, metric, data, trials, n, failure_rate, mean, sd, rmse, median,
+    // p05, p95, quantile_error, bound_sd, efficiency
     if (f[2] == stage && f[3] == estimator && f[5] == metric) out.push_back(f);
   }
   return out;
@@ -163,11 +164,11 @@ TEST_F(RunnerTest, ScoresHaveTheirBasicProperties) {
   const auto kabsch = rows(*reference_, "inter_sensor", "kabsch", "rotation_error_arcsec");
   ASSERT_EQ(kabsch.size(), 9u);  // 3 points x sensors 2..4
   for (const auto& r : kabsch) {
-    EXPECT_GT(std::stod(r[16]), 0.0);  // bound_sd
+    EXPECT_GT(std::stod(r[17]), 0.0);  // bound_sd
     EXPECT_EQ(r[7], "4");              // trials
   }
   // Three times the noise, about three times the bound.
-  EXPECT_NEAR(std::stod(kabsch[6][16]) / std::stod(kabsch[0][16]), 15.0, 1.5);
+  EXPECT_NEAR(std::stod(kabsch[6][17]) / std::stod(kabsch[0][17]), 15.0, 1.5);
 }
 
 }  // namespace

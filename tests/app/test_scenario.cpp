@@ -73,15 +73,15 @@ TEST(ScenarioErrors, OutOfRangeValues) {
 }
 
 TEST(ScenarioErrors, EmptyOrImpossiblePlans) {
-  expect_error("experiments:\n  intrinsic:\n    poses: {axes: []}\n", 3, 18, "experiments.intrinsic.poses.axes", "is empty");
-  expect_error("experiments:\n  intrinsic:\n    poses: {step_deg: 7}\n", 3, 22, "experiments.intrinsic.poses.step_deg",
+  expect_error("experiments:\n  intrinsic:\n    poses: {axes: []}\n", 3, 19, "experiments.intrinsic.poses.axes", "is empty");
+  expect_error("experiments:\n  intrinsic:\n    poses: {step_deg: 7}\n", 3, 23, "experiments.intrinsic.poses.step_deg",
                "must divide 360");
   expect_error("experiments: {}\n", 1, 14, "experiments", "is empty");
-  expect_error("experiments:\n  intrinsic:\n    poses: {random: 0}\n", 3, 20, "experiments.intrinsic.poses.random",
+  expect_error("experiments:\n  intrinsic:\n    poses: {random: 0}\n", 3, 21, "experiments.intrinsic.poses.random",
                "at least 1");
-  expect_error("experiments:\n  mine:\n    poses: {random: 5}\n", 2, 3, "experiments.mine.kind", "missing key");
+  expect_error("experiments:\n  mine:\n    poses: {random: 5}\n", 3, 5, "experiments.mine.kind", "missing key");
   expect_error("experiments:\n  mine:\n    kind: intrinsik\n", 3, 11, "experiments.mine.kind", "did you mean 'intrinsic'?");
-  expect_error("experiments:\n  intrinsic:\n    poses: {axes: [w]}\n", 3, 19, "experiments.intrinsic.poses.axes.0",
+  expect_error("experiments:\n  intrinsic:\n    poses: {axes: [w]}\n", 3, 20, "experiments.intrinsic.poses.axes.0",
                "not an array axis");
 }
 
@@ -103,37 +103,32 @@ TEST(ScenarioErrors, EstimatorsAndPipelines) {
   expect_error("estimators:\n  intrinsic:\n    - {name: paper_ls, options: {no_such_option: 1}}\n", 3, 7,
                "estimators.intrinsic.0", "no_such_option");
   expect_error("estimators:\n  intrinsic: [paper_ls, paper_ls]\n", 2, 25, "estimators.intrinsic.1", "used twice");
-  expect_error("pipelines:\n  - {intrinsic: paper_ls, inter_sensor: paper_lm, ins: plane_normall}\n", 2, 57,
+  expect_error("pipelines:\n  - {intrinsic: paper_ls, inter_sensor: paper_lm, ins: plane_normall}\n", 2, 56,
                "pipelines.0.ins", "did you mean 'plane_normal'?");
   expect_error("pipelines: some\n", 1, 12, "pipelines", "'all' or a list");
 }
 
 TEST(ScenarioErrors, Sweeps) {
-  expect_error("sweep:\n  axes:\n    - {key: fluxgates.noise_nt, values: [1, 2]}\n", 3, 41, "fluxgates.noise_nt",
+  expect_error("sweep:\n  axes:\n    - {key: fluxgates.noise_nt, values: [1, 2]}\n", 3, 42, "fluxgates.noise_nt",
                "did you mean 'fluxgates.noise_nT'?");
   expect_error("sweep:\n  axes:\n    - {key: fluxgates.noise_nT, values: [1, -2]}\n", 3, 45, "fluxgates.noise_nT",
                "outside");
   expect_error("sweep:\n  mode: zip\n  axes:\n    - {key: trials, values: [1, 2]}\n    - {key: seed, values: [1]}\n", 5,
                7, "sweep.axes.1", "same number of values");
-  expect_error("sweep:\n  axes:\n    - {key: trials, range: {from: 1, to: 5, step: -1}}\n", 3, 47,
+  expect_error("sweep:\n  axes:\n    - {key: trials, range: {from: 1, to: 5, step: -1}}\n", 3, 51,
                "sweep.axes.0.range.step", "non-zero");
   expect_error("sweep:\n  mode: diagonal\n  axes: [{key: trials, values: [1]}]\n", 2, 9, "sweep.mode",
-               "did you mean");
-  expect_error("sweep:\n  axes:\n    - {key: sweep.mode, values: [grid]}\n", 3, 12, "sweep.axes.0.key", "outside sweep");
+               "is not one of grid zip");
+  expect_error("sweep:\n  axes:\n    - {key: sweep.mode, values: [grid]}\n", 3, 13, "sweep.axes.0.key", "outside sweep");
 }
 
 TEST(ScenarioErrors, SweepValueErrorsPointAtTheValue) {
-  const std::string text = "sweep:\n  axes:\n    - key: array.baseline_m\n      values: [0.5, 0]\n";
-  const Scenario s = parse_scenario(text, kFile);
-  EXPECT_NO_THROW(point_scenario(s, sweep_point(s.sweep, 0), RunOptions{}));
-  try {
-    point_scenario(s, sweep_point(s.sweep, 1), RunOptions{});
-    ADD_FAILURE() << "no error for the zero baseline";
-  } catch (const ScenarioError& e) {
-    EXPECT_EQ(e.where().line, 4) << e.what();
-    EXPECT_EQ(e.where().column, 21) << e.what();
-    EXPECT_EQ(e.key(), "array.baseline_m");
-  }
+  // Reading the file reads every sweep point: the zero baseline of the second is found at once.
+  expect_error("sweep:\n  axes:\n    - key: array.baseline_m\n      values: [0.5, 0]\n", 4, 21, "array.baseline_m",
+               "must be positive");
+  // A value computed from a range has no place of its own: the range is reported.
+  expect_error("sweep:\n  axes:\n    - key: array.baseline_m\n      range: {from: 0.5, to: 0, count: 2}\n", 4, 14,
+               "array.baseline_m", "must be positive");
 }
 
 TEST(ScenarioErrors, GeomagneticModelProblems) {

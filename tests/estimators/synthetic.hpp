@@ -9,6 +9,8 @@
 // the gimbal lock of C_nav_ins = Rz Rx Ry.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -140,6 +142,22 @@ inline InsData shuffled(const InsData& d, std::uint64_t seed) {
 }
 
 inline double angle_between(const Mat3& A, const Mat3& B) { return rotation_angle_rad(A * B.transpose()); }
+
+/// Distance of R from R_ref in standard deviations, w^T P^-1 w with w = log(R R_ref^T) and P the
+/// predicted covariance of the left rotation vector. Two answers "at the same minimum" are within
+/// kSameMinimum of each other: far below the statistical spread (1), far above what the
+/// solvers' tolerances leave.
+constexpr double kSameMinimum = 1e-3;
+inline double mahalanobis(const Mat3& R, const Mat3& R_ref, const Eigen::MatrixXd& P) {
+  const Vec3 w = so3_log(R * R_ref.transpose());
+  return std::sqrt(w.dot(Eigen::Matrix3d(P).ldlt().solve(w)));
+}
+/// An answer d standard deviations from the least-squares minimum raises the residual sum of
+/// squares by sigma^2 d^2, against sigma^2 (m - n) at the minimum: the cost's relative excess is
+/// d^2 / (m - n).
+inline double same_minimum_cost_tolerance(std::size_t residuals, std::size_t parameters) {
+  return kSameMinimum * kSameMinimum / static_cast<double>(residuals - parameters);
+}
 
 /// Checks a model's analytic Jacobian against central differences and against Ceres' automatic
 /// derivatives at x. Central differences with step h have truncation error ~ h^2 |f'''| / 6 and

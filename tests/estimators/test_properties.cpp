@@ -182,7 +182,9 @@ TEST_P(InterSensorLaws, CalibratedDataCalibratesToIdentity) {
   const InterSensorOutcome r = estimator.estimate(e, Calibration::identity(d.geometry.sensor_count()), 2);
   ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
   EXPECT_LT(relative_error(sensor_to_array(r, IntrinsicParams{}), Mat3::Identity()), kExact);
-  if (r.replaces_intrinsic) EXPECT_LT(r.replaces_intrinsic->h_nT.norm() / d.truth->B_nav_background_nT.norm(), kExact);
+  if (r.replaces_intrinsic) {
+    EXPECT_LT(r.replaces_intrinsic->h_nT.norm() / d.truth->B_nav_background_nT.norm(), kExact);
+  }
 }
 
 TEST_P(InterSensorLaws, OnThePaperPlanRecoversOrSaysWhyNot) {

@@ -39,48 +39,57 @@ double central_difference(const Model& model, int i, Eigen::VectorXd x, int j, d
   return (plus - minus) / (2 * delta);
 }
 
-/// Checks a model's analytic Jacobian against central differences and Ceres' automatic ones.
+/// Checks a model's analytic Jacobian against central differences and Ceres' automatic ones at
+/// x, whose offsets (and the residuals) are in units of model.unit_nT.
 template <class Model>
 void check_jacobian(const Model& model, const Eigen::VectorXd& x) {
   const Eigen::MatrixXd J = analytic_jacobian(model, x);
   const Eigen::MatrixXd J_auto = linearize(model, x).jacobian;
   // Steps near the optimum of truncation (~ f''' delta^2) against rounding (~ eps |r| / delta):
-  // Q entries are dimensionless and multiply 5e4 nT, offsets are in nT.
-  const double delta[stage1::kParameters] = {1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1.0, 1.0, 1.0};
+  // Q entries are dimensionless and multiply 5e4 nT; an offset step of 1 nT.
+  const double h_step = 1.0 / model.unit_nT;
+  const double delta[stage1::kParameters] = {1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5, h_step, h_step, h_step};
+  const double residual_scale = field_nT().norm() / model.unit_nT;  // |Q u| in residual units
   for (int i = 0; i < model.num_blocks(); ++i) {
     // Automatic and analytic derivatives are the same formula up to rounding.
     EXPECT_LT((J.row(i) - J_auto.row(i)).norm(), 16 * kEps * J.row(i).norm()) << "residual " << i;
     for (int j = 0; j < stage1::kParameters; ++j) {
       const double d1 = central_difference(model, i, x, j, delta[j]);
       const double d2 = central_difference(model, i, x, j, delta[j] / 2);
-      // Richardson: the truncation error of d2 is (d1 - d2) / 3; rounding adds eps |B| / delta.
-      const double rounding = 4 * kEps * field_nT().norm() / delta[j];
+      // Richardson: the truncation error of d2 is (d1 - d2) / 3; rounding adds eps |r| / delta.
+      const double rounding = 4 * kEps * residual_scale / delta[j];
       const double tolerance = std::abs(d1 - d2) + rounding;
       EXPECT_NEAR(J(i, j), d2, tolerance) << "residual " << i << ", parameter " << j;
-      EXPECT_LT(tolerance, 1e-6 * std::max(1.0, std::abs(J(i, j))));  // the check has teeth
+      EXPECT_LT(tolerance, 1e-6 * std::abs(J(i, j)));  // the check has teeth
     }
   }
 }
 
-Eigen::VectorXd perturbed_truth() {
-  Eigen::VectorXd x = stage1::to_vector(to_params(typical_errors()));
+/// The truth moved off the minimum, offsets in units of unit_nT.
+Eigen::VectorXd perturbed_truth(double unit_nT) {
+  IntrinsicParams p = to_params(typical_errors());
+  p.h_nT.array() += 25.0;
+  Eigen::VectorXd x = stage1::to_vector(p, unit_nT);
   x.head<6>().array() += 3e-3;
-  x.tail<3>().array() += 25.0;
   return x;
 }
 
 TEST(Ml, AnalyticJacobianMatchesNumericAndAutomatic) {
   std::mt19937_64 rng(41);
   const IntrinsicData data = generate(typical_errors(), random_attitudes(12, rng), {0.5, 0.2}, rng);
-  const ml::MagnitudeModel model{&data.raw_nT, &data.scalar_nT};
-  check_jacobian(model, perturbed_truth());
+  for (double unit : {1.0, field_nT().norm()}) {
+    const ml::MagnitudeModel model{&data.raw_nT, &data.scalar_nT, unit};
+    check_jacobian(model, perturbed_truth(unit));
+  }
 }
 
 TEST(Twostep, AnalyticJacobianMatchesNumericAndAutomatic) {
   std::mt19937_64 rng(42);
   const IntrinsicData data = generate(typical_errors(), random_attitudes(12, rng), {0.5, 0.2}, rng);
-  const twostep::SquaredMagnitudeModel model{&data.raw_nT, &data.scalar_nT};
-  check_jacobian(model, perturbed_truth());
+  for (double unit : {1.0, field_nT().norm()}) {
+    const twostep::SquaredMagnitudeModel model{&data.raw_nT, &data.scalar_nT, unit};
+    check_jacobian(model, perturbed_truth(unit));
+  }
 }
 
 TEST(Ml, EveryBackendReachesTheSameMinimum) {
@@ -91,7 +100,8 @@ TEST(Ml, EveryBackendReachesTheSameMinimum) {
   ASSERT_TRUE(reference.summary.covariance.has_value());
   const Eigen::VectorXd x_ref = stage1::to_vector(reference.params);
   const Eigen::VectorXd sigma = reference.summary.covariance->diagonal().cwiseSqrt();
-  for (Backend backend : {Backend::CeresAnalytic, Backend::NloptLbfgs, Backend::NloptSubplex}) {
+  for (Backend backend :
+       {Backend::CeresAnalytic, Backend::NloptLbfgs, Backend::NloptSubplex, Backend::NloptNelderMead}) {
     ml::Options o;
     o.solver.backend = backend;
     const IntrinsicResult r = ml::estimate(data, o);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <ostream>
 #include <random>
 
 #include "estimators/stage1/ellipsoid.hpp"
@@ -28,6 +29,8 @@ const Estimator kEstimators[] = {
     {"ml", [](const IntrinsicData& d) { return ml::estimate(d); }, true},
     {"twostep", [](const IntrinsicData& d) { return twostep::estimate(d); }, true},
 };
+
+void PrintTo(const Estimator& e, std::ostream* os) { *os << e.name; }
 
 class Stage1Properties : public ::testing::TestWithParam<Estimator> {};
 

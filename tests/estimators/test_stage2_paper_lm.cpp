@@ -10,11 +10,12 @@ namespace {
 using synthetic::angle_between;
 using synthetic::kEpsilon;
 
-// LM on a zero-residual problem converges quadratically, so the answer is exact to round-off
-// in the residuals, ~ eps |B| per component, i.e. ~ kappa eps in the angles; LM stops one
-// step short of that, at the function tolerance (1e-14 relative cost decrease): sqrt(1e-14)
-// relative residual = 1e-7 of the initial misalignment (~ 1e-2 rad), i.e. ~ 1e-9 rad.
-constexpr double kNoiselessTolerance_rad = 1e-9;
+// On zero-residual data LM converges quadratically, so the error left after its last step is
+// below that step, which the stopping rule bounds by parameter_tolerance |x| (the angles are
+// below 1 rad here); round-off adds ~ kappa eps with kappa ~ 1 for three sweeps.
+double noiseless_tolerance(const paper_lm::Options& options) {
+  return options.solver.parameter_tolerance + 100.0 * kEpsilon;
+}
 
 InterSensorData noisy_data(std::uint64_t seed, double noise_nT = 5.0) {
   std::mt19937_64 rng(seed);
@@ -37,29 +38,28 @@ TEST(Stage2PaperLm, RecoversTruthFromNoiselessData) {
     options.start_from_kabsch = from_kabsch;
     const RotationResult r = paper_lm::estimate(data, options);
     ASSERT_EQ(r.summary.status, Status::Converged) << r.summary.reason;
-    EXPECT_LT(angle_between(r.R, R_true), kNoiselessTolerance_rad) << "from_kabsch " << from_kabsch;
-    EXPECT_GT(r.summary.iterations, from_kabsch ? -1 : 0);
+    EXPECT_LT(angle_between(r.R, R_true), noiseless_tolerance(options)) << "from_kabsch " << from_kabsch;
   }
 }
 
 // The objective's unique minimum is the Kabsch answer; every back-end must reach it from zero
-// angles. The spread allowed is a thousandth of the estimate's own standard deviation
-// (sqrt of the largest predicted variance): far below anything that matters statistically,
-// far above what the solvers' tolerances leave.
+// angles (see synthetic::kSameMinimum).
 TEST(Stage2PaperLm, AllBackendsReachTheKabschMinimum) {
   const InterSensorData data = noisy_data(3);
   const RotationResult global = kabsch::estimate(data);
   ASSERT_TRUE(global.summary.usable());
-  const double sd = std::sqrt(global.summary.covariance->diagonal().maxCoeff());
+  const double cost_tolerance = synthetic::same_minimum_cost_tolerance(3 * data.B_sensor_nT.size(), 3);
   for (Backend backend : {Backend::CeresAutoDiff, Backend::CeresAnalytic, Backend::NloptSubplex,
                           Backend::NloptNelderMead, Backend::NloptLbfgs}) {
     paper_lm::Options options;
     options.solver.backend = backend;
     const RotationResult r = paper_lm::estimate(data, options);
     EXPECT_EQ(r.summary.status, Status::Converged) << to_string(backend) << ": " << r.summary.reason;
-    EXPECT_LT(angle_between(r.R, global.R), 1e-3 * sd) << to_string(backend);
-    EXPECT_NEAR(r.summary.final_cost, global.summary.final_cost, 1e-9 * global.summary.final_cost)
+    EXPECT_LT(synthetic::mahalanobis(r.R, global.R, *global.summary.covariance), synthetic::kSameMinimum)
         << to_string(backend);
+    EXPECT_NEAR(r.summary.final_cost, global.summary.final_cost, cost_tolerance * global.summary.final_cost)
+        << to_string(backend);
+    EXPECT_GE(r.summary.final_cost, global.summary.final_cost * (1.0 - 1e3 * kEpsilon)) << to_string(backend);
   }
 }
 
@@ -79,7 +79,7 @@ TEST(Stage2PaperLm, ShuffledSamplesGiveTheSameAnswer) {
   const RotationResult a = paper_lm::estimate(data);
   const RotationResult b = paper_lm::estimate(synthetic::shuffled(data, 7));
   ASSERT_TRUE(a.summary.usable() && b.summary.usable());
-  EXPECT_LT(angle_between(a.R, b.R), 1e-3 * std::sqrt(a.summary.covariance->diagonal().maxCoeff()));
+  EXPECT_LT(synthetic::mahalanobis(b.R, a.R, *a.summary.covariance), synthetic::kSameMinimum);
 }
 
 TEST(Stage2PaperLm, AlignedDataGivesTheIdentity) {

@@ -207,6 +207,32 @@ TEST(Generator, ScalarReferenceIsFixedInNavAndSeesTheTimeVariation) {
   EXPECT_GT(std::abs(samples.back().scalar_nT - samples.front().scalar_nT), 1.0);
 }
 
+TEST(Generator, OutliersHitTheirShareOfReadingsAndChangeNothingElse) {
+  SimConfig c = noiseless_default();
+  const Dataset clean = TrialGenerator(c).generate(StreamId{6, 0, 0});
+  c.fluxgates.outlier_probability = 0.1;
+  c.fluxgates.outlier_nT = Spread::fixed(500.0);
+  const Dataset dirty = TrialGenerator(c).generate(StreamId{6, 0, 0});
+  std::size_t readings = 0, outliers = 0;
+  for (std::size_t i = 0; i < clean.experiments.size(); ++i) {
+    for (std::size_t k = 0; k < clean.experiments[i].samples.size(); ++k) {
+      const Sample& a = clean.experiments[i].samples[k];
+      const Sample& b = dirty.experiments[i].samples[k];
+      EXPECT_EQ(a.scalar_nT, b.scalar_nT);
+      for (std::size_t v = 0; v < a.raw_nT.size(); ++v) {
+        ++readings;
+        const double jump_nT = (b.raw_nT[v] - a.raw_nT[v]).norm();
+        if (jump_nT == 0.0) continue;
+        ++outliers;
+        EXPECT_NEAR(jump_nT, 500.0, 1e-9 * a.raw_nT[v].norm());
+      }
+    }
+  }
+  // Binomial(960, 0.1): mean 96, sd 9.3; five sd either side.
+  const double expected = 0.1 * static_cast<double>(readings);
+  EXPECT_NEAR(static_cast<double>(outliers), expected, 5.0 * std::sqrt(expected * 0.9));
+}
+
 TEST(Generator, SensorsSeeTheGradientAtTheirOwnPositions) {
   // Ideal sensors 3 m from a dipole: eq. (5) on their readings gives the dipole's tensor in the
   // array frame, up to eq. (5)'s second-order error, about (d / r)^2 = 0.7 % here.

@@ -21,7 +21,9 @@ struct TestValue {
   std::vector<double> v;
   std::vector<int> decimals;
 };
-enum Column { kDate, kHeight_km, kLat, kLon, kX, kY, kZ, kH, kF, kI, kD, kXdot, kYdot, kZdot, kHdot, kFdot, kIdot, kDdot };
+enum Column {
+  kDate, kHeight_km, kLat, kLon, kX, kY, kZ, kH, kF, kI, kD, kXdot, kYdot, kZdot, kHdot, kFdot, kIdot, kDdot
+};
 constexpr int kColumns = 18;
 
 std::vector<TestValue> read_test_values() {
@@ -111,7 +113,8 @@ TEST(Geomagnetic, BuiltinNameIsCaseInsensitiveAndReloadsFromTheCache) {
 
 TEST(Geomagnetic, InstalledGeographicLibModelsAreFoundByName) {
   // Install the converted WMM2025 under another name in a private magnetic path.
-  const std::filesystem::path folder = std::filesystem::path(testing::TempDir()) / ("mgtcal_test_magnetic_" + std::to_string(::getpid()));
+  const std::filesystem::path folder =
+      std::filesystem::path(testing::TempDir()) / ("mgtcal_test_magnetic_" + std::to_string(::getpid()));
   std::filesystem::create_directories(folder);
   convert_wmm_cof(std::filesystem::path(MGTCAL_DATA_DIR) / "WMM2025.COF", folder, "testwmm", "testwmm");
   const char* previous = std::getenv("GEOGRAPHICLIB_MAGNETIC_PATH");
@@ -132,7 +135,8 @@ TEST(Geomagnetic, InstalledGeographicLibModelsAreFoundByName) {
 TEST(Geomagnetic, ConcurrentFirstUseConvertsTheBuiltinModelSafely) {
   // A fresh cache (TMPDIR decides temp_directory_path) and many threads loading at once: each
   // writes temporary files and renames them, so every load sees a complete model.
-  const std::filesystem::path tmp = std::filesystem::path(testing::TempDir()) / ("mgtcal_test_cache_" + std::to_string(::getpid()));
+  const std::filesystem::path tmp =
+      std::filesystem::path(testing::TempDir()) / ("mgtcal_test_cache_" + std::to_string(::getpid()));
   std::filesystem::remove_all(tmp);
   std::filesystem::create_directories(tmp);
   const char* previous = std::getenv("TMPDIR");

@@ -1,0 +1,87 @@
+// The whole calibration of one paper-sized trial (all three stages, as run_pipeline runs them for
+// the runner), and the Monte-Carlo runner itself: trials per second of the paper scenario, every
+// estimator and both pipelines scored, at 1 and 2 threads (real time; the process CPU time beside
+// it shows how much of the second core the run used).
+#include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <exception>
+#include <filesystem>
+#include <string>
+
+#include "app/runner.hpp"
+#include "app/scenario.hpp"
+#include "bench/problems.hpp"
+#include "bench/suites.hpp"
+#include "estimators/pipeline.hpp"
+
+namespace mgtcal::bench {
+namespace {
+
+struct PipelineCase {
+  const char* label;
+  const char* intrinsic;
+  const char* inter_sensor;
+  const char* ins;
+};
+/// The pipelines of scenarios/paper.yaml.
+constexpr PipelineCase kPipelines[] = {
+    {"paper", "paper_ls", "paper_lm", "plane_normal"},
+    {"ml_kabsch_wahba", "ml", "kabsch", "wahba"},
+};
+
+void time_pipeline(benchmark::State& state, const PipelineCase& pipeline) {
+  const Dataset dataset = paper_generator().generate(problem_stream(0));
+  const PipelineChoice choice{make_intrinsic_estimator(pipeline.intrinsic),
+                              make_inter_sensor_estimator(pipeline.inter_sensor), make_ins_estimator(pipeline.ins)};
+  const KnownField known{dataset.truth->B_nav_background_nT, std::nullopt};
+  PipelineResult result;
+  for (auto _ : state) {
+    result = run_pipeline(dataset, choice, known);
+    benchmark::DoNotOptimize(result);
+  }
+  state.counters["usable"] = result.usable() ? 1.0 : 0.0;
+  state.SetItemsProcessed(state.iterations());
+}
+
+/// Trials per runner call: enough that both threads stay busy for most of the call.
+constexpr int kRunnerTrials = 24;
+
+void time_runner(benchmark::State& state) {
+  namespace fs = std::filesystem;
+  const fs::path out_root = fs::temp_directory_path() / ("mgtcal_bench_runner_" + std::to_string(::getpid()));
+  try {
+    const app::Scenario scenario = app::load_scenario(MGTCAL_SCENARIO_DIR "/paper.yaml");
+    app::RunOptions options;
+    options.threads = static_cast<int>(state.range(0));
+    options.trials = kRunnerTrials;
+    options.progress = app::ProgressStyle::Quiet;
+    std::size_t run = 0;
+    for (auto _ : state) {
+      options.out_dir = out_root / std::to_string(run++);
+      benchmark::DoNotOptimize(app::run_scenario(scenario, options));
+    }
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+  }
+  fs::remove_all(out_root);
+  state.SetItemsProcessed(state.iterations() * kRunnerTrials);
+}
+
+}  // namespace
+
+void register_pipeline_benchmarks() {
+  for (const PipelineCase& pipeline : kPipelines) {
+    benchmark::RegisterBenchmark((std::string("BM_Pipeline_") + pipeline.label).c_str(), time_pipeline, pipeline)
+        ->Unit(benchmark::kMillisecond);
+  }
+  benchmark::RegisterBenchmark("BM_Runner_paper", time_runner)
+      ->ArgName("threads")
+      ->Arg(1)
+      ->Arg(2)
+      ->UseRealTime()
+      ->MeasureProcessCPUTime()
+      ->Unit(benchmark::kMillisecond);
+}
+
+}  // namespace mgtcal::bench
