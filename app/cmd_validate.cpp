@@ -5,25 +5,24 @@
 #include <vector>
 
 #include "app/commands.hpp"
-#include "app/runner.hpp"
+#include "app/scenario.hpp"
 
 namespace mgtcal::cli {
 
 namespace {
 
-void validate_file(const std::string& file) {
+/// Reading a scenario checks it whole, every sweep point included (app/scenario.hpp).
+bool validate_file(const std::string& file) {
   try {
     const app::Scenario scenario = app::load_scenario(file);
-    const std::size_t points = app::point_count(scenario.sweep);
-    for (std::size_t p = 0; p < points && !scenario.sweep.axes.empty(); ++p) {
-      app::point_scenario(scenario, app::sweep_point(scenario.sweep, p), app::RunOptions{});
-    }
+    const std::size_t points = scenario.sweep.axes.empty() ? 0 : app::point_count(scenario.sweep);
     std::cout << file << ": ok (" << scenario.trials << " trials, " << scenario.intrinsic.size() << " + "
               << scenario.inter_sensor.size() << " + " << scenario.ins.size() << " estimators, "
-              << scenario.pipelines.size() << " pipeline(s), " << (scenario.sweep.axes.empty() ? 0 : points)
-              << " sweep point(s))\n";
+              << scenario.pipelines.size() << " pipeline(s), " << points << " sweep point(s))\n";
+    return true;
   } catch (const app::ScenarioError& e) {
-    throw CommandError{kExitBadInput, e.what()};
+    std::cerr << "mgtcal: " << e.what() << "\n";
+    return false;
   }
 }
 
@@ -34,7 +33,9 @@ void add_validate_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("validate", "Check scenario files (every sweep point too) without running them");
   cmd->add_option("FILE", *files, "Scenario files")->required();
   cmd->callback([files] {
-    for (const auto& f : *files) validate_file(f);
+    std::size_t bad = 0;
+    for (const auto& f : *files) bad += validate_file(f) ? 0 : 1;
+    if (bad > 0) throw CommandError{kExitBadInput, std::to_string(bad) + " of " + std::to_string(files->size()) + " file(s) invalid"};
   });
 }
 

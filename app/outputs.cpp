@@ -1,7 +1,6 @@
 #include "app/outputs.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>

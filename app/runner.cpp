@@ -6,7 +6,6 @@
 #include <ctime>
 #include <iomanip>
 #include <iostream>
-#include <set>
 #include <sstream>
 
 #include <tbb/info.h>

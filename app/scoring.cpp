@@ -33,6 +33,8 @@ ExperimentTruth experiment_truth(const Experiment& experiment, const sim::Experi
                                  const sim::TrialErrors& errors, const ArrayGeometry& geometry,
                                  const sim::MagneticEnvironment& environment) {
   ExperimentTruth truth;
+  // The array's origin stays at the center: one tensor in nav, turned into each pose's array frame.
+  const Mat3 G_nav = environment.gradient_nav_nT_per_m(plan.center_nav_m);
   for (const Sample& s : experiment.samples) {
     // The generator always records the true attitude (sim/generator.hpp).
     const Mat3 C_nav_array = C_nav_ins_from_attitude(s.true_deg.value_or(s.ins_deg)) * errors.R_ins_array;
@@ -42,8 +44,7 @@ ExperimentTruth experiment_truth(const Experiment& experiment, const sim::Experi
       B[v] = C_nav_array.transpose() * environment.field_nav_nT(p_nav_m, s.time_s);
     }
     truth.B_array_nT.push_back(std::move(B));
-    truth.G_array_nT_per_m.push_back(C_nav_array.transpose() * environment.gradient_nav_nT_per_m(plan.center_nav_m) *
-                                     C_nav_array);
+    truth.G_array_nT_per_m.push_back(C_nav_array.transpose() * G_nav * C_nav_array);
   }
   return truth;
 }

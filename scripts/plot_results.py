@@ -348,7 +348,7 @@ def stage_table(run, point=None):
         header = ["estimator", "failed"]
         for label, _ in columns:
             header += [f"{label} RMSE", "CRLB", "eff"]
-        lines.append(f"**{dict(STAGES)[stage]}** (errors against the truth, RMSE pooled over sensors and axes)\n")
+        lines.append(f"**{dict(STAGES)[stage]}** (errors against the truth; RMSE pooled over sensors and axes)\n")
         lines.append("| " + " | ".join(header) + " |")
         lines.append("|" + "---|" * len(header))
         for n in names:
@@ -363,8 +363,9 @@ def stage_table(run, point=None):
     names = run.estimators("pipeline")
     datas = [d for d in run.data_names("pipeline", "tensor_error_rms_nT_per_m")]
     if names:
-        lines.append("**Whole calibration** (RMSE over trials: |B| error of sensor 1, tensor error)\n")
-        header = ["pipeline", "failed"] + [f"{d}: |B| nT, G nT/m" for d in datas]
+        lines.append("**Whole calibration** (RMSE over trials: total-field error of sensor 1 in nT, tensor error "
+                     "in nT/m)\n")
+        header = ["pipeline", "failed"] + [f"{d}: field, tensor" for d in datas]
         lines.append("| " + " | ".join(header) + " |")
         lines.append("|" + "---|" * len(header))
         for n in names:
@@ -385,7 +386,7 @@ def failure_table(run):
         return "No estimator failed in any trial.\n"
     lines = ["| point | stage | estimator | sensor | status | count | rate |", "|---|---|---|---|---|---|---|"]
     for f in run.failures:
-        labels = ", ".join(run.labels.get(f["point"], ()))
+        labels = ", ".join(run.labels.get(f["point"], ())) or "-"
         lines.append(f"| {f['point']} ({labels}) | {f['stage']} | {f['estimator']} | {f['sensor']} | {f['status']} | "
                      f"{f['count']} | {fmt(100 * float(f['rate']), 1)} % |")
     return "\n".join(lines) + "\n"

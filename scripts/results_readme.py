@@ -79,6 +79,27 @@ def paper_comparison(run):
                    f"{PAPER_TABLE3[1][k]:.2f} | {cell('ins', 'plane_normal', metric, ins, 0)} | "
                    f"{cell('pipeline', 'paper', metric, ins, 0)} |")
     out += ["", "The paper's axes in Table 3 are not named; they are set here beside east, north and up.", ""]
+    out += spread_traps(run, intrinsic, inter, ins)
+    return out
+
+
+def spread_traps(run, intrinsic, inter, ins):
+    """The paper's metrics are spreads: set each paper estimator's spread beside the exact calibration's."""
+    checks = [("intrinsic", "paper_ls", ["total_field_sd_nT"], intrinsic, "sd of the total field"),
+              ("inter_sensor", "paper_lm", RMSD, inter, "RMSD to sensor 1"),
+              ("ins", "plane_normal", COMMON_SD, ins, "sd in the common frame")]
+    out = ["### The spreads against the truth", ""]
+    for stage, estimator, metrics, data, what in checks:
+        est = run.pooled(stage, estimator, metrics, data)
+        exact = run.pooled(stage, "truth", metrics, data)
+        if not est or not exact:
+            continue
+        relation = "below" if est["mean"] < exact["mean"] else "above"
+        out.append(f"- {stage}: {estimator}'s {what} on its calibration data, {fmt(est['mean'], 2)} nT, is {relation} "
+                   f"the exact calibration's {fmt(exact['mean'], 2)} nT"
+                   + (": the metric rewards fitting the noise, so a small spread is not evidence of accuracy."
+                      if relation == "below" else "."))
+    out.append("")
     return out
 
 
