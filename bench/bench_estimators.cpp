@@ -33,7 +33,7 @@ void time_solve(benchmark::State& state, const Candidate& candidate) {
   state.SetComplexityN(state.range(0));
   state.SetLabel(to_string(summary.status));
   state.counters["usable"] = summary.usable() ? 1.0 : 0.0;
-  state.counters["iterations"] = summary.iterations;
+  state.counters["solver_iterations"] = summary.iterations;
   state.counters["final_cost"] = summary.final_cost;
 }
 

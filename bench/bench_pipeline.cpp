@@ -46,6 +46,9 @@ void time_pipeline(benchmark::State& state, const PipelineCase& pipeline) {
 
 /// Trials per runner call: enough that both threads stay busy for most of the call.
 constexpr int kRunnerTrials = 24;
+/// Seconds of runner calls per measurement, whatever --benchmark_min_time says: a call takes about
+/// a second, and a rate from a single call would be at the mercy of one scheduling hiccup.
+constexpr double kRunnerMinTime_s = 3.0;
 
 void time_runner(benchmark::State& state) {
   namespace fs = std::filesystem;
@@ -79,6 +82,7 @@ void register_pipeline_benchmarks() {
       ->ArgName("threads")
       ->Arg(1)
       ->Arg(2)
+      ->MinTime(kRunnerMinTime_s)
       ->UseRealTime()
       ->MeasureProcessCPUTime()
       ->Unit(benchmark::kMillisecond);

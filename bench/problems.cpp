@@ -45,7 +45,7 @@ using Solve = std::function<SolveSummary(const StageInputs&)>;
 /// The estimator's Options read from `settings` as a scenario file would give them, bound to
 /// the stage input it consumes.
 template <class Data, class Options, class Result>
-Solve bind(Result (*estimate)(const Data&, const Options&), const Data StageInputs::*input,
+Solve bind_options(Result (*estimate)(const Data&, const Options&), const Data StageInputs::*input,
            const nlohmann::json& settings, const std::string& name) {
   const Options options = options_from_json<Options>(settings, name);
   return [estimate, input, options](const StageInputs& inputs) { return estimate(inputs.*input, options).summary; };
@@ -62,7 +62,7 @@ Entry entry(Stage stage, bool iterative, Result (*estimate)(const Data&, const O
             const Data StageInputs::*input) {
   return {stage, iterative,
           [estimate, input](const nlohmann::json& settings, const std::string& name) {
-            return bind(estimate, input, settings, name);
+            return bind_options(estimate, input, settings, name);
           }};
 }
 

@@ -19,6 +19,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import ScalarFormatter  # noqa: E402
 
 SOLVERS = ["ceres", "ceres_analytic", "nlopt_sbplx", "nlopt_neldermead", "nlopt_lbfgs"]
 PAPER_SOLVER = "ceres"
@@ -29,6 +30,8 @@ STAGE_TITLES = {"Stage1": "Stage 1: intrinsic (36 poses in the paper)",
                 "Stage2": "Stage 2: inter-sensor (72)", "Stage3": "Stage 3: INS alignment (72)"}
 SHARED = {"Stage1": "ml", "Stage2": "paper_lm", "Stage3": "plane_normal"}
 US = {"ns": 1e-3, "us": 1.0, "ms": 1e3, "s": 1e6}
+ITERATIONS_ARE = {"ceres": "LM iterations", "nlopt": "cost evaluations", "closed": "-"}
+SWEEPS = {"Stage1": 3, "Stage2": 3, "Stage3": 2}
 
 
 def split_name(family):
@@ -53,17 +56,14 @@ class Results:
         with open(os.path.join(folder, "machine.json")) as f:
             self.machine = json.load(f)
         runs = self.bench["benchmarks"]
-        use_median = any(r.get("aggregate_name") == "median" for r in runs)
-        self.runs = {}      # run name -> the run (median aggregate or single iteration run)
-        self.big_o = {}     # family -> Google Benchmark's coefficient (us per pose)
+        aggregated = any(r.get("aggregate_name") == "median" for r in runs)
+        self.runs = {}      # run name -> its median over repetitions, or its single run
+        self.big_o = {}     # family -> Google Benchmark's fitted c of t = c N (CPU, us per pose)
         for r in runs:
-            if r.get("aggregate_name") == "BigO":
-                self.big_o[r["name"].split("/")[0]] = r["cpu_coefficient"] * US[r["time_unit"]]
-            elif r.get("aggregate_name") in ("RMS",):
-                continue
-            elif (r.get("aggregate_name") == "median") == use_median and r["run_type"] in ("iteration", "aggregate"):
-                if r["run_type"] == "aggregate" and r.get("aggregate_name") != "median":
-                    continue
+            kind = r.get("aggregate_name")
+            if kind == "BigO":
+                self.big_o[r["run_name"]] = r["cpu_coefficient"] * US[r["time_unit"]]
+            elif (kind == "median") if aggregated else (r["run_type"] == "iteration"):
                 self.runs[r["run_name"]] = r
         self.scaling = {}   # family -> sorted [(poses, cpu us, run)]
         for name, r in self.runs.items():
@@ -97,11 +97,19 @@ def line_fit(points):
 
 
 def fmt(value, digits=3):
+    """Significant digits, without an exponent below 1e6 (times in us, rates)."""
     if value is None:
         return "-"
     if value == 0:
         return "0"
-    return f"{value:.{digits}g}"
+    if 1e-3 <= abs(value) < 1e6:
+        text = f"{float(f'{value:.{digits}g}'):,.6f}".rstrip("0").rstrip(".")
+        return text
+    return f"{value:.{digits - 1}e}"
+
+
+def ratio(value):
+    return "-" if value is None else fmt(value, 2) + "x"
 
 
 def families_by_stage(results):
@@ -132,8 +140,8 @@ def time_table(results):
             run = point[2]
             lines.append("| %s | %s | %d | %s | %s | %s | %s | %s |" % (
                 stage, label(estimator, solver), poses, fmt(point[1]),
-                fmt(vs_same) + "x" if vs_same else "-", fmt(vs_paper) + "x" if vs_paper else "-",
-                run.get("label", ""), fmt(run.get("iterations"), 4)))
+                ratio(vs_same), ratio(vs_paper),
+                run.get("label", ""), fmt(run.get("solver_iterations"), 4)))
     return lines
 
 
@@ -170,7 +178,8 @@ def runner_table(results):
     lines = ["| Threads | Trials per second (wall) | Wall time per call (ms) | CPU time / wall time |",
              "|---:|---:|---:|---:|"]
     for threads in (1, 2):
-        run = results.runs.get("BM_Runner_paper/threads:%d/process_time/real_time" % threads)
+        prefix = "BM_Runner_paper/threads:%d/" % threads
+        run = next((r for name, r in results.runs.items() if name.startswith(prefix)), None)
         if run is None:
             continue
         rates[threads] = run["items_per_second"]
@@ -193,7 +202,7 @@ def accuracy_table(results):
                 objective["objective"], label(s["estimator"], "" if s["solver"] == "closed_form" else s["solver"]),
                 fmt(excess.get("median"), 2), fmt(excess.get("max"), 2), s["off_minimum"], acc["problems"],
                 s["failures"], acc["problems"], statuses, fmt(s["iterations"]["median"], 4),
-                fmt(s["iterations"]["max"], 5), s["iterations_are"], fmt(s["time_us"]["median"])))
+                fmt(s["iterations"]["max"], 5), ITERATIONS_ARE[s["solver"].split("_")[0]], fmt(s["time_us"]["median"])))
     return lines
 
 
@@ -214,6 +223,7 @@ def plot(results, path):
         bottom.set_title("%s: the same objective, every solver" % SHARED[stage], fontsize=10)
         for ax in (top, bottom):
             ax.axvline(PAPER_POSES[stage], color="grey", lw=0.8, ls=":")
+            ax.xaxis.set_major_formatter(ScalarFormatter())
             ax.set_xlabel("poses")
             ax.set_ylabel("CPU time per solve (us)")
             ax.grid(True, which="both", lw=0.3)
@@ -265,10 +275,18 @@ def readme(results, path):
             "are time of the reference / time of the row (above 1: faster). Status and iterations are those "
             "of the timed solve (for NLopt the iterations are cost evaluations).", ""]
     out += time_table(results) + [""]
+    ranges = []
+    for stage in sorted(SWEEPS):
+        counts = sorted({p[0] for family, points in results.scaling.items() if family.startswith("BM_" + stage)
+                         for p in points})
+        if counts:
+            ranges.append("%s: %d sweeps, %d to %d poses in all" % (stage, SWEEPS[stage], counts[0], counts[-1]))
     out += ["## Growth with the number of poses", "",
-            "The paper's plan of each stage with a finer or coarser table step (stage 1: 3 sweeps, 4 to 360 "
-            "poses each; stage 2: 3 sweeps, 2 to 360; stage 3: the paper's 2 sweeps, 3 to 540). "
-            "`time_vs_poses.png` plots the same data.", "", "![time against poses](time_vs_poses.png)", ""]
+            "The paper's plan of each stage with a finer or coarser table step (%s); the paper's own plan is "
+            "one of the points. The fit is least squares over every pose count. The last column names the "
+            "counts at which the timed solve returned no usable answer: its time there is not a successful "
+            "solve's. `time_vs_poses.png` plots the same "
+            "data." % "; ".join(ranges), "", "![time against poses](time_vs_poses.png)", ""]
     out += slope_table(results) + [""]
     out += ["## Simulator and whole calibration, per trial", ""] + whole_table(results) + [""]
     out += ["## Runner: the paper scenario (scenarios/paper.yaml, every estimator and both pipelines scored)", ""]

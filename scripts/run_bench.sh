@@ -84,5 +84,5 @@ json.dump({
 }, open(sys.argv[1], "w"), indent=2)
 EOF
 
-python3 "$root/scripts/plot_bench.py" "$out"
+"$root/scripts/plot_bench.py" "$out"
 echo "wrote $out"

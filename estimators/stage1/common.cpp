@@ -176,10 +176,17 @@ Status verdict(const Eigen::VectorXd& singular_values, Eigen::Index rows, int di
   return Status::Converged;
 }
 
+namespace {
+/// Factors that scale each column to unit norm. A zero column (every point with x = 0, say)
+/// stays zero: its direction is then rank deficient.
+Eigen::VectorXd unit_column_scale(const Eigen::MatrixXd& M) {
+  const Eigen::VectorXd norm = M.colwise().norm().transpose();
+  return (norm.array() > 0.0).select(norm.cwiseInverse(), 1.0);
+}
+}  // namespace
+
 Eigen::VectorXd scaled_singular_values(const Eigen::MatrixXd& J) {
-  const Eigen::VectorXd norm = J.colwise().norm().transpose();
-  const Eigen::VectorXd scale = (norm.array() > 0.0).select(norm.cwiseInverse(), 1.0);
-  return Eigen::JacobiSVD<Eigen::MatrixXd>(J * scale.asDiagonal()).singularValues();
+  return Eigen::JacobiSVD<Eigen::MatrixXd>(J * unit_column_scale(J).asDiagonal()).singularValues();
 }
 
 double noise_floor(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT) {
@@ -199,9 +206,7 @@ Status pose_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, c
 
 ScaledLeastSquares::ScaledLeastSquares(const Eigen::MatrixXd& M, const Eigen::VectorXd& rhs)
     : rhs_(rhs), rows_(M.rows()) {
-  // A zero column (every point with x = 0, say) stays zero: its direction is then rank deficient.
-  const Eigen::VectorXd norm = M.colwise().norm().transpose();
-  const Eigen::VectorXd scale = (norm.array() > 0.0).select(norm.cwiseInverse(), 1.0);
+  const Eigen::VectorXd scale = unit_column_scale(M);
   column_norm_ = scale.cwiseInverse();
   svd_.compute(M * scale.asDiagonal(), Eigen::ComputeThinU | Eigen::ComputeThinV);
   raw_condition_ = stage1::condition(Eigen::JacobiSVD<Eigen::MatrixXd>(M).singularValues(), columns());

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "estimators/stage2/rotation_fit.hpp"
 #include "estimators/stage3/wahba.hpp"
 #include "estimators/stage3/wahba_known_field.hpp"
 #include "synthetic.hpp"
@@ -143,14 +144,29 @@ TEST(Stage3WahbaKnownField, AgreesWithTheFreeFieldWithinUncertainty) {
   EXPECT_GT(angle_between(known.R, free.R), 0.0);
 }
 
-// The price of the given field: the full attitude enters, so a heading error biases R by about
-// as much (the dot product and the free field are immune to it).
-TEST(Stage3WahbaKnownField, HeadingErrorBiasesIt) {
+// The price of the given field: the full attitude enters, so a heading error delta biases R
+// (the dot product and the free field are immune to it). To first order the bias is the
+// least-squares left rotation w that absorbs the target errors r_i = R B_i - C_i'^T B_nav:
+// w = (J^T J)^-1 sum_i r_i x c_i with c_i = R B_i (rotation_fit.hpp); the neglected terms are
+// O(delta |w|).
+TEST(Stage3WahbaKnownField, HeadingErrorBiasesItAsPredicted) {
+  const Mat3 R = synthetic::true_R_ins_array();
+  const double delta_deg = 0.5;
   InsData data = turntable("zx", 0.0, 12, true);
-  for (InsAttitudeDeg& a : data.ins_deg) a.yaw_deg += 0.5;
-  const RotationResult r = wahba_known_field::estimate(data);
-  ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
-  EXPECT_GT(angle_between(r.R, synthetic::true_R_ins_array()), 0.5 * deg_to_rad(0.5));
+  std::vector<Vec3> c;
+  Vec3 rhs = Vec3::Zero();
+  for (std::size_t i = 0; i < data.B_array_nT.size(); ++i) {
+    data.ins_deg[i].yaw_deg += delta_deg;
+    c.push_back(R * data.B_array_nT[i]);
+    const Vec3 r = c.back() - C_nav_ins_from_attitude(data.ins_deg[i]).transpose() * *data.B_nav_nT;
+    rhs += r.cross(c.back());
+  }
+  const Vec3 predicted = rotation_fit::left_information(c).inverse() * rhs;
+  const RotationResult result = wahba_known_field::estimate(data);
+  ASSERT_TRUE(result.summary.usable()) << result.summary.reason;
+  const Vec3 bias = so3_log(result.R * R.transpose());
+  EXPECT_GT(bias.norm(), 0.1 * deg_to_rad(delta_deg));
+  EXPECT_LT((bias - predicted).norm(), deg_to_rad(delta_deg) * predicted.norm());
 }
 
 TEST(Stage3WahbaKnownField, DegenerateDataFailsWithAReason) {
