@@ -155,6 +155,8 @@ std::vector<std::size_t> pose_counts(Stage stage) {
 
 std::size_t paper_poses(Stage stage) { return paper_plan(stage).pose_count(); }
 
+std::size_t sweep_count(Stage stage) { return std::get<sim::SweepPlan>(paper_plan(stage).poses).axes.size(); }
+
 std::string Candidate::benchmark_name() const {
   return "BM_" + to_string(stage) + "_" + estimator + (solver.empty() ? "" : "_" + solver);
 }
@@ -178,7 +180,7 @@ Candidate make_candidate(Stage stage, const std::string& estimator, const std::s
 
 std::vector<Candidate> all_candidates() {
   std::vector<Candidate> out;
-  for (Stage stage : {Stage::Intrinsic, Stage::InterSensor, Stage::Ins}) {
+  for (Stage stage : kStages) {
     for (const auto& [name, e] : table()) {
       if (e.stage != stage) continue;
       if (!e.iterative) {

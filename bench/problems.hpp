@@ -60,6 +60,10 @@ sim::ExperimentPlan plan_with_poses(Stage stage, std::size_t poses);
 std::vector<std::size_t> pose_counts(Stage stage);
 /// Poses of the paper's plan: 36, 72, 72.
 std::size_t paper_poses(Stage stage);
+/// Single-axis sweeps of the paper's plan, kept at every pose count: 3, 3, 2.
+std::size_t sweep_count(Stage stage);
+/// The stages in order.
+constexpr Stage kStages[] = {Stage::Intrinsic, Stage::InterSensor, Stage::Ins};
 
 /// One estimator with one solver, run on a stage's inputs.
 struct Candidate {

@@ -12,6 +12,7 @@ The per-pose slope is the least-squares line t = a + b N over the pose counts, b
 Benchmark's own fit t = c N.
 """
 import json
+import math
 import os
 import sys
 
@@ -25,13 +26,10 @@ SOLVERS = ["ceres", "ceres_analytic", "nlopt_sbplx", "nlopt_neldermead", "nlopt_
 PAPER_SOLVER = "ceres"
 # The paper's method of each stage, the reference of the "vs paper" speed-up.
 PAPER_METHOD = {"Stage1": ("paper_ls", ""), "Stage2": ("paper_lm", "ceres"), "Stage3": ("plane_normal", "ceres")}
-PAPER_POSES = {"Stage1": 36, "Stage2": 72, "Stage3": 72}
-STAGE_TITLES = {"Stage1": "Stage 1: intrinsic (36 poses in the paper)",
-                "Stage2": "Stage 2: inter-sensor (72)", "Stage3": "Stage 3: INS alignment (72)"}
+STAGE_TITLES = {"Stage1": "Stage 1: intrinsic", "Stage2": "Stage 2: inter-sensor", "Stage3": "Stage 3: INS alignment"}
 SHARED = {"Stage1": "ml", "Stage2": "paper_lm", "Stage3": "plane_normal"}
 US = {"ns": 1e-3, "us": 1.0, "ms": 1e3, "s": 1e6}
 ITERATIONS_ARE = {"ceres": "LM iterations", "nlopt": "cost evaluations", "closed": "-"}
-SWEEPS = {"Stage1": 3, "Stage2": 3, "Stage3": 2}
 
 
 def split_name(family):
@@ -55,6 +53,9 @@ class Results:
             self.accuracy = json.load(f)
         with open(os.path.join(folder, "machine.json")) as f:
             self.machine = json.load(f)
+        context = self.bench["context"]
+        self.paper_poses = json.loads(context["mgtcal_paper_poses"])  # stage -> poses of the paper's plan
+        self.sweeps = json.loads(context["mgtcal_sweeps"])            # stage -> sweeps of its plans
         runs = self.bench["benchmarks"]
         aggregated = any(r.get("aggregate_name") == "median" for r in runs)
         self.runs = {}      # run name -> its median over repetitions, or its single run
@@ -86,7 +87,7 @@ def real_ms(run):
 
 
 def line_fit(points):
-    """Least squares t = a + b N; returns (a, b)."""
+    """Least squares y = a + b x through the (x, y, ...) points; returns (a, b)."""
     n = len(points)
     xs = [p[0] for p in points]
     ys = [p[1] for p in points]
@@ -94,6 +95,15 @@ def line_fit(points):
     sxx = sum((x - mx) ** 2 for x in xs)
     b = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx
     return my - b * mx, b
+
+
+def growth_exponent(points, from_poses):
+    """p of t ~ N^p, least squares in log-log over the counts from the paper's up (where fixed costs
+    matter least); 1 is linear growth."""
+    logs = [(math.log(n), math.log(t)) for n, t, _ in points if n >= from_poses and t > 0]
+    if len(logs) < 2:
+        return None
+    return line_fit(logs)[1]
 
 
 def fmt(value, digits=3):
@@ -127,7 +137,7 @@ def time_table(results):
              " vs the paper's method | Status | Iterations |",
              "|---|---|---:|---:|---:|---:|---|---:|"]
     for stage, entries in sorted(families_by_stage(results).items()):
-        poses = PAPER_POSES[stage]
+        poses = results.paper_poses[stage]
         paper_family = "BM_%s_%s" % (stage, "_".join(x for x in PAPER_METHOD[stage] if x))
         paper = results.at(paper_family, poses)
         for estimator, solver, family in entries:
@@ -147,17 +157,19 @@ def time_table(results):
 
 def slope_table(results):
     lines = ["| Stage | Estimator / solver | Poses | Time at fewest / most poses (us) | Fit a + b N: a (us) |"
-             " b (us per pose) | Google Benchmark c N: c (us per pose) | Usable at every count |",
-             "|---|---|---|---:|---:|---:|---:|---|"]
+             " b (us per pose) | Google Benchmark c N: c (us per pose) | Exponent p, t ~ N^p (from the paper's"
+             " count up) | Usable at every count |",
+             "|---|---|---|---:|---:|---:|---:|---:|---|"]
     for stage, entries in sorted(families_by_stage(results).items()):
         for estimator, solver, family in entries:
             points = results.scaling[family]
             a, b = line_fit(points)
             usable = all(p[2].get("usable", 0) >= 0.5 for p in points)
             failed = [str(p[0]) for p in points if p[2].get("usable", 0) < 0.5]
-            lines.append("| %s | %s | %d-%d | %s / %s | %s | %s | %s | %s |" % (
+            lines.append("| %s | %s | %d-%d | %s / %s | %s | %s | %s | %s | %s |" % (
                 stage, label(estimator, solver), points[0][0], points[-1][0], fmt(points[0][1]),
                 fmt(points[-1][1]), fmt(a), fmt(b), fmt(results.big_o.get(family)),
+                fmt(growth_exponent(points, results.paper_poses[stage]), 2),
                 "yes" if usable else "no at " + ", ".join(failed)))
     return lines
 
@@ -206,6 +218,14 @@ def accuracy_table(results):
     return lines
 
 
+def plot_family(ax, points, name):
+    """Time against poses; a cross marks a count whose timed solve gave no usable answer."""
+    line, = ax.loglog([p[0] for p in points], [p[1] for p in points], marker="o", ms=3, label=name)
+    failed = [p for p in points if p[2].get("usable", 0) < 0.5]
+    if failed:
+        ax.plot([p[0] for p in failed], [p[1] for p in failed], "x", ms=9, mew=2, color=line.get_color())
+
+
 def plot(results, path):
     by_stage = families_by_stage(results)
     stages = sorted(by_stage)
@@ -213,22 +233,22 @@ def plot(results, path):
     for column, stage in enumerate(stages):
         top, bottom = axes[0][column], axes[1][column]
         for estimator, solver, family in by_stage[stage]:
-            xs = [p[0] for p in results.scaling[family]]
-            ys = [p[1] for p in results.scaling[family]]
+            points = results.scaling[family]
             if solver in ("", PAPER_SOLVER):
-                top.loglog(xs, ys, marker="o", ms=3, label=label(estimator, solver))
+                plot_family(top, points, label(estimator, solver))
             if estimator == SHARED[stage]:
-                bottom.loglog(xs, ys, marker="o", ms=3, label=solver)
-        top.set_title(STAGE_TITLES[stage] + "\nestimators (iterative ones with ceres)", fontsize=10)
+                plot_family(bottom, points, solver)
+        top.set_title("%s (%d poses in the paper)\nestimators (iterative ones with ceres)" % (
+            STAGE_TITLES[stage], results.paper_poses[stage]), fontsize=10)
         bottom.set_title("%s: the same objective, every solver" % SHARED[stage], fontsize=10)
         for ax in (top, bottom):
-            ax.axvline(PAPER_POSES[stage], color="grey", lw=0.8, ls=":")
+            ax.axvline(results.paper_poses[stage], color="grey", lw=0.8, ls=":")
             ax.xaxis.set_major_formatter(ScalarFormatter())
             ax.set_xlabel("poses")
             ax.set_ylabel("CPU time per solve (us)")
             ax.grid(True, which="both", lw=0.3)
             ax.legend(fontsize=8)
-    fig.suptitle("Time per solve against the number of poses (dotted: the paper's count)")
+    fig.suptitle("Time per solve against the number of poses (dotted: the paper's count; x: no usable answer)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -250,8 +270,9 @@ def machine_lines(results):
                           fmt(during["min"]), fmt(during["max"]), fmt(during["mean"]), during["samples"]),
         "- compiler processes (cc1plus) running before / after: %d / %d" % (
             m["compilers_running_before"], m["compilers_running_after"]),
-        "- Google Benchmark: min time %s s per benchmark, %d repetitions (medians shown)" % (
-            m["min_time_s"], m["repetitions"]),
+        "- Google Benchmark: min time %s s per benchmark, %s" % (
+            m["min_time_s"], "medians of %d repetitions" % m["repetitions"] if m["repetitions"] > 1
+            else "one repetition"),
     ]
 
 
@@ -267,8 +288,12 @@ def readme(results, path):
         out += ["**The machine was shared while these numbers were taken**: the load average exceeded the core "
                 "count or other compilations were running. CPU times per solve are less affected than wall "
                 "times, but cache and memory contention still inflate them; the runner's wall-clock rates and "
-                "its parallel efficiency are affected most. Treat ratios between solvers (measured "
-                "interleaved, under the same load) as more reliable than absolute times.", ""]
+                "its parallel efficiency are affected most. Ratios between solvers (measured interleaved, "
+                "under the same load) are more reliable than absolute times.", ""]
+        if m.get("sched_autogroup_enabled"):
+            out += ["The kernel's autogroup scheduling is on: CPU time is shared out per session, so while "
+                    "other sessions are busy the runner's second thread shares this session's share instead of "
+                    "adding a core (see CPU time / wall time in the runner table).", ""]
     out += ["## Time per solve, paper-sized data", "",
             "Each estimator on the same seeded trial (kSeed, trial 0) of the paper's default simulation, noise "
             "on, its input prepared with the true upstream calibration; only `estimate()` is timed. Speed-ups "
@@ -276,11 +301,11 @@ def readme(results, path):
             "of the timed solve (for NLopt the iterations are cost evaluations).", ""]
     out += time_table(results) + [""]
     ranges = []
-    for stage in sorted(SWEEPS):
+    for stage in sorted(results.sweeps):
         counts = sorted({p[0] for family, points in results.scaling.items() if family.startswith("BM_" + stage)
                          for p in points})
         if counts:
-            ranges.append("%s: %d sweeps, %d to %d poses in all" % (stage, SWEEPS[stage], counts[0], counts[-1]))
+            ranges.append("%s: %d sweeps, %d to %d poses in all" % (stage, results.sweeps[stage], counts[0], counts[-1]))
     out += ["## Growth with the number of poses", "",
             "The paper's plan of each stage with a finer or coarser table step (%s); the paper's own plan is "
             "one of the points. The fit is least squares over every pose count. The last column names the "

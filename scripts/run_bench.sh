@@ -57,9 +57,10 @@ build_type=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$build/CMakeCache.txt")
 commit=$(git -C "$root" rev-parse HEAD 2>/dev/null || echo unknown)
 dirty=$(git -C "$root" status --porcelain 2>/dev/null | wc -l)
 python3 - "$out/machine.json" "$load_log" <<EOF
-import json, sys
+import json, os, sys
 samples = [float(line.split()[0]) for line in open(sys.argv[2]) if line.strip()]
 cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "unknown")
+autogroup = "/proc/sys/kernel/sched_autogroup_enabled"
 json.dump({
     "nproc": int("$(nproc)"),
     "cpu_model": cpu,
@@ -81,6 +82,7 @@ json.dump({
                      "mean": sum(samples) / len(samples)},
     "compilers_running_before": int("${compilers_before:-0}"),
     "compilers_running_after": int("${compilers_after:-0}"),
+    "sched_autogroup_enabled": open(autogroup).read().strip() == "1" if os.path.exists(autogroup) else None,
 }, open(sys.argv[1], "w"), indent=2)
 EOF
 

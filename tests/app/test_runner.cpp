@@ -7,6 +7,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include "app/outputs.hpp"
 #include "app/runner.hpp"
@@ -36,8 +37,9 @@ sweep:
     - {key: fluxgates.noise_nT, values: [0.2, 1, 3]}
 )";
 
+// CTest runs each test in its own process, several at once: the process id keeps their folders apart.
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::path(testing::TempDir()) / ("mgtcal_runner_" + name);
+  const fs::path dir = fs::path(testing::TempDir()) / ("mgtcal_runner_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(dir);
   return dir;
 }
