@@ -2,8 +2,10 @@
 #include <iostream>
 
 #include "app/commands.hpp"
+#include "estimators/solver/least_squares.hpp"
 
 int main(int argc, char** argv) {
+  mgtcal::quiet_solver_logging(argv[0]);
   CLI::App app{"mgtcal: Monte-Carlo calibration suite for magnetic gradient tensor systems"};
   app.require_subcommand(1);
   app.set_version_flag("--version", MGTCAL_VERSION);

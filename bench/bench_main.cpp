@@ -8,6 +8,7 @@
 
 #include "bench/problems.hpp"
 #include "bench/suites.hpp"
+#include "estimators/solver/least_squares.hpp"
 
 namespace {
 
@@ -22,6 +23,7 @@ std::string per_stage(Value value) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mgtcal::quiet_solver_logging(argv[0]);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::AddCustomContext("mgtcal_build_type", MGTCAL_BUILD_TYPE);

@@ -2,6 +2,10 @@
 // the runner), and the Monte-Carlo runner itself: trials per second of the paper scenario, every
 // estimator and both pipelines scored, at 1 and 2 threads (real time; the process CPU time beside
 // it shows how much of the second core the run used).
+//
+// The pipeline also runs on 2 threads at once, each calibrating its own copy of the trial: no
+// shared work, so its throughput at 2 threads over 1 is what the machine itself allows (cores that
+// share hardware slow each other down), the yardstick for the runner's parallel efficiency.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -30,6 +34,7 @@ constexpr PipelineCase kPipelines[] = {
     {"ml_kabsch_wahba", "ml", "kabsch", "wahba"},
 };
 
+/// Thread-safe: every thread makes its own data and estimators.
 void time_pipeline(benchmark::State& state, const PipelineCase& pipeline) {
   const Dataset dataset = paper_generator().generate(problem_stream(0));
   const PipelineChoice choice{make_intrinsic_estimator(pipeline.intrinsic),
@@ -40,15 +45,19 @@ void time_pipeline(benchmark::State& state, const PipelineCase& pipeline) {
     result = run_pipeline(dataset, choice, known);
     benchmark::DoNotOptimize(result);
   }
-  state.counters["usable"] = result.usable() ? 1.0 : 0.0;
+  state.counters["usable"] = benchmark::Counter(result.usable() ? 1.0 : 0.0, benchmark::Counter::kAvgThreads);
   state.SetItemsProcessed(state.iterations());
 }
 
 /// Trials per runner call: enough that both threads stay busy for most of the call.
 constexpr int kRunnerTrials = 24;
 /// Seconds of runner calls per measurement, whatever --benchmark_min_time says: a call takes about
-/// a second, and a rate from a single call would be at the mercy of one scheduling hiccup.
+/// half a second, and a rate from a single call would be at the mercy of one scheduling hiccup.
 constexpr double kRunnerMinTime_s = 3.0;
+/// Measurements per thread count, whatever --benchmark_repetitions says: on the shared 2-core
+/// machine the rate of whole 3-second measurements still varies by 10 to 25 %, and the
+/// efficiency is a ratio of two such rates.
+constexpr int kRunnerRepetitions = 7;
 
 void time_runner(benchmark::State& state) {
   namespace fs = std::filesystem;
@@ -76,6 +85,9 @@ void time_runner(benchmark::State& state) {
 void register_pipeline_benchmarks() {
   for (const PipelineCase& pipeline : kPipelines) {
     benchmark::RegisterBenchmark((std::string("BM_Pipeline_") + pipeline.label).c_str(), time_pipeline, pipeline)
+        ->Threads(1)
+        ->Threads(2)
+        ->UseRealTime()
         ->Unit(benchmark::kMillisecond);
   }
   benchmark::RegisterBenchmark("BM_Runner_paper", time_runner)
@@ -83,6 +95,7 @@ void register_pipeline_benchmarks() {
       ->Arg(1)
       ->Arg(2)
       ->MinTime(kRunnerMinTime_s)
+      ->Repetitions(kRunnerRepetitions)
       ->UseRealTime()
       ->MeasureProcessCPUTime()
       ->Unit(benchmark::kMillisecond);

@@ -46,7 +46,7 @@ using Solve = std::function<SolveSummary(const StageInputs&)>;
 /// the stage input it consumes.
 template <class Data, class Options, class Result>
 Solve bind_options(Result (*estimate)(const Data&, const Options&), const Data StageInputs::*input,
-           const nlohmann::json& settings, const std::string& name) {
+                   const nlohmann::json& settings, const std::string& name) {
   const Options options = options_from_json<Options>(settings, name);
   return [estimate, input, options](const StageInputs& inputs) { return estimate(inputs.*input, options).summary; };
 }

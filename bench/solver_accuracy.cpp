@@ -18,6 +18,8 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+
+#include "estimators/solver/least_squares.hpp"
 #include <nlohmann/json.hpp>
 
 #include "bench/problems.hpp"
@@ -147,6 +149,7 @@ json evaluate(const Objective& objective, const std::vector<StageInputs>& proble
 }  // namespace mgtcal::bench
 
 int main(int argc, char** argv) {
+  mgtcal::quiet_solver_logging(argv[0]);
   using namespace mgtcal::bench;
   CLI::App app{"Final cost, iterations and failures of every solver on the shared objectives"};
   int problem_count = 50;

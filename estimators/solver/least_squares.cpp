@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <glog/logging.h>
 #include <nlopt.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -42,6 +43,12 @@ std::string SolverOptions::validate() const {
   return {};
 }
 
+void quiet_solver_logging(const char* program_name) {
+  FLAGS_logtostderr = true;  // glog would otherwise write files under /tmp
+  FLAGS_minloglevel = google::GLOG_FATAL;
+  google::InitGoogleLogging(program_name);
+}
+
 namespace detail {
 
 Linearization linearize(const CostSet& costs, const double* x) {
@@ -69,6 +76,28 @@ Linearization linearize(const CostSet& costs, const double* x) {
   return lin;
 }
 
+/// A failed solver stop counts as a minimum when the Gauss-Newton step from it is below this
+/// many parameter tolerances: the solvers' own tolerance tests are on consecutive iterates,
+/// which sit closer together than the distance to the minimum, so allow a margin of 1000.
+constexpr double kStationaryStepFactor = 1e3;
+
+/// Solvers give up at an exact minimum: NLopt's L-BFGS divides by a zero cost on exact data,
+/// and Ceres LM started at the optimum (a closed-form start) sees only round-off cost changes
+/// and rejects them as invalid steps. Such a stop is a minimum when a Gauss-Newton step from it
+/// is below the parameter tolerance.
+void accept_stationary_stop(const CostSet& costs, const SolverOptions& options, const Eigen::VectorXd& x,
+                            SolveSummary* summary) {
+  if (summary->status != Status::NotConverged) return;
+  const Linearization end = linearize(costs, x.data());
+  if (!end.finite || !end.jacobian.allFinite()) return;
+  const Eigen::VectorXd step = end.jacobian.colPivHouseholderQr().solve(-end.residuals);
+  const double scale = std::max(1.0, x.norm());
+  if (step.allFinite() && step.norm() <= kStationaryStepFactor * options.parameter_tolerance * scale) {
+    summary->status = Status::Converged;
+    summary->reason += " at a minimum (a Gauss-Newton step from it is below the parameter tolerance)";
+  }
+}
+
 SolveSummary run_ceres(const CostSet& costs, const SolverOptions& options, Eigen::VectorXd* x) {
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -94,13 +123,9 @@ SolveSummary run_ceres(const CostSet& costs, const SolverOptions& options, Eigen
   summary.reason = "ceres: " + ceres_summary.message;
   const bool converged = ceres_summary.termination_type == ceres::CONVERGENCE;
   summary.status = converged && std::isfinite(summary.final_cost) ? Status::Converged : Status::NotConverged;
+  if (std::isfinite(summary.final_cost)) accept_stationary_stop(costs, options, *x, &summary);
   return summary;
 }
-
-/// A failed NLopt stop counts as a minimum when the Gauss-Newton step from it is below this
-/// many parameter tolerances: NLopt's own tolerance tests are on consecutive iterates, which
-/// sit closer together than the distance to the minimum, so allow a margin of 1000.
-constexpr double kStationaryStepFactor = 1e3;
 
 struct NloptContext {
   const CostSet* costs;
@@ -166,17 +191,7 @@ SolveSummary run_nlopt(const CostSet& costs, const SolverOptions& options, Eigen
   *x = Eigen::Map<Eigen::VectorXd>(xv.data(), n);
   const Linearization end = linearize(costs, x->data());
   summary.final_cost = end.cost;
-  // L-BFGS stops with a generic failure or a round-off error when the cost reaches zero (exact
-  // data): there its relative tests divide by zero. Such a stop is a minimum when a Gauss-Newton
-  // step from it is below the parameter tolerance.
-  if (summary.status == Status::NotConverged && end.finite && end.jacobian.allFinite()) {
-    const Eigen::VectorXd step = end.jacobian.colPivHouseholderQr().solve(-end.residuals);
-    const double scale = std::max(1.0, x->norm());
-    if (step.allFinite() && step.norm() <= kStationaryStepFactor * options.parameter_tolerance * scale) {
-      summary.status = Status::Converged;
-      summary.reason += " at a minimum (a Gauss-Newton step from it is below the parameter tolerance)";
-    }
-  }
+  accept_stationary_stop(costs, options, *x, &summary);
   if (!std::isfinite(summary.final_cost)) summary.status = Status::NotConverged;
   // NLopt reports no iteration count: iterations holds the number of cost evaluations.
   summary.iterations = context.evaluations;

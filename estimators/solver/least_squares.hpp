@@ -49,6 +49,10 @@ struct Linearization {
   bool finite = false;
 };
 
+/// Keeps Ceres's own log lines (glog, stderr) off: every solver stop is already reported in the
+/// SolveSummary, and a log line per trial swamps a Monte-Carlo run. Call once, from main().
+void quiet_solver_logging(const char* program_name);
+
 namespace detail {
 
 /// The block cost functions and loss that every back-end evaluates.

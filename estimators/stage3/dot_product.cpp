@@ -3,7 +3,9 @@
 #include <Eigen/SVD>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
+#include <utility>
 
 #include "estimators/stage2/rotation_fit.hpp"
 
@@ -27,6 +29,7 @@ double invariant_spread(const Mat3& R, const std::vector<Vec3>& u, const std::ve
 
 struct LinearAnswer {
   Mat3 R = Mat3::Identity();
+  std::optional<Mat3> mirror;  ///< the candidate from the other sign of lambda, when no field chose
   bool isolated = false;     ///< the homogeneous system's null space is one-dimensional
   int null_dimension = 0;    ///< its dimension, when not isolated (at least 2)
   double condition_number = HUGE_VAL;
@@ -45,18 +48,47 @@ Eigen::MatrixXd u_span(const std::vector<Vec3>& u, double tolerance) {
   return svd.matrixV().leftCols(r);
 }
 
-/// The sign of lambda (r = 2): from the sign of c = u . B_nav when known, else nearer the identity.
-Mat3 resolve_sign(const Mat3& H, double lambda_c, const std::optional<Vec3>& B_nav_nT, const Vec3& u, std::string* note) {
-  const Mat3 R_positive = nearest_rotation(H).transpose(), R_negative = nearest_rotation(-H).transpose();
-  const double c_known = B_nav_nT ? u.dot(*B_nav_nT) : 0.0;
-  if (B_nav_nT && std::abs(c_known) > 1e-6 * B_nav_nT->norm()) {
-    *note += "; the u_i span a plane: R and its 180-degree turn about the plane's normal fit alike, the sign of "
-             "u . B_nav_nT chose";
-    return (lambda_c > 0.0) == (c_known > 0.0) ? R_positive : R_negative;
+/// A candidate rotation and its invariant spread (nT^2).
+struct Candidate {
+  Mat3 R;
+  double spread_nT2;
+};
+
+/// Between R and its mirror when no field fixes the sign of c: the one that fits clearly better
+/// (by options.mirror_cost_ratio), else the one nearer the identity (misalignments are small).
+/// True when a is chosen. The round-off floor keeps two exact fits (spreads ~ (eps S)^2) from
+/// being told apart by noise.
+bool pick_first(const Candidate& a, const Candidate& b, double scale_nT, const Options& options, std::string* note) {
+  const double floor_nT2 = std::numeric_limits<double>::epsilon() * scale_nT * scale_nT;
+  const double spread_a = a.spread_nT2 + floor_nT2, spread_b = b.spread_nT2 + floor_nT2;
+  if (std::max(spread_a, spread_b) > options.mirror_cost_ratio * std::min(spread_a, spread_b)) {
+    *note += "; the mirror candidate fits the invariant clearly worse";
+    return spread_a <= spread_b;
   }
-  *note += "; the u_i span a plane: R and its 180-degree turn about the plane's normal fit alike, no B_nav_nT to "
-           "choose, the one nearer the identity taken";
-  return rotation_angle_rad(R_positive) <= rotation_angle_rad(R_negative) ? R_positive : R_negative;
+  *note += "; R and its mirror candidate (a 180-degree turn) fit alike and no (usable) B_nav_nT chooses: the one "
+           "nearer the identity taken";
+  return rotation_angle_rad(a.R) <= rotation_angle_rad(b.R);
+}
+
+std::string unisolated_reason(const LinearAnswer& linear) {
+  return "the linear system does not isolate R (null space of dimension " + std::to_string(linear.null_dimension) +
+         ")";
+}
+
+/// The sign of lambda, that is, R or its mirror (from -H). The sign of c = u . B_nav decides
+/// when B_nav_nT is known; otherwise both stay candidates. Not det(H): with INS attitude noise
+/// turntable u_i span a third direction only with noise, and det(H) is then a coin toss.
+void resolve_sign(const Mat3& H, double lambda_c, const std::optional<Vec3>& B_nav_nT, const Vec3& u_nav,
+                  const Options& options, LinearAnswer* answer) {
+  const Mat3 R_positive = nearest_rotation(H).transpose(), R_negative = nearest_rotation(-H).transpose();
+  const double c_known = B_nav_nT ? u_nav.dot(*B_nav_nT) : 0.0;
+  if (B_nav_nT && std::abs(c_known) > options.subspace_tolerance * B_nav_nT->norm()) {
+    answer->note += "; the sign of u . B_nav_nT chose between R and its mirror candidate";
+    answer->R = (lambda_c > 0.0) == (c_known > 0.0) ? R_positive : R_negative;
+    return;
+  }
+  answer->R = R_positive;
+  answer->mirror = R_negative;
 }
 
 LinearAnswer linear_solve(const std::vector<Vec3>& u, const std::vector<Vec3>& B, double scale_nT,
@@ -91,12 +123,64 @@ LinearAnswer linear_solve(const std::vector<Vec3>& u, const std::vector<Vec3>& B
   const Eigen::VectorXd z = svd.matrixV().col(n - 1);
   const Mat3 H = Eigen::Map<const Eigen::MatrixXd>(z.data(), 3, r) * E.transpose();  // lambda R^T on span(E)
   answer.note = "linear (the u_i span " + std::to_string(r) + " directions)";
-  if (r == 3) {
-    answer.R = nearest_rotation(H.determinant() >= 0.0 ? H : Mat3(-H)).transpose();
-  } else {
-    answer.R = resolve_sign(H, z(n - 1), B_nav_nT, u_nav, &answer.note);
-  }
+  resolve_sign(H, z(n - 1), B_nav_nT, u_nav, options, &answer);
   return answer;
+}
+
+/// The linear answer as it stands (refine = false).
+RotationResult linear_only(const std::vector<Vec3>& u, const std::vector<Vec3>& B, const LinearAnswer& linear,
+                           double scale_nT, const Options& options) {
+  RotationResult result;
+  SolveSummary& summary = result.summary;
+  summary.reason = linear.note;
+  const bool keep = !linear.mirror || pick_first({linear.R, invariant_spread(linear.R, u, B)},
+                                                {*linear.mirror, invariant_spread(*linear.mirror, u, B)}, scale_nT,
+                                                options, &summary.reason);
+  result.R = keep ? linear.R : *linear.mirror;
+  summary.status = Status::Converged;
+  summary.initial_cost = invariant_spread(Mat3::Identity(), u, B);
+  summary.final_cost = invariant_spread(result.R, u, B);
+  summary.condition_number = linear.condition_number;
+  return result;
+}
+
+/// LM on the invariant from R (over the Euler angles and c / S).
+RotationResult refine_from(const Invariant& invariant, const std::vector<Vec3>& u, const std::vector<Vec3>& B,
+                           const Mat3& R, const Options& options) {
+  Eigen::VectorXd x(4);
+  x << rotation_fit::euler_vector(R), best_constant(R, u, B) / invariant.scale_nT();
+  RotationResult result;
+  result.summary = minimize(invariant, options.solver, &x);
+  result.R = rotation_fit::euler_rotation(x.data());
+  rotation_fit::scale_costs(invariant.scale_nT(), &result.summary);
+  if (result.summary.covariance)
+    result.summary.covariance = Eigen::MatrixXd(
+        rotation_fit::rotation_vector_covariance(x.head<3>(), result.summary.covariance->topLeftCorner<3, 3>()));
+  return result;
+}
+
+/// The refinement from the linear answer, or from the identity when the linear system leaves R
+/// free; with two sign candidates, both are refined and pick() chooses between the minima.
+RotationResult refined(const Invariant& invariant, const std::vector<Vec3>& u, const std::vector<Vec3>& B,
+                       const LinearAnswer& linear, const Options& options) {
+  if (!linear.isolated) {
+    RotationResult result = refine_from(invariant, u, B, Mat3::Identity(), options);
+    result.summary.reason = unisolated_reason(linear) + "; LM from the identity; then " + result.summary.reason;
+    return result;
+  }
+  std::string note = linear.note;
+  RotationResult result = refine_from(invariant, u, B, linear.R, options);
+  if (linear.mirror) {
+    RotationResult other = refine_from(invariant, u, B, *linear.mirror, options);
+    const bool take_other =
+        other.summary.usable() &&
+        (!result.summary.usable() || !pick_first({result.R, result.summary.final_cost},
+                                                 {other.R, other.summary.final_cost}, invariant.scale_nT(), options,
+                                                 &note));
+    if (take_other) result = std::move(other);
+  }
+  result.summary.reason = note + "; then " + result.summary.reason;
+  return result;
 }
 
 }  // namespace
@@ -121,6 +205,7 @@ std::string Options::validate() const {
   if (!(subspace_tolerance > 0.0 && subspace_tolerance < 1.0)) return "subspace_tolerance must be in (0, 1)";
   if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) return "rank_tolerance must be in (0, 1)";
   if (!(max_condition_number >= 1.0)) return "max_condition_number must be at least 1";
+  if (!(mirror_cost_ratio > 1.0)) return "mirror_cost_ratio must be above 1";
   if (std::string problem = solver.validate(); !problem.empty()) return problem;
   return observability.validate();
 }
@@ -133,6 +218,7 @@ void Options::read(OptionReader& reader) {
   reader.read("subspace_tolerance", &subspace_tolerance);
   reader.read("rank_tolerance", &rank_tolerance);
   reader.read("max_condition_number", &max_condition_number);
+  reader.read("mirror_cost_ratio", &mirror_cost_ratio);
   reader.read(&solver);
   observability.read(reader);
 }
@@ -152,30 +238,12 @@ RotationResult estimate(const InsData& data, const Options& options) {
   const Invariant invariant(u, data.B_array_nT);
   const LinearAnswer linear = linear_solve(u, data.B_array_nT, invariant.scale_nT(), data.B_nav_nT, u_nav, options);
   if (linear.problem) return rotation_fit::failure(*linear.problem);
-  const std::string unisolated = "the linear system does not isolate R (null space of dimension " +
-                                 std::to_string(linear.null_dimension) + ")";
-  if (!linear.isolated && !options.refine) return rotation_fit::failure(Status::Unobservable, unisolated);
+  if (!linear.isolated && !options.refine)
+    return rotation_fit::failure(Status::Unobservable, unisolated_reason(linear));
 
-  RotationResult result;
+  RotationResult result = options.refine ? refined(invariant, u, data.B_array_nT, linear, options)
+                                         : linear_only(u, data.B_array_nT, linear, invariant.scale_nT(), options);
   SolveSummary& summary = result.summary;
-  if (!options.refine) {
-    result.R = linear.R;
-    summary.status = Status::Converged;
-    summary.reason = linear.note;
-    summary.initial_cost = invariant_spread(Mat3::Identity(), u, data.B_array_nT);
-    summary.final_cost = invariant_spread(result.R, u, data.B_array_nT);
-    summary.condition_number = linear.condition_number;
-  } else {
-    Eigen::VectorXd x(4);
-    x << rotation_fit::euler_vector(linear.R), best_constant(linear.R, u, data.B_array_nT) / invariant.scale_nT();
-    summary = minimize(invariant, options.solver, &x);
-    result.R = rotation_fit::euler_rotation(x.data());
-    rotation_fit::scale_costs(invariant.scale_nT(), &summary);
-    if (summary.covariance)
-      summary.covariance = Eigen::MatrixXd(
-          rotation_fit::rotation_vector_covariance(x.head<3>(), summary.covariance->topLeftCorner<3, 3>()));
-    summary.reason = (linear.isolated ? linear.note : unisolated + "; LM from the identity") + "; then " + summary.reason;
-  }
   rotation_fit::check_condition(options.max_condition_number, &summary);
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

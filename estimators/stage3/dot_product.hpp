@@ -21,9 +21,12 @@
 // plane's offset), i.e. what objective (34) sees plus the common scale c. Two sweeps fix
 // R^T V_1 and R^T V_2, hence R, but only up to the sign of c: R with c and Rot(pi, V_1 x V_2) R
 // with -c fit exactly alike. The sign of c = u . B_nav (the hemisphere, for u = up) decides:
-// it is taken from B_nav_nT when given, otherwise the candidate nearer the identity is chosen
-// and the reason says so. c = 0 (u across the field: up at the magnetic equator) leaves each
-// sweep's scale free and the linear system below rank-deficient.
+// it is taken from B_nav_nT when given; otherwise the candidate that fits clearly better wins
+// (rich attitudes), else the one nearer the identity, and the reason says which rule chose.
+// INS attitude noise makes turntable u_i span a third direction a little: that does not resolve
+// the ambiguity (the sign of det of the linear answer is then noise), so the same rule applies.
+// c = 0 (u across the field: up at the magnetic equator) leaves each sweep's scale free and the
+// linear system below rank-deficient.
 //
 // Linear formulation. With unknowns vec(R) and c the homogeneous system has a one-dimensional
 // null space only for rich attitudes; with turntable data (u_i in a plane) it is
@@ -31,8 +34,8 @@
 // 3 for rich attitudes) and solve for P = lambda R^T E and lambda c, lambda an unknown scale:
 //   B_i^T P (E^T u_i) - lambda c = 0,
 // homogeneous least squares (one SVD, readings scaled by S, their RMS norm). R^T is then the
-// rotation taking E onto P (Procrustes: nearest_rotation of +-P E^T), the sign of lambda from
-// det(P E^T) when r = 3 and from the sign of c as above when r = 2. The LM refinement (option
+// rotation taking E onto P (Procrustes: nearest_rotation of +-P E^T), the sign of lambda by the
+// rule above. The LM refinement (option
 // refine) minimises the same invariant's residuals u_i . R B_i - c over R(psi, theta, phi)
 // (eq. 20) and c through the shared back-end: it restores the rotation constraint that the
 // linear step ignores and gives the covariance. If the linear system leaves more than a
@@ -91,6 +94,7 @@ struct Options {
   double subspace_tolerance = 1e-3;  ///< default 1e-3: singular value of the stacked u_i, relative to the largest, below which that direction is absent
   double rank_tolerance = 1e-6;      ///< default 1e-6: second-smallest singular value of the linear system, relative to the largest, below which its null space is more than one-dimensional
   double max_condition_number = 1e3;  ///< default 1e3: condition above which the answer is IllConditioned
+  double mirror_cost_ratio = 4.0;  ///< default 4: without B_nav_nT, a candidate whose invariant spread is this many times smaller than its mirror's wins; closer ratios fall back to the one nearer the identity
   SolverOptions solver;                  ///< default: Ceres LM with automatic derivatives
   observability::Options observability;  ///< default: see observability.hpp
   Vec3 u_nav() const { return Vec3(u_east, u_north, u_up); }

@@ -61,44 +61,48 @@ struct Sweeps {
 
 std::string sweep_name(int index) { return "sweep " + std::to_string(index); }
 
-Sweeps find_sweeps(const InsData& data, const std::vector<Mat3>& C, const Options& options) {
+/// Why sweep `index` gives no usable plane, if it does not: its W points (w) or readings (b)
+/// barely spread, or the W points leave their plane (not a single-axis rotation).
+std::optional<rotation_fit::InputProblem> plane_problem(int index, const PlaneFit& w, const PlaneFit& b,
+                                                        std::size_t count, double B_rms_nT, const Options& options) {
   using rotation_fit::InputProblem;
+  if (plane_spread(w, count) < options.min_plane_spread * options.w0_nav().norm())
+    return InputProblem{Status::Unobservable, sweep_name(index) +
+                                                  ": the W points do not span a plane (the sweep does not turn, or "
+                                                  "W_0 is parallel to its axis)"};
+  if (w.singular_values(2) > options.max_nonplanarity * w.singular_values(1)) {
+    std::ostringstream reason;
+    reason << sweep_name(index) << " is not a single-axis rotation (its W points leave their plane: singular values "
+           << w.singular_values.transpose() << ")";
+    return InputProblem{Status::BadInput, reason.str()};
+  }
+  if (plane_spread(b, count) < options.min_plane_spread * B_rms_nT)
+    return InputProblem{Status::Unobservable, sweep_name(index) +
+                                                  ": the array readings do not span a plane (the field is along the "
+                                                  "sweep's axis)"};
+  return std::nullopt;
+}
+
+Sweeps find_sweeps(const InsData& data, const std::vector<Mat3>& C, const Options& options) {
   std::map<int, std::vector<std::size_t>> groups;  // ordered by sweep index: independent of sample order
   for (std::size_t i = 0; i < data.sweep.size(); ++i) {
     if (data.sweep[i] >= 0) groups[data.sweep[i]].push_back(i);
   }
   Sweeps out;
-  const Vec3 W0 = options.w0_nav();
   for (const auto& [index, samples] : groups) {
     if (samples.size() < 3) {
-      out.problem = InputProblem{Status::TooFewSamples, sweep_name(index) + " has " + std::to_string(samples.size()) +
-                                                            " samples; a plane needs 3"};
+      out.problem = rotation_fit::InputProblem{Status::TooFewSamples, sweep_name(index) + " has " +
+                                                                          std::to_string(samples.size()) +
+                                                                          " samples; a plane needs 3"};
       return out;
     }
     std::vector<Vec3> W, B;
-    double B_squared = 0.0;
     for (std::size_t i : samples) {
-      W.push_back(C[i].transpose() * W0);
+      W.push_back(C[i].transpose() * options.w0_nav());
       B.push_back(data.B_array_nT[i]);
-      B_squared += B.back().squaredNorm();
     }
     const PlaneFit w = fit_plane(W), b = fit_plane(B);
-    const double B_rms = std::sqrt(B_squared / static_cast<double>(samples.size()));
-    std::ostringstream singular_values;
-    singular_values << w.singular_values.transpose();
-    if (plane_spread(w, samples.size()) < options.min_plane_spread * W0.norm()) {
-      out.problem = InputProblem{Status::Unobservable, sweep_name(index) +
-                                                           ": the W points do not span a plane (the sweep does not "
-                                                           "turn, or W_0 is parallel to its axis)"};
-    } else if (w.singular_values(2) > options.max_nonplanarity * w.singular_values(1)) {
-      out.problem = InputProblem{Status::BadInput, sweep_name(index) +
-                                                       " is not a single-axis rotation (its W points leave their "
-                                                       "plane: singular values " + singular_values.str() + ")"};
-    } else if (plane_spread(b, samples.size()) < options.min_plane_spread * B_rms) {
-      out.problem = InputProblem{Status::Unobservable, sweep_name(index) +
-                                                           ": the array readings do not span a plane (the field is "
-                                                           "along the sweep's axis)"};
-    }
+    out.problem = plane_problem(index, w, b, samples.size(), rotation_fit::rms_norm(B), options);
     if (out.problem) return out;
     Mat3 K = Mat3::Zero();
     for (std::size_t j = 0; j < samples.size(); ++j) K += (B[j] - b.centroid) * (W[j] - w.centroid).transpose();

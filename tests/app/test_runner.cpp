@@ -1,6 +1,5 @@
 // The runner's guarantees: outputs identical for any thread count; an interrupted and resumed
 // sweep, and merged shards, equal one uninterrupted run; and the scores' basic properties.
-#include <atomic>
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>

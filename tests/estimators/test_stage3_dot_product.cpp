@@ -93,6 +93,25 @@ TEST(Stage3DotProduct, TurntableSignAmbiguityNeedsTheField) {
   EXPECT_LT(invariant_spread(data, R_far), 1e-20 * scale);
 }
 
+// INS attitude noise lifts turntable u_i a little out of their plane, so the linear step sees
+// three directions; the sign of its answer must still come from the field or the fit, not from
+// det of a matrix whose third direction is noise (that chose the 180-degree mirror in about
+// half of such trials). The error stays within a few attitude-noise standard deviations.
+TEST(Stage3DotProduct, AttitudeNoiseDoesNotFlipTheAnswer) {
+  constexpr double kAttitudeNoiseDeg = 0.3;
+  for (std::uint64_t seed = 20; seed < 40; ++seed) {
+    for (bool with_field : {true, false}) {
+      std::mt19937_64 rng(seed);
+      const InsData data = synthetic::ins(synthetic::sweeps("zx", 10.0), synthetic::true_R_ins_array(), 0.5,
+                                          kAttitudeNoiseDeg, rng, with_field);
+      const RotationResult r = dot_product::estimate(data);
+      ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
+      EXPECT_LT(angle_between(r.R, synthetic::true_R_ins_array()), 5.0 * kAttitudeNoiseDeg * kPi / 180.0)
+          << "seed " << seed << ", field " << with_field << ": " << r.summary.reason;
+    }
+  }
+}
+
 // For u = up, u_i = C_i^T up does not depend on yaw: a heading error common to all samples
 // leaves the answer exactly unchanged.
 TEST(Stage3DotProduct, HeadingErrorsDoNotEnter) {
@@ -178,6 +197,9 @@ TEST(Stage3DotProduct, BadOptionsNameTheField) {
   options = {};
   options.rank_tolerance = 1.0;
   EXPECT_NE(options.validate().find("rank_tolerance"), std::string::npos);
+  options = {};
+  options.mirror_cost_ratio = 1.0;
+  EXPECT_NE(options.validate().find("mirror_cost_ratio"), std::string::npos);
   EXPECT_EQ(dot_product::estimate(turntable(1.0, 14, false), options).summary.status, Status::BadInput);
   const auto read = options_from_json<dot_product::Options>({{"refine", false}, {"u_north", 1.0}}, "dot_product");
   EXPECT_FALSE(read.refine);
