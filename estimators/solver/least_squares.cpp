@@ -67,7 +67,7 @@ Linearization linearize(const CostSet& costs, const double* x) {
     lin.jacobian.middleRows(row, k) = J_block;
     const double s = lin.residuals.segment(row, k).squaredNorm();
     double rho[3] = {s, 1.0, 0.0};
-    if (costs.loss) costs.loss->Evaluate(s, rho);
+    if (!costs.losses.empty()) costs.losses[i]->Evaluate(s, rho);
     lin.cost += 0.5 * rho[0];
     // d/dx 1/2 rho(||r||^2) = rho'(s) J^T r
     lin.gradient += rho[1] * J_block.transpose() * lin.residuals.segment(row, k);
@@ -103,7 +103,8 @@ SolveSummary run_ceres(const CostSet& costs, const SolverOptions& options, Eigen
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
-  for (const auto& block : costs.blocks) problem.AddResidualBlock(block.get(), costs.loss.get(), x->data());
+  for (std::size_t i = 0; i < costs.blocks.size(); ++i)
+    problem.AddResidualBlock(costs.blocks[i].get(), costs.losses.empty() ? nullptr : costs.losses[i].get(), x->data());
 
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = ceres::DENSE_QR;

@@ -6,6 +6,8 @@
 // written once, generic in the scalar so that automatic differentiation applies:
 //   int num_blocks() const;
 //   template <class T> bool operator()(int block, const T* x, T* r) const;
+//   double residual_per_nT(int block) const;  // block's residual units per nT of misfit
+// The last gives the robust loss's scale in nT whatever weighting the model uses.
 // A model may also provide analytic derivatives (then kHasAnalyticJacobian = true):
 //   bool jacobian(int block, const double* x, double* r, double* J_row_major) const;
 // minimize() hands the model to Ceres' Levenberg-Marquardt (automatic or analytic derivatives)
@@ -35,7 +37,7 @@ struct SolverOptions {
   double function_tolerance = 1e-14;         ///< relative decrease of the cost that counts as converged
   double parameter_tolerance = 1e-12;        ///< relative step size that counts as converged
   double gradient_tolerance = 1e-16;         ///< Ceres' max-norm gradient tolerance
-  double huber_scale = 0.0;                  ///< > 0: Huber loss with this scale (residual units); 0: squares
+  double huber_scale = 0.0;                  ///< default 0 (squares); > 0: Huber loss, quadratic up to this misfit (nT) of one residual block
   double initial_step = 1e-3;                ///< first step of NLopt's derivative-free methods (parameter units)
   std::string validate() const;
 };
@@ -58,7 +60,7 @@ namespace detail {
 /// The block cost functions and loss that every back-end evaluates.
 struct CostSet {
   std::vector<std::unique_ptr<ceres::CostFunction>> blocks;
-  std::unique_ptr<ceres::LossFunction> loss;  ///< null for plain squares
+  std::vector<std::unique_ptr<ceres::LossFunction>> losses;  ///< one per block; empty for plain squares
   int num_parameters = 0;
   int block_size = 0;
 };
@@ -96,8 +98,9 @@ bool make_costs(const Model& model, const SolverOptions& options, CostSet* costs
   constexpr int kR = Model::kBlockSize, kP = Model::kParameters;
   costs->num_parameters = kP;
   costs->block_size = kR;
-  if (options.huber_scale > 0.0) costs->loss = std::make_unique<ceres::HuberLoss>(options.huber_scale);
   for (int i = 0; i < model.num_blocks(); ++i) {
+    if (options.huber_scale > 0.0)
+      costs->losses.push_back(std::make_unique<ceres::HuberLoss>(options.huber_scale * model.residual_per_nT(i)));
     if (options.backend == Backend::CeresAnalytic) {
       if constexpr (Model::kHasAnalyticJacobian) {
         costs->blocks.push_back(std::make_unique<AnalyticBlock<Model>>(&model, i));

@@ -188,12 +188,11 @@ IntrinsicResult finish_refinement(Eigen::VectorXd x, SolveSummary summary, doubl
                                   const std::vector<double>& F_nT, const ConditioningLimits& limits);
 
 /// Minimises a nine-parameter stage-1 model (offsets and residuals in model.unit_nT) from start
-/// through the shared back-end; solver.huber_scale is in nT.
+/// through the shared back-end.
 template <class Model>
-IntrinsicResult refine(const Model& model, const IntrinsicParams& start, SolverOptions solver,
+IntrinsicResult refine(const Model& model, const IntrinsicParams& start, const SolverOptions& solver,
                        const ConditioningLimits& limits, const std::vector<Vec3>& raw_nT,
                        const std::vector<double>& F_nT) {
-  solver.huber_scale /= model.unit_nT;
   Eigen::VectorXd x = to_vector(start, model.unit_nT);
   SolveSummary summary = minimize(model, solver, &x);
   return finish_refinement(x, std::move(summary), model.unit_nT, linearize(model, x, solver).jacobian, raw_nT, F_nT,

@@ -42,6 +42,7 @@ struct MagnitudeModel {
   double unit_nT = 1.0;  ///< unit of the offsets x[6..8] and of the residual
 
   int num_blocks() const { return static_cast<int>(raw_nT->size()); }
+  double residual_per_nT(int) const { return 1.0 / unit_nT; }
 
   template <class T>
   bool operator()(int i, const T* x, T* r) const {

@@ -44,6 +44,7 @@ class LinearModel {
 
   explicit LinearModel(const IntegratedData& data);
   int num_blocks() const { return static_cast<int>(data_.raw_sensor_nT.size()); }
+  double residual_per_nT(int) const { return weight_; }
   double scale_nT() const { return scale_nT_; }
 
   template <class T>

@@ -29,6 +29,7 @@ class Objective17 {
 
   explicit Objective17(const InterSensorData& data);
   int num_blocks() const { return static_cast<int>(data_.B_sensor_nT.size()); }
+  double residual_per_nT(int) const { return weight_; }
   double scale_nT() const { return scale_nT_; }
 
   template <class T>

@@ -66,6 +66,7 @@ class Invariant {
 
   Invariant(std::vector<Vec3> u_ins, std::vector<Vec3> B_array_nT);
   int num_blocks() const { return static_cast<int>(u_ins_.size()); }
+  double residual_per_nT(int) const { return weight_; }
   double scale_nT() const { return scale_nT_; }
 
   template <class T>

@@ -60,6 +60,7 @@ class Objective34 {
   };
   explicit Objective34(std::vector<Term> terms) : terms_(std::move(terms)) {}
   int num_blocks() const { return static_cast<int>(terms_.size()); }
+  double residual_per_nT(int block) const { return terms_[block].weight; }
 
   template <class T>
   bool operator()(int block, const T* euler, T* r) const {

@@ -44,6 +44,7 @@ class FreeField {
 
   FreeField(std::vector<Mat3> C_nav_ins, std::vector<Vec3> B_array_nT);
   int num_blocks() const { return static_cast<int>(C_nav_ins_.size()); }
+  double residual_per_nT(int) const { return weight_; }
   double scale_nT() const { return scale_nT_; }
 
   template <class T>

@@ -74,6 +74,24 @@ TEST(Stage2PaperLm, CovarianceAgreesWithKabsch) {
   EXPECT_LT(difference.norm(), 1e-6 * closed.summary.covariance->norm());
 }
 
+// huber_scale is a misfit in nT whatever the objective's internal weighting: at twice the noise
+// it keeps the fit of clean data (within its standard error) and resists gross outliers that
+// pull the plain fit by many standard errors.
+TEST(Stage2PaperLm, HuberScaleInNanoteslaResistsOutliers) {
+  constexpr double kNoise_nT = 0.5;
+  InterSensorData data = noisy_data(30, kNoise_nT);
+  const RotationResult clean = paper_lm::estimate(data);
+  ASSERT_TRUE(clean.summary.usable()) << clean.summary.reason;
+  for (std::size_t i : {5u, 20u, 40u, 60u}) data.B_sensor_nT.at(i) += Vec3(900.0, -700.0, 500.0);
+  paper_lm::Options robust;
+  robust.solver.huber_scale = 2.0 * kNoise_nT;
+  const RotationResult plain = paper_lm::estimate(data), huber = paper_lm::estimate(data, robust);
+  ASSERT_TRUE(plain.summary.usable() && huber.summary.usable()) << huber.summary.reason;
+  const double clean_sd = std::sqrt(clean.summary.covariance->trace());
+  EXPECT_LT(angle_between(huber.R, clean.R), 3.0 * clean_sd);
+  EXPECT_GT(angle_between(plain.R, clean.R), 10.0 * clean_sd);
+}
+
 TEST(Stage2PaperLm, ShuffledSamplesGiveTheSameAnswer) {
   const InterSensorData data = noisy_data(5);
   const RotationResult a = paper_lm::estimate(data);
