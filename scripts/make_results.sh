@@ -15,13 +15,19 @@ if [[ ! -x $mgtcal ]]; then
   echo "make_results.sh: $mgtcal not found; run scripts/build.sh first" >&2
   exit 2
 fi
-results=$root/results
+# Relative paths from the repository's root, so that the manifests and reports name
+# scenarios/<name>.yaml wherever the repository is checked out.
+cd "$root"
+mgtcal=$(realpath "$mgtcal")
+results=results
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 
-"$mgtcal" validate "$root"/scenarios/*.yaml
-for file in "$root"/scenarios/*.yaml; do
+"$mgtcal" validate scenarios/*.yaml
+names=()
+for file in scenarios/*.yaml; do
   name=$(basename "$file" .yaml)
+  names+=("$name")
   echo "== $name"
   rm -rf "${results:?}/$name"
   if grep -q '^sweep:' "$file"; then
@@ -33,10 +39,10 @@ done
 
 # The paper run again with one row per trial, for the distribution figure only: the same seed
 # gives the same trials bit for bit; trials.csv is too large to commit, so it stays in scratch.
-"$mgtcal" run "$root/scenarios/paper.yaml" --out "$scratch/paper" --threads "$threads" --per-trial --quiet > /dev/null
+"$mgtcal" run scenarios/paper.yaml --out "$scratch/paper" --threads "$threads" --per-trial --quiet > /dev/null
 "$python" "$root/scripts/plot_results.py" --trials-csv "$scratch/paper/trials.csv" "$results/paper"
-for dir in "$results"/*/; do
-  [[ $(basename "$dir") == paper ]] && continue
-  "$python" "$root/scripts/plot_results.py" "$dir"
+for name in "${names[@]}"; do
+  [[ $name == paper ]] && continue
+  "$python" "$root/scripts/plot_results.py" "$results/$name"
 done
 "$python" "$root/scripts/results_readme.py" "$results"

@@ -59,11 +59,17 @@ class Results:
         runs = self.bench["benchmarks"]
         aggregated = any(r.get("aggregate_name") == "median" for r in runs)
         self.runs = {}      # run name -> its median over repetitions, or its single run
+        self.cv = {}        # run name -> coefficient of variation over repetitions (CPU and real time)
+        self.rates = {}     # run name -> items per second of each repetition
         self.big_o = {}     # family -> Google Benchmark's fitted c of t = c N (CPU, us per pose)
         for r in runs:
             kind = r.get("aggregate_name")
             if kind == "BigO":
                 self.big_o[r["run_name"]] = r["cpu_coefficient"] * US[r["time_unit"]]
+            elif kind == "cv":
+                self.cv[r["run_name"]] = r
+            if r["run_type"] == "iteration" and "items_per_second" in r:
+                self.rates.setdefault(r["run_name"], []).append(r["items_per_second"])
             elif (kind == "median") if aggregated else (r["run_type"] == "iteration"):
                 self.runs[r["run_name"]] = r
         self.scaling = {}   # family -> sorted [(poses, cpu us, run)]
@@ -174,31 +180,49 @@ def slope_table(results):
     return lines
 
 
+def run_at_threads(results, family, threads):
+    """The run of `family` on that many threads (the name carries "threads:N" when several are run)."""
+    return next((r for name, r in results.runs.items()
+                 if name.split("/")[0] == family and "threads:%d" % threads in name.split("/")), None)
+
+
+def efficiency(rates):
+    """(rate at 2 threads / rate at 1) / 2, or None."""
+    return rates[2] / rates[1] / 2 if rates.get(1) and rates.get(2) else None
+
+
 def whole_table(results):
-    lines = ["| Benchmark | What | Time per trial (ms, CPU) |", "|---|---|---:|"]
+    lines = ["| Benchmark | What | Time per trial, 1 thread (ms) | Trials per second, 1 / 2 threads at once |"
+             " Efficiency on 2 threads |", "|---|---|---:|---:|---:|"]
     what = {"BM_Sim_GenerateTrial": "simulate one paper-sized trial (all five experiments)",
             "BM_Pipeline_paper": "paper_ls + paper_lm + plane_normal on one trial",
             "BM_Pipeline_ml_kabsch_wahba": "ml + kabsch + wahba on one trial"}
-    for name, text in what.items():
-        if name in results.runs:
-            lines.append("| %s | %s | %s |" % (name, text, fmt(cpu_us(results.runs[name]) / 1e3)))
+    for family, text in what.items():
+        rates = {t: r["items_per_second"] for t in (1, 2) if (r := run_at_threads(results, family, t))}
+        single = run_at_threads(results, family, 1) or results.runs.get(family)
+        if single is None:
+            continue
+        lines.append("| %s | %s | %s | %s | %s |" % (
+            family, text, fmt(real_ms(single)), " / ".join(fmt(rates[t]) for t in sorted(rates)) or "-",
+            fmt(efficiency(rates))))
     return lines
 
 
 def runner_table(results):
     rates = {}
-    lines = ["| Threads | Trials per second (wall) | Wall time per call (ms) | CPU time / wall time |",
-             "|---:|---:|---:|---:|"]
+    lines = ["| Threads | Trials per second (wall) | Wall time per call (ms) | CPU time / wall time |"
+             " Spread over repetitions (cv of wall time) |",
+             "|---:|---:|---:|---:|---:|"]
     for threads in (1, 2):
-        prefix = "BM_Runner_paper/threads:%d/" % threads
-        run = next((r for name, r in results.runs.items() if name.startswith(prefix)), None)
+        run = run_at_threads(results, "BM_Runner_paper", threads)
         if run is None:
             continue
         rates[threads] = run["items_per_second"]
-        lines.append("| %d | %s | %s | %s |" % (threads, fmt(rates[threads]), fmt(real_ms(run)),
-                                                fmt(run["cpu_time"] / run["real_time"])))
-    efficiency = rates[2] / rates[1] / 2 if len(rates) == 2 else None
-    return lines, rates, efficiency
+        cv = results.cv.get(run["run_name"])
+        lines.append("| %d | %s | %s | %s | %s |" % (
+            threads, fmt(rates[threads]), fmt(real_ms(run)), fmt(run["cpu_time"] / run["real_time"]),
+            fmt(100 * cv["real_time"], 2) + " %" if cv else "-"))
+    return lines, rates, efficiency(rates)
 
 
 def accuracy_table(results):
@@ -254,6 +278,14 @@ def plot(results, path):
     plt.close(fig)
 
 
+def repeatability(results):
+    """Median and 90th percentile over the scaling benchmarks of the CPU time's cv over repetitions."""
+    cvs = sorted(results.cv[name]["cpu_time"] for name in results.cv if "/poses:" in name)
+    if not cvs:
+        return None
+    return cvs[len(cvs) // 2], cvs[int(0.9 * (len(cvs) - 1))]
+
+
 def machine_lines(results):
     m = results.machine
     ctx = results.bench["context"]
@@ -263,8 +295,8 @@ def machine_lines(results):
         "- %s, CMake build type %s (Google Benchmark library: %s build)" % (
             m["compiler_version"], m["cmake_build_type"], ctx.get("library_build_type", "?")),
         "- commit %s%s, measured %s to %s" % (
-            m["commit"][:12], " with %d uncommitted changes" % m["uncommitted_changes"] if m["uncommitted_changes"]
-            else "", m["started_utc"], m["finished_utc"]),
+            m["commit"][:12], " with %d tracked files modified" % m["modified_tracked_files"]
+            if m["modified_tracked_files"] else "", m["started_utc"], m["finished_utc"]),
         "- load average (1, 5, 15 min) before: %s; after: %s; 1-min load during the run: %s to %s, mean %s "
         "(%d samples)" % (" ".join(m["loadavg_before"].split()[:3]), " ".join(m["loadavg_after"].split()[:3]),
                           fmt(during["min"]), fmt(during["max"]), fmt(during["mean"]), during["samples"]),
@@ -273,11 +305,14 @@ def machine_lines(results):
         "- Google Benchmark: min time %s s per benchmark, %s" % (
             m["min_time_s"], "medians of %d repetitions" % m["repetitions"] if m["repetitions"] > 1
             else "one repetition"),
-    ]
+    ] + ([] if repeatability(results) is None else [
+        "- repeatability: the CPU time per solve varies between repetitions by a coefficient of variation of "
+        "%s %% (median over the solver benchmarks; 90th percentile %s %%)" % tuple(
+            fmt(100 * v, 2) for v in repeatability(results))])
 
 
 def readme(results, path):
-    runner_lines, rates, efficiency = runner_table(results)
+    runner_lines, rates, runner_efficiency = runner_table(results)
     m = results.machine
     busy = m["load1_during"]["mean"] > m["nproc"] or m["compilers_running_before"] > 0
     out = ["# Benchmarks", "",
@@ -313,12 +348,21 @@ def readme(results, path):
             "solve's. `time_vs_poses.png` plots the same "
             "data." % "; ".join(ranges), "", "![time against poses](time_vs_poses.png)", ""]
     out += slope_table(results) + [""]
-    out += ["## Simulator and whole calibration, per trial", ""] + whole_table(results) + [""]
+    out += ["## Simulator and whole calibration, per trial", "",
+            "Wall time at 1 thread. The pipelines also run on 2 threads at once, each calibrating its own "
+            "copy of the trial: nothing is shared, so their efficiency on 2 threads is what this machine "
+            "itself allows, the yardstick for the runner's below.", ""] + whole_table(results) + [""]
     out += ["## Runner: the paper scenario (scenarios/paper.yaml, every estimator and both pipelines scored)", ""]
-    out += runner_lines + [""]
-    if efficiency is not None:
-        out += ["Parallel efficiency (rate at 2 threads / rate at 1) / 2 = **%s** (speed-up %sx)." % (
-            fmt(efficiency), fmt(rates[2] / rates[1])), ""]
+    runner = run_at_threads(results, "BM_Runner_paper", 1)
+    out += runner_lines + ["", "Median of %d measurements per thread count, each of at least 3 s of runner calls "
+                               "(24 trials per call)." % runner["repetitions"] if runner else "", ""]
+    if runner_efficiency is not None:
+        one = results.rates[run_at_threads(results, "BM_Runner_paper", 1)["run_name"]]
+        two = results.rates[run_at_threads(results, "BM_Runner_paper", 2)["run_name"]]
+        out += ["Parallel efficiency (rate at 2 threads / rate at 1) / 2 = **%s** (speed-up %sx); from the "
+                "slowest and fastest measurements of each, it lies between %s and %s." % (
+                    fmt(runner_efficiency), fmt(rates[2] / rates[1]), fmt(min(two) / max(one) / 2),
+                    fmt(max(two) / min(one) / 2)), ""]
     out += ["## Accuracy beside speed", "",
             "%d seeded paper-sized problems per objective (trials 0 to %d), every solver from the estimator's "
             "own start. Excess cost = final cost / lowest final cost of any solver on that problem - 1. Off "

@@ -187,8 +187,9 @@ def rotation_distributions(run, figures):
         names = [e for e in run.estimators(stage) if e != "truth"]
         palette = colors(run.estimators(stage))
         if trials:
-            lo = min((min(v) for (s, _), v in values.items() if s == stage), default=1e-3)
-            hi = max((max(v) for (s, _), v in values.items() if s == stage), default=1.0)
+            shown = [values[(stage, e)] for e in names if (stage, e) in values]
+            lo = min((min(v) for v in shown), default=1e-3)
+            hi = max((max(v) for v in shown), default=1.0)
             edges = [lo * (hi / lo) ** (k / 60) for k in range(61)]
             for e in names:
                 if (stage, e) in values:
@@ -267,7 +268,7 @@ def sweep_panels(run):
 
 def sweep_figures(run, figures):
     xs, labels, log_x, numeric = sweep_x(run)
-    axis_name = ", ".join(run.axes)
+    axis_name = run.axes[0] if len(run.axes) == 1 else f"{run.axes[0]} (and {len(run.axes) - 1} more)"
     panels = sweep_panels(run)
     cols = 3
     rows = math.ceil(len(panels) / cols)

@@ -17,6 +17,9 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from mgtcal_results import ANGLES, COMMON_SD, OFFSETS, REFERENCES, RMSD, Run, fmt  # noqa: E402
 from plot_results import PAPER_TABLE1, PAPER_TABLE2, PAPER_TABLE3  # noqa: E402
 
+# Table 2's static row: RMSD between the sensors with the rig at rest, per sensor (x, y, z), nT.
+PAPER_TABLE2_STATIC = {2: (19.66, 29.12, 13.48), 3: (8.47, 10.78, 8.83), 4: (2.76, 6.87, 10.52)}
+
 PAPER = {"intrinsic": "paper_ls", "inter_sensor": "paper_lm", "ins": "plane_normal", "pipeline": "paper"}
 # The error each stage is judged by: (metrics, data, sensor or None, unit, what).
 JUDGED = {
@@ -26,7 +29,13 @@ JUDGED = {
 }
 WORSE = 2.0           # "does badly": at least this many times the best RMSE
 FAILURES = 0.05       # ... or failing in at least this fraction of the trials more than the best
+BIASED = 3.0          # the best estimator this many times its Cramer-Rao bound: a modelling error
 
+
+
+def article(noun):
+    """'an' before a vowel sound, else 'a'."""
+    return "an" if noun[:1].lower() in "aeiou" else "a"
 
 def range_text(rows, key="mean"):
     values = [r[key] for r in rows if math.isfinite(r[key])]
@@ -69,6 +78,15 @@ def paper_comparison(run):
             out.append(f"| 1-{v}, {a} | {PAPER_TABLE2[v][0][k]:.2f} | {cell('inter_sensor', 'uncalibrated', metric, inter, v)} | "
                        f"{PAPER_TABLE2[v][1][k]:.2f} | {cell('inter_sensor', 'paper_lm', metric, inter, v)} | "
                        f"{cell('pipeline', 'paper', metric, inter, v)} |")
+    after = run.select("inter_sensor", "paper_lm", RMSD, inter)
+    static = [v for row in PAPER_TABLE2_STATIC.values() for v in row]
+    paper_after = [v for v2 in PAPER_TABLE2.values() for v in v2[1]]
+    if after:
+        out += ["", f"The simulated \"after\" RMSDs ({range_text(after)} nT) sit at the simulated noise floor (the "
+                f"exact calibration gives {range_text(run.select('inter_sensor', 'truth', RMSD, inter))} nT); the "
+                f"paper's ({min(paper_after):.2f} to {max(paper_after):.2f} nT) are close to its own static RMSDs "
+                f"({min(static):.2f} to {max(static):.2f} nT, with the rig at rest), so the paper's \"after\" "
+                "figures are set by errors that this scenario does not include, not by the calibration."]
     ins = (run.data_names("ins", "common_sd_e_nT") or ["ins_alignment"])[0]
     out += ["", f"### Table 3: standard deviation per axis in the common frame, nT (on '{ins}')", "",
             "| axis | paper before | simulated before | paper after | simulated after (plane_normal) | "
@@ -94,13 +112,20 @@ def spread_traps(run, intrinsic, inter, ins):
         exact = run.pooled(stage, "truth", metrics, data)
         if not est or not exact:
             continue
-        relation = "below" if est["mean"] < exact["mean"] else "above"
-        out.append(f"- {stage}: {estimator}'s {what} on its calibration data, {fmt(est['mean'], 2)} nT, is {relation} "
-                   f"the exact calibration's {fmt(exact['mean'], 2)} nT"
+        ratio = est["mean"] / exact["mean"]
+        relation = "below" if ratio < 0.99 else "above" if ratio > 1.01 else "equal to (within 1 % of)"
+        out.append(f"- {stage}: {estimator}'s {what} on its calibration data, {est['mean']:.3g} nT, is {relation} "
+                   f"the exact calibration's {exact['mean']:.3g} nT"
                    + (": the metric rewards fitting the noise, so a small spread is not evidence of accuracy."
                       if relation == "below" else "."))
     out.append("")
     return out
+
+
+def tie_margin(run):
+    """Two RMSEs within this ratio are not told apart: twice the Monte-Carlo relative error of a
+    difference of two RMSEs from `trials` trials each (sqrt(2) * 1 / sqrt(2 trials) per RMSE)."""
+    return 1.0 + 2.0 / math.sqrt(run.manifest["run"]["trials"])
 
 
 def ranking(run, stage, point=None):
@@ -114,62 +139,98 @@ def ranking(run, stage, point=None):
     return sorted(out, key=lambda t: t[1]["rmse"])
 
 
-def pipeline_ranking(run, point=None):
+def pipeline_data(run):
     datas = [d for d in run.data_names("pipeline", "tensor_error_rms_nT_per_m") if d.startswith("validation")]
-    if not datas:
-        return None, []
-    d = datas[-1]
+    return datas[-1] if datas else None
+
+
+def pipeline_ranking(run, point=None):
+    d = pipeline_data(run)
     out = []
-    for e in run.estimators("pipeline", references=False):
+    for e in run.estimators("pipeline", references=False) if d else []:
         p = run.pooled("pipeline", e, ["tensor_error_rms_nT_per_m"], d, point, 0)
         if p and p["n"] > 0 and math.isfinite(p["rmse"]):
             out.append((e, p))
-    return d, sorted(out, key=lambda t: t[1]["rmse"])
+    return sorted(out, key=lambda t: t[1]["rmse"])
 
 
-def verdicts(run, point=None):
-    """Plain sentences for one run (or one sweep point) from its numbers."""
-    lines = []
+def winners(run, ranked, tried=True):
+    """The best and every estimator tied with it, as text."""
+    if not ranked:
+        return "all failed" if tried else "-"
+    best = ranked[0][1]["rmse"]
+    tied = [e for e, p in ranked if p["rmse"] <= best * tie_margin(run)]
+    return f"{', '.join(tied)} ({fmt(best, 2)})"
+
+
+def paper_cell(run, ranked, name):
+    """The paper estimator's RMSE as a multiple of the best, or why there is none."""
+    by_name = dict(ranked)
+    if name in by_name and ranked:
+        best = ranked[0][1]["rmse"]
+        ratio = by_name[name]["rmse"] / best if best > 0 else math.inf
+        return "tied" if ratio <= tie_margin(run) else f"{fmt(ratio, 1)} x"
+    return "never succeeded" if ranked else "-"
+
+
+def point_title(run, point):
+    return ", ".join(dict.fromkeys(run.labels[point])) if run.axes else "the scenario"
+
+
+def winners_table(run):
+    """One row per point: each stage's best estimators (ties included) and the paper's multiple."""
+    header = ["point"]
     for stage, (_, _, _, unit, what) in JUDGED.items():
-        ranked = ranking(run, stage, point)
-        if not ranked:
-            continue
-        best, bp = ranked[0]
-        order = ", ".join(f"{e} {fmt(p['rmse'], 2)}" for e, p in ranked)
-        text = f"{stage}: smallest {what} RMSE **{best}** ({fmt(bp['rmse'], 2)} {unit}; all: {order})"
-        paper = dict(ranked).get(PAPER[stage])
-        if paper and PAPER[stage] != best:
-            ratio = paper["rmse"] / bp["rmse"] if bp["rmse"] > 0 else math.inf
-            text += f"; the paper's {PAPER[stage]} is {fmt(ratio, 1)} times the best"
-        elif PAPER[stage] in run.estimators(stage) and not paper:
-            text += f"; the paper's {PAPER[stage]} never succeeded"
-        bound = bp["bound"]
-        if math.isfinite(bound):
-            text += f"; Cramer-Rao bound {fmt(bound, 2)} {unit}"
-        lines.append(text + ".")
-    d, ranked = pipeline_ranking(run, point)
-    if ranked:
-        best, bp = ranked[0]
-        order = ", ".join(f"{e} {fmt(p['rmse'], 2)}" for e, p in ranked)
-        lines.append(f"whole calibration: smallest tensor error on {d} **{best}** ({fmt(bp['rmse'], 2)} nT/m; "
-                     f"all: {order}; exact calibration "
-                     f"{fmt((run.pooled('pipeline', 'truth', ['tensor_error_rms_nT_per_m'], d, point, 0) or {}).get('rmse'), 2)}).")
+        header += [f"{stage}: best {what} ({unit})", PAPER[stage]]
+    header += [f"whole: best tensor error on {pipeline_data(run)} (nT/m)", "paper pipeline", "exact calibration"]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for point in run.points:
+        cells = [point_title(run, point)]
+        for stage in JUDGED:
+            ranked = ranking(run, stage, point)
+            tried = bool(run.estimators(stage, references=False))
+            cells += [winners(run, ranked, tried), paper_cell(run, ranked, PAPER[stage])]
+        ranked = pipeline_ranking(run, point)
+        exact = run.pooled("pipeline", "truth", ["tensor_error_rms_nT_per_m"], pipeline_data(run), point, 0)
+        tried = bool(run.estimators("pipeline", references=False))
+        cells += [winners(run, ranked, tried), paper_cell(run, ranked, PAPER["pipeline"]),
+                  fmt(exact["rmse"], 2) if exact else "-"]
+        lines.append("| " + " | ".join(cells) + " |")
     return lines
+
+
+def biased_cases(run):
+    """Points where even the best estimator of a stage is far from its Cramer-Rao bound."""
+    out = []
+    for point in run.points:
+        for stage, (_, _, _, unit, what) in JUDGED.items():
+            ranked = ranking(run, stage, point)
+            if not ranked or not math.isfinite(ranked[0][1]["bound"]):
+                continue
+            best, p = ranked[0]
+            if p["efficiency"] >= BIASED:
+                out.append(f"{point_title(run, point)}: in {stage} even the best, {best}, has {article(what)} {what} RMSE of "
+                           f"{fmt(p['rmse'], 2)} {unit}, {fmt(p['efficiency'], 1)} times the Cramer-Rao bound "
+                           f"({fmt(p['bound'], 2)} {unit}): an error the stage's model does not contain.")
+    return out
 
 
 def bad_cases(run):
     """Where the paper's estimators are at least WORSE times the best, or fail more often."""
     out = []
     for point in run.points:
-        where = ", ".join(run.labels[point]) if run.axes else "the paper scenario"
-        for stage, (_, _, _, unit, what) in JUDGED.items():
-            ranked = ranking(run, stage, point)
+        where = point_title(run, point)
+        for stage, (metrics, data, sensor, unit, what) in JUDGED.items():
             paper_name = PAPER[stage]
             if paper_name not in run.estimators(stage):
                 continue
-            metrics, data, sensor, _, _ = JUDGED[stage]
+            ranked = ranking(run, stage, point)
             paper = run.pooled(stage, paper_name, metrics, data, point, sensor)
-            if not ranked or paper is None:
+            if paper is None:
+                continue
+            if not ranked:
+                out.append(f"{where}: {paper_name} ({stage}) fails in every trial, as does every other estimator "
+                           "of the stage.")
                 continue
             best, bp = ranked[0]
             if paper["n"] == 0:
@@ -180,6 +241,10 @@ def bad_cases(run):
             if best != paper_name and ratio >= WORSE:
                 out.append(f"{where}: {paper_name} ({stage}) {what} RMSE {fmt(paper['rmse'], 2)} {unit}, "
                            f"{fmt(ratio, 1)} times {best}'s {fmt(bp['rmse'], 2)}.")
+            if math.isfinite(paper["efficiency"]) and paper["efficiency"] >= BIASED:
+                others = " (as is every estimator of the stage)" if bp["efficiency"] >= BIASED else ""
+                out.append(f"{where}: {paper_name} ({stage}) {what} RMSE {fmt(paper['rmse'], 2)} {unit}, "
+                           f"{fmt(paper['efficiency'], 1)} times its Cramer-Rao bound{others}.")
             if paper["failure_rate"] >= bp["failure_rate"] + FAILURES:
                 out.append(f"{where}: {paper_name} ({stage}) fails in {fmt(100 * paper['failure_rate'], 1)} % of the "
                            f"trials, {best} in {fmt(100 * bp['failure_rate'], 1)} %.")
@@ -187,8 +252,9 @@ def bad_cases(run):
 
 
 def main(results):
+    # Only the folders of mgtcal runs (results/ may hold other material, such as benchmarks).
     runs = [Run(os.path.join(results, d)) for d in sorted(os.listdir(results))
-            if os.path.exists(os.path.join(results, d, "summary.csv"))]
+            if os.path.exists(os.path.join(results, d, "manifest.json"))]
     lines = ["# Results of the shipped scenarios", "",
              "Generated by `scripts/make_results.sh` (do not edit by hand): each `results/<scenario>/` holds the "
              "outputs of `mgtcal run` or `mgtcal sweep` on `scenarios/<scenario>.yaml` (`summary.csv`, "
@@ -202,20 +268,27 @@ def main(results):
     paper = [r for r in runs if r.name == "paper"]
     if paper:
         lines += paper_comparison(paper[0])
-    lines += ["## Who wins where", ""]
+    lines += ["## Who wins where", "",
+              "Per run and sweep point: the estimators with the smallest error (RMSE, in brackets) in each stage, "
+              "ties included (within twice the Monte-Carlo error of a difference of RMSEs, a factor "
+              "1 + 2 / sqrt(trials)); beside them the paper's estimator as a multiple of the best. The whole "
+              "calibration is judged by the tensor error on the last validation experiment.", ""]
     for run in runs:
         lines.append(f"### {run.name}: {run.description} ([report]({os.path.basename(run.folder)}/report.md))")
         lines.append("")
         if run.axes:
-            for p in run.points:
-                lines.append(f"- **{', '.join(dict.fromkeys(run.labels[p]))}**")
-                lines += [f"  - {v}" for v in verdicts(run, p)]
-        else:
-            lines += [f"- {v}" for v in verdicts(run)]
+            lines.append(f"Sweep over {', '.join('`' + a + '`' for a in run.axes)}.")
+            lines.append("")
+        lines += winners_table(run)
         lines.append("")
+        biased = biased_cases(run)
+        if biased:
+            lines += [f"- {b}" for b in biased]
+            lines.append("")
     lines += ["## Where the paper's method does badly", "",
-              f"Every case where a paper estimator's error is at least {WORSE:g} times the best estimator's, or where "
-              f"it fails in at least {100 * FAILURES:g} % more of the trials:", ""]
+              f"Every case where a paper estimator's error is at least {WORSE:g} times the best estimator's or "
+              f"{BIASED:g} times its Cramer-Rao bound, or where it fails in at least {100 * FAILURES:g} % more of "
+              "the trials than the best:", ""]
     cases = []
     for run in runs:
         cases += [f"- {run.name}, {c}" for c in bad_cases(run)]

@@ -44,7 +44,10 @@ trap 'kill "$sampler" 2>/dev/null || true; rm -f "$load_log"' EXIT
 load_before=$(cat /proc/loadavg)
 compilers_before=$(pgrep -c -x cc1plus || true)
 started=$(date -u +%Y-%m-%dT%H:%M:%SZ)
+# Random interleaving runs the repetitions of all benchmarks in a random order, so that a slow
+# spell of the machine spreads over all of them instead of biasing one against another.
 "$build/bench/mgtcal_bench" --benchmark_min_time="$min_time" --benchmark_repetitions="$repetitions" \
+  --benchmark_enable_random_interleaving=true \
   --benchmark_filter="$filter" --benchmark_out="$out/benchmarks.json" --benchmark_out_format=json
 "$build/bench/mgtcal_solver_accuracy" --problems "$problems" --out "$out/accuracy.json"
 finished=$(date -u +%Y-%m-%dT%H:%M:%SZ)
@@ -55,7 +58,7 @@ kill "$sampler"
 compiler=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$build/CMakeCache.txt")
 build_type=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$build/CMakeCache.txt")
 commit=$(git -C "$root" rev-parse HEAD 2>/dev/null || echo unknown)
-dirty=$(git -C "$root" status --porcelain 2>/dev/null | wc -l)
+dirty=$(git -C "$root" status --porcelain --untracked-files=no 2>/dev/null | wc -l)
 python3 - "$out/machine.json" "$load_log" <<EOF
 import json, os, sys
 samples = [float(line.split()[0]) for line in open(sys.argv[2]) if line.strip()]
@@ -70,7 +73,7 @@ json.dump({
     "cmake_build_type": "$build_type",
     "build_dir": "$build",
     "commit": "$commit",
-    "uncommitted_changes": int("$dirty"),
+    "modified_tracked_files": int("$dirty"),
     "started_utc": "$started",
     "finished_utc": "$finished",
     "min_time_s": float("$min_time"),

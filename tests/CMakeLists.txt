@@ -17,3 +17,8 @@ mgtcal_add_test_folder(core mgtcal_core)
 mgtcal_add_test_folder(sim mgtcal_sim)
 mgtcal_add_test_folder(estimators mgtcal_estimators mgtcal_sim)
 mgtcal_add_test_folder(app mgtcal_app_lib mgtcal_estimators mgtcal_sim)
+
+# tests/app/test_cli.cpp runs the program itself.
+add_dependencies(test_app mgtcal)
+target_compile_definitions(test_app PRIVATE MGTCAL_EXE="$<TARGET_FILE:mgtcal>")
+target_link_libraries(test_app PRIVATE nlohmann_json::nlohmann_json)

@@ -159,6 +159,22 @@ template <class T>
 Eigen::Matrix<T, 3, 1> offsets_nT(const T* x, double unit_nT) {
   return Eigen::Matrix<T, 3, 1>(x[6], x[7], x[8]) * T(unit_nT);
 }
+
+/// What the stage-1 residual models (ml, twostep) share: one scalar residual per reading, the
+/// nine parameters above, offsets and residuals in unit_nT.
+struct ReadingsModel {
+  static constexpr int kBlockSize = 1;
+  static constexpr int kParameters = stage1::kParameters;
+  static constexpr bool kHasAnalyticJacobian = true;
+
+  const std::vector<Vec3>* raw_nT;
+  const std::vector<double>* F_nT;
+  double unit_nT = 1.0;  ///< unit of the offsets x[6..8] and of the residual
+
+  int num_blocks() const { return static_cast<int>(raw_nT->size()); }
+  double residual_per_nT(int) const { return 1.0 / unit_nT; }
+};
+
 Eigen::VectorXd to_vector(const IntrinsicParams& p, double unit_nT = 1.0);
 IntrinsicParams to_params(const Eigen::VectorXd& x, double unit_nT = 1.0);
 

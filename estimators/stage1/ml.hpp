@@ -32,18 +32,7 @@ namespace mgtcal::ml {
 
 /// r_i = (|Q (Bm_i - h)| - F_i) / unit_nT, parameters as in the header comment with the offsets
 /// in unit_nT (see stage1::offsets_nT; ml uses the rms field magnitude, 1 gives nT).
-struct MagnitudeModel {
-  static constexpr int kBlockSize = 1;
-  static constexpr int kParameters = stage1::kParameters;
-  static constexpr bool kHasAnalyticJacobian = true;
-
-  const std::vector<Vec3>* raw_nT;
-  const std::vector<double>* F_nT;
-  double unit_nT = 1.0;  ///< unit of the offsets x[6..8] and of the residual
-
-  int num_blocks() const { return static_cast<int>(raw_nT->size()); }
-  double residual_per_nT(int) const { return 1.0 / unit_nT; }
-
+struct MagnitudeModel : stage1::ReadingsModel {
   template <class T>
   bool operator()(int i, const T* x, T* r) const {
     using std::sqrt;

@@ -50,18 +50,7 @@ namespace mgtcal::twostep {
 
 /// Step 2's residual r_k = (|Q (Bm_k - h)|^2 - F_k^2) / (2 F_k unit_nT), offsets in unit_nT (see
 /// stage1::offsets_nT; twostep uses the rms field magnitude, 1 gives nT).
-struct SquaredMagnitudeModel {
-  static constexpr int kBlockSize = 1;
-  static constexpr int kParameters = stage1::kParameters;
-  static constexpr bool kHasAnalyticJacobian = true;
-
-  const std::vector<Vec3>* raw_nT;
-  const std::vector<double>* F_nT;
-  double unit_nT = 1.0;  ///< unit of the offsets x[6..8] and of the residual
-
-  int num_blocks() const { return static_cast<int>(raw_nT->size()); }
-  double residual_per_nT(int) const { return 1.0 / unit_nT; }
-
+struct SquaredMagnitudeModel : stage1::ReadingsModel {
   template <class T>
   bool operator()(int k, const T* x, T* r) const {
     const Eigen::Matrix<T, 3, 3> Q = stage1::pattern_matrix(x);

@@ -1,0 +1,133 @@
+// The command line as a user meets it: the documented exit codes (0 success, 1 a failed run or
+// stage, 2 bad usage or a bad file, with the file's place named), --help for every command, and
+// command-line values overriding the scenario's. Runs the built mgtcal program itself.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int exit_code = -1;
+  std::string output;  ///< standard output and standard error together
+};
+
+Outcome run_mgtcal(const std::string& arguments) {
+  const std::string command = std::string(MGTCAL_EXE) + " " + arguments + " 2>&1";
+  Outcome outcome;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return outcome;
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) outcome.output += buffer.data();
+  const int status = ::pclose(pipe);
+  outcome.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return outcome;
+}
+
+// CTest runs each test in its own process, several at once: the process id keeps their folders apart.
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::path(testing::TempDir()) / ("mgtcal_cli_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+fs::path write(const fs::path& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return path;
+}
+
+const char* kSmallScenario = R"(name: cli_small
+trials: 3
+seed: 11
+experiments:
+  intrinsic: {poses: {axes: [x, y, z], step_deg: 60}}
+  inter_sensor: {poses: {axes: [x, y, z], step_deg: 60}}
+  ins_alignment: {poses: {axes: [z, x], step_deg: 30}}
+  validation_anomaly: {poses: {axes: [z], step_deg: 60}}
+estimators:
+  intrinsic: [paper_ls]
+  inter_sensor: [kabsch]
+  ins: [wahba]
+)";
+
+TEST(Cli, EveryCommandHasHelp) {
+  EXPECT_EQ(run_mgtcal("--help").exit_code, 0);
+  for (const char* command : {"field", "simulate", "run", "sweep", "validate", "merge", "calibrate", "apply"}) {
+    const Outcome help = run_mgtcal(std::string(command) + " --help");
+    EXPECT_EQ(help.exit_code, 0) << command;
+    EXPECT_NE(help.output.find("Usage"), std::string::npos) << command << ": " << help.output;
+  }
+}
+
+TEST(Cli, BadUsageExitsWithTwo) {
+  EXPECT_EQ(run_mgtcal("").exit_code, 2);
+  EXPECT_EQ(run_mgtcal("no_such_command").exit_code, 2);
+  EXPECT_EQ(run_mgtcal("run --trials 0 x.yaml").exit_code, 2);
+  const Outcome missing = run_mgtcal("validate /nonexistent/scenario.yaml");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.output.find("/nonexistent/scenario.yaml"), std::string::npos) << missing.output;
+}
+
+TEST(Cli, BadScenarioExitsWithTwoAndNamesThePlace) {
+  const fs::path dir = fresh_dir("bad_scenario");
+  const fs::path file = write(dir / "bad.yaml", "name: bad\ntrials: 3\nfluxgates:\n  noise_nt: 0.5\n");
+  const Outcome outcome = run_mgtcal("validate " + file.string());
+  EXPECT_EQ(outcome.exit_code, 2);
+  EXPECT_NE(outcome.output.find(file.string() + ":4:3"), std::string::npos) << outcome.output;
+  EXPECT_NE(outcome.output.find("noise_nT"), std::string::npos) << outcome.output;  // the suggestion
+  const Outcome run = run_mgtcal("run --quiet --out " + (dir / "out").string() + " " + file.string());
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_FALSE(fs::exists(dir / "out" / "summary.csv"));  // nothing runs
+}
+
+TEST(Cli, CommandLineValuesOverrideTheScenario) {
+  const fs::path dir = fresh_dir("override");
+  const fs::path file = write(dir / "small.yaml", kSmallScenario);
+  EXPECT_EQ(run_mgtcal("validate " + file.string()).exit_code, 0);
+  const fs::path out = dir / "out";
+  const Outcome run = run_mgtcal("run --quiet --trials 2 --seed 99 --threads 1 --out " + out.string() + " " +
+                                 file.string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::ifstream manifest_file(out / "manifest.json");
+  ASSERT_TRUE(manifest_file.good());
+  const nlohmann::json manifest = nlohmann::json::parse(manifest_file);
+  EXPECT_NE(manifest.dump().find("\"seed\":99"), std::string::npos) << manifest.dump().substr(0, 400);
+  EXPECT_NE(manifest.dump().find("\"threads\":1"), std::string::npos) << manifest.dump().substr(0, 400);
+  EXPECT_NE(run.output.find("2 trials"), std::string::npos) << run.output;
+}
+
+TEST(Cli, CalibrateExitsWithOneWhenAStageFailsAndStillWritesTheJson) {
+  const fs::path dir = fresh_dir("calibrate");
+  // One fluxgate resting in one pose: stage 1 cannot fit anything.
+  std::string csv = "x,y,z\n";
+  for (int i = 0; i < 40; ++i) csv += "20000,30000,-30000\n";
+  const fs::path input = write(dir / "still.csv", csv);
+  const fs::path out = dir / "cal.json";
+  const Outcome outcome = run_mgtcal("calibrate " + input.string() + " --field-magnitude 50000 --out " + out.string());
+  EXPECT_EQ(outcome.exit_code, 1) << outcome.output;
+  std::ifstream json_file(out);
+  ASSERT_TRUE(json_file.good());
+  const nlohmann::json calibration = nlohmann::json::parse(json_file);
+  EXPECT_NE(calibration.dump().find("Unobservable"), std::string::npos) << calibration.dump().substr(0, 600);
+}
+
+TEST(Cli, CalibrateSucceedsOnSimulatedDataWithZero) {
+  const fs::path dir = fresh_dir("simulated");
+  ASSERT_EQ(run_mgtcal("simulate --seed 4 --out " + (dir / "data").string()).exit_code, 0);
+  const Outcome outcome = run_mgtcal("calibrate " + (dir / "data").string() + " --intrinsic ml --inter kabsch --ins wahba");
+  EXPECT_EQ(outcome.exit_code, 0) << outcome.output.substr(0, 600);
+  EXPECT_NE(outcome.output.find("\"R_ins\""), std::string::npos);
+}
+
+}  // namespace
