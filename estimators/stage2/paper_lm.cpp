@@ -48,13 +48,8 @@ RotationResult estimate(const InterSensorData& data, const Options& options) {
   Eigen::VectorXd x = Eigen::VectorXd::Zero(3);
   if (options.start_from_kabsch) x = rotation_fit::euler_vector(nearest_rotation(H));
   const Objective17 objective(data);
-  RotationResult result;
-  result.summary = minimize(objective, options.solver, &x);
-  result.R = rotation_fit::euler_rotation(x.data());
+  RotationResult result = rotation_fit::minimize_rotation(objective, objective.scale_nT(), options.solver, &x);
   SolveSummary& summary = result.summary;
-  rotation_fit::scale_costs(objective.scale_nT(), &summary);
-  if (summary.covariance)
-    summary.covariance = Eigen::MatrixXd(rotation_fit::rotation_vector_covariance(x, *summary.covariance));
   rotation_fit::check_condition(options.max_condition_number, &summary);
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

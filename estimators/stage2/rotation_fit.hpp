@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "estimators/result.hpp"
+#include "estimators/solver/least_squares.hpp"
 
 namespace mgtcal::rotation_fit {
 
@@ -79,6 +80,22 @@ Vec3 euler_vector(const Mat3& R);
 Mat3 euler_rotation(const double* euler_rad);
 /// Covariance of the left rotation vector from the covariance of the Euler angles at e.
 Mat3 rotation_vector_covariance(const Vec3& euler_rad, const Mat3& euler_covariance);
+
+/// Minimises a model whose first three parameters are the Euler angles above, from *x (updated):
+/// R from those angles, the costs back in nT^2 (residuals divided by scale_nT), and the
+/// covariance of the left rotation vector (the angles' block converted).
+template <class Model>
+RotationResult minimize_rotation(const Model& model, double scale_nT, const SolverOptions& solver,
+                                 Eigen::VectorXd* x) {
+  RotationResult result;
+  result.summary = minimize(model, solver, x);
+  result.R = euler_rotation(x->data());
+  scale_costs(scale_nT, &result.summary);
+  if (result.summary.covariance)
+    result.summary.covariance = Eigen::MatrixXd(
+        rotation_vector_covariance(x->head<3>(), result.summary.covariance->topLeftCorner<3, 3>()));
+  return result;
+}
 
 /// "" if every vector is finite, else "<name>[i] is not finite".
 std::string non_finite(const std::vector<Vec3>& values, const std::string& name);

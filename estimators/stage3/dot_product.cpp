@@ -149,14 +149,7 @@ RotationResult refine_from(const Invariant& invariant, const std::vector<Vec3>& 
                            const Mat3& R, const Options& options) {
   Eigen::VectorXd x(4);
   x << rotation_fit::euler_vector(R), best_constant(R, u, B) / invariant.scale_nT();
-  RotationResult result;
-  result.summary = minimize(invariant, options.solver, &x);
-  result.R = rotation_fit::euler_rotation(x.data());
-  rotation_fit::scale_costs(invariant.scale_nT(), &result.summary);
-  if (result.summary.covariance)
-    result.summary.covariance = Eigen::MatrixXd(
-        rotation_fit::rotation_vector_covariance(x.head<3>(), result.summary.covariance->topLeftCorner<3, 3>()));
-  return result;
+  return rotation_fit::minimize_rotation(invariant, invariant.scale_nT(), options.solver, &x);
 }
 
 /// The refinement from the linear answer, or from the identity when the linear system leaves R

@@ -207,13 +207,8 @@ RotationResult estimate(const InsData& data, const Options& options) {
   const Objective34 objective(terms(data, found.sweeps, scale_nT));
   Eigen::VectorXd x = Eigen::VectorXd::Zero(3);
   if (options.start_from_normals) x = rotation_fit::euler_vector(rotation_from_normals(found.sweeps));
-  RotationResult result;
-  result.summary = minimize(objective, options.solver, &x);
-  result.R = rotation_fit::euler_rotation(x.data());
+  RotationResult result = rotation_fit::minimize_rotation(objective, scale_nT, options.solver, &x);
   SolveSummary& summary = result.summary;
-  rotation_fit::scale_costs(scale_nT, &summary);
-  if (summary.covariance)
-    summary.covariance = Eigen::MatrixXd(rotation_fit::rotation_vector_covariance(x, *summary.covariance));
   if (const std::string mirror = mirror_problem(result.R, found.sweeps);
       !mirror.empty() && summary.status == Status::Converged) {
     summary.status = Status::NotConverged;

@@ -69,14 +69,8 @@ RotationResult estimate(const InsData& data, const Options& options) {
   Eigen::VectorXd x(6);
   x << rotation_fit::euler_vector(R0), B_n / model.scale_nT();
 
-  RotationResult result;
-  result.summary = minimize(model, options.solver, &x);
-  result.R = rotation_fit::euler_rotation(x.data());
+  RotationResult result = rotation_fit::minimize_rotation(model, model.scale_nT(), options.solver, &x);
   SolveSummary& summary = result.summary;
-  rotation_fit::scale_costs(model.scale_nT(), &summary);
-  if (summary.covariance)
-    summary.covariance = Eigen::MatrixXd(
-        rotation_fit::rotation_vector_covariance(x.head<3>(), summary.covariance->topLeftCorner<3, 3>()));
   summary.reason = start_note + "; " + summary.reason;
   // The cost is the mean squared residual norm.
   const double relative_residual = std::sqrt(summary.final_cost) / model.scale_nT();
