@@ -7,6 +7,7 @@
 #include "estimators/stage1/ml.hpp"
 #include "estimators/stage1/twostep.hpp"
 #include "stage1_data.hpp"
+#include "synthetic.hpp"
 
 namespace mgtcal {
 namespace {
@@ -14,56 +15,6 @@ namespace {
 using namespace stage1_test;
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
-
-/// Analytic Jacobian rows of a model, stacked.
-template <class Model>
-Eigen::MatrixXd analytic_jacobian(const Model& model, const Eigen::VectorXd& x) {
-  Eigen::MatrixXd J(model.num_blocks(), stage1::kParameters);
-  for (int i = 0; i < model.num_blocks(); ++i) {
-    double r = 0.0;
-    stage1::ParameterVector row;
-    EXPECT_TRUE(model.jacobian(i, x.data(), &r, row.data()));
-    J.row(i) = row.transpose();
-  }
-  return J;
-}
-
-/// Central difference of residual i in parameter j with step delta.
-template <class Model>
-double central_difference(const Model& model, int i, Eigen::VectorXd x, int j, double delta) {
-  double plus = 0.0, minus = 0.0;
-  x(j) += delta;
-  model(i, x.data(), &plus);
-  x(j) -= 2 * delta;
-  model(i, x.data(), &minus);
-  return (plus - minus) / (2 * delta);
-}
-
-/// Checks a model's analytic Jacobian against central differences and Ceres' automatic ones at
-/// x, whose offsets (and the residuals) are in units of model.unit_nT.
-template <class Model>
-void check_jacobian(const Model& model, const Eigen::VectorXd& x) {
-  const Eigen::MatrixXd J = analytic_jacobian(model, x);
-  const Eigen::MatrixXd J_auto = linearize(model, x).jacobian;
-  // Steps near the optimum of truncation (~ f''' delta^2) against rounding (~ eps |r| / delta):
-  // Q entries are dimensionless and multiply 5e4 nT; an offset step of 1 nT.
-  const double h_step = 1.0 / model.unit_nT;
-  const double delta[stage1::kParameters] = {1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5, h_step, h_step, h_step};
-  const double residual_scale = field_nT().norm() / model.unit_nT;  // |Q u| in residual units
-  for (int i = 0; i < model.num_blocks(); ++i) {
-    // Automatic and analytic derivatives are the same formula up to rounding.
-    EXPECT_LT((J.row(i) - J_auto.row(i)).norm(), 16 * kEps * J.row(i).norm()) << "residual " << i;
-    for (int j = 0; j < stage1::kParameters; ++j) {
-      const double d1 = central_difference(model, i, x, j, delta[j]);
-      const double d2 = central_difference(model, i, x, j, delta[j] / 2);
-      // Richardson: the truncation error of d2 is (d1 - d2) / 3; rounding adds eps |r| / delta.
-      const double rounding = 4 * kEps * residual_scale / delta[j];
-      const double tolerance = std::abs(d1 - d2) + rounding;
-      EXPECT_NEAR(J(i, j), d2, tolerance) << "residual " << i << ", parameter " << j;
-      EXPECT_LT(tolerance, 1e-6 * std::abs(J(i, j)));  // the check has teeth
-    }
-  }
-}
 
 /// The truth moved off the minimum, offsets in units of unit_nT.
 Eigen::VectorXd perturbed_truth(double unit_nT) {
@@ -79,7 +30,7 @@ TEST(Ml, AnalyticJacobianMatchesNumericAndAutomatic) {
   const IntrinsicData data = generate(typical_errors(), random_attitudes(12, rng), {0.5, 0.2}, rng);
   for (double unit : {1.0, field_nT().norm()}) {
     const ml::MagnitudeModel model{&data.raw_nT, &data.scalar_nT, unit};
-    check_jacobian(model, perturbed_truth(unit));
+    synthetic::expect_jacobians_agree(model, perturbed_truth(unit));
   }
 }
 
@@ -88,7 +39,7 @@ TEST(Twostep, AnalyticJacobianMatchesNumericAndAutomatic) {
   const IntrinsicData data = generate(typical_errors(), random_attitudes(12, rng), {0.5, 0.2}, rng);
   for (double unit : {1.0, field_nT().norm()}) {
     const twostep::SquaredMagnitudeModel model{&data.raw_nT, &data.scalar_nT, unit};
-    check_jacobian(model, perturbed_truth(unit));
+    synthetic::expect_jacobians_agree(model, perturbed_truth(unit));
   }
 }
 
