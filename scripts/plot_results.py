@@ -119,7 +119,8 @@ def paper_tables(run, figures):
         ax.scatter([p[0] for p in paper], [p[1] for p in paper], marker="_", s=400, color="k", zorder=5,
                    label="paper (before, after)")
         ax.set_title(f"{title} on '{data}'", fontsize=10)
-        ax.legend(fontsize=7, ncol=4)
+        # Outside the axes: inside, the legend hides the paper's markers.
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     save(fig, run, "paper_tables.png", figures)
 
 
