@@ -41,6 +41,8 @@ load_log=$(mktemp)
 sampler=$!
 trap 'kill "$sampler" 2>/dev/null || true; rm -f "$load_log"' EXIT
 
+# Before the run: its own outputs under results/bench/ would count as modifications after it.
+dirty=$(git -C "$root" status --porcelain --untracked-files=no 2>/dev/null | wc -l)
 load_before=$(cat /proc/loadavg)
 compilers_before=$(pgrep -c -x cc1plus || true)
 started=$(date -u +%Y-%m-%dT%H:%M:%SZ)
@@ -58,7 +60,6 @@ kill "$sampler"
 compiler=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$build/CMakeCache.txt")
 build_type=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$build/CMakeCache.txt")
 commit=$(git -C "$root" rev-parse HEAD 2>/dev/null || echo unknown)
-dirty=$(git -C "$root" status --porcelain --untracked-files=no 2>/dev/null | wc -l)
 python3 - "$out/machine.json" "$load_log" <<EOF
 import json, os, sys
 samples = [float(line.split()[0]) for line in open(sys.argv[2]) if line.strip()]
