@@ -92,7 +92,11 @@ struct Options {
   double u_north = 0.0;  ///< default 0
   double u_up = 1.0;     ///< default 1: up, gravity's direction
   bool refine = true;    ///< default true: LM on the invariant after the linear step
-  double subspace_tolerance = 1e-3;  ///< default 1e-3: singular value of the stacked u_i, relative to the largest, below which that direction is absent
+  /// default 0.05: singular value of the stacked u_i, relative to the largest, below which that
+  /// direction is left out of the linear step. Attitude noise of sigma rad gives turntable data a
+  /// third direction of about sigma: its coefficients would be noise, so up to about 3 deg of noise
+  /// the linear step treats the data as planar (the refinement uses every direction).
+  double subspace_tolerance = 0.05;
   double rank_tolerance = 1e-6;      ///< default 1e-6: second-smallest singular value of the linear system, relative to the largest, below which its null space is more than one-dimensional
   double max_condition_number = 1e3;  ///< default 1e3: condition above which the answer is IllConditioned
   double mirror_cost_ratio = 4.0;  ///< default 4: without B_nav_nT, a candidate whose invariant spread is this many times smaller than its mirror's wins; closer ratios fall back to the one nearer the identity

@@ -93,21 +93,26 @@ TEST(Stage3DotProduct, TurntableSignAmbiguityNeedsTheField) {
   EXPECT_LT(invariant_spread(data, R_far), 1e-20 * scale);
 }
 
-// INS attitude noise lifts turntable u_i a little out of their plane, so the linear step sees
-// three directions; the sign of its answer must still come from the field or the fit, not from
-// det of a matrix whose third direction is noise (that chose the 180-degree mirror in about
-// half of such trials). The error stays within a few attitude-noise standard deviations.
-TEST(Stage3DotProduct, AttitudeNoiseDoesNotFlipTheAnswer) {
+// INS attitude noise lifts turntable u_i a little out of their plane. The sign of the answer
+// must still come from the field or the fit, not from det of a matrix whose third direction is
+// noise (that chose the 180-degree mirror in most such trials), and the linear step alone must
+// not fit that noise direction (it gave 9-degree errors). The error stays within a few
+// attitude-noise standard deviations, with and without the refinement.
+TEST(Stage3DotProduct, AttitudeNoiseNeitherFlipsNorSpoilsTheAnswer) {
   constexpr double kAttitudeNoiseDeg = 0.3;
   for (std::uint64_t seed = 20; seed < 40; ++seed) {
     for (bool with_field : {true, false}) {
-      std::mt19937_64 rng(seed);
-      const InsData data = synthetic::ins(synthetic::sweeps("zx", 10.0), synthetic::true_R_ins_array(), 0.5,
-                                          kAttitudeNoiseDeg, rng, with_field);
-      const RotationResult r = dot_product::estimate(data);
-      ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
-      EXPECT_LT(angle_between(r.R, synthetic::true_R_ins_array()), 5.0 * kAttitudeNoiseDeg * kPi / 180.0)
-          << "seed " << seed << ", field " << with_field << ": " << r.summary.reason;
+      for (bool refine : {true, false}) {
+        std::mt19937_64 rng(seed);
+        const InsData data = synthetic::ins(synthetic::sweeps("zx", 10.0), synthetic::true_R_ins_array(), 0.5,
+                                            kAttitudeNoiseDeg, rng, with_field);
+        dot_product::Options options;
+        options.refine = refine;
+        const RotationResult r = dot_product::estimate(data, options);
+        ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
+        EXPECT_LT(angle_between(r.R, synthetic::true_R_ins_array()), 5.0 * kAttitudeNoiseDeg * kPi / 180.0)
+            << "seed " << seed << ", field " << with_field << ", refine " << refine << ": " << r.summary.reason;
+      }
     }
   }
 }
