@@ -50,6 +50,17 @@ void OptionReader::read(const char* key, std::string* field) {
   read_value(v, context_ + "." + key, field);
 }
 
+std::string NavDirection::validate(const std::string& prefix) const {
+  if (nav().allFinite() && nav().norm() > 0.0) return "";
+  return prefix + "_east, " + prefix + "_north, " + prefix + "_up must give a finite nonzero direction";
+}
+
+void OptionReader::read(const std::string& prefix, NavDirection* direction) {
+  read((prefix + "_east").c_str(), &direction->east);
+  read((prefix + "_north").c_str(), &direction->north);
+  read((prefix + "_up").c_str(), &direction->up);
+}
+
 void OptionReader::read(SolverOptions* solver) {
   std::string backend = to_string(solver->backend);
   read("solver", &backend);

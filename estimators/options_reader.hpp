@@ -8,9 +8,21 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/frames.hpp"
 #include "estimators/solver/least_squares.hpp"
 
 namespace mgtcal {
+
+/// A direction fixed in the nav frame (ENU, any nonzero length), read from the keys
+/// <prefix>_east, <prefix>_north and <prefix>_up.
+struct NavDirection {
+  double east = 0.0;
+  double north = 0.0;
+  double up = 1.0;
+  Vec3 nav() const { return Vec3(east, north, up); }
+  /// "" if finite and nonzero, else a message naming the three keys.
+  std::string validate(const std::string& prefix) const;
+};
 
 class OptionReader {
  public:
@@ -20,6 +32,7 @@ class OptionReader {
   void read(const char* key, int* field);
   void read(const char* key, bool* field);
   void read(const char* key, std::string* field);
+  void read(const std::string& prefix, NavDirection* direction);
   /// The shared solver settings, under the key "solver" (backend name) and "max_iterations",
   /// "huber_scale" and friends at the same level.
   void read(SolverOptions* solver);

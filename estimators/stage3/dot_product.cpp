@@ -194,7 +194,7 @@ bool Invariant::jacobian(int block, const double* x, double* r, double* J_row_ma
 }
 
 std::string Options::validate() const {
-  if (!u_nav().allFinite() || !(u_nav().norm() > 0.0)) return "u_east, u_north, u_up must give a nonzero u";
+  if (std::string problem = u.validate("u"); !problem.empty()) return problem;
   if (!(subspace_tolerance > 0.0 && subspace_tolerance < 1.0)) return "subspace_tolerance must be in (0, 1)";
   if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) return "rank_tolerance must be in (0, 1)";
   if (!(max_condition_number >= 1.0)) return "max_condition_number must be at least 1";
@@ -204,9 +204,7 @@ std::string Options::validate() const {
 }
 
 void Options::read(OptionReader& reader) {
-  reader.read("u_east", &u_east);
-  reader.read("u_north", &u_north);
-  reader.read("u_up", &u_up);
+  reader.read("u", &u);
   reader.read("refine", &refine);
   reader.read("subspace_tolerance", &subspace_tolerance);
   reader.read("rank_tolerance", &rank_tolerance);
@@ -218,13 +216,11 @@ void Options::read(OptionReader& reader) {
 
 RotationResult estimate(const InsData& data, const Options& options) {
   const auto start = std::chrono::steady_clock::now();
-  if (const std::string problem = options.validate(); !problem.empty())
-    return rotation_fit::failure(Status::BadInput, problem);
   // Ten unknowns at most in the linear step (r = 3): nine of lambda R^T and lambda c.
-  if (const auto problem = observability::check(data, observability::Needs::TwoRotationAxes, 10, options.observability))
-    return rotation_fit::failure(*problem);
+  if (auto failed = observability::early_failure(data, options, observability::Needs::TwoRotationAxes, 10))
+    return *failed;
 
-  const Vec3 u_nav = options.u_nav().normalized();
+  const Vec3 u_nav = options.u.nav().normalized();
   const std::vector<Mat3> C = observability::ins_rotations(data);
   std::vector<Vec3> u(C.size());
   for (std::size_t i = 0; i < C.size(); ++i) u[i] = C[i].transpose() * u_nav;

@@ -88,9 +88,7 @@ class Invariant {
 };
 
 struct Options {
-  double u_east = 0.0;   ///< default 0: u, the nav-fixed direction (any length)
-  double u_north = 0.0;  ///< default 0
-  double u_up = 1.0;     ///< default 1: up, gravity's direction
+  NavDirection u;        ///< default (0, 0, 1), up, gravity's: the nav-fixed direction u (keys u_east, u_north, u_up)
   bool refine = true;    ///< default true: LM on the invariant after the linear step
   /// default 0.05: singular value of the stacked u_i, relative to the largest, below which that
   /// direction is left out of the linear step. Attitude noise of sigma rad gives turntable data a
@@ -102,7 +100,6 @@ struct Options {
   double mirror_cost_ratio = 4.0;  ///< default 4: without B_nav_nT, a candidate whose invariant spread is this many times smaller than its mirror's wins; closer ratios fall back to the one nearer the identity
   SolverOptions solver;                  ///< default: Ceres LM with automatic derivatives
   observability::Options observability;  ///< default: see observability.hpp
-  Vec3 u_nav() const { return Vec3(u_east, u_north, u_up); }
   std::string validate() const;
   void read(OptionReader& reader);
 };

@@ -53,6 +53,17 @@ enum class Needs {
 std::optional<rotation_fit::InputProblem> check(const InsData& data, Needs needs, std::size_t min_samples,
                                                 const Options& options);
 
+/// What every stage-3 estimate() checks before solving: its options (BadInput, naming the
+/// field), then check() above. The failed result, or nullopt when the solve may go ahead.
+template <class MethodOptions>
+std::optional<RotationResult> early_failure(const InsData& data, const MethodOptions& options, Needs needs,
+                                            std::size_t min_samples) {
+  if (const std::string problem = options.validate(); !problem.empty())
+    return rotation_fit::failure(Status::BadInput, problem);
+  if (const auto problem = check(data, needs, min_samples, options.observability)) return rotation_fit::failure(*problem);
+  return std::nullopt;
+}
+
 /// C_nav_ins of every sample.
 std::vector<Mat3> ins_rotations(const InsData& data);
 

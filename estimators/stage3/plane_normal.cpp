@@ -66,7 +66,7 @@ std::string sweep_name(int index) { return "sweep " + std::to_string(index); }
 std::optional<rotation_fit::InputProblem> plane_problem(int index, const PlaneFit& w, const PlaneFit& b,
                                                         std::size_t count, double B_rms_nT, const Options& options) {
   using rotation_fit::InputProblem;
-  if (plane_spread(w, count) < options.min_plane_spread * options.w0_nav().norm())
+  if (plane_spread(w, count) < options.min_plane_spread * options.w0.nav().norm())
     return InputProblem{Status::Unobservable, sweep_name(index) +
                                                   ": the W points do not span a plane (the sweep does not turn, or "
                                                   "W_0 is parallel to its axis)"};
@@ -98,7 +98,7 @@ Sweeps find_sweeps(const InsData& data, const std::vector<Mat3>& C, const Option
     }
     std::vector<Vec3> W, B;
     for (std::size_t i : samples) {
-      W.push_back(C[i].transpose() * options.w0_nav());
+      W.push_back(C[i].transpose() * options.w0.nav());
       B.push_back(data.B_array_nT[i]);
     }
     const PlaneFit w = fit_plane(W), b = fit_plane(B);
@@ -171,7 +171,7 @@ bool Objective34::jacobian(int block, const double* euler, double* r, double* J_
 }
 
 std::string Options::validate() const {
-  if (!w0_nav().allFinite() || !(w0_nav().norm() > 0.0)) return "w0_east, w0_north, w0_up must give a nonzero W_0";
+  if (std::string problem = w0.validate("w0"); !problem.empty()) return problem;
   if (!(min_plane_spread > 0.0 && min_plane_spread < 1.0)) return "min_plane_spread must be in (0, 1)";
   if (!(max_nonplanarity > 0.0 && max_nonplanarity <= 1.0)) return "max_nonplanarity must be in (0, 1]";
   if (!(max_condition_number >= 1.0)) return "max_condition_number must be at least 1";
@@ -180,9 +180,7 @@ std::string Options::validate() const {
 }
 
 void Options::read(OptionReader& reader) {
-  reader.read("w0_east", &w0_east);
-  reader.read("w0_north", &w0_north);
-  reader.read("w0_up", &w0_up);
+  reader.read("w0", &w0);
   reader.read("start_from_normals", &start_from_normals);
   reader.read("min_plane_spread", &min_plane_spread);
   reader.read("max_nonplanarity", &max_nonplanarity);
@@ -193,10 +191,8 @@ void Options::read(OptionReader& reader) {
 
 RotationResult estimate(const InsData& data, const Options& options) {
   const auto start = std::chrono::steady_clock::now();
-  if (const std::string problem = options.validate(); !problem.empty())
-    return rotation_fit::failure(Status::BadInput, problem);
-  if (const auto problem = observability::check(data, observability::Needs::TwoRotationAxes, 6, options.observability))
-    return rotation_fit::failure(*problem);
+  if (auto failed = observability::early_failure(data, options, observability::Needs::TwoRotationAxes, 6))
+    return *failed;
   if (data.sweep.size() != data.B_array_nT.size())
     return rotation_fit::failure(Status::BadInput, "plane_normal needs the sweep index of every sample");
   const Sweeps found = find_sweeps(data, observability::ins_rotations(data), options);

@@ -78,16 +78,14 @@ class Objective34 {
 };
 
 struct Options {
-  double w0_east = 0.57735026918962576;   ///< default 1/sqrt(3): W_0, nav frame (any length)
-  double w0_north = 0.57735026918962576;  ///< default 1/sqrt(3)
-  double w0_up = 0.57735026918962576;     ///< default 1/sqrt(3)
+  /// default (1, 1, 1) / sqrt(3): W_0, nav frame (keys w0_east, w0_north, w0_up)
+  NavDirection w0{0.57735026918962576, 0.57735026918962576, 0.57735026918962576};
   bool start_from_normals = false;  ///< default false: zero angles, the paper's start; true: Procrustes on the oriented normals
   double min_plane_spread = 1e-3;   ///< default 1e-3: RMS spread of a sweep's points across their weaker in-plane direction, relative to |W_0| (or the RMS |B|), below which the sweep has no plane
   double max_nonplanarity = 0.05;   ///< default 0.05: largest ratio of the smallest to the middle singular value of a sweep's centred W points
   double max_condition_number = 1e3;  ///< default 1e3: Jacobian condition above which the answer is IllConditioned
   SolverOptions solver;                      ///< default: Ceres LM with automatic derivatives (the paper's LM)
   observability::Options observability;      ///< default: see observability.hpp
-  Vec3 w0_nav() const { return Vec3(w0_east, w0_north, w0_up); }
   std::string validate() const;
   void read(OptionReader& reader);
 };

@@ -43,10 +43,8 @@ void Options::read(OptionReader& reader) {
 
 RotationResult estimate(const InsData& data, const Options& options) {
   const auto start = std::chrono::steady_clock::now();
-  if (const std::string problem = options.validate(); !problem.empty())
-    return rotation_fit::failure(Status::BadInput, problem);
-  if (const auto problem = observability::check(data, observability::Needs::TwoRotationAxes, 3, options.observability))
-    return rotation_fit::failure(*problem);
+  if (auto failed = observability::early_failure(data, options, observability::Needs::TwoRotationAxes, 3))
+    return *failed;
 
   Mat3 R0 = Mat3::Identity();
   std::string start_note = "start at R = I";

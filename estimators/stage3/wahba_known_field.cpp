@@ -21,10 +21,8 @@ void Options::read(OptionReader& reader) {
 
 RotationResult estimate(const InsData& data, const Options& options) {
   const auto start = std::chrono::steady_clock::now();
-  if (const std::string problem = options.validate(); !problem.empty())
-    return rotation_fit::failure(Status::BadInput, problem);
-  if (const auto problem = observability::check(data, observability::Needs::TwoFieldDirections, 2, options.observability))
-    return rotation_fit::failure(*problem);
+  if (auto failed = observability::early_failure(data, options, observability::Needs::TwoFieldDirections, 2))
+    return *failed;
   const std::vector<Mat3> C = observability::ins_rotations(data);
   std::vector<Vec3> B_ins(C.size());
   for (std::size_t i = 0; i < C.size(); ++i) B_ins[i] = C[i].transpose() * *data.B_nav_nT;

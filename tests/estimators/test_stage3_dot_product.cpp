@@ -194,7 +194,7 @@ TEST(Stage3DotProduct, DegenerateDataFailsWithAReason) {
 TEST(Stage3DotProduct, BadOptionsNameTheField) {
   dot_product::Options options;
   EXPECT_EQ(options.validate(), "");
-  options.u_up = 0.0;
+  options.u.up = 0.0;
   EXPECT_NE(options.validate().find("u_east"), std::string::npos);
   options = {};
   options.subspace_tolerance = 0.0;
@@ -208,7 +208,7 @@ TEST(Stage3DotProduct, BadOptionsNameTheField) {
   EXPECT_EQ(dot_product::estimate(turntable(1.0, 14, false), options).summary.status, Status::BadInput);
   const auto read = options_from_json<dot_product::Options>({{"refine", false}, {"u_north", 1.0}}, "dot_product");
   EXPECT_FALSE(read.refine);
-  EXPECT_EQ(read.u_north, 1.0);
+  EXPECT_EQ(read.u.north, 1.0);
 }
 
 }  // namespace

@@ -55,9 +55,7 @@ TEST(Stage3PlaneNormal, AnswerDoesNotDependOnW0) {
   ASSERT_TRUE(reference.summary.usable()) << reference.summary.reason;
   for (const Vec3& W0 : {Vec3(1.0, 0.0, 0.0), Vec3(0.3, -0.5, 0.8), Vec3(0.0, 2.0, -7.0)}) {
     plane_normal::Options options;
-    options.w0_east = W0.x();
-    options.w0_north = W0.y();
-    options.w0_up = W0.z();
+    options.w0 = {W0.x(), W0.y(), W0.z()};
     const RotationResult r = plane_normal::estimate(data, options);
     ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
     EXPECT_LT(synthetic::mahalanobis(r.R, reference.R, *reference.summary.covariance), synthetic::kSameMinimum)
@@ -67,9 +65,7 @@ TEST(Stage3PlaneNormal, AnswerDoesNotDependOnW0) {
 
 TEST(Stage3PlaneNormal, W0AlongTheTableAxisIsRejected) {
   plane_normal::Options options;
-  options.w0_east = 0.0;
-  options.w0_north = 0.0;
-  options.w0_up = 1.0;
+  options.w0 = {0.0, 0.0, 1.0};
   const RotationResult r = plane_normal::estimate(paper_data(0.0, 0.0, 3), options);
   EXPECT_EQ(r.summary.status, Status::Unobservable);
   EXPECT_NE(r.summary.reason.find("W_0 is parallel"), std::string::npos) << r.summary.reason;
@@ -206,7 +202,7 @@ TEST(Stage3PlaneNormal, DegenerateDataFailsWithAReason) {
 TEST(Stage3PlaneNormal, BadOptionsNameTheField) {
   plane_normal::Options options;
   EXPECT_EQ(options.validate(), "");
-  options.w0_east = options.w0_north = options.w0_up = 0.0;
+  options.w0 = {0.0, 0.0, 0.0};
   EXPECT_NE(options.validate().find("w0_east"), std::string::npos);
   options = {};
   options.max_nonplanarity = 0.0;
@@ -218,7 +214,7 @@ TEST(Stage3PlaneNormal, BadOptionsNameTheField) {
 
   const auto read = options_from_json<plane_normal::Options>(
       {{"w0_up", 0.0}, {"solver", "ceres_analytic"}, {"min_axis_separation_deg", 10.0}}, "plane_normal");
-  EXPECT_EQ(read.w0_up, 0.0);
+  EXPECT_EQ(read.w0.up, 0.0);
   EXPECT_EQ(read.solver.backend, Backend::CeresAnalytic);
   EXPECT_EQ(read.observability.min_axis_separation_deg, 10.0);
 }
