@@ -13,6 +13,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "small_scenario.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -47,15 +49,7 @@ fs::path write(const fs::path& path, const std::string& text) {
   return path;
 }
 
-const char* kSmallScenario = R"(name: cli_small
-trials: 3
-seed: 11
-experiments:
-  intrinsic: {poses: {axes: [x, y, z], step_deg: 60}}
-  inter_sensor: {poses: {axes: [x, y, z], step_deg: 60}}
-  ins_alignment: {poses: {axes: [z, x], step_deg: 30}}
-  validation_anomaly: {poses: {axes: [z], step_deg: 60}}
-estimators:
+const std::string kSmallScenario = "name: cli_small\ntrials: 3\nseed: 11\n" + mgtcal::app_test::kSmallExperiments + R"(estimators:
   intrinsic: [paper_ls]
   inter_sensor: [kabsch]
   ins: [wahba]

@@ -10,6 +10,7 @@
 
 #include "app/outputs.hpp"
 #include "app/runner.hpp"
+#include "small_scenario.hpp"
 
 namespace mgtcal::app {
 namespace {
@@ -17,16 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // Small: few poses, one or two estimators per stage, three sweep points, a handful of trials.
-const char* kScenario = R"(
-name: small
-trials: 4
-seed: 3
-experiments:
-  intrinsic: {poses: {axes: [x, y, z], step_deg: 60}}
-  inter_sensor: {poses: {axes: [x, y, z], step_deg: 60}}
-  ins_alignment: {poses: {axes: [z, x], step_deg: 30}}
-  validation_anomaly: {poses: {axes: [z], step_deg: 60}}
-estimators:
+const std::string kScenario = "name: small\ntrials: 4\nseed: 3\n" + app_test::kSmallExperiments + R"(estimators:
   intrinsic: [paper_ls]
   inter_sensor: [kabsch, paper_lm]
   ins: [plane_normal]

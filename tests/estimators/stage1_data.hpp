@@ -7,8 +7,12 @@
 #include <random>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "core/intrinsic.hpp"
 #include "estimators/inputs.hpp"
+#include "estimators/result.hpp"
+#include "estimators/stage1/common.hpp"
 
 namespace mgtcal::stage1_test {
 
@@ -74,6 +78,21 @@ inline IntrinsicData generate(const IntrinsicErrors& e, const std::vector<Mat3>&
   return data;
 }
 
+/// Readings on the hyperboloid of one sheet x^2 + y^2 - z^2 = F^2, with matching scalar readings
+/// F: a quadric of the right "magnitude" that no ellipsoid, hence no Q, fits.
+inline IntrinsicData hyperboloid_data(std::uint64_t seed, int count = 40) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> angle(0.0, 2 * kPi), height(-0.8, 0.8);
+  const double F = field_nT().norm();
+  IntrinsicData data;
+  for (int i = 0; i < count; ++i) {
+    const double t = angle(rng), z = height(rng) * F, r = std::sqrt(F * F + z * z);
+    data.raw_nT.emplace_back(r * std::cos(t), r * std::sin(t), z);
+    data.scalar_nT.push_back(F);
+  }
+  return data;
+}
+
 /// |Q - Q_true| / |Q_true| (Frobenius).
 inline double relative_Q_error(const IntrinsicParams& estimate, const IntrinsicParams& truth) {
   return (estimate.Q - truth.Q).norm() / truth.Q.norm();
@@ -82,6 +101,22 @@ inline double relative_Q_error(const IntrinsicParams& estimate, const IntrinsicP
 /// |h - h_true| / |h_true|.
 inline double relative_h_error(const IntrinsicParams& estimate, const IntrinsicParams& truth) {
   return (estimate.h_nT - truth.h_nT).norm() / truth.h_nT.norm();
+}
+
+/// With no scalar readings an estimator must refuse (BadInput) by default and recover the truth
+/// exactly from a field magnitude given as an option. Estimate: IntrinsicResult(data, Options).
+template <class Options, class Estimate>
+void expect_field_magnitude_option_replaces_scalars(Estimate estimate, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  IntrinsicData data = generate(typical_errors(), random_attitudes(30, rng), {}, rng);
+  data.scalar_nT.assign(data.raw_nT.size(), std::numeric_limits<double>::quiet_NaN());
+  EXPECT_EQ(estimate(data, Options{}).summary.status, Status::BadInput);
+  Options o;
+  o.field_source = stage1::FieldSource::Option;
+  o.field_magnitude_nT = field_nT().norm();
+  const IntrinsicResult r = estimate(data, o);
+  ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
+  EXPECT_LT(relative_Q_error(r.params, to_params(typical_errors())), 100 * r.summary.condition_number * kEps);
 }
 
 }  // namespace mgtcal::stage1_test

@@ -20,16 +20,8 @@ int rejected(const std::string& reason) {
 }
 
 TEST(Ellipsoid, FieldMagnitudeFromOptionNeedsNoScalars) {
-  std::mt19937_64 rng(31);
-  IntrinsicData data = generate(typical_errors(), random_attitudes(30, rng), {}, rng);
-  data.scalar_nT.assign(data.raw_nT.size(), kNaN);
-  EXPECT_EQ(ellipsoid::estimate(data).summary.status, Status::BadInput);
-  ellipsoid::Options o;
-  o.field_source = stage1::FieldSource::Option;
-  o.field_magnitude_nT = field_nT().norm();
-  const IntrinsicResult r = ellipsoid::estimate(data, o);
-  ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
-  EXPECT_LT(relative_Q_error(r.params, to_params(typical_errors())), 100 * r.summary.condition_number * kEps);
+  expect_field_magnitude_option_replaces_scalars<ellipsoid::Options>(
+      [](const IntrinsicData& d, const ellipsoid::Options& o) { return ellipsoid::estimate(d, o); }, 31);
 }
 
 // The trap of a magnitude from a model: a wrong F scales Q by F / F_true and leaves h alone.
@@ -48,17 +40,7 @@ TEST(Ellipsoid, WrongFieldMagnitudeScalesQ) {
 }
 
 TEST(Ellipsoid, ReadingsOffAnEllipsoidFail) {
-  // A hyperboloid of one sheet, x^2 + y^2 - z^2 = F^2: no ellipsoid fits it.
-  std::mt19937_64 rng(33);
-  std::uniform_real_distribution<double> angle(0.0, 2 * kPi), height(-0.8, 0.8);
-  const double F = field_nT().norm();
-  IntrinsicData data;
-  for (int i = 0; i < 40; ++i) {
-    const double t = angle(rng), z = height(rng) * F, r = std::sqrt(F * F + z * z);
-    data.raw_nT.emplace_back(r * std::cos(t), r * std::sin(t), z);
-    data.scalar_nT.push_back(F);
-  }
-  const IntrinsicResult result = ellipsoid::estimate(data);
+  const IntrinsicResult result = ellipsoid::estimate(hyperboloid_data(33));
   EXPECT_FALSE(result.summary.usable()) << result.summary.reason;
   EXPECT_FALSE(result.summary.reason.empty());
   RecordProperty("fit_status", to_string(result.summary.status));

@@ -121,16 +121,8 @@ TEST(Ml, HuberLossResistsOutliers) {
 }
 
 TEST(Ml, FieldMagnitudeFromOptionNeedsNoScalars) {
-  std::mt19937_64 rng(46);
-  IntrinsicData data = generate(typical_errors(), random_attitudes(30, rng), {}, rng);
-  data.scalar_nT.assign(data.raw_nT.size(), kNaN);
-  EXPECT_EQ(ml::estimate(data).summary.status, Status::BadInput);
-  ml::Options o;
-  o.field_source = stage1::FieldSource::Option;
-  o.field_magnitude_nT = field_nT().norm();
-  const IntrinsicResult r = ml::estimate(data, o);
-  ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
-  EXPECT_LT(relative_Q_error(r.params, to_params(typical_errors())), 100 * r.summary.condition_number * kEps);
+  expect_field_magnitude_option_replaces_scalars<ml::Options>(
+      [](const IntrinsicData& d, const ml::Options& o) { return ml::estimate(d, o); }, 46);
 }
 
 TEST(Ml, StartFromPaperLsReachesTheSameMinimum) {

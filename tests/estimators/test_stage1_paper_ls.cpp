@@ -113,18 +113,8 @@ TEST(PaperLs, MissingScalarsAreBadInput) {
 }
 
 TEST(PaperLs, NonEllipsoidQuadricIsNotPositiveDefinite) {
-  // Readings on the hyperboloid x^2 + y^2 - z^2 = F^2 with the matching scalar readings: eq. (14)
-  // fits A = diag(1, 1, -1) exactly, which has no factor Q.
-  std::mt19937_64 rng(19);
-  std::uniform_real_distribution<double> angle(0.0, 2 * kPi), height(-0.8, 0.8);
-  const double F = field_nT().norm();
-  IntrinsicData data;
-  for (int i = 0; i < 40; ++i) {
-    const double t = angle(rng), z = height(rng) * F, r = std::sqrt(F * F + z * z);
-    data.raw_nT.emplace_back(r * std::cos(t), r * std::sin(t), z);
-    data.scalar_nT.push_back(F);
-  }
-  const IntrinsicResult result = paper_ls::estimate(data);
+  // On the hyperboloid eq. (14) fits A = diag(1, 1, -1) exactly, which has no factor Q.
+  const IntrinsicResult result = paper_ls::estimate(hyperboloid_data(19));
   EXPECT_EQ(result.summary.status, Status::NotPositiveDefinite) << result.summary.reason;
   EXPECT_FALSE(result.summary.reason.empty());
 }
