@@ -188,4 +188,32 @@ void expect_jacobians_agree(const Model& model, const Eigen::VectorXd& x) {
   EXPECT_LE((analytic.jacobian - numeric).cwiseAbs().maxCoeff(), 1e2 * std::pow(kEpsilon, 2.0 / 3.0) * residual_scale);
 }
 
+/// Monte-Carlo check of a predicted rotation covariance. With P = L L^T the whitened error
+/// z = L^-1 w of the left rotation vector w = log(R_est R_true^T) has E[z z^T] = I when the
+/// estimator is unbiased and P right; over n trials each diagonal entry of the mean of z z^T
+/// has sampling sd sqrt(2 / n), each off-diagonal one sqrt(1 / n) (z Gaussian).
+class WhitenedRotationErrors {
+ public:
+  void add(const Mat3& R_estimate, const Mat3& R_true, const Mat3& predicted_covariance) {
+    const Vec3 z = predicted_covariance.llt().matrixL().solve(so3_log(R_estimate * R_true.transpose()));
+    sum_ += z * z.transpose();
+    ++count_;
+  }
+  /// Each entry within 4 sampling standard deviations of the identity's.
+  void expect_standard() const {
+    ASSERT_GT(count_, 0);
+    const Mat3 S = sum_ / count_;
+    for (int j = 0; j < 3; ++j) {
+      for (int k = 0; k < 3; ++k) {
+        const double sd = std::sqrt((j == k ? 2.0 : 1.0) / count_);
+        EXPECT_NEAR(S(j, k), j == k ? 1.0 : 0.0, 4.0 * sd) << "entry " << j << "," << k;
+      }
+    }
+  }
+
+ private:
+  Mat3 sum_ = Mat3::Zero();
+  int count_ = 0;
+};
+
 }  // namespace mgtcal::synthetic

@@ -61,26 +61,17 @@ TEST(Stage2Kabsch, PredictedCovarianceMatchesMonteCarlo) {
   const std::vector<synthetic::Pose> poses = synthetic::sweeps("z", 15.0);
   constexpr int kTrials = 200;
   constexpr double kNoise_nT = 10.0;
-  Mat3 S = Mat3::Zero();
+  synthetic::WhitenedRotationErrors errors;
   Mat3 mean_P = Mat3::Zero();
   std::mt19937_64 rng(20240501);
   for (int t = 0; t < kTrials; ++t) {
     const RotationResult r = kabsch::estimate(synthetic::inter_sensor(poses, R_true, kNoise_nT, rng));
     ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
     ASSERT_TRUE(r.summary.covariance.has_value());
-    const Mat3 P = *r.summary.covariance;
-    const Vec3 w = so3_log(r.R * R_true.transpose());
-    const Vec3 z = P.llt().matrixL().solve(w);
-    S += z * z.transpose() / kTrials;
-    mean_P += P / kTrials;
+    errors.add(r.R, R_true, *r.summary.covariance);
+    mean_P += *r.summary.covariance / kTrials;
   }
-  for (int j = 0; j < 3; ++j) {
-    for (int k = 0; k < 3; ++k) {
-      const double sd = j == k ? std::sqrt(2.0 / kTrials) : std::sqrt(1.0 / kTrials);
-      EXPECT_NEAR(S(j, k), j == k ? 1.0 : 0.0, 4.0 * sd) << "entry " << j << "," << k;
-    }
-  }
-  EXPECT_NEAR(S.trace() * kTrials, 3.0 * kTrials, 4.0 * std::sqrt(6.0 * kTrials));
+  errors.expect_standard();
   // The z axis is the weak one: the variance about it is 2.5 times that about x.
   EXPECT_GT(mean_P(2, 2), 2.0 * mean_P(0, 0));
 }

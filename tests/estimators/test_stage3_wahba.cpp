@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "estimators/stage2/rotation_fit.hpp"
+#include "estimators/stage3/dot_product.hpp"
 #include "estimators/stage3/wahba.hpp"
 #include "estimators/stage3/wahba_known_field.hpp"
 #include "synthetic.hpp"
@@ -43,6 +44,24 @@ TEST(Stage3Wahba, RecoversTruthFromNoiselessData) {
     ASSERT_EQ(r.summary.status, Status::Converged) << r.summary.reason;
     EXPECT_LT(angle_between(r.R, synthetic::true_R_ins_array()), lm_tolerance()) << r.summary.reason;
   }
+}
+
+// Fluxgate noise only (exact INS attitudes): the predicted covariance of R, free field and
+// all, agrees with the spread of the estimates over 200 trials; and so does dot_product's.
+TEST(Stage3Wahba, PredictedCovarianceMatchesMonteCarlo) {
+  constexpr int kTrials = 200;
+  const Mat3 R_true = synthetic::true_R_ins_array();
+  synthetic::WhitenedRotationErrors wahba_errors, dot_product_errors;
+  for (int t = 0; t < kTrials; ++t) {
+    const InsData data = turntable("zx", 20.0, 1000 + static_cast<std::uint64_t>(t), true);
+    const RotationResult w = wahba::estimate(data), d = dot_product::estimate(data);
+    ASSERT_TRUE(w.summary.usable() && w.summary.covariance) << w.summary.reason;
+    ASSERT_TRUE(d.summary.usable() && d.summary.covariance) << d.summary.reason;
+    wahba_errors.add(w.R, R_true, *w.summary.covariance);
+    dot_product_errors.add(d.R, R_true, *d.summary.covariance);
+  }
+  wahba_errors.expect_standard();
+  dot_product_errors.expect_standard();
 }
 
 TEST(Stage3Wahba, ReportedCostIsTheNavigationFrameSpread) {
