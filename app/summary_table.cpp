@@ -109,6 +109,28 @@ std::string experiment_of(const sim::SimConfig& c, ExperimentKind kind) {
   return {};
 }
 
+/// The paper's spread metric of a rotation stage: which metrics, on which experiment, and its column.
+struct SpreadColumn {
+  std::vector<std::string> metrics;
+  std::string data;
+  std::string header;
+};
+
+/// A rotation stage's table (stages 2 and 3): failures, rotation error against its bound, and
+/// the paper's spread; empty if the stage ran no estimator.
+std::string rotation_stage(const Table& t, const std::string& stage, const std::string& title,
+                           const SpreadColumn& spread) {
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& e : t.estimators(stage)) {
+    const Pooled rot = t.pool(stage, e, {"rotation_error_arcsec"}, "parameters");
+    const Pooled paper = t.pool(stage, e, spread.metrics, spread.data);
+    rows.push_back({e, percent(t.failure_rate(stage, e)), cell(rot.rmse, 1), cell(rot.bound, 1),
+                    cell(rot.rmse / rot.bound, 2), cell(paper.mean, 1)});
+  }
+  if (rows.empty()) return "";
+  return render(title, {"estimator", "failed", "rotation arcsec", "CRLB", "eff", spread.header}, rows) + "\n";
+}
+
 }  // namespace
 
 std::string summary_table(const PointAccumulator& acc, const sim::SimConfig& config) {
@@ -139,31 +161,12 @@ std::string summary_table(const PointAccumulator& acc, const sim::SimConfig& con
         << "\n";
   }
 
-  rows.clear();
-  for (const auto& e : t.estimators("inter_sensor")) {
-    const Pooled rot = t.pool("inter_sensor", e, {"rotation_error_arcsec"}, "parameters");
-    const Pooled rmsd = t.pool("inter_sensor", e, xyz("rmsd", "nT"), inter);
-    rows.push_back({e, percent(t.failure_rate("inter_sensor", e)), cell(rot.rmse, 1), cell(rot.bound, 1),
-                    cell(rot.rmse / rot.bound, 2), cell(rmsd.mean, 1)});
-  }
-  if (!rows.empty()) {
-    out << render("Stage 2, inter-sensor (Table 2 metric: RMSD to sensor 1 on '" + inter + "')",
-                  {"estimator", "failed", "rotation arcsec", "CRLB", "eff", "RMSD nT"}, rows)
-        << "\n";
-  }
+  out << rotation_stage(t, "inter_sensor", "Stage 2, inter-sensor (Table 2 metric: RMSD to sensor 1 on '" + inter + "')",
+                        {xyz("rmsd", "nT"), inter, "RMSD nT"})
+      << rotation_stage(t, "ins", "Stage 3, INS alignment (Table 3 metric: sd per nav axis on '" + ins + "')",
+                        {xyz("common_sd", "nT", "enu"), ins, "nav sd nT"});
 
   rows.clear();
-  for (const auto& e : t.estimators("ins")) {
-    const Pooled rot = t.pool("ins", e, {"rotation_error_arcsec"}, "parameters");
-    const Pooled sd = t.pool("ins", e, xyz("common_sd", "nT", "enu"), ins);
-    rows.push_back({e, percent(t.failure_rate("ins", e)), cell(rot.rmse, 1), cell(rot.bound, 1),
-                    cell(rot.rmse / rot.bound, 2), cell(sd.mean, 1)});
-  }
-  if (!rows.empty()) {
-    out << render("Stage 3, INS alignment (Table 3 metric: sd per nav axis on '" + ins + "')",
-                  {"estimator", "failed", "rotation arcsec", "CRLB", "eff", "nav sd nT"}, rows)
-        << "\n";
-  }
 
   rows.clear();
   std::vector<std::string> header{"pipeline", "failed", "stage 2 arcsec", "stage 3 arcsec"};
