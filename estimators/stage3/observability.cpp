@@ -54,6 +54,8 @@ std::string Options::validate() const {
   if (!(min_rotation_deg > 0.0 && min_rotation_deg < 180.0)) return "min_rotation_deg must be in (0, 180)";
   if (!(min_axis_separation_deg > 0.0 && min_axis_separation_deg < 90.0))
     return "min_axis_separation_deg must be in (0, 90)";
+  if (!(min_off_axis_rotation_deg > 0.0 && min_off_axis_rotation_deg < 90.0))
+    return "min_off_axis_rotation_deg must be in (0, 90)";
   if (!(min_field_spread_deg > 0.0 && min_field_spread_deg < 90.0)) return "min_field_spread_deg must be in (0, 90)";
   return {};
 }
@@ -61,6 +63,7 @@ std::string Options::validate() const {
 void Options::read(OptionReader& reader) {
   reader.read("min_rotation_deg", &min_rotation_deg);
   reader.read("min_axis_separation_deg", &min_axis_separation_deg);
+  reader.read("min_off_axis_rotation_deg", &min_off_axis_rotation_deg);
   reader.read("min_field_spread_deg", &min_field_spread_deg);
 }
 
@@ -73,17 +76,21 @@ std::vector<Mat3> ins_rotations(const InsData& data) {
 Report analyse(const InsData& data, const Options& options) {
   Report report;
   const std::vector<Mat3> C = ins_rotations(data);
-  std::vector<Vec3> axes;
+  std::vector<Vec3> turns_deg;  // relative rotation vectors, degrees
+  Mat3 S = Mat3::Zero();
   for (std::size_t i = 1; i < C.size(); ++i) {
-    const Vec3 w = so3_log(C[0].transpose() * C[i]);
-    report.largest_rotation_deg = std::max(report.largest_rotation_deg, rad_to_deg(w.norm()));
-    if (rad_to_deg(w.norm()) >= options.min_rotation_deg) axes.push_back(w.normalized());
+    const Vec3 w_deg = rad_to_deg(1.0) * so3_log(C[0].transpose() * C[i]);
+    report.largest_rotation_deg = std::max(report.largest_rotation_deg, w_deg.norm());
+    if (w_deg.norm() < options.min_rotation_deg) continue;
+    turns_deg.push_back(w_deg);
+    S += w_deg * w_deg.transpose();
   }
-  if (!axes.empty()) {
-    const Spread spread = direction_spread(axes);
-    report.axis_ins = spread.principal;
-    report.axis_spread_deg = spread.largest_angle_deg;
-    report.rotation_axes = spread.largest_angle_deg > options.min_axis_separation_deg ? 2 : 1;
+  if (!turns_deg.empty()) {
+    // Principal axis of the turns weighted by their size: small, noise-tilted turns barely move it.
+    report.axis_ins = Eigen::SelfAdjointEigenSolver<Mat3>(S).eigenvectors().col(2);
+    for (const Vec3& w_deg : turns_deg)
+      report.off_axis_rotation_deg = std::max(report.off_axis_rotation_deg, w_deg.cross(report.axis_ins).norm());
+    report.rotation_axes = report.off_axis_rotation_deg > options.min_off_axis_rotation_deg ? 2 : 1;
   }
   std::vector<Vec3> directions;
   for (const Vec3& B : data.B_array_nT) {
@@ -115,8 +122,9 @@ std::optional<rotation_fit::InputProblem> check(const InsData& data, Needs needs
              << " deg, below min_rotation_deg): R_ins_array is unobservable";
     } else if (report.rotation_axes == 1) {
       reason << "every relative INS rotation is about one axis, ins frame " << vector_text(report.axis_ins)
-             << " (axes within " << report.axis_spread_deg
-             << " deg): the rotation of R_ins_array about it is unobservable; two non-parallel axes are needed";
+             << " (at most " << report.off_axis_rotation_deg
+             << " deg across it, below min_off_axis_rotation_deg): the rotation of R_ins_array about it is "
+                "unobservable; two non-parallel axes are needed";
     }
   } else if (report.field_directions < 2) {
     reason << "the array readings are all parallel (within " << report.field_spread_deg

@@ -14,6 +14,11 @@
 //    any vector-pair attitude problem: one sweep suffices unless the field is along its axis.
 // All poses identical fails both. The relative rotations are taken from sample 0; for a
 // single axis every pair shares it, so the verdict does not depend on the choice.
+// INS attitude noise gives every relative rotation a small component off the sweep's axis
+// (about the noise, whatever the turn): the test is on that component in degrees, not on the
+// direction of the rotation's axis, which noise tilts by noise / turn and so wildly for small
+// turns. A second axis counts only when some relative rotation has more than
+// min_off_axis_rotation_deg about directions across the principal axis.
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,7 +31,8 @@ namespace mgtcal::observability {
 
 struct Options {
   double min_rotation_deg = 1.0;         ///< default 1: relative INS rotations smaller than this are not turns (INS noise)
-  double min_axis_separation_deg = 5.0;  ///< default 5: rotation axes closer than this count as one axis
+  double min_axis_separation_deg = 5.0;  ///< default 5: sweep axes (plane normals) closer than this count as one axis
+  double min_off_axis_rotation_deg = 5.0;  ///< default 5: rotation across the principal axis up to this is INS noise, not a second axis
   double min_field_spread_deg = 1.0;     ///< default 1: readings within this of one direction count as parallel
   std::string validate() const;
   void read(OptionReader& reader);
@@ -36,7 +42,7 @@ struct Report {
   int rotation_axes = 0;               ///< independent axes of the relative INS rotations: 0, 1, or 2 (two or more)
   Vec3 axis_ins = Vec3::Zero();        ///< principal rotation axis (ins frame); the free direction if rotation_axes == 1
   double largest_rotation_deg = 0.0;   ///< largest relative rotation from sample 0
-  double axis_spread_deg = 0.0;        ///< largest angle of a relative rotation's axis from axis_ins
+  double off_axis_rotation_deg = 0.0;  ///< largest component of a relative rotation across axis_ins
   int field_directions = 0;            ///< 0 (no readings), 1 (all parallel), 2 (two or more directions)
   double field_spread_deg = 0.0;       ///< largest angle of a reading from the principal field direction
 };

@@ -14,6 +14,7 @@ InsData two_sweeps(double attitude_noise_deg = 0.0) {
 }
 
 TEST(Stage3Observability, TwoSweepsGiveTwoAxes) {
+  EXPECT_EQ(observability::analyse(two_sweeps(0.5), {}).rotation_axes, 2);  // with INS noise too
   const InsData data = two_sweeps();
   const observability::Report report = observability::analyse(data, {});
   EXPECT_EQ(report.rotation_axes, 2);
@@ -23,9 +24,11 @@ TEST(Stage3Observability, TwoSweepsGiveTwoAxes) {
 }
 
 // A turntable sweep about array axis a turns the ins frame about R_ins_array e_a: that is the
-// free direction, and a known field still fixes R.
+// free direction, and a known field still fixes R. INS noise of 0.5 deg (more than the paper
+// scenario's) tilts the axes of the small turns by many degrees; it must not pass for a second
+// axis (it did, and wahba then returned errors of 80 deg as Converged).
 TEST(Stage3Observability, OneSweepLeavesItsAxisFree) {
-  for (double noise_deg : {0.0, 0.01}) {
+  for (double noise_deg : {0.0, 0.01, 0.5}) {
     std::mt19937_64 rng(2);
     const InsData data = synthetic::ins(synthetic::sweeps("z", 10.0), synthetic::true_R_ins_array(), 1.0, noise_deg, rng, true);
     const observability::Report report = observability::analyse(data, {});
@@ -91,6 +94,9 @@ TEST(Stage3Observability, BadOptionsNameTheField) {
   options = {};
   options.min_axis_separation_deg = 90.0;
   EXPECT_NE(options.validate().find("min_axis_separation_deg"), std::string::npos);
+  options = {};
+  options.min_off_axis_rotation_deg = 0.0;
+  EXPECT_NE(options.validate().find("min_off_axis_rotation_deg"), std::string::npos);
   options = {};
   options.min_field_spread_deg = -1.0;
   EXPECT_NE(options.validate().find("min_field_spread_deg"), std::string::npos);
