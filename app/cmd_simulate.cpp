@@ -1,11 +1,17 @@
-// `mgtcal simulate`: one trial of the paper's scenario written as a dataset folder.
+// `mgtcal simulate`: one simulated trial written as a dataset folder, either of the paper's
+// scenario or of any scenario file's sweep point. With a scenario it is exactly the trial that
+// `mgtcal run`/`sweep` scores as (point, trial) with that seed, so an odd trial seen in a run can
+// be taken out and calibrated, inspected or replayed on its own.
 #include <cstdint>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "app/commands.hpp"
+#include "app/scenario.hpp"
+#include "app/sweep.hpp"
 #include "core/dataset_io.hpp"
 #include "sim/generator.hpp"
 
@@ -15,13 +21,39 @@ namespace {
 
 struct SimulateOptions {
   std::filesystem::path out;
-  std::uint32_t seed = 1;
+  std::string scenario_file;  ///< empty: the paper's scenario (sim::SimConfig defaults)
+  std::size_t point = 0;
+  std::optional<std::uint32_t> seed;
   std::uint64_t trial = 0;
 };
 
+/// The simulation and its seed: the scenario's sweep point, or the paper's defaults with seed 1.
+std::pair<sim::SimConfig, std::uint32_t> configuration(const SimulateOptions& options) {
+  if (options.scenario_file.empty()) {
+    if (options.point != 0) throw CommandError{kExitBadInput, "--point needs --scenario"};
+    return {sim::SimConfig{}, options.seed.value_or(1)};
+  }
+  try {
+    const app::Scenario scenario = app::load_scenario(options.scenario_file);
+    const std::size_t points = app::point_count(scenario.sweep);
+    if (options.point >= points)
+      throw CommandError{kExitBadInput, "--point " + std::to_string(options.point) + ": " + options.scenario_file +
+                                            " has " + std::to_string(points) + " sweep point(s)"};
+    const app::Scenario at_point =
+        scenario.sweep.axes.empty()
+            ? scenario
+            : app::load_scenario(options.scenario_file, app::sweep_point(scenario.sweep, options.point).overrides);
+    return {at_point.sim, options.seed.value_or(at_point.seed)};
+  } catch (const app::ScenarioError& e) {
+    throw CommandError{kExitBadInput, e.what()};
+  }
+}
+
 void run_simulate(const SimulateOptions& options) {
-  const sim::TrialGenerator generator{sim::SimConfig{}};
-  const Dataset dataset = generator.generate(sim::StreamId{options.seed, 0, options.trial});
+  const auto [config, seed] = configuration(options);
+  const sim::TrialGenerator generator{config};
+  const Dataset dataset =
+      generator.generate(sim::StreamId{seed, static_cast<std::uint32_t>(options.point), options.trial});
   write_dataset(dataset, options.out);
   std::size_t samples = 0;
   for (const auto& e : dataset.experiments) samples += e.samples.size();
@@ -33,10 +65,13 @@ void run_simulate(const SimulateOptions& options) {
 
 void add_simulate_command(CLI::App& app) {
   auto options = std::make_shared<SimulateOptions>();
-  CLI::App* cmd =
-      app.add_subcommand("simulate", "Write one simulated trial of the paper's scenario as a dataset folder");
+  CLI::App* cmd = app.add_subcommand(
+      "simulate", "Write one simulated trial (of the paper's scenario, or of a scenario file) as a dataset folder");
   cmd->add_option("--out", options->out, "Output dataset folder")->required();
-  cmd->add_option("--seed", options->seed, "Random seed")->capture_default_str();
+  cmd->add_option("--scenario", options->scenario_file,
+                  "Scenario file: write the trial that `mgtcal run`/`sweep` scores (default: the paper's scenario)");
+  cmd->add_option("--point", options->point, "Sweep point of the scenario (0-based)")->capture_default_str();
+  cmd->add_option("--seed", options->seed, "Master seed (default: the scenario's, or 1)");
   cmd->add_option("--trial", options->trial, "Trial index")->capture_default_str();
   cmd->callback([options] { run_simulate(*options); });
 }

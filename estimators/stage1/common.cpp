@@ -156,7 +156,7 @@ Status verdict(const Eigen::VectorXd& singular_values, Eigen::Index rows, int di
                const ConditioningLimits& limits, std::string* why) {
   const double kappa = condition(singular_values, directions);
   const double bound = kappa * std::max(rho, kEps);
-  const std::string figures = "scaled condition number " + format(kappa) + " over " + std::to_string(directions) +
+  const std::string figures = "condition number " + format(kappa) + " over " + std::to_string(directions) +
                               " directions, noise floor " + format(rho) + ", error bound " + format(bound);
   if (numerically_zero(singular_values, rows, directions)) {
     *why = "rank deficient (" + figures + "): the poses leave a direction of the parameters unconstrained";
@@ -198,10 +198,13 @@ Status pose_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, c
   const double F = rms(F_nT);
   std::vector<Vec3> centred;
   for (const Vec3& b : raw_nT) centred.push_back((b - p.h_nT) / F);
-  const Eigen::MatrixXd D = ten_term_design(centred);
-  const Eigen::VectorXd s = scaled_singular_values(D);
+  // Not column-scaled: in units of the field every column is of order one for readings that
+  // surround the centre, while a column that the poses leave at the noise level (the readings'
+  // offset across the plane of a single sweep, when the fit has put the centre in that plane)
+  // must stay small instead of being scaled up to look independent.
+  const Eigen::VectorXd s = Eigen::JacobiSVD<Eigen::MatrixXd>(ten_term_design(centred)).singularValues();
   *condition_number = condition(s, 9);
-  return verdict(s, D.rows(), 9, noise_floor(p, raw_nT, F_nT), limits, why);
+  return verdict(s, static_cast<Eigen::Index>(raw_nT.size()), 9, noise_floor(p, raw_nT, F_nT), limits, why);
 }
 
 ScaledLeastSquares::ScaledLeastSquares(const Eigen::MatrixXd& M, const Eigen::VectorXd& rhs)

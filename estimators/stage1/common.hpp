@@ -85,7 +85,7 @@ Eigen::VectorXd scaled_singular_values(const Eigen::MatrixXd& J);
 double noise_floor(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT);
 
 /// How well the poses determine the calibration p, whatever the estimator: the verdict on the
-/// nine strongest directions of the column-scaled ten-term design of (Bm - h) / rms(F), the
+/// nine strongest directions of the (unscaled) ten-term design of (Bm - h) / rms(F), the
 /// readings about the fitted centre in units of the field (the tenth direction is the quadric
 /// itself in a uniform field), with the fit's noise floor rho. An iterative solve can run off
 /// along an undetermined direction to where its own Jacobian looks well conditioned, and the

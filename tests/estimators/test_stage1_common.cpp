@@ -111,7 +111,30 @@ TEST(Stage1Common, PoseVerdictSeesASingleAxis) {
   EXPECT_EQ(stage1::pose_verdict(p, one_axis.raw_nT, one_axis.scalar_nT, {}, &why, &condition), Status::Unobservable);
   const IntrinsicData three_axes = generate(typical_errors(), paper_plan(), {}, rng);
   EXPECT_EQ(stage1::pose_verdict(p, three_axes.raw_nT, three_axes.scalar_nT, {}, &why, &condition), Status::Converged);
-  EXPECT_LT(condition, 10.0);
+  // At the paper's 0.5 nT the error bound kappa * noise / F stays two orders below the limit.
+  EXPECT_LT(condition * 0.5 / field_nT().norm(), stage1::ConditioningLimits{}.max_error_bound / 100.0) << why;
+}
+
+// With noise, one sweep's readings lie on an ellipse up to the noise. A solver can run off along
+// the free direction until its centre lies in the ellipse's plane (a 37,000 nT offset error seen
+// in the coverage sweep); about that centre the readings' offset across the plane is noise, which
+// column scaling of the design would blow up to look like a determined direction.
+TEST(Stage1Common, PoseVerdictSeesASingleAxisAboutACentreInItsPlane) {
+  std::mt19937_64 rng(65);
+  // An ideal sensor: its readings lie on a circle, and a centre at the circle's centre with a
+  // uniform scale up to the field fits them to the noise (a small noise floor).
+  const IntrinsicData one_axis = generate(IntrinsicErrors{}, paper_plan(1, 36, 10.0), {0.5, 0.05}, rng);
+  IntrinsicParams p;
+  p.h_nT = Vec3::Zero();
+  for (const Vec3& b : one_axis.raw_nT) p.h_nT += b / static_cast<double>(one_axis.raw_nT.size());
+  double radius_nT = 0.0;
+  for (const Vec3& b : one_axis.raw_nT) radius_nT += (b - p.h_nT).norm() / static_cast<double>(one_axis.raw_nT.size());
+  p.Q = Mat3::Identity() * (field_nT().norm() / radius_nT);
+  ASSERT_LT(stage1::noise_floor(p, one_axis.raw_nT, one_axis.scalar_nT), 1e-4);
+  std::string why;
+  double condition = 0.0;
+  EXPECT_NE(stage1::pose_verdict(p, one_axis.raw_nT, one_axis.scalar_nT, {}, &why, &condition), Status::Converged)
+      << why;
 }
 
 TEST(Stage1Common, FieldSourceNames) {
