@@ -101,6 +101,33 @@ TEST(Cli, CommandLineValuesOverrideTheScenario) {
   EXPECT_NE(run.output.find("2 trials"), std::string::npos) << run.output;
 }
 
+/// The value of one per-trial metric from trials.csv, NaN if absent.
+double trial_value(const fs::path& trials_csv, const std::string& row_prefix) {
+  std::ifstream in(trials_csv);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(row_prefix, 0) == 0) return std::stod(line.substr(line.rfind(',') + 1));
+  }
+  return std::nan("");
+}
+
+// `simulate --scenario` writes the very trial that the runner scored: the truth it records is
+// the runner's (the uncalibrated offset error is minus the true offset), bit for bit.
+TEST(Cli, SimulateWritesTheTrialTheRunnerScored) {
+  const fs::path dir = fresh_dir("simulate_scenario");
+  const fs::path file = write(dir / "small.yaml", kSmallScenario);
+  ASSERT_EQ(run_mgtcal("run --quiet --per-trial --trials 3 --seed 21 --out " + (dir / "run").string() + " " +
+                       file.string()).exit_code, 0);
+  const Outcome simulated = run_mgtcal("simulate --scenario " + file.string() + " --seed 21 --trial 2 --out " +
+                                       (dir / "trial2").string());
+  ASSERT_EQ(simulated.exit_code, 0) << simulated.output;
+  std::ifstream truth_file(dir / "trial2" / "truth.json");
+  const nlohmann::json truth = nlohmann::json::parse(truth_file);
+  const double offset_x_nT = truth["intrinsic_errors"][0]["offset_nT"][0];
+  EXPECT_EQ(-offset_x_nT, trial_value(dir / "run" / "trials.csv", "0,2,intrinsic,uncalibrated,1,offset_error_x_nT,"));
+  EXPECT_EQ(run_mgtcal("simulate --scenario " + file.string() + " --point 1 --out " + (dir / "x").string()).exit_code,
+            2);  // the scenario has one point
+}
+
 TEST(Cli, CalibrateExitsWithOneWhenAStageFailsAndStillWritesTheJson) {
   const fs::path dir = fresh_dir("calibrate");
   // One fluxgate resting in one pose: stage 1 cannot fit anything.
