@@ -75,14 +75,18 @@ std::string unisolated_reason(const LinearAnswer& linear) {
          ")";
 }
 
+/// |u . B_nav| below this fraction of |B_nav| does not give the sign of c: a model's field (WMM's
+/// uncertainty is ~0.3 % of |B|) cannot be trusted for the sign of so small a component.
+constexpr double kMinSignFraction = 0.01;
+
 /// The sign of lambda, that is, R or its mirror (from -H). The sign of c = u . B_nav decides
 /// when B_nav_nT is known; otherwise both stay candidates. Not det(H): with INS attitude noise
 /// turntable u_i span a third direction only with noise, and det(H) is then a coin toss.
 void resolve_sign(const Mat3& H, double lambda_c, const std::optional<Vec3>& B_nav_nT, const Vec3& u_nav,
-                  const Options& options, LinearAnswer* answer) {
+                  LinearAnswer* answer) {
   const Mat3 R_positive = nearest_rotation(H).transpose(), R_negative = nearest_rotation(-H).transpose();
   const double c_known = B_nav_nT ? u_nav.dot(*B_nav_nT) : 0.0;
-  if (B_nav_nT && std::abs(c_known) > options.subspace_tolerance * B_nav_nT->norm()) {
+  if (B_nav_nT && std::abs(c_known) > kMinSignFraction * B_nav_nT->norm()) {
     answer->note += "; the sign of u . B_nav_nT chose between R and its mirror candidate";
     answer->R = (lambda_c > 0.0) == (c_known > 0.0) ? R_positive : R_negative;
     return;
@@ -123,7 +127,7 @@ LinearAnswer linear_solve(const std::vector<Vec3>& u, const std::vector<Vec3>& B
   const Eigen::VectorXd z = svd.matrixV().col(n - 1);
   const Mat3 H = Eigen::Map<const Eigen::MatrixXd>(z.data(), 3, r) * E.transpose();  // lambda R^T on span(E)
   answer.note = "linear (the u_i span " + std::to_string(r) + " directions)";
-  resolve_sign(H, z(n - 1), B_nav_nT, u_nav, options, &answer);
+  resolve_sign(H, z(n - 1), B_nav_nT, u_nav, &answer);
   return answer;
 }
 

@@ -21,7 +21,8 @@
 // plane's offset), i.e. what objective (34) sees plus the common scale c. Two sweeps fix
 // R^T V_1 and R^T V_2, hence R, but only up to the sign of c: R with c and Rot(pi, V_1 x V_2) R
 // with -c fit exactly alike. The sign of c = u . B_nav (the hemisphere, for u = up) decides:
-// it is taken from B_nav_nT when given; otherwise the candidate that fits clearly better wins
+// it is taken from B_nav_nT when given (and |u . B_nav| is over 1 % of |B_nav|, well above a
+// model's uncertainty); otherwise the candidate that fits clearly better wins
 // (rich attitudes), else the one nearer the identity, and the reason says which rule chose.
 // INS attitude noise makes turntable u_i span a third direction a little: that does not resolve
 // the ambiguity (the sign of det of the linear answer is then noise), so the same rule applies.
