@@ -4,13 +4,6 @@
 
 namespace mgtcal::kabsch {
 
-std::string Options::validate() const { return procrustes().validate(); }
-
-void Options::read(OptionReader& reader) {
-  reader.read("rank_tolerance", &rank_tolerance);
-  reader.read("max_condition_number", &max_condition_number);
-}
-
 std::optional<rotation_fit::InputProblem> input_problem(const InterSensorData& data) {
   return rotation_fit::pair_problem(data.B_sensor_nT, "B_sensor_nT", data.B_reference_nT, "B_reference_nT", 2);
 }
@@ -20,7 +13,7 @@ RotationResult estimate(const InterSensorData& data, const Options& options) {
   if (const std::string problem = options.validate(); !problem.empty())
     return rotation_fit::failure(Status::BadInput, problem);
   if (const auto problem = input_problem(data)) return rotation_fit::failure(*problem);
-  RotationResult result = rotation_fit::procrustes_fit(data.B_sensor_nT, data.B_reference_nT, options.procrustes());
+  RotationResult result = rotation_fit::procrustes_fit(data.B_sensor_nT, data.B_reference_nT, options);
   result.summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

@@ -19,13 +19,8 @@
 
 namespace mgtcal::kabsch {
 
-struct Options {
-  double rank_tolerance = 1e-10;      ///< default 1e-10: relative second singular value of H below which R is unobservable
-  double max_condition_number = 1e3;  ///< default 1e3: Jacobian condition above which the answer is IllConditioned
-  std::string validate() const;
-  void read(OptionReader& reader);
-  rotation_fit::ProcrustesOptions procrustes() const { return {rank_tolerance, max_condition_number}; }
-};
+/// rank_tolerance and max_condition_number (rotation_fit.hpp), nothing else.
+struct Options : rotation_fit::ProcrustesOptions {};
 
 /// R = R_array_sensor[v]: sensor v's frame to the array (sensor 1) frame.
 RotationResult estimate(const InterSensorData& data, const Options& options = {});

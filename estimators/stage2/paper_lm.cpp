@@ -26,14 +26,13 @@ bool Objective17::jacobian(int block, const double* euler, double* r, double* J_
 
 std::string Options::validate() const {
   if (std::string problem = solver.validate(); !problem.empty()) return problem;
-  return rotation_fit::ProcrustesOptions{rank_tolerance, max_condition_number}.validate();
+  return ProcrustesOptions::validate();
 }
 
 void Options::read(OptionReader& reader) {
   reader.read(&solver);
   reader.read("start_from_kabsch", &start_from_kabsch);
-  reader.read("rank_tolerance", &rank_tolerance);
-  reader.read("max_condition_number", &max_condition_number);
+  ProcrustesOptions::read(reader);
 }
 
 RotationResult estimate(const InterSensorData& data, const Options& options) {

@@ -15,6 +15,7 @@
 #include "estimators/options_reader.hpp"
 #include "estimators/result.hpp"
 #include "estimators/solver/least_squares.hpp"
+#include "estimators/stage2/rotation_fit.hpp"
 
 namespace mgtcal::paper_lm {
 
@@ -50,11 +51,11 @@ class Objective17 {
   double weight_;  ///< sqrt(2/N) / S
 };
 
-struct Options {
+/// rank_tolerance and max_condition_number as kabsch's (rotation_fit.hpp; the condition is the
+/// Jacobian's at the answer), and:
+struct Options : rotation_fit::ProcrustesOptions {
   SolverOptions solver;                ///< default: Ceres LM with automatic derivatives (the paper's LM)
   bool start_from_kabsch = false;      ///< default false: start at zero angles, as the paper does
-  double rank_tolerance = 1e-10;       ///< default 1e-10: as kabsch::Options::rank_tolerance
-  double max_condition_number = 1e3;   ///< default 1e3: Jacobian condition above which the answer is IllConditioned
   std::string validate() const;
   void read(OptionReader& reader);
 };

@@ -67,6 +67,11 @@ std::string ProcrustesOptions::validate() const {
   return {};
 }
 
+void ProcrustesOptions::read(OptionReader& reader) {
+  reader.read("rank_tolerance", &rank_tolerance);
+  reader.read("max_condition_number", &max_condition_number);
+}
+
 RotationResult procrustes_fit(const std::vector<Vec3>& source, const std::vector<Vec3>& target,
                               const ProcrustesOptions& options) {
   const auto start = std::chrono::steady_clock::now();

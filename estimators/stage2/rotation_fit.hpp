@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "estimators/options_reader.hpp"
 #include "estimators/result.hpp"
 #include "estimators/solver/least_squares.hpp"
 
@@ -61,10 +62,13 @@ void scale_costs(double scale, SolveSummary* summary);
 /// Mean of ||R a_i - b_i||^2.
 double mean_squared_residual(const Mat3& R, const std::vector<Vec3>& source, const std::vector<Vec3>& target);
 
+/// The limits of a rotation fit to paired readings, shared by the estimators of objective (17)
+/// and by wahba_known_field (their Options derive from it).
 struct ProcrustesOptions {
-  double rank_tolerance = 1e-10;       ///< relative second singular value of H below which R is unobservable
-  double max_condition_number = 1e3;   ///< above this (see condition_of_information) the answer is IllConditioned
+  double rank_tolerance = 1e-10;       ///< default 1e-10: relative second singular value of H below which R is unobservable
+  double max_condition_number = 1e3;   ///< default 1e3: condition (see condition_of_information) above which the answer is IllConditioned
   std::string validate() const;        ///< names rank_tolerance or max_condition_number
+  void read(OptionReader& reader);     ///< keys "rank_tolerance", "max_condition_number"
 };
 
 /// The Procrustes rotation with its summary: cost = mean squared residual (initial at R = I,

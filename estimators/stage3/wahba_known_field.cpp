@@ -7,15 +7,12 @@
 namespace mgtcal::wahba_known_field {
 
 std::string Options::validate() const {
-  if (std::string problem = rotation_fit::ProcrustesOptions{rank_tolerance, max_condition_number}.validate();
-      !problem.empty())
-    return problem;
+  if (std::string problem = ProcrustesOptions::validate(); !problem.empty()) return problem;
   return observability.validate();
 }
 
 void Options::read(OptionReader& reader) {
-  reader.read("rank_tolerance", &rank_tolerance);
-  reader.read("max_condition_number", &max_condition_number);
+  ProcrustesOptions::read(reader);
   observability.read(reader);
 }
 
@@ -27,7 +24,7 @@ RotationResult estimate(const InsData& data, const Options& options) {
   std::vector<Vec3> B_ins(C.size());
   for (std::size_t i = 0; i < C.size(); ++i) B_ins[i] = C[i].transpose() * *data.B_nav_nT;
   RotationResult result =
-      rotation_fit::procrustes_fit(data.B_array_nT, B_ins, {options.rank_tolerance, options.max_condition_number});
+      rotation_fit::procrustes_fit(data.B_array_nT, B_ins, options);
   result.summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

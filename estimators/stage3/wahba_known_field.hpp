@@ -18,13 +18,13 @@
 #include "estimators/inputs.hpp"
 #include "estimators/options_reader.hpp"
 #include "estimators/result.hpp"
+#include "estimators/stage2/rotation_fit.hpp"
 #include "estimators/stage3/observability.hpp"
 
 namespace mgtcal::wahba_known_field {
 
-struct Options {
-  double rank_tolerance = 1e-10;         ///< default 1e-10: as kabsch::Options::rank_tolerance
-  double max_condition_number = 1e3;     ///< default 1e3: condition above which the answer is IllConditioned
+/// rank_tolerance and max_condition_number as kabsch's (rotation_fit.hpp), and:
+struct Options : rotation_fit::ProcrustesOptions {
   observability::Options observability;  ///< default: see observability.hpp
   std::string validate() const;
   void read(OptionReader& reader);
