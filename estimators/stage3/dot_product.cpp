@@ -137,13 +137,15 @@ RotationResult linear_only(const std::vector<Vec3>& u, const std::vector<Vec3>& 
   RotationResult result;
   SolveSummary& summary = result.summary;
   summary.reason = linear.note;
-  const bool keep = !linear.mirror || pick_first({linear.R, invariant_spread(linear.R, u, B)},
-                                                {*linear.mirror, invariant_spread(*linear.mirror, u, B)}, scale_nT,
-                                                options, &summary.reason);
-  result.R = keep ? linear.R : *linear.mirror;
+  Candidate chosen{linear.R, invariant_spread(linear.R, u, B)};
+  if (linear.mirror) {
+    const Candidate mirror{*linear.mirror, invariant_spread(*linear.mirror, u, B)};
+    if (!pick_first(chosen, mirror, scale_nT, options, &summary.reason)) chosen = mirror;
+  }
+  result.R = chosen.R;
   summary.status = Status::Converged;
   summary.initial_cost = invariant_spread(Mat3::Identity(), u, B);
-  summary.final_cost = invariant_spread(result.R, u, B);
+  summary.final_cost = chosen.spread_nT2;
   summary.condition_number = linear.condition_number;
   return result;
 }
@@ -157,7 +159,7 @@ RotationResult refine_from(const Invariant& invariant, const std::vector<Vec3>& 
 }
 
 /// The refinement from the linear answer, or from the identity when the linear system leaves R
-/// free; with two sign candidates, both are refined and pick() chooses between the minima.
+/// free; with two sign candidates, both are refined and pick_first() chooses between the minima.
 RotationResult refined(const Invariant& invariant, const std::vector<Vec3>& u, const std::vector<Vec3>& B,
                        const LinearAnswer& linear, const Options& options) {
   if (!linear.isolated) {

@@ -13,13 +13,19 @@ struct Spread {
   double largest_angle_deg = 0.0;
 };
 
+/// The unit direction along which the vectors extend most regardless of their sign (the top
+/// eigenvector of sum v v^T): each vector weighs with its squared length.
+Vec3 principal_direction(const std::vector<Vec3>& vectors) {
+  Mat3 S = Mat3::Zero();
+  for (const Vec3& v : vectors) S += v * v.transpose();
+  return Eigen::SelfAdjointEigenSolver<Mat3>(S).eigenvectors().col(2);
+}
+
 /// Principal direction of unit vectors regardless of their sign, and the largest angle of any
 /// of them from it.
 Spread direction_spread(const std::vector<Vec3>& unit) {
-  Mat3 S = Mat3::Zero();
-  for (const Vec3& v : unit) S += v * v.transpose();
   Spread spread;
-  spread.principal = Eigen::SelfAdjointEigenSolver<Mat3>(S).eigenvectors().col(2);
+  spread.principal = principal_direction(unit);
   for (const Vec3& v : unit) {
     const double angle = std::acos(std::min(1.0, std::abs(v.dot(spread.principal))));
     spread.largest_angle_deg = std::max(spread.largest_angle_deg, rad_to_deg(angle));
@@ -77,17 +83,14 @@ Report analyse(const InsData& data, const Options& options) {
   Report report;
   const std::vector<Mat3> C = ins_rotations(data);
   std::vector<Vec3> turns_deg;  // relative rotation vectors, degrees
-  Mat3 S = Mat3::Zero();
   for (std::size_t i = 1; i < C.size(); ++i) {
     const Vec3 w_deg = rad_to_deg(1.0) * so3_log(C[0].transpose() * C[i]);
     report.largest_rotation_deg = std::max(report.largest_rotation_deg, w_deg.norm());
-    if (w_deg.norm() < options.min_rotation_deg) continue;
-    turns_deg.push_back(w_deg);
-    S += w_deg * w_deg.transpose();
+    if (w_deg.norm() >= options.min_rotation_deg) turns_deg.push_back(w_deg);
   }
   if (!turns_deg.empty()) {
-    // Principal axis of the turns weighted by their size: small, noise-tilted turns barely move it.
-    report.axis_ins = Eigen::SelfAdjointEigenSolver<Mat3>(S).eigenvectors().col(2);
+    // Weighted by their size: small, noise-tilted turns barely move the principal axis.
+    report.axis_ins = principal_direction(turns_deg);
     for (const Vec3& w_deg : turns_deg)
       report.off_axis_rotation_deg = std::max(report.off_axis_rotation_deg, w_deg.cross(report.axis_ins).norm());
     report.rotation_axes = report.off_axis_rotation_deg > options.min_off_axis_rotation_deg ? 2 : 1;
