@@ -10,6 +10,7 @@
 #include <string>
 
 #include "app/commands.hpp"
+#include "app/runner.hpp"
 #include "app/scenario.hpp"
 #include "app/sweep.hpp"
 #include "core/dataset_io.hpp"
@@ -39,10 +40,9 @@ std::pair<sim::SimConfig, std::uint32_t> configuration(const SimulateOptions& op
     if (options.point >= points)
       throw CommandError{kExitBadInput, "--point " + std::to_string(options.point) + ": " + options.scenario_file +
                                             " has " + std::to_string(points) + " sweep point(s)"};
+    // The runner's own rule for a point's scenario, so that the trial is the one it scores.
     const app::Scenario at_point =
-        scenario.sweep.axes.empty()
-            ? scenario
-            : app::load_scenario(options.scenario_file, app::sweep_point(scenario.sweep, options.point).overrides);
+        app::point_scenario(scenario, app::sweep_point(scenario.sweep, options.point), app::RunOptions{});
     return {at_point.sim, options.seed.value_or(at_point.seed)};
   } catch (const app::ScenarioError& e) {
     throw CommandError{kExitBadInput, e.what()};
