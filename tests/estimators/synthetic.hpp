@@ -171,7 +171,11 @@ void expect_jacobians_agree(const Model& model, const Eigen::VectorXd& x) {
   ASSERT_TRUE(analytic.finite);
   ASSERT_TRUE(automatic.finite);
   const double J_scale = automatic.jacobian.cwiseAbs().maxCoeff();
-  EXPECT_LE((analytic.jacobian - automatic.jacobian).cwiseAbs().maxCoeff(), 1e3 * kEpsilon * J_scale);
+  // Automatic and analytic derivatives are the same formula up to rounding, row by row.
+  for (Eigen::Index i = 0; i < automatic.jacobian.rows(); ++i) {
+    const double row_norm = automatic.jacobian.row(i).norm();
+    EXPECT_LE((analytic.jacobian.row(i) - automatic.jacobian.row(i)).norm(), 16 * kEpsilon * row_norm) << "row " << i;
+  }
   EXPECT_LE((analytic.residuals - automatic.residuals).cwiseAbs().maxCoeff(),
             1e3 * kEpsilon * automatic.residuals.cwiseAbs().maxCoeff());
 
@@ -199,7 +203,8 @@ class WhitenedRotationErrors {
     sum_ += z * z.transpose();
     ++count_;
   }
-  /// Each entry within 4 sampling standard deviations of the identity's.
+  /// Each entry, and the trace (sum |z|^2, chi-squared with 3 n degrees of freedom, sd
+  /// sqrt(6 n)), within 4 sampling standard deviations of the identity's.
   void expect_standard() const {
     ASSERT_GT(count_, 0);
     const Mat3 S = sum_ / count_;
@@ -209,6 +214,7 @@ class WhitenedRotationErrors {
         EXPECT_NEAR(S(j, k), j == k ? 1.0 : 0.0, 4.0 * sd) << "entry " << j << "," << k;
       }
     }
+    EXPECT_NEAR(sum_.trace(), 3.0 * count_, 4.0 * std::sqrt(6.0 * count_));
   }
 
  private:
