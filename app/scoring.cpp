@@ -1,6 +1,8 @@
 #include "app/scoring.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <map>
 #include <cmath>
 #include <exception>
 
@@ -56,29 +58,31 @@ double rms(double sum_of_squares, std::size_t n) {
   return n == 0 ? kNaN : std::sqrt(sum_of_squares / static_cast<double>(n));
 }
 
-double total_field_error_rms(const Experiment& e, const IntrinsicParams& p, std::size_t v, const ExperimentTruth& t) {
+/// From sensor v's Q (raw - h) at every sample (intrinsic_readings).
+double total_field_error_rms(const std::vector<Vec3>& intrinsic_nT, std::size_t v, const ExperimentTruth& t) {
   double ss = 0.0;
-  for (std::size_t i = 0; i < e.samples.size(); ++i) {
-    ss += std::pow(p.apply(e.samples[i].raw_nT[v]).norm() - t.B_array_nT[i][v].norm(), 2);
+  for (std::size_t i = 0; i < intrinsic_nT.size(); ++i) {
+    ss += std::pow(intrinsic_nT[i].norm() - t.B_array_nT[i][v].norm(), 2);
   }
-  return rms(ss, e.samples.size());
+  return rms(ss, intrinsic_nT.size());
 }
 
-double vector_error_rms(const Experiment& e, const Calibration& c, std::size_t v, const ExperimentTruth& t) {
+/// From sensor v's array-frame readings.
+double vector_error_rms(const std::vector<Vec3>& array_nT, std::size_t v, const ExperimentTruth& t) {
   double ss = 0.0;
-  for (std::size_t i = 0; i < e.samples.size(); ++i) {
-    ss += (c.to_array(v, e.samples[i].raw_nT[v]) - t.B_array_nT[i][v]).squaredNorm();
-  }
-  return rms(ss, e.samples.size());
+  for (std::size_t i = 0; i < array_nT.size(); ++i) ss += (array_nT[i] - t.B_array_nT[i][v]).squaredNorm();
+  return rms(ss, array_nT.size());
 }
 
-double tensor_error_rms(const Experiment& e, const Calibration& c, const ArrayGeometry& g, const ExperimentTruth& t) {
+double tensor_error_rms(const CalibratedReadings& r, const ArrayGeometry& g, const ExperimentTruth& t) {
+  const std::size_t samples = t.G_array_nT_per_m.size(), sensors = r.array_nT.size();
+  std::vector<Vec3> B_array_nT(sensors);
   double ss = 0.0;
-  for (std::size_t i = 0; i < e.samples.size(); ++i) {
-    const Mat3 G = gradient_tensor_nT_per_m(c.to_array(e.samples[i].raw_nT), g);
-    ss += (G - t.G_array_nT_per_m[i]).squaredNorm();
+  for (std::size_t i = 0; i < samples; ++i) {
+    for (std::size_t v = 0; v < sensors; ++v) B_array_nT[v] = r.array_nT[v][i];
+    ss += (gradient_tensor_nT_per_m(B_array_nT, g) - t.G_array_nT_per_m[i]).squaredNorm();
   }
-  return rms(ss, e.samples.size());
+  return rms(ss, samples);
 }
 
 /// Angle of the rotation nearest to M_est M_true^-1: of R_est R_true^T when the Q parts agree.
@@ -147,11 +151,14 @@ struct Trial {
   const sim::TrialErrors& errors;
   Calibration truth;
   std::vector<ExperimentTruth> truths;  ///< per experiment, in dataset order
+  std::vector<std::vector<Mat3>> reported_C_nav_ins;  ///< per experiment, reported_attitudes
   std::optional<Vec3> reference_field;
   std::size_t sensors = 0;
 
-  const ExperimentTruth& truth_of(const Experiment& e) const {
-    return truths[static_cast<std::size_t>(&e - data.experiments.data())];
+  std::size_t index_of(const Experiment& e) const { return static_cast<std::size_t>(&e - data.experiments.data()); }
+  const ExperimentTruth& truth_of(const Experiment& e) const { return truths[index_of(e)]; }
+  Vec3 common_frame_sd(const Experiment& e, const Calibration& c) const {
+    return common_frame_sd_nT(calibrated_readings(e, c), reported_C_nav_ins[index_of(e)], c.R_ins_array);
   }
   /// `own` first, then every validation experiment.
   std::vector<const Experiment*> scored_on(const Experiment& own) const {
@@ -182,17 +189,30 @@ void score_intrinsic_one(const Trial& t, const Experiment& own, std::size_t v, s
                angle_bound(k));
   }
   for (const Experiment* x : t.scored_on(own)) {
-    sheet->put(solve, sensor, "total_field_sd_nT", x->name, total_field_sd_nT(*x, p, v));
-    sheet->put(solve, sensor, "total_field_error_rms_nT", x->name, total_field_error_rms(*x, p, v, t.truth_of(*x)));
+    const std::vector<Vec3> readings = intrinsic_readings(*x, p, v);
+    sheet->put(solve, sensor, "total_field_sd_nT", x->name, total_field_sd_nT(readings));
+    sheet->put(solve, sensor, "total_field_error_rms_nT", x->name, total_field_error_rms(readings, v, t.truth_of(*x)));
   }
 }
 
-void score_intrinsic(const Trial& t, const EstimatorSet& estimators, Sheet* sheet) {
+/// Each stage-1 estimator's results of the trial per sensor, and their time, for the pipelines
+/// that run the same estimator on the same data (an estimator is a pure function of its data).
+struct StageOneRuns {
+  std::map<std::string, std::vector<IntrinsicResult>> results;
+  std::map<std::string, double> time_s;
+  /// The pipelines' data are these: no scalar reading is missing, so none is filled in from the
+  /// known field (pipeline.hpp).
+  bool same_data = true;
+};
+
+void score_intrinsic(const Trial& t, const EstimatorSet& estimators, Sheet* sheet, StageOneRuns* runs) {
   const Experiment* own = t.data.find(ExperimentKind::Intrinsic);
   if (own == nullptr) return;
   for (std::size_t v = 0; v < t.sensors; ++v) {
     const int sensor = static_cast<int>(v + 1);
     const IntrinsicData data = intrinsic_data(*own, v);
+    runs->same_data = runs->same_data && std::none_of(data.scalar_nT.begin(), data.scalar_nT.end(),
+                                                      [](double s) { return std::isnan(s); });
     const auto bound = intrinsic_bound(data, t.truth.intrinsic[v], t.errors.fluxgate_noise_nT[v], t.errors.scalar_noise_nT);
     score_intrinsic_one(t, *own, v, sheet->solve("intrinsic", kUncalibrated, sensor, Status::Converged, 0.0),
                         IntrinsicParams{}, std::nullopt, sheet);
@@ -203,6 +223,8 @@ void score_intrinsic(const Trial& t, const EstimatorSet& estimators, Sheet* shee
       const double time_s = timed([&] { return estimator.estimate(data); }, &r);
       const std::size_t solve = sheet->solve("intrinsic", estimator.name, sensor, r.summary.status, time_s);
       score_intrinsic_one(t, *own, v, solve, r.params, bound, sheet);
+      runs->results[estimator.name].push_back(std::move(r));
+      runs->time_s[estimator.name] += time_s;
     }
   }
 }
@@ -256,7 +278,7 @@ void score_ins_one(const Trial& t, const Experiment& own, std::size_t solve, con
              rotation_angle_rad(c.R_ins_array * t.truth.R_ins_array.transpose()) * kArcsecPerRad,
              bound * kArcsecPerRad * kArcsecPerRad);
   for (const Experiment* x : t.scored_on(own)) {
-    sheet->put_xyz(solve, 0, "common_sd", "nT", x->name, common_frame_sd_nT(*x, c), Vec3::Constant(kNaN), "enu");
+    sheet->put_xyz(solve, 0, "common_sd", "nT", x->name, t.common_frame_sd(*x, c), Vec3::Constant(kNaN), "enu");
   }
 }
 
@@ -304,15 +326,18 @@ void score_pipeline_one(const Trial& t, std::size_t solve, const Calibration& c,
              rotation_angle_rad(c.R_ins_array * t.truth.R_ins_array.transpose()) * kArcsecPerRad);
   for (const Experiment& x : t.data.experiments) {
     const ExperimentTruth& truth = t.truth_of(x);
+    const CalibratedReadings r = calibrated_readings(x, c);
     for (std::size_t v = 0; v < t.sensors; ++v) {
       const int sensor = static_cast<int>(v + 1);
-      sheet->put(solve, sensor, "total_field_sd_nT", x.name, total_field_sd_nT(x, c.intrinsic[v], v));
-      sheet->put(solve, sensor, "total_field_error_rms_nT", x.name, total_field_error_rms(x, c.intrinsic[v], v, truth));
-      sheet->put(solve, sensor, "vector_error_rms_nT", x.name, vector_error_rms(x, c, v, truth));
-      if (v > 0) sheet->put_xyz(solve, sensor, "rmsd", "nT", x.name, rmsd_to_sensor1_nT(x, c, v));
+      sheet->put(solve, sensor, "total_field_sd_nT", x.name, total_field_sd_nT(r.intrinsic_nT[v]));
+      sheet->put(solve, sensor, "total_field_error_rms_nT", x.name, total_field_error_rms(r.intrinsic_nT[v], v, truth));
+      sheet->put(solve, sensor, "vector_error_rms_nT", x.name, vector_error_rms(r.array_nT[v], v, truth));
+      if (v > 0) sheet->put_xyz(solve, sensor, "rmsd", "nT", x.name, rmsd_to_sensor1_nT(r.array_nT[v], r.array_nT[0]));
     }
-    sheet->put_xyz(solve, 0, "common_sd", "nT", x.name, common_frame_sd_nT(x, c), Vec3::Constant(kNaN), "enu");
-    sheet->put(solve, 0, "tensor_error_rms_nT_per_m", x.name, tensor_error_rms(x, c, t.data.geometry, truth));
+    sheet->put_xyz(solve, 0, "common_sd", "nT", x.name,
+                   common_frame_sd_nT(r, t.reported_C_nav_ins[t.index_of(x)], c.R_ins_array), Vec3::Constant(kNaN),
+                   "enu");
+    sheet->put(solve, 0, "tensor_error_rms_nT_per_m", x.name, tensor_error_rms(r, t.data.geometry, truth));
   }
 }
 
@@ -327,7 +352,10 @@ Status pipeline_status(const PipelineResult& r) {
   return r.ins.summary.status;
 }
 
-void score_pipelines(const Trial& t, const Scenario& scenario, const EstimatorSet& estimators, Sheet* sheet) {
+/// A pipeline whose stage-1 estimator was scored on the same data starts from its results; its
+/// time then includes theirs.
+void score_pipelines(const Trial& t, const Scenario& scenario, const EstimatorSet& estimators,
+                     const StageOneRuns& stage1, Sheet* sheet) {
   if (scenario.pipelines.empty()) return;
   score_pipeline_one(t, sheet->solve("pipeline", kUncalibrated, 0, Status::Converged, 0.0),
                      Calibration::identity(t.sensors), sheet);
@@ -336,16 +364,19 @@ void score_pipelines(const Trial& t, const Scenario& scenario, const EstimatorSe
     const PipelineChoice choice{find_estimator(estimators.intrinsic, spec.intrinsic),
                                 find_estimator(estimators.inter_sensor, spec.inter_sensor),
                                 find_estimator(estimators.ins, spec.ins)};
+    const auto done = stage1.results.find(spec.intrinsic);
+    const bool reuse = stage1.same_data && done != stage1.results.end();
     PipelineResult r;
     Status status = Status::BadInput;
     const auto start = std::chrono::steady_clock::now();
     try {
-      r = run_pipeline(t.data, choice, KnownField{t.reference_field, std::nullopt});
+      r = run_pipeline(t.data, choice, KnownField{t.reference_field, std::nullopt}, reuse ? &done->second : nullptr);
       status = pipeline_status(r);
     } catch (const std::exception&) {
       r.calibration = Calibration::identity(t.sensors);
     }
-    const double time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() +
+                          (reuse ? stage1.time_s.at(spec.intrinsic) : 0.0);
     score_pipeline_one(t, sheet->solve("pipeline", spec.label, 0, status, time_s), r.calibration, sheet);
   }
 }
@@ -358,18 +389,20 @@ TrialScorer::TrialScorer(const Scenario& scenario, const EstimatorSet& estimator
 TrialResult TrialScorer::score(const sim::StreamId& id) const {
   const sim::TrialErrors errors = generator_.draw_errors(id);
   const Dataset data = generator_.simulate(errors, id);
-  Trial t{data, errors, errors.calibration(), {}, std::nullopt, data.geometry.sensor_count()};
+  Trial t{data, errors, errors.calibration(), {}, {}, std::nullopt, data.geometry.sensor_count()};
   const auto& plans = generator_.config().experiments;
   for (std::size_t i = 0; i < data.experiments.size(); ++i) {
     t.truths.push_back(experiment_truth(data.experiments[i], plans[i], errors, data.geometry, generator_.environment()));
+    t.reported_C_nav_ins.push_back(reported_attitudes(data.experiments[i]));
   }
   if (scenario_.ins_reference_field) t.reference_field = generator_.environment().background().B_nav_nT();
   TrialResult result;
   Sheet sheet(&result);
-  score_intrinsic(t, estimators_, &sheet);
+  StageOneRuns stage1;
+  score_intrinsic(t, estimators_, &sheet, &stage1);
   score_inter_sensor(t, estimators_, &sheet);
   score_ins(t, estimators_, &sheet);
-  score_pipelines(t, scenario_, estimators_, &sheet);
+  score_pipelines(t, scenario_, estimators_, stage1, &sheet);
   return result;
 }
 

@@ -4,7 +4,8 @@
 // Per stage, each estimator is scored on the same data with the TRUE calibration of the
 // earlier stages, which isolates its own error; each pipeline (and the two references,
 // "uncalibrated" = identity calibration and "truth" = the exact calibration, the floor set by
-// noise, drift and field gradients) is scored end to end. Two further references per stage:
+// noise, drift and field gradients) is scored end to end. A pipeline's stage 1 is the stage's
+// own results of the same estimator on the same data, not a second solve (its time is counted). Two further references per stage:
 // "uncalibrated" leaves that stage at identity (the paper's "before" figures), "truth" applies the
 // exact parameters.
 //

@@ -162,7 +162,7 @@ std::string Candidate::benchmark_name() const {
 }
 
 const std::vector<std::string>& solver_names() {
-  static const std::vector<std::string> names = {"ceres", "ceres_analytic", "nlopt_sbplx", "nlopt_neldermead",
+  static const std::vector<std::string> names = {"ceres_tiny", "ceres", "ceres_analytic", "nlopt_sbplx", "nlopt_neldermead",
                                                  "nlopt_lbfgs"};
   return names;
 }

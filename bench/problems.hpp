@@ -75,7 +75,7 @@ struct Candidate {
   std::string benchmark_name() const;
 };
 
-/// The backend names, the paper's (Ceres LM with automatic derivatives) first.
+/// The backend names, the default (ceres::TinySolver) first, then ceres::Solver (the paper's LM as the first suite ran it).
 const std::vector<std::string>& solver_names();
 /// Every registered estimator of every stage; the iterative ones once per solver.
 std::vector<Candidate> all_candidates();

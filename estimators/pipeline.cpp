@@ -14,13 +14,15 @@ SolveSummary missing_experiment(ExperimentKind kind) {
 }
 
 void run_intrinsic(const Dataset& dataset, const IntrinsicEstimator& estimator, const KnownField& known,
-                   PipelineResult* out) {
+                   const std::vector<IntrinsicResult>* done, PipelineResult* out) {
   const std::size_t sensors = dataset.geometry.sensor_count();
   const Experiment* experiment = dataset.find(ExperimentKind::Intrinsic);
   for (std::size_t v = 0; v < sensors; ++v) {
     IntrinsicResult r;
     if (experiment == nullptr) {
       r.summary = missing_experiment(ExperimentKind::Intrinsic);
+    } else if (done != nullptr && v < done->size()) {
+      r = (*done)[v];
     } else {
       r = estimator.estimate(intrinsic_data(*experiment, v, known));
     }
@@ -88,10 +90,11 @@ bool PipelineResult::usable() const {
          std::all_of(inter_sensor.begin(), inter_sensor.end(), ok) && ins.summary.usable();
 }
 
-PipelineResult run_pipeline(const Dataset& dataset, const PipelineChoice& choice, const KnownField& known) {
+PipelineResult run_pipeline(const Dataset& dataset, const PipelineChoice& choice, const KnownField& known,
+                            const std::vector<IntrinsicResult>* stage1) {
   PipelineResult out;
   out.calibration = Calibration::identity(dataset.geometry.sensor_count());
-  run_intrinsic(dataset, choice.intrinsic, known, &out);
+  run_intrinsic(dataset, choice.intrinsic, known, stage1, &out);
   run_inter_sensor(dataset, choice.inter_sensor, &out);
   run_ins(dataset, choice.ins, known, &out);
   return out;

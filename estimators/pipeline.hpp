@@ -37,6 +37,10 @@ struct KnownField {
 /// Stage 1's data for one sensor, missing scalar readings filled from the known magnitude.
 IntrinsicData intrinsic_data(const Experiment& experiment, std::size_t sensor, const KnownField& known);
 
-PipelineResult run_pipeline(const Dataset& dataset, const PipelineChoice& choice, const KnownField& known = {});
+/// stage1 (optional): stage 1's results per sensor, already computed by choice.intrinsic on the
+/// data intrinsic_data(experiment, v, known) gives; the pipeline then starts from them (the
+/// runner has scored the same estimator on the same data, and an estimator is a pure function).
+PipelineResult run_pipeline(const Dataset& dataset, const PipelineChoice& choice, const KnownField& known = {},
+                            const std::vector<IntrinsicResult>* stage1 = nullptr);
 
 }  // namespace mgtcal

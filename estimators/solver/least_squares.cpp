@@ -1,9 +1,14 @@
 #include "estimators/solver/least_squares.hpp"
 
+#include "estimators/solver/tall_svd.hpp"
+
 #include <Eigen/QR>
-#include <Eigen/SVD>
+#include <ceres/problem.h>
+#include <ceres/solver.h>
+
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <glog/logging.h>
 #include <nlopt.hpp>
@@ -14,6 +19,7 @@ namespace mgtcal {
 
 std::string to_string(Backend backend) {
   switch (backend) {
+    case Backend::CeresTiny: return "ceres_tiny";
     case Backend::CeresAutoDiff: return "ceres";
     case Backend::CeresAnalytic: return "ceres_analytic";
     case Backend::NloptSubplex: return "nlopt_sbplx";
@@ -24,12 +30,12 @@ std::string to_string(Backend backend) {
 }
 
 Backend backend_from_string(const std::string& text) {
-  for (auto b : {Backend::CeresAutoDiff, Backend::CeresAnalytic, Backend::NloptSubplex, Backend::NloptNelderMead,
+  for (auto b : {Backend::CeresTiny, Backend::CeresAutoDiff, Backend::CeresAnalytic, Backend::NloptSubplex, Backend::NloptNelderMead,
                  Backend::NloptLbfgs}) {
     if (to_string(b) == text) return b;
   }
   throw std::invalid_argument("unknown solver '" + text +
-                              "' (expected ceres, ceres_analytic, nlopt_sbplx, nlopt_neldermead or nlopt_lbfgs)");
+                              "' (expected ceres_tiny, ceres, ceres_analytic, nlopt_sbplx, nlopt_neldermead or nlopt_lbfgs)");
 }
 
 std::string SolverOptions::validate() const {
@@ -51,29 +57,24 @@ void quiet_solver_logging(const char* program_name) {
 
 namespace detail {
 
-Linearization linearize(const CostSet& costs, const double* x) {
-  const int n = costs.num_parameters, k = costs.block_size;
-  const int m = k * static_cast<int>(costs.blocks.size());
-  Linearization lin;
-  lin.gradient = Eigen::VectorXd::Zero(n);
-  lin.jacobian.resize(m, n);
-  lin.residuals.resize(m);
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J_block(k, n);
-  for (std::size_t i = 0; i < costs.blocks.size(); ++i) {
-    const int row = k * static_cast<int>(i);
-    double* jacobians[1] = {J_block.data()};
-    double* r = lin.residuals.data() + row;
-    if (!costs.blocks[i]->Evaluate(&x, r, jacobians)) return lin;
-    lin.jacobian.middleRows(row, k) = J_block;
-    const double s = lin.residuals.segment(row, k).squaredNorm();
-    double rho[3] = {s, 1.0, 0.0};
-    if (!costs.losses.empty()) costs.losses[i]->Evaluate(s, rho);
-    lin.cost += 0.5 * rho[0];
-    // d/dx 1/2 rho(||r||^2) = rho'(s) J^T r
-    lin.gradient += rho[1] * J_block.transpose() * lin.residuals.segment(row, k);
+void block_loss(double scale, double s, double rho[3]) {
+  if (scale > 0.0) {
+    ceres::HuberLoss(scale).Evaluate(s, rho);
+  } else {
+    rho[0] = s;
+    rho[1] = 1.0;
+    rho[2] = 0.0;
   }
-  lin.finite = std::isfinite(lin.cost) && lin.gradient.allFinite();
-  return lin;
+}
+
+void describe_tiny_stop(int status, bool hit_iteration_limit, SolveSummary* summary) {
+  // ceres::TinySolver's Status, in its order.
+  static const char* const kStops[] = {"gradient below gradient_tolerance", "step below parameter_tolerance",
+                                       "cost below its threshold", "iteration limit reached",
+                                       "cost change below function_tolerance"};
+  const bool known = status >= 0 && status < static_cast<int>(std::size(kStops));
+  summary->reason = std::string("ceres_tiny: ") + (known ? kStops[status] : "unknown stop");
+  summary->status = !hit_iteration_limit && std::isfinite(summary->final_cost) ? Status::Converged : Status::NotConverged;
 }
 
 /// A failed solver stop counts as a minimum when the Gauss-Newton step from it is below this
@@ -85,10 +86,10 @@ constexpr double kStationaryStepFactor = 1e3;
 /// and Ceres LM started at the optimum (a closed-form start) sees only round-off cost changes
 /// and rejects them as invalid steps. Such a stop is a minimum when a Gauss-Newton step from it
 /// is below the parameter tolerance.
-void accept_stationary_stop(const CostSet& costs, const SolverOptions& options, const Eigen::VectorXd& x,
+void accept_stationary_stop(const Objective& objective, const SolverOptions& options, const Eigen::VectorXd& x,
                             SolveSummary* summary) {
-  if (summary->status != Status::NotConverged) return;
-  const Linearization end = linearize(costs, x.data());
+  if (summary->status != Status::NotConverged || !std::isfinite(summary->final_cost)) return;
+  const Linearization end = objective.linearize(x.data(), true);
   if (!end.finite || !end.jacobian.allFinite()) return;
   const Eigen::VectorXd step = end.jacobian.colPivHouseholderQr().solve(-end.residuals);
   const double scale = std::max(1.0, x.norm());
@@ -124,19 +125,19 @@ SolveSummary run_ceres(const CostSet& costs, const SolverOptions& options, Eigen
   summary.reason = "ceres: " + ceres_summary.message;
   const bool converged = ceres_summary.termination_type == ceres::CONVERGENCE;
   summary.status = converged && std::isfinite(summary.final_cost) ? Status::Converged : Status::NotConverged;
-  if (std::isfinite(summary.final_cost)) accept_stationary_stop(costs, options, *x, &summary);
   return summary;
 }
 
 struct NloptContext {
-  const CostSet* costs;
+  const Objective* objective;
   int evaluations = 0;
 };
 
+/// The derivative-free methods ask for no gradient, and then no Jacobian is computed.
 double nlopt_cost(unsigned n, const double* x, double* gradient, void* data) {
   auto* context = static_cast<NloptContext*>(data);
   ++context->evaluations;
-  const Linearization lin = linearize(*context->costs, x);
+  const Linearization lin = context->objective->linearize(x, gradient != nullptr);
   if (gradient != nullptr) Eigen::Map<Eigen::VectorXd>(gradient, n) = lin.gradient;
   return lin.finite ? lin.cost : HUGE_VAL;
 }
@@ -161,11 +162,11 @@ std::string describe(nlopt::result result) {
   }
 }
 
-SolveSummary run_nlopt(const CostSet& costs, const SolverOptions& options, Eigen::VectorXd* x) {
-  const auto n = static_cast<unsigned>(costs.num_parameters);
-  NloptContext context{&costs};
+SolveSummary run_nlopt(const Objective& objective, const SolverOptions& options, Eigen::VectorXd* x) {
+  const auto n = static_cast<unsigned>(objective.parameters());
+  NloptContext context{&objective};
   SolveSummary summary;
-  summary.initial_cost = linearize(costs, x->data()).cost;
+  summary.initial_cost = objective.linearize(x->data(), false).cost;
   // nlopt::opt::optimize leaves its best point in xv even when it throws.
   std::vector<double> xv(x->data(), x->data() + n);
   try {
@@ -190,31 +191,27 @@ SolveSummary run_nlopt(const CostSet& costs, const SolverOptions& options, Eigen
     summary.status = Status::NotConverged;
   }
   *x = Eigen::Map<Eigen::VectorXd>(xv.data(), n);
-  const Linearization end = linearize(costs, x->data());
-  summary.final_cost = end.cost;
-  accept_stationary_stop(costs, options, *x, &summary);
+  summary.final_cost = objective.linearize(x->data(), false).cost;
   if (!std::isfinite(summary.final_cost)) summary.status = Status::NotConverged;
   // NLopt reports no iteration count: iterations holds the number of cost evaluations.
   summary.iterations = context.evaluations;
   return summary;
 }
 
-void add_quality(const CostSet& costs, const Eigen::VectorXd& x, SolveSummary* summary) {
-  const Linearization lin = linearize(costs, x.data());
+void add_quality(const Linearization& lin, SolveSummary* summary) {
   if (!lin.finite || !lin.jacobian.allFinite()) {
     summary->status = Status::NotConverged;
     summary->reason += "; the cost is not finite at the answer";
     return;
   }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(lin.jacobian, Eigen::ComputeThinV);
-  const Eigen::VectorXd& s = svd.singularValues();
-  summary->condition_number = s(s.size() - 1) > 0.0 ? s(0) / s(s.size() - 1) : HUGE_VAL;
   const auto m = lin.jacobian.rows(), n = lin.jacobian.cols();
-  if (m <= n || !(s(s.size() - 1) > 0.0)) return;
+  const TallSvd svd = leading_svd(lin.jacobian, static_cast<int>(n), true);
+  const Eigen::VectorXd& s = svd.singular_values;
+  summary->condition_number = s.size() == n && s(n - 1) > 0.0 ? s(0) / s(n - 1) : HUGE_VAL;
+  if (m <= n || !(s(n - 1) > 0.0)) return;
   const double sigma2 = lin.residuals.squaredNorm() / static_cast<double>(m - n);
-  const Eigen::MatrixXd V = svd.matrixV();
   const Eigen::VectorXd inv_s2 = s.array().square().inverse();
-  summary->covariance = sigma2 * V * inv_s2.asDiagonal() * V.transpose();
+  summary->covariance = sigma2 * svd.V * inv_s2.asDiagonal() * svd.V.transpose();
 }
 
 }  // namespace detail

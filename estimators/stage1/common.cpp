@@ -185,8 +185,8 @@ Eigen::VectorXd unit_column_scale(const Eigen::MatrixXd& M) {
 }
 }  // namespace
 
-Eigen::VectorXd scaled_singular_values(const Eigen::MatrixXd& J) {
-  return Eigen::JacobiSVD<Eigen::MatrixXd>(J * unit_column_scale(J).asDiagonal()).singularValues();
+Eigen::VectorXd scaled_singular_values(const Eigen::MatrixXd& J, int directions) {
+  return leading_svd(J * unit_column_scale(J).asDiagonal(), directions, false).singular_values;
 }
 
 double noise_floor(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT) {
@@ -202,17 +202,16 @@ Status pose_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, c
   // surround the centre, while a column that the poses leave at the noise level (the readings'
   // offset across the plane of a single sweep, when the fit has put the centre in that plane)
   // must stay small instead of being scaled up to look independent.
-  const Eigen::VectorXd s = Eigen::JacobiSVD<Eigen::MatrixXd>(ten_term_design(centred)).singularValues();
+  const Eigen::VectorXd s = leading_svd(ten_term_design(centred), 9, false).singular_values;
   *condition_number = condition(s, 9);
   return verdict(s, static_cast<Eigen::Index>(raw_nT.size()), 9, noise_floor(p, raw_nT, F_nT), limits, why);
 }
 
-ScaledLeastSquares::ScaledLeastSquares(const Eigen::MatrixXd& M, const Eigen::VectorXd& rhs)
-    : rhs_(rhs), rows_(M.rows()) {
+ScaledLeastSquares::ScaledLeastSquares(const Eigen::MatrixXd& M, const Eigen::VectorXd& rhs) : rows_(M.rows()) {
   const Eigen::VectorXd scale = unit_column_scale(M);
   column_norm_ = scale.cwiseInverse();
-  svd_.compute(M * scale.asDiagonal(), Eigen::ComputeThinU | Eigen::ComputeThinV);
-  raw_condition_ = stage1::condition(Eigen::JacobiSVD<Eigen::MatrixXd>(M).singularValues(), columns());
+  svd_ = tall_svd(M * scale.asDiagonal(), true, &rhs);
+  raw_condition_ = stage1::condition(tall_svd(M, false).singular_values, columns());
 }
 
 bool ScaledLeastSquares::rank_deficient(int directions) const {
@@ -221,13 +220,12 @@ bool ScaledLeastSquares::rank_deficient(int directions) const {
 
 Eigen::VectorXd ScaledLeastSquares::solve(int directions) const {
   const auto d = static_cast<Eigen::Index>(directions);
-  const Eigen::VectorXd coefficients =
-      (svd_.matrixU().leftCols(d).transpose() * rhs_).cwiseQuotient(svd_.singularValues().head(d));
-  return column_norm_.cwiseInverse().asDiagonal() * (svd_.matrixV().leftCols(d) * coefficients);
+  const Eigen::VectorXd coefficients = svd_.Ut_rhs.head(d).cwiseQuotient(svd_.singular_values.head(d));
+  return column_norm_.cwiseInverse().asDiagonal() * (svd_.V.leftCols(d) * coefficients);
 }
 
 Eigen::VectorXd ScaledLeastSquares::direction(int j) const {
-  return column_norm_.cwiseInverse().asDiagonal() * svd_.matrixV().col(j);
+  return column_norm_.cwiseInverse().asDiagonal() * svd_.V.col(j);
 }
 
 namespace {
@@ -340,7 +338,7 @@ IntrinsicResult finish_refinement(Eigen::VectorXd x, SolveSummary summary, doubl
     result.summary = std::move(summary);
     return result;
   }
-  const Eigen::VectorXd s = scaled_singular_values(jacobian);
+  const Eigen::VectorXd s = scaled_singular_values(jacobian, kParameters);
   const double rho = noise_floor(result.params, raw_nT, F_nT);
   std::string poses, jacobian_why;
   double pose_condition = 0.0;

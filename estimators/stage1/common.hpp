@@ -10,13 +10,13 @@
 #include <vector>
 
 #include <Eigen/Core>
-#include <Eigen/SVD>
 
 #include "core/intrinsic.hpp"
 #include "estimators/inputs.hpp"
 #include "estimators/options_reader.hpp"
 #include "estimators/result.hpp"
 #include "estimators/solver/least_squares.hpp"
+#include "estimators/solver/tall_svd.hpp"
 
 namespace mgtcal::stage1 {
 
@@ -78,8 +78,9 @@ Status verdict(const Eigen::VectorXd& singular_values, Eigen::Index rows, int di
                const ConditioningLimits& limits, std::string* why);
 /// sigma_1 / sigma_d.
 double condition(const Eigen::VectorXd& singular_values, int directions);
-/// Singular values of J with its columns scaled to unit norm.
-Eigen::VectorXd scaled_singular_values(const Eigen::MatrixXd& J);
+/// Singular values of J with its columns scaled to unit norm, accurate over its d strongest
+/// directions (leading_svd).
+Eigen::VectorXd scaled_singular_values(const Eigen::MatrixXd& J, int directions);
 
 /// The noise floor rho of a fitted calibration: rms(|Q (Bm - h)| - F) / rms(F).
 double noise_floor(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT);
@@ -104,7 +105,7 @@ class ScaledLeastSquares {
   int columns() const { return static_cast<int>(column_norm_.size()); }
   Eigen::Index rows() const { return rows_; }
   /// Of the scaled design, descending.
-  const Eigen::VectorXd& singular_values() const { return svd_.singularValues(); }
+  const Eigen::VectorXd& singular_values() const { return svd_.singular_values; }
   /// sigma_1 / sigma_n of the unscaled design (reported only: it mostly measures units).
   double raw_condition() const { return raw_condition_; }
   /// sigma_1 / sigma_d of the scaled design, using its d strongest directions.
@@ -120,8 +121,7 @@ class ScaledLeastSquares {
 
  private:
   Eigen::VectorXd column_norm_;
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd_;
-  Eigen::VectorXd rhs_;
+  TallSvd svd_;  ///< of the scaled design, with V and U^T rhs
   double raw_condition_ = 0.0;
   Eigen::Index rows_ = 0;
 };
@@ -173,6 +173,13 @@ struct ReadingsModel {
 
   int num_blocks() const { return static_cast<int>(raw_nT->size()); }
   double residual_per_nT(int) const { return 1.0 / unit_nT; }
+
+  /// What the analytic Jacobians of every reading share: Q and h (nT) at x.
+  struct Point {
+    Mat3 Q;
+    Vec3 h_nT;
+  };
+  Point point(const double* x) const { return {pattern_matrix(x), offsets_nT(x, unit_nT)}; }
 };
 
 Eigen::VectorXd to_vector(const IntrinsicParams& p, double unit_nT = 1.0);

@@ -89,7 +89,7 @@ IntrinsicResult fit(const IntrinsicData& data, double F, const Options& options)
   const Eigen::MatrixXd D = stage1::ten_term_design(normalised.points);
 
   // Rank does not change with the normalisation; the conditioning verdict comes after the fit.
-  const Eigen::VectorXd s = stage1::scaled_singular_values(D);
+  const Eigen::VectorXd s = stage1::scaled_singular_values(D, 9);
   summary.condition_number = stage1::condition(s, 9);
   std::string why;
   if (stage1::verdict(s, n, 9, 0.0, options.conditioning, &why) == Status::Unobservable) {

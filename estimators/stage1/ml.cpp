@@ -8,14 +8,15 @@
 
 namespace mgtcal::ml {
 
-bool MagnitudeModel::jacobian(int i, const double* x, double* r, double* J) const {
-  const Mat3 Q = stage1::pattern_matrix(x);
-  const Vec3 u = (*raw_nT)[i] - stage1::offsets_nT(x, unit_nT);
-  const Vec3 v = Q * u;
+bool MagnitudeModel::jacobian(const Point& p, int i, double* r, double* J) const {
+  const Vec3 u = (*raw_nT)[i] - p.h_nT;
+  const Vec3 v = p.Q * u;
   const double norm = v.norm();
   r[0] = (norm - (*F_nT)[i]) / unit_nT;
-  Eigen::Map<stage1::ParameterVector> gradient(J);
-  gradient = stage1::half_squared_norm_gradient(Q, u, v, unit_nT) / (norm * unit_nT);
+  if (J != nullptr) {
+    Eigen::Map<stage1::ParameterVector> gradient(J);
+    gradient = stage1::half_squared_norm_gradient(p.Q, u, v, unit_nT) / (norm * unit_nT);
+  }
   return norm > 0.0;
 }
 

@@ -6,7 +6,7 @@
 // noise along the field plus scalar noise). Estimate: min_x sum_i rho(r_i^2),
 // r_i = |Q (Bm_i - h)| - F_i in nT, rho the identity or a Huber loss (solver.huber_scale, nT),
 // over x = (q11, q13, q21, q22, q23, q33, hx, hy, hz), started from the ellipsoid fit (default)
-// or paper_ls and solved by the shared back-end (solver.backend: ceres, ceres_analytic,
+// or paper_ls and solved by the shared back-end (solver.backend: ceres_tiny, ceres, ceres_analytic,
 // nlopt_sbplx, nlopt_neldermead, nlopt_lbfgs).
 //
 // The solver works in units of the field (offsets and residuals over the rms F, see
@@ -43,7 +43,7 @@ struct MagnitudeModel : stage1::ReadingsModel {
   }
 
   /// dr/dx = d(|v|^2 / 2)/dx / (|v| unit_nT), v = Q (Bm - h).
-  bool jacobian(int i, const double* x, double* r, double* J) const;
+  bool jacobian(const Point& p, int i, double* r, double* J) const;
 };
 
 /// Where the iterations start.

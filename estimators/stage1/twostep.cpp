@@ -5,14 +5,15 @@
 
 namespace mgtcal::twostep {
 
-bool SquaredMagnitudeModel::jacobian(int k, const double* x, double* r, double* J) const {
-  const Mat3 Q = stage1::pattern_matrix(x);
-  const Vec3 u = (*raw_nT)[k] - stage1::offsets_nT(x, unit_nT);
-  const Vec3 v = Q * u;
+bool SquaredMagnitudeModel::jacobian(const Point& p, int k, double* r, double* J) const {
+  const Vec3 u = (*raw_nT)[k] - p.h_nT;
+  const Vec3 v = p.Q * u;
   const double F = (*F_nT)[k];
   r[0] = (v.squaredNorm() - F * F) / (2 * F * unit_nT);
-  Eigen::Map<stage1::ParameterVector> gradient(J);
-  gradient = stage1::half_squared_norm_gradient(Q, u, v, unit_nT) / (F * unit_nT);
+  if (J != nullptr) {
+    Eigen::Map<stage1::ParameterVector> gradient(J);
+    gradient = stage1::half_squared_norm_gradient(p.Q, u, v, unit_nT) / (F * unit_nT);
+  }
   return true;
 }
 

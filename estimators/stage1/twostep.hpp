@@ -61,7 +61,7 @@ struct SquaredMagnitudeModel : stage1::ReadingsModel {
   }
 
   /// dr/dx = d(|v|^2 / 2)/dx / (F unit_nT), v = Q (Bm - h).
-  bool jacobian(int k, const double* x, double* r, double* J) const;
+  bool jacobian(const Point& p, int k, double* r, double* J) const;
 };
 
 struct Options {

@@ -56,15 +56,19 @@ LinearModel::LinearModel(const IntegratedData& data)
       scale_nT_(rotation_fit::rms_norm(data.raw_sensor_nT)),
       weight_(std::sqrt(2.0 / static_cast<double>(data.raw_sensor_nT.size())) / scale_nT_) {}
 
-bool LinearModel::jacobian(int block, const double* x, double* r, double* J_row_major) const {
-  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> M(x);
-  const Vec3 d = data_.raw_sensor_nT[block] - scale_nT_ * Vec3(x[9], x[10], x[11]);
+LinearModel::Point LinearModel::point(const double* x) const {
+  return {Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(x), scale_nT_ * Vec3(x[9], x[10], x[11])};
+}
+
+bool LinearModel::jacobian(const Point& p, int block, double* r, double* J_row_major) const {
+  const Vec3 d = data_.raw_sensor_nT[block] - p.o_nT;
   Eigen::Map<Vec3> residual(r);
-  residual = weight_ * (M * d - data_.B_reference_nT[block]);
+  residual = weight_ * (p.M * d - data_.B_reference_nT[block]);
+  if (J_row_major == nullptr) return true;
   Eigen::Map<Eigen::Matrix<double, 3, 12, Eigen::RowMajor>> J(J_row_major);
   J.setZero();
   for (int j = 0; j < 3; ++j) J.block<1, 3>(j, 3 * j) = weight_ * d.transpose();
-  J.rightCols<3>() = -weight_ * scale_nT_ * M;
+  J.rightCols<3>() = -weight_ * scale_nT_ * p.M;
   return true;
 }
 

@@ -57,8 +57,14 @@ class LinearModel {
     return true;
   }
 
+  /// M and o (nT) at x.
+  struct Point {
+    Mat3 M;
+    Vec3 o_nT;
+  };
+  Point point(const double* x) const;
   /// dr/dM_jk = w e_j (Bm - o)_k, dr/dx_o = -w S M, w = sqrt(2/N) / S.
-  bool jacobian(int block, const double* x, double* r, double* J_row_major) const;
+  bool jacobian(const Point& p, int block, double* r, double* J_row_major) const;
 
  private:
   const IntegratedData& data_;
@@ -67,7 +73,7 @@ class LinearModel {
 };
 
 struct Options {
-  SolverOptions solver;               ///< default: Ceres LM with automatic derivatives
+  SolverOptions solver;               ///< default: LM by ceres::TinySolver ("ceres" for ceres::Solver)
   double rank_tolerance = 1e-10;      ///< default 1e-10: relative smallest singular value of the column-scaled design below which the fit is unobservable
   double max_condition_number = 1e3;  ///< default 1e3: Jacobian condition above which the answer is IllConditioned
   std::string validate() const;

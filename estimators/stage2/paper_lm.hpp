@@ -42,8 +42,10 @@ class Objective17 {
     return true;
   }
 
+  using Point = rotation_fit::EulerPoint;
+  Point point(const double* euler) const { return rotation_fit::euler_point(euler); }
   /// dr/de_k = weight (G_k x R B_v) with G the Euler left Jacobian (rotation_fit.hpp).
-  bool jacobian(int block, const double* euler, double* r, double* J_row_major) const;
+  bool jacobian(const Point& p, int block, double* r, double* J_row_major) const;
 
  private:
   const InterSensorData& data_;
@@ -54,7 +56,7 @@ class Objective17 {
 /// rank_tolerance and max_condition_number as kabsch's (rotation_fit.hpp; the condition is the
 /// Jacobian's at the answer), and:
 struct Options : rotation_fit::ProcrustesOptions {
-  SolverOptions solver;                ///< default: Ceres LM with automatic derivatives (the paper's LM)
+  SolverOptions solver;                ///< default: LM by ceres::TinySolver (the paper's LM; solver "ceres" is ceres::Solver)
   bool start_from_kabsch = false;      ///< default false: start at zero angles, as the paper does
   std::string validate() const;
   void read(OptionReader& reader);

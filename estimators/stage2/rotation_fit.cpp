@@ -117,6 +117,8 @@ Vec3 euler_vector(const Mat3& R) {
 
 Mat3 euler_rotation(const double* e) { return euler_zyx_matrix(e[0], e[1], e[2]); }
 
+EulerPoint euler_point(const double* e) { return {euler_rotation(e), euler_left_jacobian(Vec3(e[0], e[1], e[2]))}; }
+
 Mat3 rotation_vector_covariance(const Vec3& e, const Mat3& euler_covariance) {
   const Mat3 G = euler_left_jacobian(e);
   return G * euler_covariance * G.transpose();

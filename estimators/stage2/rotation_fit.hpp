@@ -82,6 +82,13 @@ Mat3 euler_left_jacobian(const Vec3& euler_rad);
 /// Euler angles (alpha, beta, gamma) of R as a vector, the inverse of euler_rotation.
 Vec3 euler_vector(const Mat3& R);
 Mat3 euler_rotation(const double* euler_rad);
+/// What every block of a model over the Euler angles shares at e: R(e) and G(e), the Point of
+/// its analytic Jacobian (estimators/solver/least_squares.hpp).
+struct EulerPoint {
+  Mat3 R;
+  Mat3 G;
+};
+EulerPoint euler_point(const double* euler_rad);
 /// Covariance of the left rotation vector from the covariance of the Euler angles at e.
 Mat3 rotation_vector_covariance(const Vec3& euler_rad, const Mat3& euler_covariance);
 

@@ -1,12 +1,12 @@
 #include "estimators/stage3/dot_product.hpp"
 
-#include <Eigen/SVD>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <utility>
 
+#include "estimators/solver/tall_svd.hpp"
 #include "estimators/stage2/rotation_fit.hpp"
 
 namespace mgtcal::dot_product {
@@ -41,11 +41,11 @@ struct LinearAnswer {
 Eigen::MatrixXd u_span(const std::vector<Vec3>& u, double tolerance) {
   Eigen::MatrixXd U(u.size(), 3);
   for (std::size_t i = 0; i < u.size(); ++i) U.row(static_cast<Eigen::Index>(i)) = u[i].transpose();
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(U, Eigen::ComputeFullV);
-  const Vec3 s = svd.singularValues();
+  const TallSvd svd = tall_svd(U, true);
+  const Vec3 s = svd.singular_values;
   Eigen::Index r = 0;
   while (r < 3 && s(r) > tolerance * s(0)) ++r;
-  return svd.matrixV().leftCols(r);
+  return svd.V.leftCols(r);
 }
 
 /// A candidate rotation and its invariant spread (nT^2).
@@ -113,9 +113,9 @@ LinearAnswer linear_solve(const std::vector<Vec3>& u, const std::vector<Vec3>& B
     for (Eigen::Index j = 0; j < r; ++j) A.block(row, 3 * j, 1, 3) = y(j) * B[i].transpose() / scale_nT;
     A(row, n - 1) = -1.0;
   }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+  const TallSvd svd = tall_svd(A, true);
   Eigen::VectorXd s = Eigen::VectorXd::Zero(n);
-  s.head(svd.singularValues().size()) = svd.singularValues();
+  s.head(svd.singular_values.size()) = svd.singular_values;
   answer.condition_number = s(n - 2) > 0.0 ? s(0) / s(n - 2) : HUGE_VAL;
   answer.isolated = s(n - 2) > options.rank_tolerance * s(0);
   if (!answer.isolated) {
@@ -124,7 +124,7 @@ LinearAnswer linear_solve(const std::vector<Vec3>& u, const std::vector<Vec3>& B
       ++answer.null_dimension;
     return answer;
   }
-  const Eigen::VectorXd z = svd.matrixV().col(n - 1);
+  const Eigen::VectorXd z = svd.V.col(n - 1);
   const Mat3 H = Eigen::Map<const Eigen::MatrixXd>(z.data(), 3, r) * E.transpose();  // lambda R^T on span(E)
   answer.note = "linear (the u_i span " + std::to_string(r) + " directions)";
   resolve_sign(H, z(n - 1), B_nav_nT, u_nav, &answer);
@@ -190,10 +190,11 @@ Invariant::Invariant(std::vector<Vec3> u_ins, std::vector<Vec3> B_array_nT)
       scale_nT_(rotation_fit::rms_norm(B_array_nT_)),
       weight_(std::sqrt(2.0 / static_cast<double>(u_ins_.size())) / scale_nT_) {}
 
-bool Invariant::jacobian(int block, const double* x, double* r, double* J_row_major) const {
-  const Vec3 c = rotation_fit::euler_rotation(x) * B_array_nT_[block];
-  r[0] = weight_ * (u_ins_[block].dot(c) - scale_nT_ * x[3]);
-  const Vec3 g = rotation_fit::euler_left_jacobian(Vec3(x[0], x[1], x[2])).transpose() * c.cross(u_ins_[block]);
+bool Invariant::jacobian(const Point& p, int block, double* r, double* J_row_major) const {
+  const Vec3 c = p.euler.R * B_array_nT_[block];
+  r[0] = weight_ * (u_ins_[block].dot(c) - scale_nT_ * p.x_c);
+  if (J_row_major == nullptr) return true;
+  const Vec3 g = p.euler.G.transpose() * c.cross(u_ins_[block]);
   Eigen::Map<Eigen::Vector4d> J(J_row_major);
   J << weight_ * g, -weight_ * scale_nT_;
   return true;

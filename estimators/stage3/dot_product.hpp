@@ -78,8 +78,14 @@ class Invariant {
     return true;
   }
 
+  /// R, G (rotation_fit.hpp) and the constant's parameter x_c at x.
+  struct Point {
+    rotation_fit::EulerPoint euler;
+    double x_c;
+  };
+  Point point(const double* x) const { return {rotation_fit::euler_point(x), x[3]}; }
   /// dr/de_k = w G_k . (R B x u), dr/dx_c = -w S, w = sqrt(2/m) / S.
-  bool jacobian(int block, const double* x, double* r, double* J_row_major) const;
+  bool jacobian(const Point& p, int block, double* r, double* J_row_major) const;
 
  private:
   std::vector<Vec3> u_ins_;
@@ -99,7 +105,7 @@ struct Options {
   double rank_tolerance = 1e-6;      ///< default 1e-6: second-smallest singular value of the linear system, relative to the largest, below which its null space is more than one-dimensional
   double max_condition_number = 1e3;  ///< default 1e3: condition above which the answer is IllConditioned
   double mirror_cost_ratio = 4.0;  ///< default 4: without B_nav_nT, a candidate whose invariant spread is this many times smaller than its mirror's wins; closer ratios fall back to the one nearer the identity
-  SolverOptions solver;                  ///< default: Ceres LM with automatic derivatives
+  SolverOptions solver;                  ///< default: LM by ceres::TinySolver ("ceres" for ceres::Solver)
   observability::Options observability;  ///< default: see observability.hpp
   std::string validate() const;
   void read(OptionReader& reader);

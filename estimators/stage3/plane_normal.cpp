@@ -1,11 +1,11 @@
 #include "estimators/stage3/plane_normal.hpp"
 
-#include <Eigen/SVD>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <sstream>
 
+#include "estimators/solver/tall_svd.hpp"
 #include "estimators/stage2/rotation_fit.hpp"
 
 namespace mgtcal::plane_normal {
@@ -25,10 +25,10 @@ PlaneFit fit_plane(const std::vector<Vec3>& points) {
   fit.centroid /= static_cast<double>(points.size());
   Eigen::MatrixXd D(points.size(), 3);
   for (std::size_t i = 0; i < points.size(); ++i) D.row(static_cast<Eigen::Index>(i)) = (points[i] - fit.centroid).transpose();
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(D, Eigen::ComputeFullV);
-  fit.singular_values = svd.singularValues();
-  fit.normal = svd.matrixV().col(2);
-  fit.in_plane = svd.matrixV().col(0);
+  const TallSvd svd = tall_svd(D, true);
+  fit.singular_values = svd.singular_values;
+  fit.normal = svd.V.col(2);
+  fit.in_plane = svd.V.col(0);
   return fit;
 }
 
@@ -159,14 +159,13 @@ std::string mirror_problem(const Mat3& R, const std::vector<Sweep>& sweeps) {
 
 }  // namespace
 
-bool Objective34::jacobian(int block, const double* euler, double* r, double* J_row_major) const {
+bool Objective34::jacobian(const Point& p, int block, double* r, double* J_row_major) const {
   const Term& t = terms_[block];
-  const Vec3 c = rotation_fit::euler_rotation(euler) * t.offset_array_nT;
+  const Vec3 c = p.R * t.offset_array_nT;
   r[0] = t.weight * t.normal_ins.dot(c);
-  const Vec3 g = rotation_fit::euler_left_jacobian(Vec3(euler[0], euler[1], euler[2])).transpose() *
-                 c.cross(t.normal_ins);
+  if (J_row_major == nullptr) return true;
   Eigen::Map<Vec3> J(J_row_major);
-  J = t.weight * g;
+  J = t.weight * (p.G.transpose() * c.cross(t.normal_ins));
   return true;
 }
 

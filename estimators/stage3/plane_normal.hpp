@@ -70,8 +70,10 @@ class Objective34 {
     return true;
   }
 
+  using Point = rotation_fit::EulerPoint;
+  Point point(const double* euler) const { return rotation_fit::euler_point(euler); }
   /// dr/de_k = weight G_k . (R d x V).
-  bool jacobian(int block, const double* euler, double* r, double* J_row_major) const;
+  bool jacobian(const Point& p, int block, double* r, double* J_row_major) const;
 
  private:
   std::vector<Term> terms_;
@@ -84,7 +86,7 @@ struct Options {
   double min_plane_spread = 1e-3;   ///< default 1e-3: RMS spread of a sweep's points across their weaker in-plane direction, relative to |W_0| (or the RMS |B|), below which the sweep has no plane
   double max_nonplanarity = 0.05;   ///< default 0.05: largest ratio of the smallest to the middle singular value of a sweep's centred W points
   double max_condition_number = 1e3;  ///< default 1e3: Jacobian condition above which the answer is IllConditioned
-  SolverOptions solver;                      ///< default: Ceres LM with automatic derivatives (the paper's LM)
+  SolverOptions solver;                      ///< default: LM by ceres::TinySolver (the paper's LM; solver "ceres" is ceres::Solver)
   observability::Options observability;      ///< default: see observability.hpp
   std::string validate() const;
   void read(OptionReader& reader);

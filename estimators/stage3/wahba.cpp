@@ -14,14 +14,14 @@ FreeField::FreeField(std::vector<Mat3> C_nav_ins, std::vector<Vec3> B_array_nT)
       scale_nT_(rotation_fit::rms_norm(B_array_nT_)),
       weight_(std::sqrt(2.0 / static_cast<double>(C_nav_ins_.size())) / scale_nT_) {}
 
-bool FreeField::jacobian(int block, const double* x, double* r, double* J_row_major) const {
+bool FreeField::jacobian(const Point& p, int block, double* r, double* J_row_major) const {
   const Mat3& C = C_nav_ins_[block];
-  const Vec3 c = rotation_fit::euler_rotation(x) * B_array_nT_[block];
+  const Vec3 c = p.euler.R * B_array_nT_[block];
   Eigen::Map<Vec3> residual(r);
-  residual = weight_ * (C * c - scale_nT_ * Vec3(x[3], x[4], x[5]));
-  const Mat3 G = rotation_fit::euler_left_jacobian(Vec3(x[0], x[1], x[2]));
+  residual = weight_ * (C * c - scale_nT_ * p.x_n);
+  if (J_row_major == nullptr) return true;
   Eigen::Map<Eigen::Matrix<double, 3, 6, Eigen::RowMajor>> J(J_row_major);
-  for (int k = 0; k < 3; ++k) J.col(k) = weight_ * C * G.col(k).cross(c);
+  for (int k = 0; k < 3; ++k) J.col(k) = weight_ * C * p.euler.G.col(k).cross(c);
   J.rightCols<3>() = -weight_ * scale_nT_ * Mat3::Identity();
   return true;
 }

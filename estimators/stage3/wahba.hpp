@@ -55,8 +55,14 @@ class FreeField {
     return true;
   }
 
+  /// R, G (rotation_fit.hpp) and the field's parameters x_n at x.
+  struct Point {
+    rotation_fit::EulerPoint euler;
+    Vec3 x_n;
+  };
+  Point point(const double* x) const { return {rotation_fit::euler_point(x), Vec3(x[3], x[4], x[5])}; }
   /// dr/de_k = w C_i (G_k x R B_i), dr/dx_n = -w S I, w = sqrt(2/m) / S.
-  bool jacobian(int block, const double* x, double* r, double* J_row_major) const;
+  bool jacobian(const Point& p, int block, double* r, double* J_row_major) const;
 
  private:
   std::vector<Mat3> C_nav_ins_;
@@ -66,7 +72,7 @@ class FreeField {
 };
 
 struct Options {
-  SolverOptions solver;                   ///< default: Ceres LM with automatic derivatives
+  SolverOptions solver;                   ///< default: LM by ceres::TinySolver ("ceres" for ceres::Solver)
   bool start_from_dot_product = false;    ///< default false: start at R = I; true: at the dot-product answer
   double max_condition_number = 1e3;      ///< default 1e3: Jacobian condition above which the answer is IllConditioned
   double max_relative_residual = 0.1;     ///< default 0.1: RMS residual over RMS |B| above which the answer is a local minimum, not a fit

@@ -164,10 +164,10 @@ inline double same_minimum_cost_tolerance(std::size_t residuals, std::size_t par
 /// round-off ~ eps |f| / h; h = eps^(1/3) (scaled) balances them at ~ eps^(2/3) relative.
 template <class Model>
 void expect_jacobians_agree(const Model& model, const Eigen::VectorXd& x) {
-  SolverOptions analytic_options;
-  analytic_options.backend = Backend::CeresAnalytic;
-  const Linearization analytic = linearize(model, x, analytic_options);
-  const Linearization automatic = linearize(model, x);
+  SolverOptions automatic_options;
+  automatic_options.backend = Backend::CeresAutoDiff;
+  const Linearization analytic = linearize(model, x);
+  const Linearization automatic = linearize(model, x, automatic_options);
   ASSERT_TRUE(analytic.finite);
   ASSERT_TRUE(automatic.finite);
   const double J_scale = automatic.jacobian.cwiseAbs().maxCoeff();

@@ -52,7 +52,7 @@ TEST(Ml, EveryBackendReachesTheSameMinimum) {
   const Eigen::VectorXd x_ref = stage1::to_vector(reference.params);
   const Eigen::VectorXd sigma = reference.summary.covariance->diagonal().cwiseSqrt();
   for (Backend backend :
-       {Backend::CeresAnalytic, Backend::NloptLbfgs, Backend::NloptSubplex, Backend::NloptNelderMead}) {
+       {Backend::CeresAutoDiff, Backend::CeresAnalytic, Backend::NloptLbfgs, Backend::NloptSubplex, Backend::NloptNelderMead}) {
     ml::Options o;
     o.solver.backend = backend;
     const IntrinsicResult r = ml::estimate(data, o);

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "estimators/stage2/kabsch.hpp"
 #include "estimators/stage2/paper_lm.hpp"
 #include "synthetic.hpp"
@@ -49,7 +52,14 @@ TEST(Stage2PaperLm, AllBackendsReachTheKabschMinimum) {
   const RotationResult global = kabsch::estimate(data);
   ASSERT_TRUE(global.summary.usable());
   const double cost_tolerance = synthetic::same_minimum_cost_tolerance(3 * data.B_sensor_nT.size(), 3);
-  for (Backend backend : {Backend::CeresAutoDiff, Backend::CeresAnalytic, Backend::NloptSubplex,
+  // No back-end beats the closed form by more than the cost's rounding: each residual is a
+  // difference of field-sized readings (|B| ~ 5e4 nT) that leaves ~1 nT, so it carries a relative
+  // error of about eps |B| / rms(residual), and the cost twice that (a derivative-free method
+  // finds the points where rounding lowers the cost). A factor 10 covers the sum's own rounding.
+  double largest_nT = 0.0;
+  for (const Vec3& b : data.B_reference_nT) largest_nT = std::max(largest_nT, b.norm());
+  const double cost_rounding = 10 * 2 * kEpsilon * largest_nT / std::sqrt(global.summary.final_cost);
+  for (Backend backend : {Backend::CeresTiny, Backend::CeresAutoDiff, Backend::CeresAnalytic, Backend::NloptSubplex,
                           Backend::NloptNelderMead, Backend::NloptLbfgs}) {
     paper_lm::Options options;
     options.solver.backend = backend;
@@ -59,7 +69,7 @@ TEST(Stage2PaperLm, AllBackendsReachTheKabschMinimum) {
         << to_string(backend);
     EXPECT_NEAR(r.summary.final_cost, global.summary.final_cost, cost_tolerance * global.summary.final_cost)
         << to_string(backend);
-    EXPECT_GE(r.summary.final_cost, global.summary.final_cost * (1.0 - 1e3 * kEpsilon)) << to_string(backend);
+    EXPECT_GE(r.summary.final_cost, global.summary.final_cost * (1.0 - cost_rounding)) << to_string(backend);
   }
 }
 

@@ -140,7 +140,8 @@ TEST(Stage3PlaneNormal, AllBackendsReachTheSameMinimum) {
   const RotationResult reference = plane_normal::estimate(data);
   ASSERT_TRUE(reference.summary.usable()) << reference.summary.reason;
   const double cost_tolerance = synthetic::same_minimum_cost_tolerance(data.B_array_nT.size(), 3);
-  for (Backend backend : {Backend::CeresAnalytic, Backend::NloptSubplex, Backend::NloptNelderMead, Backend::NloptLbfgs}) {
+  for (Backend backend : {Backend::CeresAutoDiff, Backend::CeresAnalytic, Backend::NloptSubplex, Backend::NloptNelderMead,
+                          Backend::NloptLbfgs}) {
     plane_normal::Options options;
     options.solver.backend = backend;
     const RotationResult r = plane_normal::estimate(data, options);

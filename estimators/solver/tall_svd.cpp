@@ -1,0 +1,91 @@
+#include "estimators/solver/tall_svd.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
+#include <Eigen/SVD>
+
+namespace mgtcal {
+
+namespace {
+
+template <int N>
+void square_svd(const Eigen::MatrixXd& R, bool with_V, const Eigen::VectorXd* Qt_rhs, TallSvd* out) {
+  using Square = Eigen::Matrix<double, N, N>;
+  const bool with_U = Qt_rhs != nullptr;
+  const unsigned options = (with_V ? unsigned{Eigen::ComputeFullV} : 0u) | (with_U ? unsigned{Eigen::ComputeFullU} : 0u);
+  const Eigen::JacobiSVD<Square> svd(Square(R), options);
+  out->singular_values = svd.singularValues();
+  if (with_V) out->V = svd.matrixV();
+  if (with_U) out->Ut_rhs = svd.matrixU().transpose() * *Qt_rhs;
+}
+
+template <int N>
+bool gram_svd(const Eigen::MatrixXd& M, int directions, bool with_V, TallSvd* out) {
+  using Square = Eigen::Matrix<double, N, N>;
+  Square G(M.cols(), M.cols());
+  G.noalias() = M.transpose() * M;
+  const Eigen::SelfAdjointEigenSolver<Square> eigen(G, with_V ? Eigen::ComputeEigenvectors : Eigen::EigenvaluesOnly);
+  if (eigen.info() != Eigen::Success) return false;
+  // Ascending eigenvalues: reversed, they are the squared singular values in descending order.
+  const Eigen::VectorXd lambda = eigen.eigenvalues().reverse();
+  if (!(lambda(0) > 0.0) || !(lambda(directions - 1) >= kMinGramRatio * kMinGramRatio * lambda(0))) return false;
+  out->singular_values = lambda.cwiseMax(0.0).cwiseSqrt();
+  if (with_V) out->V = eigen.eigenvectors().rowwise().reverse();
+  return true;
+}
+
+/// Fewer rows than columns: JacobiSVD itself, min(m, n) singular values.
+TallSvd wide_svd(const Eigen::MatrixXd& M, bool with_V, const Eigen::VectorXd* rhs) {
+  const unsigned options = (with_V ? unsigned{Eigen::ComputeFullV} : 0u) | (rhs != nullptr ? unsigned{Eigen::ComputeThinU} : 0u);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, options);
+  TallSvd out;
+  out.singular_values = svd.singularValues();
+  if (with_V) out.V = svd.matrixV();
+  if (rhs != nullptr) out.Ut_rhs = svd.matrixU().transpose() * *rhs;
+  return out;
+}
+
+}  // namespace
+
+TallSvd tall_svd(const Eigen::MatrixXd& M, bool with_V, const Eigen::VectorXd* rhs) {
+  const Eigen::Index n = M.cols();
+  if (M.rows() < n) return wide_svd(M, with_V, rhs);
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(M);
+  const Eigen::MatrixXd R = qr.matrixQR().topRows(n).triangularView<Eigen::Upper>();
+  Eigen::VectorXd Qt_rhs;
+  if (rhs != nullptr) Qt_rhs = (qr.householderQ().transpose() * *rhs).head(n);
+  const Eigen::VectorXd* b = rhs != nullptr ? &Qt_rhs : nullptr;
+  TallSvd out;
+  switch (n) {
+    case 3: square_svd<3>(R, with_V, b, &out); break;
+    case 4: square_svd<4>(R, with_V, b, &out); break;
+    case 6: square_svd<6>(R, with_V, b, &out); break;
+    case 7: square_svd<7>(R, with_V, b, &out); break;
+    case 9: square_svd<9>(R, with_V, b, &out); break;
+    case 10: square_svd<10>(R, with_V, b, &out); break;
+    case 12: square_svd<12>(R, with_V, b, &out); break;
+    default: square_svd<Eigen::Dynamic>(R, with_V, b, &out);
+  }
+  // R's columns are M's permuted: V of M = P V_R.
+  if (with_V) out.V = qr.colsPermutation() * out.V;
+  return out;
+}
+
+TallSvd leading_svd(const Eigen::MatrixXd& M, int directions, bool with_V) {
+  TallSvd out;
+  const bool usable = [&] {
+    if (M.rows() < M.cols() || directions < 1 || directions > M.cols() || !M.allFinite()) return false;
+    switch (M.cols()) {
+      case 3: return gram_svd<3>(M, directions, with_V, &out);
+      case 4: return gram_svd<4>(M, directions, with_V, &out);
+      case 6: return gram_svd<6>(M, directions, with_V, &out);
+      case 9: return gram_svd<9>(M, directions, with_V, &out);
+      case 10: return gram_svd<10>(M, directions, with_V, &out);
+      case 12: return gram_svd<12>(M, directions, with_V, &out);
+      default: return gram_svd<Eigen::Dynamic>(M, directions, with_V, &out);
+    }
+  }();
+  return usable ? out : tall_svd(M, with_V);
+}
+
+}  // namespace mgtcal
