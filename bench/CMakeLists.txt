@@ -10,6 +10,7 @@ target_link_libraries(mgtcal_bench PRIVATE mgtcal_bench_problems mgtcal_app_lib 
                                            benchmark::benchmark mgtcal_warnings)
 target_compile_definitions(mgtcal_bench PRIVATE
   MGTCAL_SCENARIO_DIR="${MGTCAL_SOURCE_ROOT}/scenarios"
+  MGTCAL_BENCH_WORKLOAD_DIR="${CMAKE_CURRENT_SOURCE_DIR}/workloads"
   MGTCAL_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
   MGTCAL_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
 

@@ -43,7 +43,7 @@ void register_estimator_benchmarks() {
   for (const Candidate& candidate : all_candidates()) {
     auto* family = benchmark::RegisterBenchmark(candidate.benchmark_name().c_str(), time_solve, candidate);
     family->ArgName("poses")->Unit(benchmark::kMicrosecond)->Complexity(benchmark::oN);
-    for (std::size_t poses : pose_counts(candidate.stage)) family->Arg(static_cast<std::int64_t>(poses));
+    for (std::size_t poses : pose_counts(candidate)) family->Arg(static_cast<std::int64_t>(poses));
   }
 }
 

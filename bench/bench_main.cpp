@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("mgtcal_sweeps", per_stage(mgtcal::bench::sweep_count));
   mgtcal::bench::register_estimator_benchmarks();
   mgtcal::bench::register_pipeline_benchmarks();
+  mgtcal::bench::register_trial_benchmarks();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

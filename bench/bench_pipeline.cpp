@@ -1,7 +1,8 @@
 // The whole calibration of one paper-sized trial (all three stages, as run_pipeline runs them for
 // the runner), and the Monte-Carlo runner itself: trials per second of the paper scenario, every
 // estimator and both pipelines scored, at 1 and 2 threads (real time; the process CPU time beside
-// it shows how much of the second core the run used).
+// it shows how much of the second core the run used), with the machine's 1-minute load average at
+// the end of each measurement beside it (it counts the run's own threads).
 //
 // The pipeline also runs on 2 threads at once, each calibrating its own copy of the trial: no
 // shared work, so its throughput at 2 threads over 1 is what the machine itself allows (cores that
@@ -9,6 +10,7 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <string>
@@ -78,6 +80,8 @@ void time_runner(benchmark::State& state) {
   }
   fs::remove_all(out_root);
   state.SetItemsProcessed(state.iterations() * kRunnerTrials);
+  double load1 = 0.0;
+  if (::getloadavg(&load1, 1) == 1) state.counters["load1"] = load1;
 }
 
 }  // namespace

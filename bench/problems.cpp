@@ -1,5 +1,6 @@
 #include "bench/problems.hpp"
 
+#include <algorithm>
 #include <map>
 #include <stdexcept>
 #include <variant>
@@ -39,6 +40,9 @@ sim::ExperimentPlan paper_plan(Stage stage) {
   }
   return sim::paper_intrinsic_plan();
 }
+
+/// Poses of a derivative-free solver's largest scaling problem: beyond it a solve takes seconds.
+constexpr std::size_t kDerivativeFreeMaxPoses = 1080;
 
 using Solve = std::function<SolveSummary(const StageInputs&)>;
 
@@ -144,13 +148,15 @@ sim::ExperimentPlan plan_with_poses(Stage stage, std::size_t poses) {
   return plan;
 }
 
-std::vector<std::size_t> pose_counts(Stage stage) {
-  switch (stage) {
-    case Stage::Intrinsic: return {12, 24, 36, 72, 144, 360, 720, 1080};
-    case Stage::InterSensor:
-    case Stage::Ins: return {6, 12, 24, 72, 144, 360, 720, 1080};
+std::vector<std::size_t> pose_counts(const Candidate& candidate) {
+  std::vector<std::size_t> counts = candidate.stage == Stage::Intrinsic
+                                        ? std::vector<std::size_t>{12, 24, 36, 72, 144, 360, 720, 1080, 1800, 3600}
+                                        : std::vector<std::size_t>{6, 12, 24, 36, 72, 144, 360, 720, 1080, 1800, 3600};
+  const bool derivative_free = candidate.solver == "nlopt_sbplx" || candidate.solver == "nlopt_neldermead";
+  if (derivative_free) {
+    counts.erase(std::upper_bound(counts.begin(), counts.end(), kDerivativeFreeMaxPoses), counts.end());
   }
-  return {};
+  return counts;
 }
 
 std::size_t paper_poses(Stage stage) { return paper_plan(stage).pose_count(); }

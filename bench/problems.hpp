@@ -10,8 +10,8 @@
 //
 // The pose count of a stage is changed by the paper's plan with another table step (the same
 // axes, mounting tilt and table errors), so that the paper-sized problem is one point of each
-// scaling curve: stage 1 on 3 axes (12 to 1080 poses, the paper's 36), stage 2 on 3 axes
-// (6 to 1080, the paper's 72), stage 3 on the paper's 2 sweeps (6 to 1080, the paper's 72).
+// scaling curve: stage 1 on 3 axes (12 to 3600 poses, the paper's 36), stage 2 on 3 axes
+// (6 to 3600, the paper's 72), stage 3 on the paper's 2 sweeps (6 to 3600, the paper's 72).
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -56,8 +56,6 @@ StageInputs scaled_inputs(Stage stage, std::size_t poses);
 /// The paper's plan of a stage's experiment with the table step that gives `poses` poses.
 /// Throws std::invalid_argument if `poses` is not a whole number of poses per sweep.
 sim::ExperimentPlan plan_with_poses(Stage stage, std::size_t poses);
-/// The pose counts of the scaling benchmarks, ascending; the paper's count is one of them.
-std::vector<std::size_t> pose_counts(Stage stage);
 /// Poses of the paper's plan: 36, 72, 72.
 std::size_t paper_poses(Stage stage);
 /// Single-axis sweeps of the paper's plan, kept at every pose count: 3, 3, 2.
@@ -74,6 +72,11 @@ struct Candidate {
   /// BM_<Stage>_<estimator>[_<solver>].
   std::string benchmark_name() const;
 };
+
+/// The pose counts of `candidate`'s scaling benchmarks, ascending, 36 and the paper's count among
+/// them: up to 3600, or up to 1080 for a derivative-free solver (which would take seconds a solve
+/// beyond).
+std::vector<std::size_t> pose_counts(const Candidate& candidate);
 
 /// The backend names, the paper's (Ceres LM with automatic derivatives) first.
 const std::vector<std::string>& solver_names();

@@ -10,5 +10,8 @@ void register_estimator_benchmarks();
 /// BM_Pipeline_<choice> (one paper-sized trial through the three stages) and
 /// BM_Runner_paper/threads:T (trials per second of the paper scenario through the runner).
 void register_pipeline_benchmarks();
+/// BM_Trial_<workload>/part:<part> (one Monte-Carlo trial of the reference workload and of the
+/// paper scenario, whole and by part).
+void register_trial_benchmarks();
 
 }  // namespace mgtcal::bench

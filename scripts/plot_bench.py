@@ -3,13 +3,16 @@
 
 Usage: scripts/plot_bench.py RESULTS_DIR   (default results/bench)
 
-Reads RESULTS_DIR/benchmarks.json (Google Benchmark), accuracy.json (mgtcal_solver_accuracy) and
-machine.json, and writes RESULTS_DIR/README.md and RESULTS_DIR/time_vs_poses.png.
+Reads RESULTS_DIR/benchmarks.json (Google Benchmark), accuracy.json (mgtcal_solver_accuracy),
+machine.json and, where scripts/measure_rss.py has written it, rss.json, and writes
+RESULTS_DIR/README.md and RESULTS_DIR/time_vs_poses.png.
 
 Times per solve are CPU times of the solving thread (less disturbed than wall time when others
 share the machine); the runner's rates are wall-clock. With repetitions the median is used.
 The per-pose slope is the least-squares line t = a + b N over the pose counts, beside Google
-Benchmark's own fit t = c N.
+Benchmark's own fit t = c N. Linear growth (the issue's criterion for each stage's default
+estimator) is a constant cost per pose: the slope b fitted on 36 to 360 poses and on 360 to 3600
+agree within 20 %.
 """
 import json
 import math
@@ -24,8 +27,23 @@ from matplotlib.ticker import ScalarFormatter  # noqa: E402
 
 SOLVERS = ["ceres", "ceres_analytic", "nlopt_sbplx", "nlopt_neldermead", "nlopt_lbfgs"]
 PAPER_SOLVER = "ceres"
-# The paper's method of each stage, the reference of the "vs paper" speed-up.
+# The paper's method of each stage, the reference of the "vs paper" speed-up; also each stage's
+# default estimator (with its default solver), whose growth is checked for linearity.
 PAPER_METHOD = {"Stage1": ("paper_ls", ""), "Stage2": ("paper_lm", "ceres"), "Stage3": ("plane_normal", "ceres")}
+# Linearity: slopes on LINEAR_RANGES[0] and [1] (poses) within LINEAR_TOLERANCE of each other.
+LINEAR_RANGES = ((36, 360), (360, 3600))
+LINEAR_TOLERANCE = 0.2
+# The issue's targets: speed-up on 2 threads, growth of the peak RSS from 1,000 to 10,000 trials.
+TARGET_SPEEDUP = 1.8
+RSS_TOLERANCE = 0.1
+# BM_Trial_<workload>/part:<part>: the workloads and the parts timed on their own (bench/bench_trial.cpp).
+TRIAL_WORKLOADS = {"reference": "bench/workloads/reference.yaml", "paper": "scenarios/paper.yaml"}
+TRIAL_PARTS = [("simulate", "draw_errors + simulate"),
+               ("intrinsic", "every stage-1 estimator on every sensor"),
+               ("inter_sensor", "every stage-2 estimator on every sensor but the reference"),
+               ("ins", "every stage-3 estimator"),
+               ("pipelines", "every pipeline through run_pipeline"),
+               ("bounds", "the Cramer-Rao bounds (app/crlb.hpp)")]
 STAGE_TITLES = {"Stage1": "Stage 1: intrinsic", "Stage2": "Stage 2: inter-sensor", "Stage3": "Stage 3: INS alignment"}
 SHARED = {"Stage1": "ml", "Stage2": "paper_lm", "Stage3": "plane_normal"}
 US = {"ns": 1e-3, "us": 1.0, "ms": 1e3, "s": 1e6}
@@ -41,6 +59,11 @@ def split_name(family):
     return stage, rest, ""
 
 
+def family_name(stage, estimator, solver):
+    """("Stage2", "paper_lm", "ceres") -> BM_Stage2_paper_lm_ceres; a closed form has no solver."""
+    return "BM_%s_%s" % (stage, "_".join(x for x in (estimator, solver) if x))
+
+
 def label(estimator, solver):
     return estimator + (" / " + solver if solver else " (closed form)")
 
@@ -53,14 +76,17 @@ class Results:
             self.accuracy = json.load(f)
         with open(os.path.join(folder, "machine.json")) as f:
             self.machine = json.load(f)
+        self.rss = None  # scripts/measure_rss.py's peak RSS, where measured
+        if os.path.exists(os.path.join(folder, "rss.json")):
+            with open(os.path.join(folder, "rss.json")) as f:
+                self.rss = json.load(f)
         context = self.bench["context"]
         self.paper_poses = json.loads(context["mgtcal_paper_poses"])  # stage -> poses of the paper's plan
         self.sweeps = json.loads(context["mgtcal_sweeps"])            # stage -> sweeps of its plans
         runs = self.bench["benchmarks"]
-        aggregated = any(r.get("aggregate_name") == "median" for r in runs)
         self.runs = {}      # run name -> its median over repetitions, or its single run
         self.cv = {}        # run name -> coefficient of variation over repetitions (CPU and real time)
-        self.rates = {}     # run name -> items per second of each repetition
+        self.repetitions = {}  # run name -> each repetition's run
         self.big_o = {}     # family -> Google Benchmark's fitted c of t = c N (CPU, us per pose)
         for r in runs:
             kind = r.get("aggregate_name")
@@ -68,10 +94,13 @@ class Results:
                 self.big_o[r["run_name"]] = r["cpu_coefficient"] * US[r["time_unit"]]
             elif kind == "cv":
                 self.cv[r["run_name"]] = r
-            if r["run_type"] == "iteration" and "items_per_second" in r:
-                self.rates.setdefault(r["run_name"], []).append(r["items_per_second"])
-            elif (kind == "median") if aggregated else (r["run_type"] == "iteration"):
+            if r["run_type"] == "iteration":
+                self.repetitions.setdefault(r["run_name"], []).append(r)
+            elif kind == "median":
                 self.runs[r["run_name"]] = r
+        # A benchmark run once (BM_Runner_paper always repeats) has no median: its run stands for it.
+        for name, repetitions in self.repetitions.items():
+            self.runs.setdefault(name, repetitions[0])
         self.scaling = {}   # family -> sorted [(poses, cpu us, run)]
         for name, r in self.runs.items():
             if "/poses:" in name:
@@ -144,7 +173,7 @@ def time_table(results):
              "|---|---|---:|---:|---:|---:|---|---:|"]
     for stage, entries in sorted(families_by_stage(results).items()):
         poses = results.paper_poses[stage]
-        paper_family = "BM_%s_%s" % (stage, "_".join(x for x in PAPER_METHOD[stage] if x))
+        paper_family = family_name(stage, *PAPER_METHOD[stage])
         paper = results.at(paper_family, poses)
         for estimator, solver, family in entries:
             point = results.at(family, poses)
@@ -208,21 +237,164 @@ def whole_table(results):
     return lines
 
 
+def repeated(results, run, key):
+    """The values of `key` in each repetition of `run`."""
+    return [r[key] for r in results.repetitions.get(run["run_name"], []) if key in r]
+
+
+def value_range(values):
+    return "%s to %s" % (fmt(min(values)), fmt(max(values))) if values else "-"
+
+
 def runner_table(results):
     rates = {}
     lines = ["| Threads | Trials per second (wall) | Wall time per call (ms) | CPU time / wall time |"
-             " Spread over repetitions (cv of wall time) |",
-             "|---:|---:|---:|---:|---:|"]
+             " Spread over repetitions (cv of wall time) | 1-min load average at the end of each measurement |",
+             "|---:|---:|---:|---:|---:|---:|"]
     for threads in (1, 2):
         run = run_at_threads(results, "BM_Runner_paper", threads)
         if run is None:
             continue
         rates[threads] = run["items_per_second"]
         cv = results.cv.get(run["run_name"])
-        lines.append("| %d | %s | %s | %s | %s |" % (
+        lines.append("| %d | %s | %s | %s | %s | %s |" % (
             threads, fmt(rates[threads]), fmt(real_ms(run)), fmt(run["cpu_time"] / run["real_time"]),
-            fmt(100 * cv["real_time"], 2) + " %" if cv else "-"))
+            fmt(100 * cv["real_time"], 2) + " %" if cv else "-", value_range(repeated(results, run, "load1"))))
     return lines, rates, efficiency(rates)
+
+
+def runner_section(results):
+    lines, rates, runner_efficiency = runner_table(results)
+    one, two = (run_at_threads(results, "BM_Runner_paper", t) for t in (1, 2))
+    if one is None:
+        return []
+    out = ["## Runner: the paper scenario (scenarios/paper.yaml, every estimator and both pipelines scored)", ""]
+    out += lines + ["", "Median of %d measurements per thread count, each of at least 3 s of runner calls "
+                        "(24 trials per call)." % one["repetitions"], ""]
+    if runner_efficiency is None:
+        return out
+    one_rates, two_rates = repeated(results, one, "items_per_second"), repeated(results, two, "items_per_second")
+    speedup = rates[2] / rates[1]
+    out += ["Parallel efficiency (rate at 2 threads / rate at 1) / 2 = **%s**, speed-up **%sx** (the issue asks "
+            "for a speed-up of at least %sx: %s); from the slowest and fastest measurements of each, the "
+            "efficiency lies between %s and %s. The machine's 1-minute load average at the end of the "
+            "measurements was %s at 2 threads and %s at 1 (it counts the runner's own threads: on %d cores, "
+            "above %d during the 2-thread measurements means others were competing for them; the load over "
+            "the whole benchmark run is under Machine)." % (
+                fmt(runner_efficiency), fmt(speedup), fmt(TARGET_SPEEDUP),
+                "met" if speedup >= TARGET_SPEEDUP else "**not met**",
+                fmt(min(two_rates) / max(one_rates) / 2), fmt(max(two_rates) / min(one_rates) / 2),
+                value_range(repeated(results, two, "load1")), value_range(repeated(results, one, "load1")),
+                results.machine["nproc"], results.machine["nproc"]), ""]
+    return out
+
+
+def slopes(points):
+    """b of t = a + b N fitted on each of LINEAR_RANGES, or None where a range has fewer than 2 points."""
+    fits = []
+    for low, high in LINEAR_RANGES:
+        inside = [p for p in points if low <= p[0] <= high]
+        fits.append(line_fit(inside)[1] if len(inside) >= 2 else None)
+    return fits
+
+
+def linearity_section(results):
+    """The issue's linearity check of each stage's default estimator."""
+    (low_from, low_to), (high_from, high_to) = LINEAR_RANGES
+    lines = ["| Stage | Default estimator | b, %d-%d poses (us per pose) | b, %d-%d poses (us per pose) | Ratio |"
+             " Within %d %% of linear | Exponent p, t ~ N^p, %d-%d |"
+             " Solver iterations, %d-%d |" % (low_from, low_to, high_from, high_to, 100 * LINEAR_TOLERANCE,
+                                             low_from, high_to, low_from, high_to),
+             "|---|---|---:|---:|---:|---|---:|---:|"]
+    for stage, (estimator, solver) in sorted(PAPER_METHOD.items()):
+        points = [p for p in results.scaling.get(family_name(stage, estimator, solver), [])
+                  if low_from <= p[0] <= high_to]
+        b_low, b_high = slopes(points)
+        if b_low is None or b_high is None:
+            continue
+        ratio = b_high / b_low
+        lines.append("| %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            stage, label(estimator, solver), fmt(b_low), fmt(b_high), fmt(ratio),
+            "yes" if abs(ratio - 1) <= LINEAR_TOLERANCE else "**no**", fmt(growth_exponent(points, low_from), 2),
+            value_range([p[2].get("solver_iterations", 0) for p in points])))
+    if len(lines) == 2:
+        return []
+    return ["### Linear growth of each stage's default estimator", "",
+            "Linear growth means a constant cost per pose: t = a + b N with the same b at every size (a is the "
+            "fixed cost of a solve). b is fitted by least squares on %d to %d poses and on %d to %d; a stage "
+            "passes when their ratio is within %d %% of 1. Each pose count is its own simulated problem, so an "
+            "iterative solver's iteration count (last column) can differ between counts and bend the line. The "
+            "log-log exponent p over %d to %d poses is beside it: below 1 where the fixed cost a weighs at the "
+            "small counts, above 1 only for growth faster than linear." % (
+                low_from, low_to, high_from, high_to, 100 * LINEAR_TOLERANCE, low_from, high_to), ""] + lines + [""]
+
+
+def trial_times(results):
+    """workload -> part -> (CPU us per trial, its sd over repetitions or None) of
+    BM_Trial_<workload>/part:<part>, and the rest: total - the other parts, sd from theirs."""
+    out = {}
+    for name, run in results.runs.items():
+        if name.startswith("BM_Trial_") and "/part:" in name:
+            workload, part = name[len("BM_Trial_"):].split("/part:")
+            t, cv = run["per_trial"] * 1e6, results.cv.get(name)
+            out.setdefault(workload, {})[part] = (t, t * cv["per_trial"] if cv else None)
+    for parts in out.values():
+        timed = [parts[p] for p, _ in TRIAL_PARTS if p in parts]
+        if "total" in parts:
+            sds = [sd for _, sd in timed + [parts["total"]]]
+            parts["rest"] = (parts["total"][0] - sum(t for t, _ in timed),
+                             math.sqrt(sum(sd ** 2 for sd in sds)) if None not in sds else None)
+    return out
+
+
+def trial_section(results):
+    """The per-trial benchmark: time per trial of each part and its share of the total."""
+    times = trial_times(results)
+    workloads = [w for w in TRIAL_WORKLOADS if "total" in times.get(w, {})]
+    if not workloads:
+        return []
+    rest = "scoring, the rest: total - the parts above (per-sample truth, stage inputs, metrics, result sheet)"
+    rows = TRIAL_PARTS + [("rest", rest), ("total", "`TrialScorer::score`, the runner's per-trial call")]
+    lines = ["| Part | What | " + " | ".join("%s: us per trial | share" % w for w in workloads) + " |",
+             "|---|---|" + "---:|---:|" * len(workloads)]
+    for part, what in rows:
+        cells = []
+        for w in workloads:
+            t, sd = times[w].get(part, (None, None))
+            cells += [fmt(t) + ("" if sd is None else " ± " + fmt(sd, 2)),
+                      "-" if t is None else fmt(100 * t / times[w]["total"][0], 2) + " %"]
+        lines.append("| %s | %s | %s |" % (part, what, " | ".join(cells)))
+    return ["## Per trial, by part", "",
+            "One Monte-Carlo trial of each workload (%s), whole and by part: `BM_Trial_<workload>/part:<part>`, "
+            "CPU time per trial over the same 16 seeded trials for every part (the runner's first 16), ± the "
+            "standard deviation over repetitions where there are several. Each part runs as `app/scoring.cpp` "
+            "runs it, the stage inputs made beforehand with the true calibration of the earlier stages (the "
+            "stage-2 estimators extract their own input from the experiment). The rest cannot be timed on its "
+            "own from outside `app/scoring.cpp`: it is the total minus the other parts, and carries their "
+            "noise (its ± combines theirs)." % "; ".join("%s: `%s`" % (w, TRIAL_WORKLOADS[w]) for w in workloads),
+            ""] + lines + [""]
+
+
+def rss_section(results):
+    """Peak RSS of a small and a large run (scripts/measure_rss.py), if measured."""
+    rss = results.rss
+    if rss is None:
+        return []
+    small, large = rss["runs"]
+    lines = ["| Trials | Peak RSS (MiB) | Wall time (s) | CPU time (s) |", "|---:|---:|---:|---:|"]
+    for run in (small, large):
+        lines.append("| %d | %s | %s | %s |" % (run["trials"], fmt(run["peak_rss_kB"] / 1024), fmt(run["wall_s"]),
+                                               fmt(run["cpu_s"])))
+    ratio = rss["peak_rss_ratio"]
+    return ["## Peak memory against the trial count", "",
+            "`scripts/measure_rss.py`: `mgtcal run %s --trials N` under `/usr/bin/time -v`, %s; commit %s; "
+            "load average (1, 5, 15 min) before %s, after %s." % (
+                rss["scenario"], "every core (%d)" % rss["nproc"] if rss["threads"] == 0 else
+                "%d threads" % rss["threads"], rss["commit"][:12], " ".join(rss["loadavg_before"].split()[:3]),
+                " ".join(rss["loadavg_after"].split()[:3])), ""] + lines + [
+        "", "Peak RSS of %d trials / %d trials = **%s** (the issue asks for at most %s: %s)." % (
+            large["trials"], small["trials"], fmt(ratio), fmt(1 + RSS_TOLERANCE),
+            "met" if ratio <= 1 + RSS_TOLERANCE else "**not met**"), ""]
 
 
 def accuracy_table(results):
@@ -312,13 +484,12 @@ def machine_lines(results):
 
 
 def readme(results, path):
-    runner_lines, rates, runner_efficiency = runner_table(results)
     m = results.machine
     busy = m["load1_during"]["mean"] > m["nproc"] or m["compilers_running_before"] > 0
     out = ["# Benchmarks", "",
            "Written by `scripts/run_bench.sh` (which builds, runs `mgtcal_bench` and `mgtcal_solver_accuracy`, and "
            "calls `scripts/plot_bench.py`). Raw numbers: `benchmarks.json` (Google Benchmark), `accuracy.json`, "
-           "`machine.json`.", "", "## Machine", ""] + machine_lines(results) + [""]
+           "`machine.json`, `rss.json` (`scripts/measure_rss.py`).", "", "## Machine", ""] + machine_lines(results) + [""]
     if busy:
         out += ["**The machine was shared while these numbers were taken**: the load average exceeded the core "
                 "count or other compilations were running. CPU times per solve are less affected than wall "
@@ -347,22 +518,13 @@ def readme(results, path):
             "counts at which the timed solve returned no usable answer: its time there is not a successful "
             "solve's. `time_vs_poses.png` plots the same "
             "data." % "; ".join(ranges), "", "![time against poses](time_vs_poses.png)", ""]
-    out += slope_table(results) + [""]
+    out += slope_table(results) + [""] + linearity_section(results)
     out += ["## Simulator and whole calibration, per trial", "",
             "Wall time at 1 thread. The pipelines also run on 2 threads at once, each calibrating its own "
             "copy of the trial: nothing is shared, so their efficiency on 2 threads is what this machine "
             "itself allows, the yardstick for the runner's below.", ""] + whole_table(results) + [""]
-    out += ["## Runner: the paper scenario (scenarios/paper.yaml, every estimator and both pipelines scored)", ""]
-    runner = run_at_threads(results, "BM_Runner_paper", 1)
-    out += runner_lines + ["", "Median of %d measurements per thread count, each of at least 3 s of runner calls "
-                               "(24 trials per call)." % runner["repetitions"] if runner else "", ""]
-    if runner_efficiency is not None:
-        one = results.rates[run_at_threads(results, "BM_Runner_paper", 1)["run_name"]]
-        two = results.rates[run_at_threads(results, "BM_Runner_paper", 2)["run_name"]]
-        out += ["Parallel efficiency (rate at 2 threads / rate at 1) / 2 = **%s** (speed-up %sx); from the "
-                "slowest and fastest measurements of each, it lies between %s and %s." % (
-                    fmt(runner_efficiency), fmt(rates[2] / rates[1]), fmt(min(two) / max(one) / 2),
-                    fmt(max(two) / min(one) / 2)), ""]
+    out += trial_section(results)
+    out += runner_section(results) + rss_section(results)
     out += ["## Accuracy beside speed", "",
             "%d seeded paper-sized problems per objective (trials 0 to %d), every solver from the estimator's "
             "own start. Excess cost = final cost / lowest final cost of any solver on that problem - 1. Off "

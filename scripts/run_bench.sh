@@ -4,16 +4,18 @@
 #   accuracy.json       every solver on the shared objectives, N seeded problems (mgtcal_solver_accuracy)
 #   machine.json        cores, CPU, compiler, build type, commit, date, and the load average
 #                       before, during (sampled every 5 s) and after the measurements
+#   rss.json            with --rss: peak memory of 1,000 and 10,000 paper trials (scripts/measure_rss.py)
 #   README.md, time_vs_poses.png   tables and the scaling plot (scripts/plot_bench.py)
 # The machine is measured as it is: if others are using it, the load average says so.
 #
 # Usage: scripts/run_bench.sh [--build-dir DIR] [--min-time SECONDS] [--repetitions N]
-#                             [--problems N] [--filter REGEX]
+#                             [--problems N] [--filter REGEX] [--rss]
 #   --build-dir    default build (relative to the repository), as scripts/build.sh
 #   --min-time     Google Benchmark's --benchmark_min_time per benchmark; default 0.05
 #   --repetitions  runs of each benchmark, the tables use the median; default 3
 #   --problems     seeded problems per objective for the accuracy table; default 50
 #   --filter       Google Benchmark's --benchmark_filter; default all
+#   --rss          also measure peak memory against the trial count (3 to 4 minutes more)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=$root/build
@@ -21,6 +23,7 @@ min_time=0.05
 repetitions=3
 problems=50
 filter=.
+rss=false
 while [[ $# -gt 0 ]]; do
   case $1 in
     --build-dir) build=$(realpath -m "$2"); shift 2 ;;
@@ -28,6 +31,7 @@ while [[ $# -gt 0 ]]; do
     --repetitions) repetitions=$2; shift 2 ;;
     --problems) problems=$2; shift 2 ;;
     --filter) filter=$2; shift 2 ;;
+    --rss) rss=true; shift ;;
     *) echo "run_bench.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -56,6 +60,7 @@ finished=$(date -u +%Y-%m-%dT%H:%M:%SZ)
 load_after=$(cat /proc/loadavg)
 compilers_after=$(pgrep -c -x cc1plus || true)
 kill "$sampler"
+if $rss; then "$root/scripts/measure_rss.py" --build-dir "$build"; fi
 
 compiler=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$build/CMakeCache.txt")
 build_type=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$build/CMakeCache.txt")
