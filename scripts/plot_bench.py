@@ -17,6 +17,7 @@ agree within 20 %.
 import json
 import math
 import os
+import statistics
 import sys
 
 import matplotlib
@@ -381,18 +382,22 @@ def rss_section(results):
     if rss is None:
         return []
     small, large = rss["runs"]
-    lines = ["| Trials | Peak RSS (MiB) | Wall time (s) | CPU time (s) |", "|---:|---:|---:|---:|"]
+    lines = ["| Trials | Runs | Peak RSS, median (MiB) | Peak RSS, lowest to highest (MiB) | Wall time, median (s) |"
+             " CPU time, median (s) |", "|---:|---:|---:|---:|---:|---:|"]
     for run in (small, large):
-        lines.append("| %d | %s | %s | %s |" % (run["trials"], fmt(run["peak_rss_kB"] / 1024), fmt(run["wall_s"]),
-                                               fmt(run["cpu_s"])))
+        mib = [kB / 1024 for kB in run["peak_rss_kB"]]
+        lines.append("| %d | %d | %s | %s | %s | %s |" % (
+            run["trials"], len(mib), fmt(statistics.median(mib)), value_range(mib),
+            fmt(statistics.median(run["wall_s"])), fmt(statistics.median(run["cpu_s"]))))
     ratio = rss["peak_rss_ratio"]
     return ["## Peak memory against the trial count", "",
             "`scripts/measure_rss.py`: `mgtcal run %s --trials N` under `/usr/bin/time -v`, %s; commit %s; "
-            "load average (1, 5, 15 min) before %s, after %s." % (
+            "load average (1, 5, 15 min) before %s, after %s. The peak of the same command varies from one "
+            "run to the next: a verdict wants several runs of each size (`--repeats`)." % (
                 rss["scenario"], "every core (%d)" % rss["nproc"] if rss["threads"] == 0 else
                 "%d threads" % rss["threads"], rss["commit"][:12], " ".join(rss["loadavg_before"].split()[:3]),
                 " ".join(rss["loadavg_after"].split()[:3])), ""] + lines + [
-        "", "Peak RSS of %d trials / %d trials = **%s** (the issue asks for at most %s: %s)." % (
+        "", "Median peak RSS of %d trials / %d trials = **%s** (the issue asks for at most %s: %s)." % (
             large["trials"], small["trials"], fmt(ratio), fmt(1 + RSS_TOLERANCE),
             "met" if ratio <= 1 + RSS_TOLERANCE else "**not met**"), ""]
 

@@ -15,7 +15,8 @@
 #   --repetitions  runs of each benchmark, the tables use the median; default 3
 #   --problems     seeded problems per objective for the accuracy table; default 50
 #   --filter       Google Benchmark's --benchmark_filter; default all
-#   --rss          also measure peak memory against the trial count (3 to 4 minutes more)
+#   --rss          also measure peak memory against the trial count, one run of each size (3 to 4
+#                  minutes more; scripts/measure_rss.py --repeats N for a steadier figure)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=$root/build
