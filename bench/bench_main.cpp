@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/process.hpp"
 #include "bench/problems.hpp"
 #include "bench/suites.hpp"
 #include "estimators/solver/least_squares.hpp"
@@ -24,6 +25,7 @@ std::string per_stage(Value value) {
 
 int main(int argc, char** argv) {
   mgtcal::quiet_solver_logging(argv[0]);
+  mgtcal::app::keep_freed_memory();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::AddCustomContext("mgtcal_build_type", MGTCAL_BUILD_TYPE);
@@ -32,6 +34,7 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("mgtcal_sweeps", per_stage(mgtcal::bench::sweep_count));
   mgtcal::bench::register_estimator_benchmarks();
   mgtcal::bench::register_pipeline_benchmarks();
+  mgtcal::bench::register_trial_benchmarks();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;
