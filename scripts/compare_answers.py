@@ -32,8 +32,15 @@ Per scenario, `mgtcal run FILE --trials T --threads 1 --per-trial` with each pro
   4. The new program with each --threads count: every output file but the run times and the
      manifests (timing.csv, points/*.timing.csv, manifest.json, points/*.json) byte-identical.
 
-Exits 1 if a dataset, an estimate beyond --tolerance (element-wise), a status, failures.csv, a
-printed table or a threads check differs, 2 if a program fails outright. Needs matplotlib only
+An estimate beyond --tolerance is explained, not failed, when the new program's answer is at no
+higher a cost than the reference's: in the first stage (in the order intrinsic, inter_sensor, ins)
+whose estimates differ, every solve's final cost of the new program is at most the reference's
+times 1 + COST_RESOLUTION. The reference then stopped short of the minimum (its ceres::Solver stops
+on a relative cost decrease of 1e-14, or stalls where the cost changes at its rounding), and the
+later stages' differences follow from that stage's.
+
+Exits 1 if a dataset, an unexplained estimate beyond --tolerance (element-wise), a status,
+failures.csv, a printed table or a threads check differs, 2 if a program fails outright. Needs matplotlib only
 because scripts/plot_results.py imports it (scripts/setup.sh installs it).
 """
 import argparse
@@ -60,6 +67,10 @@ DEFAULT_SCENARIOS = ["scenarios/paper.yaml", "bench/workloads/reference.yaml"]
 STAGES = ["intrinsic", "inter_sensor", "ins"]
 FLAGS = {"intrinsic": "--intrinsic", "inter_sensor": "--inter", "ins": "--ins"}
 # Which stage's estimator each estimate of the calibration JSON comes from.
+# How far two costs at the same minimum can differ by rounding alone: a residual is a difference of
+# field-sized values (5e4 nT) that leaves the noise (0.5 nT and up), so it carries a relative
+# error of eps x 1e5 ~ 2e-11, its square twice that; 1e-10 leaves a factor 2.5 for the sums.
+COST_RESOLUTION = 1e-10
 ESTIMATE_STAGE = {"Q": "intrinsic", "h": "intrinsic", "R_inter": "inter_sensor", "R_ins": "ins"}
 # The simulator's site and date where a scenario gives none (sim/geomagnetic.hpp, sim/config.hpp).
 DEFAULT_SITE = {"latitude_deg": "30.95", "longitude_deg": "113.55", "height_m": "50", "date": "2025.5"}
@@ -193,6 +204,7 @@ class Comparison:
         self.figures = {}     # (stage, estimator, field) -> Diff
         self.reasons = {}     # (stage, estimator) -> [texts compared, texts differing]
         self.statuses = 0
+        self.explained = []   # (where, stage, max relative difference, [(ref cost, new cost)])
 
     def fail(self, text):
         self.failures.append(text)
@@ -204,6 +216,7 @@ class Comparison:
             self.fail(f"{where}: the calibration JSONs hold different fields: {sorted(map(str, fa.keys() ^ fb.keys()))[:5]}")
             return
         matrices = {}
+        beyond = {}  # stage -> [(path, ref, new)] of the estimates beyond the tolerance
         for path, va in fa.items():
             vb = fb[path]
             names = [p for p in path if isinstance(p, str)]
@@ -229,7 +242,7 @@ class Comparison:
                 key = (stage, a["stages"][stage]["estimator"] if stage in a["stages"] else "-", quantity)
                 self.estimates.setdefault(key, [Diff(), 0.0])[0].add(va, vb)
                 if relative(va, vb) > self.tolerance:
-                    self.fail(f"{where}: {'.'.join(map(str, path))} is {va!r} (ref), {vb!r} (new)")
+                    beyond.setdefault(stage, []).append((path, va, vb))
                 end = len(path)
                 while isinstance(path[end - 1], int):
                     end -= 1
@@ -238,6 +251,23 @@ class Comparison:
             numeric = [(x, y) for x, y in pairs if x is not None and y is not None]
             entry = self.estimates[key]
             entry[1] = max(entry[1], norm_relative(numeric) if len(numeric) == len(pairs) else math.inf)
+        self.judge_beyond(where, a, b, beyond)
+
+    def judge_beyond(self, where, a, b, beyond):
+        """Explains or fails the estimates beyond the tolerance (see the module's text)."""
+        first = next((stage for stage in STAGES if beyond.get(stage)), None)
+        if first is None:
+            return
+        costs = [(va, vb) for (path, va), (_, vb) in zip(flatten(a["stages"][first]), flatten(b["stages"][first]))
+                 if path[-1] == "final_cost" and va is not None and vb is not None]
+        worst = max(relative(va, vb) for stage in beyond for _, va, vb in beyond[stage])
+        if costs and all(vb <= va * (1 + COST_RESOLUTION) for va, vb in costs):
+            self.explained.append((where, first, worst, costs))
+            return
+        for stage in beyond:
+            for path, va, vb in beyond[stage]:
+                self.fail(f"{where}: {'.'.join(map(str, path))} is {va!r} (ref), {vb!r} (new), and the new "
+                          f"{first} costs are not all at most the reference's")
 
     def calibrate_checks(self, programs, reg, scenario, trials, scratch):
         """Steps 1 and 2 on trials 0..trials-1 of one scenario."""
@@ -373,6 +403,19 @@ def markdown(args, programs, reg, comparison, data_identical, data_total, run_li
              "|---|---|---|---|---|---|---|"]
     for (stage, estimator, quantity), (d, norm) in sorted(c.estimates.items(), key=stage_order):
         lines.append(f"| {stage} | {estimator} | {quantity} | {d.count} | {d.differing} | {d.max_rel:.3g} | {norm:.3g} |")
+    lines += ["", f"Estimates beyond the tolerance explained by the cost (the new answer at no higher a cost "
+              f"than the reference's, within {COST_RESOLUTION:g} relative, in the first stage that differs): "
+              f"{len(c.explained)} calibrations" + (":" if c.explained else ".")]
+    by_stage = {}
+    for where, stage, worst, costs in c.explained:
+        entry = by_stage.setdefault(stage, [0, 0.0, 0, 0])
+        entry[0] += 1
+        entry[1] = max(entry[1], worst)
+        entry[2] += sum(vb < va for va, vb in costs)
+        entry[3] += len(costs)
+    lines += [f"- first differing in {stage}: {n} calibrations, largest relative difference of any estimate "
+              f"{worst:.3g}; of their {total} {stage} solves the new cost is lower in {lower}, equal (to "
+              f"{COST_RESOLUTION:g}) in the rest" for stage, (n, worst, lower, total) in by_stage.items()]
     differing = {k: d for k, d in c.figures.items() if d.differing}
     lines += ["", f"Summary figures (not judged): {len(c.figures) - len(differing)} of {len(c.figures)} fields "
               "identical everywhere" + ("; the others:" if differing else ".")]
