@@ -27,7 +27,7 @@ Per scenario and trial K:
 Per scenario, `mgtcal run FILE --trials T --threads 1 --per-trial` with each program:
   3. failures.csv must be identical; the tables printed from the outputs (the results tables of
      scripts/plot_results.py's report.md and scripts/results_readme.py's README.md, built with their
-     own code) must be identical; listed, not judged: the largest absolute and relative difference
+     own code, the names of estimators tied for best sorted) must be identical; listed, not judged: the largest absolute and relative difference
      per metric of trials.csv and per column of summary.csv, and the count of differing cells.
   4. The new program with each --threads count: every output file but the run times and the
      manifests (timing.csv, points/*.timing.csv, manifest.json, points/*.json) byte-identical.
@@ -347,14 +347,21 @@ class Comparison:
         return lines + [""]
 
 
+# A winners cell of results_readme.py: the best estimator and those tied with it, "a, b (0.76)".
+TIED = re.compile(r"[A-Za-z0-9_+]+(?:, [A-Za-z0-9_+]+)+(?= \()")
+
+
 def printed_tables(run):
     """The results tables of one run, as scripts/plot_results.py (report.md) and
-    scripts/results_readme.py (README.md) print them, one string per line."""
+    scripts/results_readme.py (README.md) print them, one string per line. Estimators tied in a
+    winners cell are listed in the order of their unrounded RMSE; two at the same minimum (kabsch
+    and paper_lm, say) swap places on a difference of rounding, so the names of a tie are sorted."""
     text = [plot_results.stage_table(run), plot_results.failure_table(run)]
     if run.name == "paper":
         text += results_readme.paper_comparison(run)
     text += results_readme.winners_table(run) + results_readme.biased_cases(run) + results_readme.bad_cases(run)
-    return "\n".join(text).split("\n")
+    lines = "\n".join(text).split("\n")
+    return [TIED.sub(lambda m: ", ".join(sorted(m.group(0).split(", "))), line) for line in lines]
 
 
 def csv_rows(path, values, extra_key=None):
