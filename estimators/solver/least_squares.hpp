@@ -134,6 +134,12 @@ class DenseModel final : public Objective {
     if (with_jacobian) lin.jacobian.resize(rows(), kP);
     if (!evaluate(x, lin.residuals.data(), with_jacobian ? lin.jacobian.data() : nullptr)) return lin;
     lin.gradient = Eigen::VectorXd::Zero(kP);
+    if (!with_jacobian && !robust()) {
+      // The derivative-free methods' inner loop: plain squares, rho(s) = s.
+      for (int i = 0; i < blocks(); ++i) lin.cost += 0.5 * lin.residuals.template segment<kR>(kR * i).squaredNorm();
+      lin.finite = std::isfinite(lin.cost);
+      return lin;
+    }
     for (int i = 0; i < blocks(); ++i) {
       const auto r = lin.residuals.template segment<kR>(kR * i);
       double rho[3];

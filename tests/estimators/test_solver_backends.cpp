@@ -79,40 +79,39 @@ void expect_rotation_agrees(const Estimate& fast, const Estimate& rounding, cons
   EXPECT_LT(synthetic::mahalanobis(R_fast, R_ceres, *fast.summary.covariance), kCostResolution_sd) << what;
 }
 
-TEST(SolverBackends, StageTwoStopsAtCeresMinimum) {
-  const InterSensorEstimator fast = make_inter_sensor_estimator("paper_lm"),
-                             rounding = make_inter_sensor_estimator("paper_lm", kToRounding),
-                             ceres = make_inter_sensor_estimator("paper_lm", kCeresToItsEnd);
+/// Runs the inter-sensor estimator `name` with the default, to-rounding and Ceres settings on
+/// sensor 2 of every trial, and hands the three outcomes to check.
+template <class Check>
+void on_inter_sensor_trials(const std::string& name, const Check& check) {
+  const InterSensorEstimator fast = make_inter_sensor_estimator(name),
+                             rounding = make_inter_sensor_estimator(name, kToRounding),
+                             ceres = make_inter_sensor_estimator(name, kCeresToItsEnd);
   for (int k = 0; k < kTrials; ++k) {
     const Dataset d = noisy_trial(k);
     const Experiment& e = *d.find(ExperimentKind::InterSensor);
     Calibration intrinsic_only = Calibration::identity(d.geometry.sensor_count());
     intrinsic_only.intrinsic = d.truth->calibration.intrinsic;
-    const InterSensorOutcome a = fast.estimate(e, intrinsic_only, 1), b = rounding.estimate(e, intrinsic_only, 1),
-                             c = ceres.estimate(e, intrinsic_only, 1);
-    expect_rotation_agrees(a, b, c, a.R_array_sensor, b.R_array_sensor, c.R_array_sensor,
-                           "paper_lm trial " + std::to_string(k));
+    check(fast.estimate(e, intrinsic_only, 1), rounding.estimate(e, intrinsic_only, 1),
+          ceres.estimate(e, intrinsic_only, 1), name + " trial " + std::to_string(k));
   }
 }
 
+TEST(SolverBackends, StageTwoStopsAtCeresMinimum) {
+  on_inter_sensor_trials("paper_lm", [](const InterSensorOutcome& a, const InterSensorOutcome& b,
+                                        const InterSensorOutcome& c, const std::string& what) {
+    expect_rotation_agrees(a, b, c, a.R_array_sensor, b.R_array_sensor, c.R_array_sensor, what);
+  });
+}
+
 TEST(SolverBackends, StageTwoIntegratedStopsAtCeresMinimum) {
-  const InterSensorEstimator fast = make_inter_sensor_estimator("integrated"),
-                             rounding = make_inter_sensor_estimator("integrated", kToRounding),
-                             ceres = make_inter_sensor_estimator("integrated", kCeresToItsEnd);
-  for (int k = 0; k < kTrials; ++k) {
-    const Dataset d = noisy_trial(k);
-    const Experiment& e = *d.find(ExperimentKind::InterSensor);
-    Calibration intrinsic_only = Calibration::identity(d.geometry.sensor_count());
-    intrinsic_only.intrinsic = d.truth->calibration.intrinsic;
-    const InterSensorOutcome a = fast.estimate(e, intrinsic_only, 1), b = rounding.estimate(e, intrinsic_only, 1),
-                             c = ceres.estimate(e, intrinsic_only, 1);
-    const std::string what = "integrated trial " + std::to_string(k);
+  on_inter_sensor_trials("integrated", [](const InterSensorOutcome& a, const InterSensorOutcome& b,
+                                          const InterSensorOutcome& c, const std::string& what) {
     ASSERT_TRUE(a.summary.usable() && b.summary.usable() && c.summary.usable()) << what;
     const IntrinsicParams &pa = *a.replaces_intrinsic, &pb = *b.replaces_intrinsic;
     EXPECT_LT((pa.Q - pb.Q).norm() / pb.Q.norm(), kSameAnswer) << what;
     EXPECT_LT((pa.h_nT - pb.h_nT).norm() / pb.h_nT.norm(), kSameAnswer) << what;
     expect_no_higher_cost(a.summary, c.summary, what);
-  }
+  });
 }
 
 TEST(SolverBackends, StageThreeStopsAtCeresMinimum) {
