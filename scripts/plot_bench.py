@@ -26,11 +26,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.ticker import ScalarFormatter  # noqa: E402
 
-SOLVERS = ["ceres", "ceres_analytic", "nlopt_sbplx", "nlopt_neldermead", "nlopt_lbfgs"]
+SOLVERS = ["ceres_tiny", "ceres", "ceres_analytic", "nlopt_sbplx", "nlopt_neldermead", "nlopt_lbfgs"]
+# The "vs same estimator with ceres" column: ceres::Solver, the first suite's (and the paper's) LM.
 PAPER_SOLVER = "ceres"
 # The paper's method of each stage, the reference of the "vs paper" speed-up; also each stage's
 # default estimator (with its default solver), whose growth is checked for linearity.
-PAPER_METHOD = {"Stage1": ("paper_ls", ""), "Stage2": ("paper_lm", "ceres"), "Stage3": ("plane_normal", "ceres")}
+PAPER_METHOD = {"Stage1": ("paper_ls", ""), "Stage2": ("paper_lm", "ceres_tiny"),
+                "Stage3": ("plane_normal", "ceres_tiny")}
 # Linearity: slopes on LINEAR_RANGES[0] and [1] (poses) within LINEAR_TOLERANCE of each other.
 LINEAR_RANGES = ((36, 360), (360, 3600))
 LINEAR_TOLERANCE = 0.2
