@@ -1,0 +1,89 @@
+// tall_svd and leading_svd against Eigen's JacobiSVD of the whole matrix, the reference they
+// stand in for (estimators/solver/tall_svd.hpp).
+#include <gtest/gtest.h>
+
+#include <Eigen/SVD>
+#include <cmath>
+#include <random>
+
+#include "estimators/solver/tall_svd.hpp"
+#include "synthetic.hpp"
+
+namespace mgtcal {
+namespace {
+
+/// An m x n matrix with singular values spread geometrically from 1 down to `smallest` and
+/// random singular vectors.
+Eigen::MatrixXd with_singular_values(int m, int n, double smallest, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal;
+  const auto random = [&](int rows, int cols) {
+    Eigen::MatrixXd A(rows, cols);
+    for (int i = 0; i < A.size(); ++i) A.data()[i] = normal(rng);
+    return Eigen::MatrixXd(Eigen::HouseholderQR<Eigen::MatrixXd>(A).householderQ() * Eigen::MatrixXd::Identity(rows, cols));
+  };
+  Eigen::VectorXd s(n);
+  for (int j = 0; j < n; ++j) s(j) = std::pow(smallest, static_cast<double>(j) / (n - 1));
+  return random(m, n) * s.asDiagonal() * random(n, n).transpose();
+}
+
+/// The two factorisations are backward stable: each singular value within a few eps of sigma_1.
+void expect_same_singular_values(const Eigen::VectorXd& s, const Eigen::VectorXd& reference) {
+  ASSERT_EQ(s.size(), reference.size());
+  for (Eigen::Index j = 0; j < s.size(); ++j) EXPECT_NEAR(s(j), reference(j), 64 * synthetic::kEpsilon * reference(0));
+}
+
+TEST(TallSvd, MatchesJacobiSvdForEveryFixedAndDynamicSize) {
+  constexpr double kCondition = 1e3;
+  for (int n : {3, 4, 5, 6, 7, 9, 10, 12}) {
+    const Eigen::MatrixXd M = with_singular_values(40, n, 1.0 / kCondition, 100 + n);
+    const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(40, -1.0, 2.0);
+    const Eigen::JacobiSVD<Eigen::MatrixXd> reference(M, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const TallSvd svd = tall_svd(M, true, &b);
+    expect_same_singular_values(svd.singular_values, reference.singularValues());
+    // The least-squares solution V S^-1 U^T b, which fixes the signs of U and V together. Two
+    // backward-stable solutions of an inconsistent problem differ by up to ~eps kappa^2.
+    const Eigen::VectorXd x = svd.V * svd.Ut_rhs.cwiseQuotient(svd.singular_values);
+    EXPECT_LT((x - reference.solve(b)).norm(), 64 * synthetic::kEpsilon * kCondition * kCondition * x.norm())
+        << n << " columns";
+    EXPECT_LT((svd.V.transpose() * svd.V - Eigen::MatrixXd::Identity(n, n)).norm(), 64 * synthetic::kEpsilon);
+  }
+}
+
+TEST(TallSvd, WideMatrixGivesJacobiSvdsOwnValues) {
+  const Eigen::MatrixXd M = with_singular_values(9, 9, 1e-3, 5).topRows(6);
+  const TallSvd svd = tall_svd(M, true);
+  expect_same_singular_values(svd.singular_values, Eigen::JacobiSVD<Eigen::MatrixXd>(M).singularValues());
+  EXPECT_EQ(svd.V.rows(), 9);
+}
+
+TEST(LeadingSvd, UsesTheGramMatrixWhereItIsAccurate) {
+  // Condition 1e3 over all ten directions: the Gram path, accurate to eps kappa^2 relative.
+  constexpr double kCondition = 1e3;
+  const Eigen::MatrixXd M = with_singular_values(36, 10, 1.0 / kCondition, 7);
+  const Eigen::VectorXd reference = Eigen::JacobiSVD<Eigen::MatrixXd>(M).singularValues();
+  const TallSvd svd = leading_svd(M, 10, true);
+  for (int j = 0; j < 10; ++j) {
+    EXPECT_NEAR(svd.singular_values(j), reference(j), 64 * synthetic::kEpsilon * kCondition * kCondition * reference(j))
+        << j;
+  }
+  const Eigen::MatrixXd G = M.transpose() * M;
+  const Eigen::MatrixXd rebuilt = svd.V * svd.singular_values.array().square().matrix().asDiagonal() * svd.V.transpose();
+  EXPECT_LT((rebuilt - G).norm(), 64 * synthetic::kEpsilon * G.norm());
+}
+
+TEST(LeadingSvd, FallsBackWhereTheGramMatrixWouldLoseTheWeakestDirection) {
+  // sigma_10 / sigma_1 = 1e-12: squared it is below the Gram matrix's rounding; a rank-deficient
+  // design must still show its tiny singular value, as tall_svd gives it.
+  const Eigen::MatrixXd M = with_singular_values(36, 10, 1e-12, 8);
+  const Eigen::VectorXd reference = Eigen::JacobiSVD<Eigen::MatrixXd>(M).singularValues();
+  const TallSvd svd = leading_svd(M, 10, false);
+  EXPECT_NEAR(svd.singular_values(9), reference(9), 64 * synthetic::kEpsilon * reference(0));
+  // Over the two strongest directions (condition 10^(12/9) ~ 22) the Gram path is taken, accurate
+  // there to eps times that condition squared.
+  const TallSvd two = leading_svd(M, 2, false);
+  EXPECT_NEAR(two.singular_values(1), reference(1), 64 * synthetic::kEpsilon * 22 * 22 * reference(1));
+}
+
+}  // namespace
+}  // namespace mgtcal
