@@ -134,21 +134,26 @@ class DenseModel final : public Objective {
     if (with_jacobian) lin.jacobian.resize(rows(), kP);
     if (!evaluate(x, lin.residuals.data(), with_jacobian ? lin.jacobian.data() : nullptr)) return lin;
     lin.gradient = Eigen::VectorXd::Zero(kP);
+    // The sums run in a local: through lin.cost, which the compiler cannot keep in a register
+    // beside the residuals, each addition waited for the previous store.
+    double cost = 0.0;
     if (!with_jacobian && !robust()) {
       // The derivative-free methods' inner loop: plain squares, rho(s) = s.
-      for (int i = 0; i < blocks(); ++i) lin.cost += 0.5 * lin.residuals.template segment<kR>(kR * i).squaredNorm();
-      lin.finite = std::isfinite(lin.cost);
+      for (int i = 0; i < blocks(); ++i) cost += 0.5 * lin.residuals.template segment<kR>(kR * i).squaredNorm();
+      lin.cost = cost;
+      lin.finite = std::isfinite(cost);
       return lin;
     }
     for (int i = 0; i < blocks(); ++i) {
       const auto r = lin.residuals.template segment<kR>(kR * i);
       double rho[3];
       block_loss(loss_scale(i), r.squaredNorm(), rho);
-      lin.cost += 0.5 * rho[0];
+      cost += 0.5 * rho[0];
       // d/dx 1/2 rho(||r||^2) = rho'(s) J^T r
       if (with_jacobian) lin.gradient += rho[1] * lin.jacobian.template middleRows<kR>(kR * i).transpose() * r;
     }
-    lin.finite = std::isfinite(lin.cost) && lin.gradient.allFinite();
+    lin.cost = cost;
+    lin.finite = std::isfinite(cost) && lin.gradient.allFinite();
     return lin;
   }
 
