@@ -52,18 +52,25 @@ struct EulerZYX {
   double gamma_rad = 0.0;
 };
 
+/// R(a, b, g) = Rz(g) Ry(b) Rx(a) from the cosines and sines of the angles, for a caller that
+/// needs them for more (the Euler left Jacobian, say).
+template <class T>
+Eigen::Matrix<T, 3, 3> euler_zyx_matrix_from_trig(const T& ca, const T& sa, const T& cb, const T& sb, const T& cg,
+                                                  const T& sg) {
+  Eigen::Matrix<T, 3, 3> R;
+  R << cb * cg, sa * sb * cg - ca * sg, ca * sb * cg + sa * sg,
+       cb * sg, sa * sb * sg + ca * cg, ca * sb * sg - sa * cg,
+       -sb, sa * cb, ca * cb;
+  return R;
+}
+
 /// R(a, b, g) = Rz(g) Ry(b) Rx(a) (paper eq. 15), generic in the scalar so that automatic
 /// differentiation (ceres::Jet) can run through it.
 template <class T>
 Eigen::Matrix<T, 3, 3> euler_zyx_matrix(const T& alpha, const T& beta, const T& gamma) {
   using std::cos;
   using std::sin;
-  const T ca = cos(alpha), sa = sin(alpha), cb = cos(beta), sb = sin(beta), cg = cos(gamma), sg = sin(gamma);
-  Eigen::Matrix<T, 3, 3> R;
-  R << cb * cg, sa * sb * cg - ca * sg, ca * sb * cg + sa * sg,
-       cb * sg, sa * sb * sg + ca * cg, ca * sb * sg - sa * cg,
-       -sb, sa * cb, ca * cb;
-  return R;
+  return euler_zyx_matrix_from_trig(cos(alpha), sin(alpha), cos(beta), sin(beta), cos(gamma), sin(gamma));
 }
 inline Mat3 euler_zyx_matrix(const EulerZYX& e) { return euler_zyx_matrix(e.alpha_rad, e.beta_rad, e.gamma_rad); }
 /// Inverse of euler_zyx_matrix, beta in [-pi/2, pi/2].

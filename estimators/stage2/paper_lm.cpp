@@ -13,16 +13,6 @@ Objective17::Objective17(const InterSensorData& data)
       scale_nT_(rotation_fit::rms_norm(data.B_sensor_nT)),
       weight_(std::sqrt(2.0 / static_cast<double>(data.B_sensor_nT.size())) / scale_nT_) {}
 
-bool Objective17::jacobian(const Point& p, int block, double* r, double* J_row_major) const {
-  const Vec3 c = p.R * data_.B_sensor_nT[block];
-  Eigen::Map<Vec3> residual(r);
-  residual = weight_ * (c - data_.B_reference_nT[block]);
-  if (J_row_major == nullptr) return true;
-  Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> J(J_row_major);
-  for (int k = 0; k < 3; ++k) J.col(k) = weight_ * p.G.col(k).cross(c);
-  return true;
-}
-
 std::string Options::validate() const {
   if (std::string problem = solver.validate(); !problem.empty()) return problem;
   return ProcrustesOptions::validate();

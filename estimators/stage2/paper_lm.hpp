@@ -44,8 +44,17 @@ class Objective17 {
 
   using Point = rotation_fit::EulerPoint;
   Point point(const double* euler) const { return rotation_fit::euler_point(euler); }
-  /// dr/de_k = weight (G_k x R B_v) with G the Euler left Jacobian (rotation_fit.hpp).
-  bool jacobian(const Point& p, int block, double* r, double* J_row_major) const;
+  /// dr/de_k = weight (G_k x R B_v) with G the Euler left Jacobian (rotation_fit.hpp). Inline: the
+  /// derivative-free solvers call it for every block of every evaluation.
+  bool jacobian(const Point& p, int block, double* r, double* J_row_major) const {
+    const Vec3 c = p.R * data_.B_sensor_nT[block];
+    Eigen::Map<Vec3> residual(r);
+    residual = weight_ * (c - data_.B_reference_nT[block]);
+    if (J_row_major == nullptr) return true;
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> J(J_row_major);
+    for (int k = 0; k < 3; ++k) J.col(k) = weight_ * p.G.col(k).cross(c);
+    return true;
+  }
 
  private:
   const InterSensorData& data_;

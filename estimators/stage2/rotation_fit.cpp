@@ -117,7 +117,16 @@ Vec3 euler_vector(const Mat3& R) {
 
 Mat3 euler_rotation(const double* e) { return euler_zyx_matrix(e[0], e[1], e[2]); }
 
-EulerPoint euler_point(const double* e) { return {euler_rotation(e), euler_left_jacobian(Vec3(e[0], e[1], e[2]))}; }
+EulerPoint euler_point(const double* e) {
+  // One cosine and sine per angle for both: G's columns Rz(g) Ry(b) e_x = (cg cb, sg cb, -sb) and
+  // Rz(g) e_y = (-sg, cg, 0) are euler_left_jacobian's to the bit (its products only add exact
+  // zeros), and R is euler_rotation's.
+  const double ca = std::cos(e[0]), sa = std::sin(e[0]), cb = std::cos(e[1]), sb = std::sin(e[1]);
+  const double cg = std::cos(e[2]), sg = std::sin(e[2]);
+  Mat3 G;
+  G << cg * cb, -sg, 0.0, sg * cb, cg, 0.0, -sb, 0.0, 1.0;
+  return {euler_zyx_matrix_from_trig(ca, sa, cb, sb, cg, sg), G};
+}
 
 Mat3 rotation_vector_covariance(const Vec3& e, const Mat3& euler_covariance) {
   const Mat3 G = euler_left_jacobian(e);
