@@ -56,6 +56,9 @@ started=$(date -u +%Y-%m-%dT%H:%M:%SZ)
 "$build/bench/mgtcal_bench" --benchmark_min_time="$min_time" --benchmark_repetitions="$repetitions" \
   --benchmark_enable_random_interleaving=true \
   --benchmark_filter="$filter" --benchmark_out="$out/benchmarks.json" --benchmark_out_format=json
+# Google Benchmark indents its JSON; without the indentation the committed file stays under 2 MB.
+python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); json.dump(d, open(sys.argv[1], "w"), separators=(",", ":"))' \
+  "$out/benchmarks.json"
 "$build/bench/mgtcal_solver_accuracy" --problems "$problems" --out "$out/accuracy.json"
 finished=$(date -u +%Y-%m-%dT%H:%M:%SZ)
 load_after=$(cat /proc/loadavg)
