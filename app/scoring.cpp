@@ -157,9 +157,7 @@ struct Trial {
 
   std::size_t index_of(const Experiment& e) const { return static_cast<std::size_t>(&e - data.experiments.data()); }
   const ExperimentTruth& truth_of(const Experiment& e) const { return truths[index_of(e)]; }
-  Vec3 common_frame_sd(const Experiment& e, const Calibration& c) const {
-    return common_frame_sd_nT(calibrated_readings(e, c), reported_C_nav_ins[index_of(e)], c.R_ins_array);
-  }
+  const std::vector<Mat3>& reported_C_nav_ins_of(const Experiment& e) const { return reported_C_nav_ins[index_of(e)]; }
   /// `own` first, then every validation experiment.
   std::vector<const Experiment*> scored_on(const Experiment& own) const {
     std::vector<const Experiment*> out{&own};
@@ -272,13 +270,17 @@ void score_inter_sensor(const Trial& t, const EstimatorSet& estimators, Sheet* s
 // ---------------------------------------------------------------------------------------------
 // Stage 3
 
-void score_ins_one(const Trial& t, const Experiment& own, std::size_t solve, const Calibration& c, double bound,
-                   Sheet* sheet) {
+/// Every stage-3 solve is scored with the true stages 1 and 2: the experiments' calibrated
+/// readings (readings[k] for t.scored_on(own)[k]) are the same for all, only R_ins_array differs.
+void score_ins_one(const Trial& t, const Experiment& own, const std::vector<CalibratedReadings>& readings,
+                   std::size_t solve, const Mat3& R_ins_array, double bound, Sheet* sheet) {
   sheet->put(solve, 0, "rotation_error_arcsec", kParameters,
-             rotation_angle_rad(c.R_ins_array * t.truth.R_ins_array.transpose()) * kArcsecPerRad,
+             rotation_angle_rad(R_ins_array * t.truth.R_ins_array.transpose()) * kArcsecPerRad,
              bound * kArcsecPerRad * kArcsecPerRad);
-  for (const Experiment* x : t.scored_on(own)) {
-    sheet->put_xyz(solve, 0, "common_sd", "nT", x->name, t.common_frame_sd(*x, c), Vec3::Constant(kNaN), "enu");
+  const std::vector<const Experiment*> scored = t.scored_on(own);
+  for (std::size_t k = 0; k < scored.size(); ++k) {
+    const Vec3 sd = common_frame_sd_nT(readings[k], t.reported_C_nav_ins_of(*scored[k]), R_ins_array);
+    sheet->put_xyz(solve, 0, "common_sd", "nT", scored[k]->name, sd, Vec3::Constant(kNaN), "enu");
   }
 }
 
@@ -303,14 +305,17 @@ void score_ins(const Trial& t, const EstimatorSet& estimators, Sheet* sheet) {
   for (const Sample& s : own->samples) true_deg.push_back(s.true_deg.value_or(s.ins_deg));
   const double bound = ins_bound(data, true_deg, t.truth.R_ins_array, t.data.truth->B_nav_background_nT,
                                  mean_reading_covariance(t), t.errors.attitude_noise_deg);
-  score_ins_one(t, *own, sheet->solve("ins", kUncalibrated, 0, Status::Converged, 0.0), stages_1_2, kNaN, sheet);
-  score_ins_one(t, *own, sheet->solve("ins", kTruth, 0, Status::Converged, 0.0), t.truth, kNaN, sheet);
+  std::vector<CalibratedReadings> readings;
+  for (const Experiment* x : t.scored_on(*own)) readings.push_back(calibrated_readings(*x, stages_1_2));
+  score_ins_one(t, *own, readings, sheet->solve("ins", kUncalibrated, 0, Status::Converged, 0.0), Mat3::Identity(),
+                kNaN, sheet);
+  score_ins_one(t, *own, readings, sheet->solve("ins", kTruth, 0, Status::Converged, 0.0), t.truth.R_ins_array, kNaN,
+                sheet);
   for (const auto& estimator : estimators.ins) {
     RotationResult r;
     const double time_s = timed([&] { return estimator.estimate(data); }, &r);
-    Calibration c = stages_1_2;
-    c.R_ins_array = r.R;
-    score_ins_one(t, *own, sheet->solve("ins", estimator.name, 0, r.summary.status, time_s), c, bound, sheet);
+    score_ins_one(t, *own, readings, sheet->solve("ins", estimator.name, 0, r.summary.status, time_s), r.R, bound,
+                  sheet);
   }
 }
 
@@ -335,7 +340,7 @@ void score_pipeline_one(const Trial& t, std::size_t solve, const Calibration& c,
       if (v > 0) sheet->put_xyz(solve, sensor, "rmsd", "nT", x.name, rmsd_to_sensor1_nT(r.array_nT[v], r.array_nT[0]));
     }
     sheet->put_xyz(solve, 0, "common_sd", "nT", x.name,
-                   common_frame_sd_nT(r, t.reported_C_nav_ins[t.index_of(x)], c.R_ins_array), Vec3::Constant(kNaN),
+                   common_frame_sd_nT(r, t.reported_C_nav_ins_of(x), c.R_ins_array), Vec3::Constant(kNaN),
                    "enu");
     sheet->put(solve, 0, "tensor_error_rms_nT_per_m", x.name, tensor_error_rms(r, t.data.geometry, truth));
   }
