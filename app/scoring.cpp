@@ -5,6 +5,7 @@
 #include <map>
 #include <cmath>
 #include <exception>
+#include <optional>
 
 #include <Eigen/LU>
 
@@ -25,16 +26,32 @@ constexpr double kPpm = 1e6;
 // ---------------------------------------------------------------------------------------------
 // The truth of every sample, for the metrics that compare with it
 
-/// Per sample: the true field at each sensor in the array frame, and the tensor at the origin.
+/// Per sample: the true field at each sensor in the array frame, the tensor at the origin, the
+/// true array attitude and the background field at the sample's time (what a base station
+/// records); and the dipole nearest to the experiment's centre, the target to localise.
 struct ExperimentTruth {
   std::vector<std::vector<Vec3>> B_array_nT;
   std::vector<Mat3> G_array_nT_per_m;
+  std::vector<Mat3> C_nav_array;
+  std::vector<Vec3> B_background_nav_nT;
+  Vec3 center_nav_m = Vec3::Zero();
+  std::optional<Vec3> target_nav_m;
 };
+
+std::optional<Vec3> nearest_dipole_nav_m(const sim::MagneticEnvironment& environment, const Vec3& point_nav_m) {
+  std::optional<Vec3> nearest;
+  for (const sim::Dipole& d : environment.dipoles()) {
+    if (!nearest || (d.position_nav_m - point_nav_m).norm() < (*nearest - point_nav_m).norm()) nearest = d.position_nav_m;
+  }
+  return nearest;
+}
 
 ExperimentTruth experiment_truth(const Experiment& experiment, const sim::ExperimentPlan& plan,
                                  const sim::TrialErrors& errors, const ArrayGeometry& geometry,
                                  const sim::MagneticEnvironment& environment) {
   ExperimentTruth truth;
+  truth.center_nav_m = plan.center_nav_m;
+  truth.target_nav_m = nearest_dipole_nav_m(environment, plan.center_nav_m);
   // The array's origin stays at the center: one tensor in nav, turned into each pose's array frame.
   const Mat3 G_nav = environment.gradient_nav_nT_per_m(plan.center_nav_m);
   for (const Sample& s : experiment.samples) {
@@ -47,6 +64,8 @@ ExperimentTruth experiment_truth(const Experiment& experiment, const sim::Experi
     }
     truth.B_array_nT.push_back(std::move(B));
     truth.G_array_nT_per_m.push_back(C_nav_array.transpose() * G_nav * C_nav_array);
+    truth.C_nav_array.push_back(C_nav_array);
+    truth.B_background_nav_nT.push_back(environment.background().at(s.time_s));
   }
   return truth;
 }
@@ -83,6 +102,56 @@ double tensor_error_rms(const CalibratedReadings& r, const ArrayGeometry& g, con
     ss += (gradient_tensor_nT_per_m(B_array_nT, g) - t.G_array_nT_per_m[i]).squaredNorm();
   }
   return rms(ss, samples);
+}
+
+/// What a user of the calibrated system sees on one experiment, RMS over its samples:
+///   target_m     the dipole's position from the calibrated tensor and field at the array's
+///                centre (dipole_offset_m, core/tensor.hpp) after removing the background field
+///                turned into the array frame by the reported attitude and R_ins_array, against the
+///                true position, metres in nav;
+///   heading_deg  sensor 1's tilt-compensated magnetic heading (magnetic_heading_rad, from its
+///                ins-frame reading and the reported roll and pitch) against the heading the
+///                true field and attitude give;
+///   nav_field_nT the field at the centre turned into nav by the reported attitude against the
+///                true one, per ENU axis (what geomagnetic matching navigation consumes).
+/// The field at the centre is the mean of the sensors' array-frame readings (the cross's
+/// centroid is the origin).
+struct UserErrors {
+  double target_m = kNaN;
+  double heading_deg = kNaN;
+  Vec3 nav_field_nT = Vec3::Constant(kNaN);
+};
+
+UserErrors user_errors(const Experiment& x, const CalibratedReadings& r, const Calibration& c,
+                       const std::vector<Mat3>& C_nav_ins_reported, const Calibration& truth_calibration,
+                       const ArrayGeometry& geometry, const ExperimentTruth& t) {
+  const std::size_t samples = x.samples.size(), sensors = r.array_nT.size();
+  double target_ss = 0.0, heading_ss = 0.0;
+  Vec3 nav_ss = Vec3::Zero();
+  std::vector<Vec3> B_array_nT(sensors);
+  for (std::size_t i = 0; i < samples; ++i) {
+    Vec3 B_center_nT = Vec3::Zero(), B_center_true_nT = Vec3::Zero();
+    for (std::size_t v = 0; v < sensors; ++v) {
+      B_array_nT[v] = r.array_nT[v][i];
+      B_center_nT += B_array_nT[v] / static_cast<double>(sensors);
+      B_center_true_nT += t.B_array_nT[i][v] / static_cast<double>(sensors);
+    }
+    const Mat3 C_nav_array = C_nav_ins_reported[i] * c.R_ins_array;
+    nav_ss += (C_nav_array * B_center_nT - t.C_nav_array[i] * B_center_true_nT).cwiseAbs2();
+    const Vec3 B_anomaly_nT = B_center_nT - C_nav_array.transpose() * t.B_background_nav_nT[i];
+    const Vec3 offset_m = dipole_offset_m(gradient_tensor_nT_per_m(B_array_nT, geometry), B_anomaly_nT);
+    if (t.target_nav_m) target_ss += (t.center_nav_m + C_nav_array * offset_m - *t.target_nav_m).squaredNorm();
+    const Sample& s = x.samples[i];
+    const double heading = magnetic_heading_rad(c.R_ins_array * r.array_nT[0][i], s.ins_deg);
+    const double true_heading = magnetic_heading_rad(truth_calibration.R_ins_array * t.B_array_nT[i][0],
+                                                     s.true_deg.value_or(s.ins_deg));
+    heading_ss += std::pow(std::remainder(heading - true_heading, 2.0 * kPi), 2);
+  }
+  UserErrors e;
+  if (t.target_nav_m) e.target_m = rms(target_ss, samples);
+  e.heading_deg = rad_to_deg(rms(heading_ss, samples));
+  for (int k = 0; k < 3; ++k) e.nav_field_nT(k) = rms(nav_ss(k), samples);
+  return e;
 }
 
 /// Angle of the rotation nearest to M_est M_true^-1: of R_est R_true^T when the Q parts agree.
@@ -343,6 +412,11 @@ void score_pipeline_one(const Trial& t, std::size_t solve, const Calibration& c,
                    common_frame_sd_nT(r, t.reported_C_nav_ins_of(x), c.R_ins_array), Vec3::Constant(kNaN),
                    "enu");
     sheet->put(solve, 0, "tensor_error_rms_nT_per_m", x.name, tensor_error_rms(r, t.data.geometry, truth));
+    if (x.kind != ExperimentKind::Validation) continue;
+    const UserErrors user = user_errors(x, r, c, t.reported_C_nav_ins_of(x), t.truth, t.data.geometry, truth);
+    if (truth.target_nav_m) sheet->put(solve, 0, "target_error_rms_m", x.name, user.target_m);
+    sheet->put(solve, 1, "heading_error_rms_deg", x.name, user.heading_deg);
+    sheet->put_xyz(solve, 0, "nav_field_error_rms", "nT", x.name, user.nav_field_nT, Vec3::Constant(kNaN), "enu");
   }
 }
 

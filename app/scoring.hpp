@@ -24,7 +24,10 @@
 //                          (stage 3); per experiment: the paper metrics above, per sensor
 //                          vector_error_rms_nT (array frame), total_field_error_rms_nT, and for
 //                          the system tensor_error_rms_nT_per_m (Frobenius norm of G_est - G_true,
-//                          eq. 5 or least squares, in the array frame)
+//                          eq. 5 or least squares, in the array frame); and on validation
+//                          experiments what users see: target_error_rms_m (single-point dipole
+//                          localisation, where the scenario has a dipole), heading_error_rms_deg
+//                          (sensor 1's compass) and nav_field_error_rms_{e,n,u}_nT
 // Cramer-Rao bounds (app/crlb.hpp) go with the parameter errors of the intrinsic estimators and
 // the rotation errors of the inter_sensor and ins estimators (not the references).
 #include <cstdint>

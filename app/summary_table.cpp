@@ -131,6 +131,29 @@ std::string rotation_stage(const Table& t, const std::string& stage, const std::
   return render(title, {"estimator", "failed", "rotation arcsec", "CRLB", "eff", spread.header}, rows) + "\n";
 }
 
+/// What users of the calibrated system see on the validation experiments (scoring.hpp): the
+/// dipole's position, sensor 1's compass heading and the nav-frame field; empty without pipelines.
+std::string user_errors_table(const Table& t, const std::vector<std::string>& validation) {
+  std::vector<std::string> header{"pipeline"};
+  for (const auto& v : validation) {
+    header.push_back("target m " + v);
+    header.push_back("heading deg " + v);
+    header.push_back("nav field nT " + v);
+  }
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& e : t.estimators("pipeline")) {
+    std::vector<std::string> row{e};
+    for (const auto& v : validation) {
+      row.push_back(cell(t.pool("pipeline", e, {"target_error_rms_m"}, v).rmse, 3));
+      row.push_back(cell(t.pool("pipeline", e, {"heading_error_rms_deg"}, v).rmse, 3));
+      row.push_back(cell(t.pool("pipeline", e, xyz("nav_field_error_rms", "nT", "enu"), v).rmse, 1));
+    }
+    rows.push_back(row);
+  }
+  if (rows.empty()) return "";
+  return "\n" + render("What users see (RMSE over trials; validation data)", header, rows);
+}
+
 }  // namespace
 
 std::string summary_table(const PointAccumulator& acc, const sim::SimConfig& config) {
@@ -190,6 +213,7 @@ std::string summary_table(const PointAccumulator& acc, const sim::SimConfig& con
     rows.push_back(row);
   }
   if (!rows.empty()) out << render("Whole calibration (RMSE over trials; validation data)", header, rows);
+  out << user_errors_table(t, validation);
   return out.str();
 }
 

@@ -50,6 +50,11 @@ InsAttitudeDeg attitude_from_C_nav_ins(const Mat3& C) {
   return a;
 }
 
+double magnetic_heading_rad(const Vec3& B_ins_nT, const InsAttitudeDeg& a) {
+  const Vec3 b = Rx(deg_to_rad(a.pitch_deg)) * Ry(deg_to_rad(a.roll_deg)) * B_ins_nT;
+  return std::atan2(-b.x(), b.y());
+}
+
 Mat3 skew(const Vec3& w) {
   Mat3 S;
   S << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;

@@ -87,6 +87,11 @@ struct InsAttitudeDeg {
 Mat3 C_nav_ins_from_attitude(const InsAttitudeDeg& attitude);
 /// Inverse of C_nav_ins_from_attitude, pitch in [-90, 90] degrees.
 InsAttitudeDeg attitude_from_C_nav_ins(const Mat3& C_nav_ins);
+/// Tilt-compensated magnetic heading of the ins forward (y) axis, radians clockwise from magnetic
+/// north in (-pi, pi]: what a strapdown compass reports from its field reading and the INS roll
+/// and pitch (never the yaw). The levelled field b = Rx(pitch) Ry(roll) B_ins = Rz(-yaw) B_nav
+/// points to magnetic north at -heading from the forward axis, so heading = atan2(-b_x, b_y).
+double magnetic_heading_rad(const Vec3& B_ins_nT, const InsAttitudeDeg& attitude);
 
 Mat3 skew(const Vec3& w);
 /// Rodrigues: exp of the rotation vector w (radians).

@@ -1,5 +1,6 @@
 #include "core/tensor.hpp"
 
+#include <Eigen/LU>
 #include <Eigen/QR>
 #include <cmath>
 
@@ -44,6 +45,12 @@ Mat3 gradient_tensor_nT_per_m(const std::vector<Vec3>& B, const ArrayGeometry& g
   const double d = geometry.cross_baseline_m();
   if (std::isfinite(d)) return tensor_cross_nT_per_m(B, d);
   return tensor_least_squares_nT_per_m(B, geometry.position_array_m);
+}
+
+Vec3 dipole_offset_m(const Mat3& G, const Vec3& B_anomaly_nT) {
+  const Eigen::FullPivLU<Mat3> lu(G);
+  if (!lu.isInvertible()) return Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  return 3.0 * lu.solve(B_anomaly_nT);
 }
 
 }  // namespace mgtcal

@@ -19,4 +19,14 @@ Mat3 tensor_least_squares_nT_per_m(const std::vector<Vec3>& B_array_nT, const st
 /// eq. (5) when the geometry is the paper's cross, least squares otherwise.
 Mat3 gradient_tensor_nT_per_m(const std::vector<Vec3>& B_array_nT, const ArrayGeometry& geometry);
 
+/// Single-point localisation of a point dipole: Euler deconvolution with structural index 3 in
+/// the closed form of Nara, Suzuki and Ando, "A closed-form formula for magnetic dipole
+/// localization by measurement of its magnetic field and spatial gradients", IEEE Trans. Magn.
+/// 42(10), 2006 (doi:10.1109/TMAG.2006.879151). A dipole's field is homogeneous of degree -3 in
+/// r = p - p_dipole, so Euler's equation (r . grad) B = -3 B reads G r = -3 B (G symmetric), and
+///   p_dipole - p = 3 G^-1 B.
+/// B is the anomaly field (the background removed) and G its tensor at p, both in one frame;
+/// returns the offset in that frame, metres, or NaN when G is singular.
+Vec3 dipole_offset_m(const Mat3& G_nT_per_m, const Vec3& B_anomaly_nT);
+
 }  // namespace mgtcal

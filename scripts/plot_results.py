@@ -8,7 +8,8 @@ RUN_DIR/report.md, which links them. A single run gets the paper's before/after 
 errors against the Cramer-Rao bound, efficiency, the distribution of rotation errors (from
 trials.csv, or the FILE given for it, when there is one, else from the quantiles) and the whole calibration's errors; a
 sweep gets each stage's main metrics against the sweep axis (median with a 5-95 % band), the
-efficiency and the failure rate against it.
+efficiency and the failure rate against it, and where it localises a dipole, the errors users see
+(position and heading) against the first axis.
 """
 import csv
 import math
@@ -332,6 +333,55 @@ def sweep_figures(run, figures):
     save(fig, run, "sweep_efficiency_failures.png", figures)
 
 
+def user_error_figures(run, figures):
+    """What users see (target localisation, compass heading) against the first sweep axis: one
+    panel column per value of the axes after the second, one line style per value of the second,
+    one colour per pipeline (median over trials, the references included)."""
+    validation = run.data_names("pipeline", "target_error_rms_m")
+    if not validation:
+        return
+    data = validation[0]
+    first = lambda p: run.labels[p][0]  # noqa: E731
+    second = lambda p: run.labels[p][1] if len(run.labels[p]) > 1 else ""  # noqa: E731
+    rest = lambda p: " / ".join(run.labels[p][2:])  # noqa: E731
+    xs_labels = list(dict.fromkeys(first(p) for p in run.points))
+    styles = list(dict.fromkeys(second(p) for p in run.points))
+    columns = list(dict.fromkeys(rest(p) for p in run.points))
+    try:
+        xs = [float(l) for l in xs_labels]
+    except ValueError:
+        xs = list(range(len(xs_labels)))
+    pipelines = run.estimators("pipeline")
+    palette = colors(pipelines)
+    metrics = [("target_error_rms_m", 0, "dipole position error (m)"), ("heading_error_rms_deg", 1, "S1 heading error (deg)")]
+    fig, axes = plt.subplots(len(metrics), len(columns), figsize=(6.0 * len(columns), 4.2 * len(metrics)), squeeze=False)
+    line_styles = ["-o", "--s", ":^", "-.v"]
+    for j, column in enumerate(columns):
+        for i, (metric, sensor, title) in enumerate(metrics):
+            ax = axes[i][j]
+            plotted = []
+            for n in pipelines:
+                if n == "uncalibrated":
+                    continue
+                for k, style in enumerate(styles):
+                    points = {first(p): p for p in run.points if second(p) == style and rest(p) == column}
+                    med = []
+                    for x in xs_labels:
+                        rows = run.select("pipeline", n, metric, data, sensor, points.get(x))
+                        med.append(rows[0]["median"] if x in points and rows and rows[0]["n"] > 0 else math.nan)
+                    label = f"{n}, {run.axes[1]} {style}" if style else n
+                    ax.plot(xs, med, line_styles[k % len(line_styles)], ms=3, color=palette[n], label=label)
+                    plotted += med
+            set_scale(ax, plotted)
+            ax.set_xticks(xs)
+            ax.set_xticklabels(xs_labels, fontsize=7)
+            ax.set_xlabel(run.axes[0], fontsize=8)
+            ax.set_title(f"{title}, median; {column}" if column else f"{title}, median", fontsize=9)
+            if i == 0 and j == 0:
+                ax.legend(fontsize=6)
+    save(fig, run, "user_errors.png", figures)
+
+
 # ------------------------------------------------------------------------------------------
 # The report
 
@@ -432,6 +482,7 @@ def main(args):
         figures = []
         if run.axes:
             sweep_figures(run, figures)
+            user_error_figures(run, figures)
         else:
             paper_tables(run, figures)
             errors_and_efficiency(run, figures)

@@ -74,6 +74,32 @@ TEST(Frames, AttitudeRoundTrip) {
   }
 }
 
+TEST(Frames, HeadingWithoutNoiseIsTheHeadingFromMagneticNorth) {
+  // A field of declination D (azimuth of its horizontal part, clockwise from north) seen by an
+  // ins at true heading -yaw: the compass reads -yaw - D, at any roll and pitch short of 90 deg.
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> angle(-179.0, 179.0), pitch(-85.0, 85.0), declination(-30.0, 30.0);
+  for (int i = 0; i < 50; ++i) {
+    const double D = deg_to_rad(declination(rng));
+    const Vec3 B_nav_nT = Vec3(std::sin(D), std::cos(D), -1.2) * 3.4e4;
+    const InsAttitudeDeg a{angle(rng), pitch(rng), angle(rng)};
+    const Vec3 B_ins_nT = C_nav_ins_from_attitude(a).transpose() * B_nav_nT;
+    const double expected = std::remainder(-deg_to_rad(a.yaw_deg) - D, 2 * kPi);
+    // Rounding of two rotations and an atan2 of the levelled horizontal components.
+    EXPECT_NEAR(std::remainder(magnetic_heading_rad(B_ins_nT, a) - expected, 2 * kPi), 0.0, kRotationTol * 4);
+  }
+}
+
+TEST(Frames, HeadingIgnoresTheYawAndTurnsWithTheField) {
+  const Vec3 north_nT(0.0, 2e4, -4e4), east_nT(2e4, 0.0, -4e4);
+  const InsAttitudeDeg level{0.0, 0.0, 0.0};
+  EXPECT_NEAR(magnetic_heading_rad(north_nT, level), 0.0, kRotationTol);
+  // Field from the east in the body frame: magnetic north is to the right, the nose points west of it.
+  EXPECT_NEAR(magnetic_heading_rad(east_nT, level), -kPi / 2, kRotationTol);
+  const InsAttitudeDeg yawed{0.0, 0.0, 40.0};
+  EXPECT_EQ(magnetic_heading_rad(north_nT, yawed), magnetic_heading_rad(north_nT, level));
+}
+
 TEST(Frames, AttitudeIsRzRxRy) {
   const InsAttitudeDeg a{10.0, -20.0, 30.0};
   const Mat3 expected = Rz(deg_to_rad(30.0)) * Rx(deg_to_rad(-20.0)) * Ry(deg_to_rad(10.0));

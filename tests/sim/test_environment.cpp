@@ -1,5 +1,7 @@
 #include "sim/environment.hpp"
 
+#include "core/tensor.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -59,6 +61,55 @@ TEST(Dipole, GradientEqualsCentralDifferencesOfTheField) {
       }
     }
   }
+}
+
+TEST(DipoleLocalisation, ExactFieldAndTensorGiveTheDipolesPosition) {
+  // Nara et al.'s formula is exact for a point dipole; what is left is the rounding of the field,
+  // the tensor and a 3x3 solve, amplified by the condition number of G.
+  for (const auto& d : kDipoles) {
+    for (const auto& p : kPoints) {
+      const Mat3 G = dipole_gradient_nT_per_m(d, p);
+      const Vec3 expected = d.position_nav_m - p;
+      const double condition = G.norm() * G.inverse().norm();
+      EXPECT_LE((dipole_offset_m(G, dipole_field_nT(d, p)) - expected).norm(), 64 * kEps * condition * expected.norm());
+    }
+  }
+}
+
+TEST(DipoleLocalisation, SingularTensorGivesNaN) {
+  EXPECT_TRUE(dipole_offset_m(Mat3::Zero(), Vec3(1.0, 2.0, 3.0)).array().isNaN().all());
+}
+
+/// The error of localising from the paper's cross (sensors at +-a on x and y): the field at the
+/// centre is the mean of the four readings and the tensor their central differences (eq. 5).
+double cross_localisation_error_m(const Dipole& d, const Vec3& center, double a) {
+  const ArrayGeometry cross = ArrayGeometry::cross(2 * a);
+  std::vector<Vec3> B_nT;
+  Vec3 B_center_nT = Vec3::Zero();
+  for (const Vec3& offset : cross.position_array_m) {
+    B_nT.push_back(dipole_field_nT(d, center + offset));
+    B_center_nT += B_nT.back() / 4.0;
+  }
+  return (center + dipole_offset_m(gradient_tensor_nT_per_m(B_nT, cross), B_center_nT) - d.position_nav_m).norm();
+}
+
+TEST(DipoleLocalisation, FiniteBaselineErrorIsQuadraticInTheBaseline) {
+  // With a the half-baseline and r the range, the cross's mean of four readings is
+  // B + (a^2 / 4)(B_xx + B_yy) + O(a^4) and its central differences G + (a^2 / 6) B''' + O(a^4):
+  // both are wrong by O((a / r)^2) relative, so the position by O(a^2 / r). The next order is
+  // smaller by about 2.5 (a / r)^2 (the dipole's derivatives along an axis, 1 / x^3: f'''' / f''
+  // = 30 / x^2 over 12, f^(5) / f''' = 42 / x^2 over 20): halving a divides the error by 4 to within
+  // that; we allow ten times it.
+  const Dipole target{Vec3(30.0, 0.0, -1.0), Vec3(0.0, 20.0, -40.0)};  // scenarios/paper.yaml
+  const Vec3 center(30.0, 0.0, 1.5);
+  const double a = 0.125, r = (center - target.position_nav_m).norm();
+  const double e_a = cross_localisation_error_m(target, center, a);
+  const double e_half = cross_localisation_error_m(target, center, a / 2);
+  EXPECT_GT(e_a, 0.0);
+  EXPECT_NEAR(e_a / e_half, 4.0, 4.0 * 10 * 2.5 * (a / r) * (a / r));
+  // Its size for the paper's array 2.5 m above the target: below (a / r)^2 r times the O(1)
+  // constants above (3.1 mm here: a^2 / (2 r) for this dipole straight below the cross).
+  EXPECT_LT(e_a, 10 * (a / r) * (a / r) * r);
 }
 
 TEST(Environment, SumsBackgroundTimeVariationAndDipoles) {
