@@ -251,6 +251,35 @@ def bad_cases(run):
     return out
 
 
+USER_METRICS = [("target_error_rms_m", 0, "m", 3, "dipole position"), ("heading_error_rms_deg", 1, "deg", 4, "S1 heading"),
+                ("nav_field_error_rms_e_nT", 0, "nT", 1, "east field")]
+
+
+def user_errors(run):
+    """What users see, for the runs that localise a dipole: per point, the median over trials of each
+    pipeline's error (the exact calibration is the floor) and the paper's pipeline against it."""
+    data = (run.data_names("pipeline", "target_error_rms_m") or [None])[-1]
+    if data is None or not run.axes:
+        return []
+    pipelines = [p for p in run.estimators("pipeline") if p != "uncalibrated"]
+    out = [f"#### {run.name}: what users see on '{data}' (median over trials)", "",
+           "| point | " + " | ".join(f"{what} {unit}: " + ", ".join(pipelines) for _, _, unit, _, what in USER_METRICS)
+           + " | paper / truth, position |", "|---" * (len(USER_METRICS) + 2) + "|"]
+    for p in run.points:
+        cells = []
+        median = {}
+        for metric, sensor, _, digits, _ in USER_METRICS:
+            values = []
+            for n in pipelines:
+                rows = run.select("pipeline", n, metric, data, sensor, p)
+                median[(metric, n)] = rows[0]["median"] if rows else math.nan
+                values.append(fmt(median[(metric, n)], digits))
+            cells.append(", ".join(values))
+        ratio = median.get(("target_error_rms_m", "paper"), math.nan) / median.get(("target_error_rms_m", "truth"), math.nan)
+        out.append(f"| {', '.join(run.labels[p])} | " + " | ".join(cells) + f" | {fmt(ratio, 2)} |")
+    return out + [""]
+
+
 def main(results):
     # Only the folders of mgtcal runs (results/ may hold other material, such as benchmarks).
     runs = [Run(os.path.join(results, d)) for d in sorted(os.listdir(results))
@@ -285,6 +314,7 @@ def main(results):
         if biased:
             lines += [f"- {b}" for b in biased]
             lines.append("")
+        lines += user_errors(run)
     lines += ["## Where the paper's method does badly", "",
               f"Every case where a paper estimator's error is at least {WORSE:g} times the best estimator's or "
               f"{BIASED:g} times its Cramer-Rao bound, or where it fails in at least {100 * FAILURES:g} % more of "
