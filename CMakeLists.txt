@@ -11,6 +11,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(MGTCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MGTCAL_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(MGTCAL_BUILD_PYTHON "Build the Python module (python/) when pybind11 is found" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
@@ -22,6 +23,20 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+
+# The Python module (python/) is built with the system's interpreter (a pyenv shim may come
+# first on PATH) when Debian's pybind11-dev is installed. Its shared library links the static
+# libraries below, so they are compiled position-independent.
+if(MGTCAL_BUILD_PYTHON)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.10 CONFIG QUIET)
+endif()
+if(pybind11_FOUND)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 add_library(mgtcal_warnings INTERFACE)
 target_compile_options(mgtcal_warnings INTERFACE -Wall -Wextra -Wpedantic)
@@ -35,6 +50,9 @@ add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(estimators)
 add_subdirectory(app)
+if(pybind11_FOUND)
+  add_subdirectory(python)
+endif()
 
 if(MGTCAL_BUILD_TESTS)
   find_package(GTest REQUIRED)

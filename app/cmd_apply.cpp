@@ -1,11 +1,10 @@
 // `mgtcal apply`: corrects recorded readings with a calibration file.
-#include <fstream>
-#include <iostream>
+#include <filesystem>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
+#include "app/apply.hpp"
 #include "app/commands.hpp"
 #include "app/plain_csv.hpp"
 #include "core/dataset_io.hpp"
@@ -21,56 +20,17 @@ struct ApplyOptions {
   std::size_t sensor = 1;
 };
 
-Calibration read_calibration(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw CommandError{kExitBadInput, "apply: cannot open " + path};
-  try {
-    return calibration_from_json(nlohmann::json::parse(in));
-  } catch (const std::exception& e) {
-    throw CommandError{kExitBadInput, "apply: " + path + ": " + e.what()};
-  }
-}
-
-/// Sensor v's corrected reading in the chosen frame.
-Vec3 corrected(const Calibration& c, std::size_t v, const Sample& s, const std::string& frame) {
-  if (frame == "array") return c.to_array(v, s.raw_nT[v]);
-  if (frame == "ins") return c.to_ins(v, s.raw_nT[v]);
-  return c.to_nav(v, s.raw_nT[v], s.ins_deg);
-}
-
-/// A dataset whose readings are the corrected ones. The truth is dropped: it described the raw
-/// readings' errors, which are gone.
-void apply_to_dataset(const Calibration& c, const ApplyOptions& o) {
-  Dataset d = read_dataset(o.input);
-  if (c.sensor_count() != d.geometry.sensor_count())
-    throw CommandError{kExitBadInput, "apply: the calibration has " + std::to_string(c.sensor_count()) +
-                                          " sensors, the dataset " + std::to_string(d.geometry.sensor_count())};
-  for (Experiment& e : d.experiments) {
-    for (Sample& s : e.samples) {
-      std::vector<Vec3> out(s.raw_nT.size());
-      for (std::size_t v = 0; v < out.size(); ++v) out[v] = corrected(c, v, s, o.frame);
-      s.raw_nT = out;
-    }
-  }
-  d.truth.reset();
-  write_dataset(d, o.out);
-}
-
-void apply_to_plain(const Calibration& c, const ApplyOptions& o) {
-  if (o.frame == "nav") throw CommandError{kExitBadInput, "apply: a plain x,y,z file has no attitudes, so no nav frame"};
-  if (o.sensor < 1 || o.sensor > c.sensor_count())
-    throw CommandError{kExitBadInput, "apply: --sensor must be between 1 and " + std::to_string(c.sensor_count())};
-  std::vector<Vec3> xyz = app::read_plain_xyz(o.input);
-  for (Vec3& b : xyz) b = o.frame == "array" ? c.to_array(o.sensor - 1, b) : c.to_ins(o.sensor - 1, b);
-  app::write_plain_xyz(o.out, xyz);
-}
-
 void run_apply(const ApplyOptions& o) {
-  const Calibration c = read_calibration(o.calibration_file);
-  if (std::filesystem::is_directory(o.input)) {
-    apply_to_dataset(c, o);
-  } else {
-    apply_to_plain(c, o);
+  try {
+    const Calibration c = app::read_calibration_file(o.calibration_file);
+    if (std::filesystem::is_directory(o.input)) {
+      write_dataset(app::apply_calibration(c, read_dataset(o.input), o.frame), o.out);
+    } else {
+      app::check_plain_target(c, o.frame, o.sensor);  // before the file is read, so these are reported first
+      app::write_plain_xyz(o.out, app::apply_calibration(c, app::read_plain_xyz(o.input), o.frame, o.sensor));
+    }
+  } catch (const std::invalid_argument& e) {
+    throw CommandError{kExitBadInput, std::string("apply: ") + e.what()};
   }
 }
 

@@ -8,13 +8,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/calibrate_inputs.hpp"
 #include "app/commands.hpp"
 #include "app/outputs.hpp"
 #include "app/paper_metrics.hpp"
 #include "app/plain_csv.hpp"
 #include "core/dataset_io.hpp"
 #include "estimators/pipeline.hpp"
-#include "sim/geomagnetic.hpp"
 
 namespace mgtcal::cli {
 namespace {
@@ -27,37 +27,9 @@ struct CalibrateOptions {
   std::string inter_sensor = "paper_lm";
   std::string ins = "plane_normal";
   std::string intrinsic_settings, inter_sensor_settings, ins_settings;  // JSON objects
-  std::optional<double> field_magnitude_nT;
-  std::optional<double> latitude_deg, longitude_deg, height_m;
-  std::string date;
-  std::string model = sim::GeomagneticModel::kBuiltinName;
+  app::FieldSource field;
   std::string out;
 };
-
-nlohmann::json parse_settings(const std::string& text, const char* flag) {
-  if (text.empty()) return nullptr;
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw CommandError{kExitBadInput, std::string("calibrate: ") + flag + " is not valid JSON: " + e.what()};
-  }
-}
-
-KnownField known_field(const CalibrateOptions& o) {
-  KnownField known;
-  known.magnitude_nT = o.field_magnitude_nT;
-  const bool any_site = o.latitude_deg || o.longitude_deg || o.height_m || !o.date.empty();
-  if (!any_site) return known;
-  if (!(o.latitude_deg && o.longitude_deg && o.height_m && !o.date.empty()))
-    throw CommandError{kExitBadInput, "calibrate: a site needs all of --lat, --lon, --height and --date"};
-  sim::Site site{*o.latitude_deg, *o.longitude_deg, *o.height_m};
-  try {
-    known.B_nav_nT = sim::GeomagneticModel(o.model).evaluate(site, sim::parse_decimal_year(o.date)).B_enu_nT;
-  } catch (const std::exception& e) {
-    throw CommandError{kExitBadInput, std::string("calibrate: ") + e.what()};
-  }
-  return known;
-}
 
 json summary_json(const SolveSummary& s) {
   json j = {{"status", to_string(s.status)}, {"reason", s.reason},       {"iterations", s.iterations},
@@ -115,9 +87,9 @@ json ins_report(const Experiment* e, const PipelineResult& r, const std::string&
 /// Calibration JSON ("sensors": Q, h[, R_inter], "R_ins") plus "stages" with the reports.
 json calibrate_dataset(const CalibrateOptions& o, const KnownField& known, bool* usable) {
   const Dataset dataset = read_dataset(o.input);
-  const PipelineChoice choice{make_intrinsic_estimator(o.intrinsic, parse_settings(o.intrinsic_settings, "--intrinsic-options")),
-                              make_inter_sensor_estimator(o.inter_sensor, parse_settings(o.inter_sensor_settings, "--inter-options")),
-                              make_ins_estimator(o.ins, parse_settings(o.ins_settings, "--ins-options"))};
+  const PipelineChoice choice{make_intrinsic_estimator(o.intrinsic, app::estimator_settings(o.intrinsic_settings, "--intrinsic-options")),
+                              make_inter_sensor_estimator(o.inter_sensor, app::estimator_settings(o.inter_sensor_settings, "--inter-options")),
+                              make_ins_estimator(o.ins, app::estimator_settings(o.ins_settings, "--ins-options"))};
   const PipelineResult r = run_pipeline(dataset, choice, known);
   *usable = r.usable();
   Calibration intrinsic_only = Calibration::identity(dataset.geometry.sensor_count());
@@ -132,17 +104,10 @@ json calibrate_dataset(const CalibrateOptions& o, const KnownField& known, bool*
 
 /// One sensor's plain x, y, z readings: stage 1 only, against the known field magnitude.
 json calibrate_plain(const CalibrateOptions& o, const KnownField& known, bool* usable) {
-  const auto F = known.magnitude();
-  if (!F) throw CommandError{kExitBadInput, "calibrate: a plain x,y,z file needs --field-magnitude or a site and date"};
-  Experiment e{ExperimentKind::Intrinsic, "readings", {}};
-  for (const Vec3& xyz : app::read_plain_xyz(o.input)) {
-    Sample s;
-    s.raw_nT = {xyz};
-    s.scalar_nT = *F;
-    e.samples.push_back(s);
-  }
+  const double F = app::plain_readings_magnitude_nT(known);
+  const Experiment e = app::plain_readings_experiment(app::read_plain_xyz(o.input), F);
   const IntrinsicEstimator estimator =
-      make_intrinsic_estimator(o.intrinsic, parse_settings(o.intrinsic_settings, "--intrinsic-options"));
+      make_intrinsic_estimator(o.intrinsic, app::estimator_settings(o.intrinsic_settings, "--intrinsic-options"));
   const IntrinsicResult r = estimator.estimate(intrinsic_data(e, 0));
   *usable = r.summary.usable();
   PipelineResult as_pipeline;
@@ -152,15 +117,15 @@ json calibrate_plain(const CalibrateOptions& o, const KnownField& known, bool* u
   const IntrinsicParams& p = as_pipeline.calibration.intrinsic[0];
   json sensor = {{"Q", json::parse(matrix_to_json(p.Q).dump())}, {"h", vec_json(p.h_nT)}};
   return {{"sensors", json::array({sensor})},
-          {"field_magnitude_nT", *F},
+          {"field_magnitude_nT", F},
           {"stages", {{"intrinsic", intrinsic_report(&e, as_pipeline, o.intrinsic)}}}};
 }
 
 void run_calibrate(const CalibrateOptions& o) {
-  const KnownField known = known_field(o);
   bool usable = false;
   json out;
   try {
+    const KnownField known = app::known_field(o.field);
     out = std::filesystem::is_directory(o.input) ? calibrate_dataset(o, known, &usable) : calibrate_plain(o, known, &usable);
   } catch (const std::invalid_argument& e) {
     throw CommandError{kExitBadInput, std::string("calibrate: ") + e.what()};
@@ -192,13 +157,13 @@ void add_calibrate_command(CLI::App& app) {
   cmd->add_option("--intrinsic-options", o->intrinsic_settings, "Stage 1 options as a JSON object");
   cmd->add_option("--inter-options", o->inter_sensor_settings, "Stage 2 options as a JSON object");
   cmd->add_option("--ins-options", o->ins_settings, "Stage 3 options as a JSON object");
-  auto* magnitude = cmd->add_option("--field-magnitude", o->field_magnitude_nT,
+  auto* magnitude = cmd->add_option("--field-magnitude", o->field.magnitude_nT,
                                     "Known total field (nT), for missing scalar-reference readings");
-  auto* lat = cmd->add_option("--lat", o->latitude_deg, "Site latitude (deg), for the geomagnetic model");
-  cmd->add_option("--lon", o->longitude_deg, "Site longitude (deg)");
-  cmd->add_option("--height", o->height_m, "Site height above the WGS-84 ellipsoid (m)");
-  cmd->add_option("--date", o->date, "Decimal year or YYYY-MM-DD");
-  cmd->add_option("--model", o->model, "Geomagnetic model")->capture_default_str();
+  auto* lat = cmd->add_option("--lat", o->field.latitude_deg, "Site latitude (deg), for the geomagnetic model");
+  cmd->add_option("--lon", o->field.longitude_deg, "Site longitude (deg)");
+  cmd->add_option("--height", o->field.height_m, "Site height above the WGS-84 ellipsoid (m)");
+  cmd->add_option("--date", o->field.date, "Decimal year or YYYY-MM-DD");
+  cmd->add_option("--model", o->field.model, "Geomagnetic model")->capture_default_str();
   magnitude->excludes(lat);
   cmd->add_option("--out", o->out, "Write the calibration JSON here instead of standard output");
   cmd->callback([o] { run_calibrate(*o); });

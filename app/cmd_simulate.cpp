@@ -7,12 +7,12 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "app/commands.hpp"
-#include "app/runner.hpp"
-#include "app/scenario.hpp"
-#include "app/sweep.hpp"
+#include "app/scenario_reader.hpp"
+#include "app/trial_source.hpp"
 #include "core/dataset_io.hpp"
 #include "sim/generator.hpp"
 
@@ -28,32 +28,22 @@ struct SimulateOptions {
   std::uint64_t trial = 0;
 };
 
-/// The simulation and its seed: the scenario's sweep point, or the paper's defaults with seed 1.
-std::pair<sim::SimConfig, std::uint32_t> configuration(const SimulateOptions& options) {
-  if (options.scenario_file.empty()) {
-    if (options.point != 0) throw CommandError{kExitBadInput, "--point needs --scenario"};
-    return {sim::SimConfig{}, options.seed.value_or(1)};
-  }
+/// The trial's simulation and seed; every problem with them is bad input.
+app::TrialSource configuration(const SimulateOptions& options) {
   try {
-    const app::Scenario scenario = app::load_scenario(options.scenario_file);
-    const std::size_t points = app::point_count(scenario.sweep);
-    if (options.point >= points)
-      throw CommandError{kExitBadInput, "--point " + std::to_string(options.point) + ": " + options.scenario_file +
-                                            " has " + std::to_string(points) + " sweep point(s)"};
-    // The runner's own rule for a point's scenario, so that the trial is the one it scores.
-    const app::Scenario at_point =
-        app::point_scenario(scenario, app::sweep_point(scenario.sweep, options.point), app::RunOptions{});
-    return {at_point.sim, options.seed.value_or(at_point.seed)};
+    return app::trial_source(options.scenario_file, options.point, options.seed);
   } catch (const app::ScenarioError& e) {
+    throw CommandError{kExitBadInput, e.what()};
+  } catch (const std::invalid_argument& e) {
     throw CommandError{kExitBadInput, e.what()};
   }
 }
 
 void run_simulate(const SimulateOptions& options) {
-  const auto [config, seed] = configuration(options);
-  const sim::TrialGenerator generator{config};
+  const app::TrialSource source = configuration(options);
+  const sim::TrialGenerator generator{source.sim};
   const Dataset dataset =
-      generator.generate(sim::StreamId{seed, static_cast<std::uint32_t>(options.point), options.trial});
+      generator.generate(sim::StreamId{source.seed, static_cast<std::uint32_t>(options.point), options.trial});
   write_dataset(dataset, options.out);
   std::size_t samples = 0;
   for (const auto& e : dataset.experiments) samples += e.samples.size();

@@ -3,6 +3,7 @@
 #include <iomanip>
 #include <iostream>
 #include <regex>
+#include <utility>
 
 #include "app/commands.hpp"
 #include "app/runner.hpp"
@@ -39,20 +40,27 @@ void add_run_options(CLI::App* cmd, RunCommandOptions* o) {
   cmd->add_flag("--per-trial", o->per_trial, "Also write trials.csv, one row per trial, estimator and metric");
 }
 
+RunSetup run_setup(const RunCommandOptions& o, bool sweep) {
+  app::Scenario scenario = app::load_scenario(o.file);
+  if (o.per_trial) scenario.per_trial_csv = true;
+  app::RunOptions run;
+  run.out_dir = o.out.empty() ? std::filesystem::path("runs") / scenario.name : std::filesystem::path(o.out);
+  run.threads = o.threads;
+  if (o.trials > 0) run.trials = o.trials;
+  if (o.seed_given) run.seed = o.seed;
+  run.sweep = sweep;
+  run.resume = o.resume;
+  run.command = sweep ? "sweep" : "run";
+  run.progress = o.quiet ? app::ProgressStyle::Quiet : app::ProgressStyle::Auto;
+  if (!o.shard.empty()) parse_shard(o.shard, &run);
+  return {std::move(scenario), std::move(run)};
+}
+
 void execute_run(const RunCommandOptions& o, bool sweep) {
   try {
-    app::Scenario scenario = app::load_scenario(o.file);
-    if (o.per_trial) scenario.per_trial_csv = true;
-    app::RunOptions run;
-    run.out_dir = o.out.empty() ? std::filesystem::path("runs") / scenario.name : std::filesystem::path(o.out);
-    run.threads = o.threads;
-    if (o.trials > 0) run.trials = o.trials;
-    if (o.seed_given) run.seed = o.seed;
-    run.sweep = sweep;
-    run.resume = o.resume;
-    run.command = sweep ? "sweep" : "run";
-    run.progress = o.quiet ? app::ProgressStyle::Quiet : app::ProgressStyle::Auto;
-    if (!o.shard.empty()) parse_shard(o.shard, &run);
+    RunSetup setup = run_setup(o, sweep);
+    const app::Scenario& scenario = setup.scenario;
+    app::RunOptions& run = setup.run;
     if (!sweep) {
       run.on_point = [&](const app::SweepPoint& point, const app::PointAccumulator& acc) {
         std::cout << "\n" << scenario.name << ": " << app::summary_table(acc, app::point_scenario(scenario, point, run).sim);

@@ -5,6 +5,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "app/runner.hpp"
+
 namespace mgtcal::cli {
 
 struct RunCommandOptions {
@@ -22,6 +24,13 @@ struct RunCommandOptions {
 
 /// Adds FILE, --trials, --threads, --seed, --out, --quiet and --per-trial to `cmd`.
 void add_run_options(CLI::App* cmd, RunCommandOptions* options);
+/// A run the command line's options describe: the scenario as read and the runner's options
+/// (no on_point callback). Throws CommandError for a bad --shard, ScenarioError for a bad file.
+struct RunSetup {
+  app::Scenario scenario;
+  app::RunOptions run;
+};
+RunSetup run_setup(const RunCommandOptions& options, bool sweep);
 /// Runs the scenario (sweep = false: the scenario alone; true: its sweep). Throws CommandError.
 void execute_run(const RunCommandOptions& options, bool sweep);
 

@@ -7,6 +7,7 @@ packages=(
   libbenchmark-dev libgtest-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev librandom123-dev libtbb-dev
   python3 python3-matplotlib
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-setuptools python3-pip
 )
 missing=()
 for p in "${packages[@]}"; do

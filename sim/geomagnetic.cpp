@@ -203,11 +203,18 @@ void write_model(const ModelFiles& files, const fs::path& folder, const std::str
   write_atomically(folder / (stem + ".wmm"), files.metadata);
 }
 
+// The source tree's sim/data, or the folder the environment's MGTCAL_DATA_DIR names: an installed
+// Python module, which outlives the checkout it was built from, points it at its own copy.
+fs::path data_folder() {
+  const char* folder = std::getenv("MGTCAL_DATA_DIR");
+  return folder != nullptr && *folder != '\0' ? fs::path(folder) : fs::path(MGTCAL_DATA_DIR);
+}
+
 // The cache names the converted built-in model by a hash of the converted files, so neither an
 // updated WMM2025.COF nor a changed converter ever meets a stale conversion.
 fs::path builtin_model_folder(std::string* stem) {
   const ModelFiles files =
-      geographiclib_files(read_wmm_cof(fs::path(MGTCAL_DATA_DIR) / "WMM2025.COF"), GeomagneticModel::kBuiltinName);
+      geographiclib_files(read_wmm_cof(data_folder() / "WMM2025.COF"), GeomagneticModel::kBuiltinName);
   std::ostringstream name;
   name << GeomagneticModel::kBuiltinName << "-" << std::hex << std::setw(16) << std::setfill('0')
        << fnv1a_64(files.metadata + files.coefficients);

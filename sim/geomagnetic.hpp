@@ -1,7 +1,8 @@
 #pragma once
 // Geomagnetic main-field models through GeographicLib::MagneticModel.
 //
-// The built-in model "wmm2025" comes from NOAA's WMM2025.COF (shipped in MGTCAL_DATA_DIR). On
+// The built-in model "wmm2025" comes from NOAA's WMM2025.COF (shipped in MGTCAL_DATA_DIR, the
+// source tree's sim/data unless the environment variable of that name gives another folder). On
 // first use it is converted to GeographicLib's format (a "<name>.wmm" metadata file and a binary
 // "<name>.wmm.cof" coefficient file, see GeographicLib's magnetic.html) in a cache directory,
 // <temp>/mgtcal-models, by writing temporary files and renaming them, so concurrent processes

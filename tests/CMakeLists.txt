@@ -22,3 +22,11 @@ mgtcal_add_test_folder(app mgtcal_app_lib mgtcal_estimators mgtcal_sim)
 add_dependencies(test_app mgtcal)
 target_compile_definitions(test_app PRIVATE MGTCAL_EXE="$<TARGET_FILE:mgtcal>")
 target_link_libraries(test_app PRIVATE nlohmann_json::nlohmann_json)
+
+# tests/python: the Python module's pytest suite (when python/ is built), against the program too.
+if(TARGET mgtcal_python)
+  add_test(NAME python.pytest
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.pytest PROPERTIES TIMEOUT 300 ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MGTCAL_EXE=$<TARGET_FILE:mgtcal>;PYTHONDONTWRITEBYTECODE=1")
+endif()

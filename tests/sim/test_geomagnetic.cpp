@@ -132,6 +132,20 @@ TEST(Geomagnetic, InstalledGeographicLibModelsAreFoundByName) {
   EXPECT_EQ(installed.max_year(), 2030.0);
 }
 
+TEST(Geomagnetic, TheEnvironmentCanMoveTheBuiltinCoefficients) {
+  // An installed Python module points MGTCAL_DATA_DIR at its own copy of WMM2025.COF.
+  const std::filesystem::path folder =
+      std::filesystem::path(testing::TempDir()) / ("mgtcal_test_data_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(folder);
+  ::setenv("MGTCAL_DATA_DIR", folder.c_str(), 1);
+  EXPECT_THROW(GeomagneticModel{}, GeomagneticError);  // not there yet
+  std::filesystem::copy_file(std::filesystem::path(MGTCAL_DATA_DIR) / "WMM2025.COF", folder / "WMM2025.COF");
+  const Vec3 moved = GeomagneticModel().evaluate(Site{}, 2025.5).B_enu_nT;
+  ::unsetenv("MGTCAL_DATA_DIR");
+  std::filesystem::remove_all(folder);
+  EXPECT_EQ(moved, GeomagneticModel().evaluate(Site{}, 2025.5).B_enu_nT);
+}
+
 TEST(Geomagnetic, ConcurrentFirstUseConvertsTheBuiltinModelSafely) {
   // A fresh cache (TMPDIR decides temp_directory_path) and many threads loading at once: each
   // writes temporary files and renames them, so every load sees a complete model.

@@ -1,0 +1,50 @@
+#include "app/calibrate_inputs.hpp"
+
+#include <stdexcept>
+
+namespace mgtcal::app {
+
+KnownField known_field(const FieldSource& source) {
+  KnownField known;
+  known.magnitude_nT = source.magnitude_nT;
+  const bool any_site = source.latitude_deg || source.longitude_deg || source.height_m || !source.date.empty();
+  if (!any_site) return known;
+  if (!(source.latitude_deg && source.longitude_deg && source.height_m && !source.date.empty()))
+    throw std::invalid_argument("a site needs all of --lat, --lon, --height and --date");
+  const sim::Site site{*source.latitude_deg, *source.longitude_deg, *source.height_m};
+  try {
+    known.B_nav_nT = sim::GeomagneticModel(source.model).evaluate(site, sim::parse_decimal_year(source.date)).B_enu_nT;
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(e.what());
+  }
+  return known;
+}
+
+nlohmann::json estimator_settings(const std::string& text, const std::string& flag) {
+  if (text.empty()) return nullptr;
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(flag + " is not valid JSON: " + e.what());
+  }
+}
+
+double plain_readings_magnitude_nT(const KnownField& known) {
+  const auto F = known.magnitude();
+  if (!F) throw std::invalid_argument("a plain x,y,z file needs --field-magnitude or a site and date");
+  return *F;
+}
+
+Experiment plain_readings_experiment(const std::vector<Vec3>& raw_nT, double field_magnitude_nT) {
+  Experiment e{ExperimentKind::Intrinsic, "readings", {}};
+  e.samples.reserve(raw_nT.size());
+  for (const Vec3& xyz : raw_nT) {
+    Sample s;
+    s.raw_nT = {xyz};
+    s.scalar_nT = field_magnitude_nT;
+    e.samples.push_back(s);
+  }
+  return e;
+}
+
+}  // namespace mgtcal::app

@@ -1,0 +1,40 @@
+"""mgtcal from Python: the estimators, the simulated world, datasets and the Monte-Carlo runner of
+the C++ library, taking and returning NumPy arrays and plain dicts (units in the names, as in C++).
+
+Bad input raises ValueError with the message the command line prints; the GIL is released while
+the C++ code solves, simulates or runs, so Python threads can calibrate in parallel.
+"""
+import csv
+import os
+
+# An installed module carries the WMM2025 coefficients (setup.py); one in a build tree reads the
+# source tree's.
+_DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data")
+if os.path.isfile(os.path.join(_DATA, "WMM2025.COF")):
+    os.environ.setdefault("MGTCAL_DATA_DIR", _DATA)
+
+from ._mgtcal import (Dataset, apply, calibrate, calibrate_ins, calibrate_inter_sensor,
+                      calibrate_intrinsic, estimator_names, field, read_dataset, simulate)
+from . import _mgtcal
+
+__all__ = ["Dataset", "apply", "calibrate", "calibrate_ins", "calibrate_inter_sensor",
+           "calibrate_intrinsic", "estimator_names", "field", "read_dataset", "run", "simulate"]
+
+
+def _cell(text):
+    """A summary.csv cell as an int, a float (the file writes NaN as "nan") or the text itself."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def run(scenario, trials=None, threads=0, seed=None, out=None, sweep=False, per_trial=False):
+    """Runs a scenario file's Monte-Carlo trials (or, with sweep=True, its whole sweep) as
+    `mgtcal run` does, into `out` (default runs/<scenario name>), and returns its summary.csv as a
+    list of records, one per point, estimator and metric (pandas.DataFrame(records) loads them)."""
+    report = _mgtcal._run(scenario, trials, threads, seed, out, sweep, per_trial)
+    with open(os.path.join(report["out_dir"], "summary.csv"), newline="") as f:
+        return [{key: _cell(value) for key, value in row.items()} for row in csv.DictReader(f)]

@@ -1,0 +1,354 @@
+// mgtcal._mgtcal: the estimators, the world and the runner of the C++ library for Python, with
+// NumPy arrays and plain dicts (python/convert.hpp). Every function calls the library functions
+// the command line calls (app/calibrate_inputs.hpp, app/apply.hpp, app/trial_source.hpp,
+// app/run_command.hpp, the registry, the pipeline). What the command line reports as bad input
+// raises ValueError with the command line's message (the text after "mgtcal: " or
+// "mgtcal: error: "); the GIL is released while the C++ code solves, simulates or runs.
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <pybind11/stl.h>
+
+#include "app/apply.hpp"
+#include "app/calibrate_inputs.hpp"
+#include "app/commands.hpp"
+#include "app/plain_csv.hpp"
+#include "app/run_command.hpp"
+#include "app/trial_source.hpp"
+#include "core/dataset_io.hpp"
+#include "estimators/solver/least_squares.hpp"
+#include "python/convert.hpp"
+#include "sim/generator.hpp"
+
+namespace mgtcal::python {
+namespace {
+
+using namespace pybind11::literals;
+
+/// f(), with the library's std::invalid_argument raised as ValueError("<command>: <what>"), the
+/// message the command line prints for it.
+template <class F>
+auto as_command(const std::string& command, F&& f) {
+  try {
+    return f();
+  } catch (const std::invalid_argument& e) {
+    throw py::value_error(command + ": " + e.what());
+  }
+}
+
+/// The bad-input exceptions of the library's edges, raised as ValueError with their message
+/// (the command line exits with 2 on them); the command line's failures (exit 1) as RuntimeError.
+void register_errors() {
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const DatasetError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const app::ScenarioError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const app::RunError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const sim::GeomagneticError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const cli::CommandError& e) {
+      PyErr_SetString(e.exit_code == cli::kExitBadInput ? PyExc_ValueError : PyExc_RuntimeError, e.message.c_str());
+    }
+  });
+}
+
+std::string path_of(const py::handle& path) {
+  return py::cast<std::string>(py::module_::import("os").attr("fspath")(path));
+}
+
+bool is_path(const py::handle& object) {
+  return py::isinstance<py::str>(object) || py::isinstance(object, py::module_::import("os").attr("PathLike"));
+}
+
+/// JSON text of an estimator's options (a dict); empty for None, the estimator's defaults.
+std::string settings_of(const py::object& options) { return options.is_none() ? "" : json_text_of(options); }
+
+app::FieldSource field_source(std::optional<double> field_magnitude_nT, std::optional<double> lat_deg,
+                              std::optional<double> lon_deg, std::optional<double> height_m, const std::string& date,
+                              const std::string& model) {
+  if (field_magnitude_nT && !std::isfinite(*field_magnitude_nT))
+    throw py::value_error("field_magnitude_nT is not finite");
+  app::FieldSource source;
+  source.magnitude_nT = field_magnitude_nT;
+  source.latitude_deg = lat_deg, source.longitude_deg = lon_deg, source.height_m = height_m;
+  source.date = date;
+  source.model = model;
+  return source;
+}
+
+/// Calls f with the Dataset object itself or the dataset folder it names, read.
+template <class F>
+auto with_dataset(const py::object& data, F&& f) {
+  if (py::isinstance<Dataset>(data)) return f(py::cast<const Dataset&>(data));
+  return f(read_dataset(path_of(data)));
+}
+
+py::dict field(double lat_deg, double lon_deg, double height_m, const std::string& date, const std::string& model) {
+  return as_command("field", [&] {
+    try {
+      const double year = sim::parse_decimal_year(date);
+      return to_dict(sim::GeomagneticModel(model).evaluate(sim::Site{lat_deg, lon_deg, height_m}, year));
+    } catch (const sim::GeomagneticError& e) {
+      throw std::invalid_argument(e.what());
+    }
+  });
+}
+
+py::dict calibrate_intrinsic(const py::object& raw_nT, std::optional<double> field_magnitude_nT,
+                             const std::string& method, const py::object& options, std::optional<double> lat_deg,
+                             std::optional<double> lon_deg, std::optional<double> height_m, const std::string& date,
+                             const std::string& model) {
+  const std::vector<Vec3> raw = rows_of(raw_nT, "raw_nT");
+  const app::FieldSource source = field_source(field_magnitude_nT, lat_deg, lon_deg, height_m, date, model);
+  const std::string settings = settings_of(options);
+  return as_command("calibrate", [&] {
+    const double F = app::plain_readings_magnitude_nT(app::known_field(source));
+    const Experiment experiment = app::plain_readings_experiment(raw, F);
+    const IntrinsicEstimator estimator =
+        make_intrinsic_estimator(method, app::estimator_settings(settings, "--intrinsic-options"));
+    IntrinsicResult result;
+    {
+      py::gil_scoped_release release;
+      result = estimator.estimate(intrinsic_data(experiment, 0));
+    }
+    return to_dict(result);
+  });
+}
+
+/// Stage 2's data as a two-sensor experiment: sensor 1 the reference, sensor 2 the one aligned.
+Experiment sensor_pair(const std::vector<Vec3>& B_reference_nT, const std::vector<Vec3>& B_sensor_nT) {
+  if (B_reference_nT.size() != B_sensor_nT.size())
+    throw py::value_error("B_sensor_nT has " + std::to_string(B_sensor_nT.size()) + " rows, B_reference_nT " +
+                          std::to_string(B_reference_nT.size()));
+  Experiment e{ExperimentKind::InterSensor, "inter_sensor", {}};
+  for (std::size_t i = 0; i < B_reference_nT.size(); ++i) {
+    Sample s;
+    s.raw_nT = {B_reference_nT[i], B_sensor_nT[i]};
+    e.samples.push_back(s);
+  }
+  return e;
+}
+
+py::dict calibrate_inter_sensor(const py::object& B_reference_nT, const py::object& B_sensor_nT,
+                                const std::string& method, const py::object& options) {
+  const Experiment experiment = sensor_pair(rows_of(B_reference_nT, "B_reference_nT"), rows_of(B_sensor_nT, "B_sensor_nT"));
+  const std::string settings = settings_of(options);
+  return as_command("calibrate", [&] {
+    const InterSensorEstimator estimator =
+        make_inter_sensor_estimator(method, app::estimator_settings(settings, "--inter-options"));
+    InterSensorOutcome outcome;
+    {
+      py::gil_scoped_release release;
+      outcome = estimator.estimate(experiment, Calibration::identity(2), 1);
+    }
+    return to_dict(outcome);
+  });
+}
+
+InsData ins_data_of(const py::object& B_array_nT, const py::object& ins_deg, const py::object& sweep) {
+  InsData data;
+  data.B_array_nT = rows_of(B_array_nT, "B_array_nT");
+  const auto n = static_cast<py::ssize_t>(data.B_array_nT.size());
+  const std::vector<Vec3> attitudes = rows_of(ins_deg, "ins_deg");
+  if (static_cast<py::ssize_t>(attitudes.size()) != n)
+    throw py::value_error("ins_deg has " + std::to_string(attitudes.size()) + " rows, B_array_nT " + std::to_string(n));
+  for (const Vec3& a : attitudes) data.ins_deg.push_back({a.x(), a.y(), a.z()});
+  data.sweep = sweep.is_none() ? std::vector<int>(data.B_array_nT.size(), 0) : integers_of(sweep, "sweep", n);
+  return data;
+}
+
+py::dict calibrate_ins(const py::object& B_array_nT, const py::object& ins_deg, const py::object& sweep,
+                       const std::string& method, const py::object& options, const py::object& B_nav_nT,
+                       std::optional<double> lat_deg, std::optional<double> lon_deg, std::optional<double> height_m,
+                       const std::string& date, const std::string& model) {
+  InsData data = ins_data_of(B_array_nT, ins_deg, sweep);
+  const app::FieldSource source = field_source(std::nullopt, lat_deg, lon_deg, height_m, date, model);
+  const std::string settings = settings_of(options);
+  return as_command("calibrate", [&] {
+    data.B_nav_nT =
+        B_nav_nT.is_none() ? app::known_field(source).B_nav_nT : std::optional<Vec3>(vec3_of(B_nav_nT, "B_nav_nT"));
+    const InsEstimator estimator = make_ins_estimator(method, app::estimator_settings(settings, "--ins-options"));
+    RotationResult result;
+    {
+      py::gil_scoped_release release;
+      result = estimator.estimate(data);
+    }
+    return to_dict(result);
+  });
+}
+
+py::dict pipeline_dict(const PipelineResult& r) {
+  py::list intrinsic, inter_sensor;
+  for (const IntrinsicResult& s : r.intrinsic) intrinsic.append(to_dict(s));
+  for (const InterSensorOutcome& s : r.inter_sensor) inter_sensor.append(to_dict(s));
+  return py::dict("calibration"_a = to_dict(r.calibration), "intrinsic"_a = intrinsic,
+                  "inter_sensor"_a = inter_sensor, "ins"_a = to_dict(r.ins), "usable"_a = r.usable());
+}
+
+py::dict calibrate(const py::object& data, const std::string& intrinsic, const std::string& inter_sensor,
+                   const std::string& ins, const py::object& intrinsic_options, const py::object& inter_sensor_options,
+                   const py::object& ins_options, std::optional<double> field_magnitude_nT,
+                   std::optional<double> lat_deg, std::optional<double> lon_deg, std::optional<double> height_m,
+                   const std::string& date, const std::string& model) {
+  const app::FieldSource source = field_source(field_magnitude_nT, lat_deg, lon_deg, height_m, date, model);
+  const std::string settings[] = {settings_of(intrinsic_options), settings_of(inter_sensor_options),
+                                  settings_of(ins_options)};
+  return as_command("calibrate", [&] {
+    const KnownField known = app::known_field(source);
+    return with_dataset(data, [&](const Dataset& dataset) {
+      const PipelineChoice choice{
+          make_intrinsic_estimator(intrinsic, app::estimator_settings(settings[0], "--intrinsic-options")),
+          make_inter_sensor_estimator(inter_sensor, app::estimator_settings(settings[1], "--inter-options")),
+          make_ins_estimator(ins, app::estimator_settings(settings[2], "--ins-options"))};
+      PipelineResult result;
+      {
+        py::gil_scoped_release release;
+        result = run_pipeline(dataset, choice, known);
+      }
+      return pipeline_dict(result);
+    });
+  });
+}
+
+Calibration calibration_of(const py::object& calibration) {
+  if (is_path(calibration)) return app::read_calibration_file(path_of(calibration));
+  const std::string text = json_text_of(calibration);
+  try {
+    return calibration_from_json(nlohmann::json::parse(text));
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(e.what());
+  }
+}
+
+py::object apply(const py::object& calibration, const py::object& data, const std::string& frame, std::size_t sensor) {
+  return as_command("apply", [&]() -> py::object {
+    const Calibration c = calibration_of(calibration);
+    const bool dataset = py::isinstance<Dataset>(data) || (is_path(data) && std::filesystem::is_directory(path_of(data)));
+    if (dataset) return with_dataset(data, [&](const Dataset& d) { return py::cast(app::apply_calibration(c, d, frame)); });
+    app::check_plain_target(c, frame, sensor);
+    std::vector<Vec3> raw = is_path(data) ? app::read_plain_xyz(path_of(data)) : rows_of(data, "raw_nT");
+    return to_array(app::apply_calibration(c, std::move(raw), frame, sensor));
+  });
+}
+
+Dataset simulate(const py::object& scenario, std::optional<std::uint32_t> seed, std::size_t point, std::uint64_t trial) {
+  const std::string file = scenario.is_none() ? "" : path_of(scenario);
+  app::TrialSource source;
+  try {
+    source = app::trial_source(file, point, seed);
+  } catch (const std::invalid_argument& e) {  // the command line prints these without a prefix
+    throw py::value_error(e.what());
+  }
+  py::gil_scoped_release release;
+  return sim::TrialGenerator{source.sim}.generate(
+      sim::StreamId{source.seed, static_cast<std::uint32_t>(point), trial});
+}
+
+py::dict run(const py::object& scenario, std::optional<int> trials, int threads, std::optional<std::uint32_t> seed,
+             const py::object& out, bool sweep, bool per_trial) {
+  if (trials && *trials < 1) throw py::value_error("trials must be at least 1, got " + std::to_string(*trials));
+  if (threads < 0) throw py::value_error("threads must be 0 (every core) or more, got " + std::to_string(threads));
+  cli::RunCommandOptions o;
+  o.file = path_of(scenario);
+  o.trials = trials.value_or(0);
+  o.threads = threads;
+  o.seed = seed.value_or(0);
+  o.seed_given = seed.has_value();
+  o.out = out.is_none() ? "" : path_of(out);
+  o.quiet = true;
+  o.per_trial = per_trial;
+  const cli::RunSetup setup = cli::run_setup(o, sweep);
+  app::RunReport report;
+  {
+    py::gil_scoped_release release;
+    report = app::run_scenario(setup.scenario, setup.run);
+  }
+  return py::dict("out_dir"_a = setup.run.out_dir.string(), "points_total"_a = report.points_total,
+                  "points_run"_a = report.points_run, "points_resumed"_a = report.points_resumed,
+                  "trials_run"_a = report.trials_run, "threads"_a = report.threads,
+                  "wall_time_s"_a = report.wall_time_s);
+}
+
+py::dict estimator_names() {
+  return py::dict("intrinsic"_a = intrinsic_estimator_names(), "inter_sensor"_a = inter_sensor_estimator_names(),
+                  "ins"_a = ins_estimator_names());
+}
+
+void add_dataset_class(py::module_& m) {
+  py::class_<Dataset>(m, "Dataset", "A dataset (core/dataset_format.md): its experiments as arrays, the truth as a dict")
+      .def_property_readonly("experiments",
+                             [](const Dataset& d) {
+                               py::list list;
+                               for (const Experiment& e : d.experiments) list.append(to_dict(e));
+                               return list;
+                             })
+      .def_property_readonly("truth",
+                             [](const Dataset& d) { return d.truth ? py::object(to_dict(*d.truth)) : py::none(); })
+      .def_property_readonly("position_array_m", [](const Dataset& d) { return to_array(d.geometry.position_array_m); })
+      .def_property_readonly("sensor_count", [](const Dataset& d) { return d.geometry.sensor_count(); })
+      .def(
+          "write", [](const Dataset& d, const py::object& folder) { write_dataset(d, path_of(folder)); }, "folder"_a,
+          "Writes the dataset folder (dataset.yaml, one CSV per experiment, truth.json)")
+      .def("__repr__", [](const Dataset& d) {
+        return "<mgtcal.Dataset: " + std::to_string(d.geometry.sensor_count()) + " sensors, " +
+               std::to_string(d.experiments.size()) + " experiments" + (d.truth ? ", with truth>" : ">");
+      });
+}
+
+void define_module(py::module_& m) {
+  quiet_solver_logging("mgtcal");
+  register_errors();
+  m.doc() = "mgtcal's C++ library for NumPy: estimators, the simulated world, datasets and the runner";
+  add_dataset_class(m);
+  const auto none = py::none();
+  m.def("field", &field, "lat_deg"_a, "lon_deg"_a, "height_m"_a, "date"_a, "model"_a = sim::GeomagneticModel::kBuiltinName,
+        "The geomagnetic model's field at a site (height above the WGS-84 ellipsoid) and a date "
+        "(decimal year or YYYY-MM-DD): B_enu_nT (east, north, up), F_nT, I_deg, D_deg, ...");
+  m.def("calibrate_intrinsic", &calibrate_intrinsic, "raw_nT"_a, "field_magnitude_nT"_a = none,
+        "method"_a = "paper_ls", "options"_a = none, "lat_deg"_a = none, "lon_deg"_a = none, "height_m"_a = none,
+        "date"_a = "", "model"_a = sim::GeomagneticModel::kBuiltinName,
+        "Stage 1 on one sensor's raw readings (N x 3, nT) against a known field magnitude (or a site and "
+        "date): Q, h_nT (B = Q (raw - h)), status, reason, iterations, costs, condition_number, covariance");
+  m.def("calibrate_inter_sensor", &calibrate_inter_sensor, "B_reference_nT"_a, "B_sensor_nT"_a,
+        "method"_a = "paper_lm", "options"_a = none,
+        "Stage 2: R_array_sensor with R B_sensor = B_reference (both N x 3, stage 1 applied; for "
+        "'integrated' B_sensor_nT is the raw reading and replaces_intrinsic its linear model)");
+  m.def("calibrate_ins", &calibrate_ins, "B_array_nT"_a, "ins_deg"_a, "sweep"_a = none, "method"_a = "plane_normal",
+        "options"_a = none, "B_nav_nT"_a = none, "lat_deg"_a = none, "lon_deg"_a = none, "height_m"_a = none,
+        "date"_a = "", "model"_a = sim::GeomagneticModel::kBuiltinName,
+        "Stage 3: R (R_ins_array) from array-frame fields (N x 3, nT), INS attitudes (N x 3: roll, pitch, "
+        "yaw in degrees) and each sample's single-axis sweep index; B_nav_nT or a site and date for the "
+        "methods that use the nav-frame field");
+  m.def("calibrate", &calibrate, "data"_a, "intrinsic"_a = "paper_ls", "inter_sensor"_a = "paper_lm",
+        "ins"_a = "plane_normal", "intrinsic_options"_a = none, "inter_sensor_options"_a = none,
+        "ins_options"_a = none, "field_magnitude_nT"_a = none, "lat_deg"_a = none, "lon_deg"_a = none,
+        "height_m"_a = none, "date"_a = "", "model"_a = sim::GeomagneticModel::kBuiltinName,
+        "All three stages on a Dataset or a dataset folder: calibration (the calibration JSON's keys), "
+        "intrinsic and inter_sensor (per sensor), ins, usable");
+  m.def("apply", &apply, "calibration"_a, "data"_a, "frame"_a = "ins", "sensor"_a = 1,
+        "Corrects a Dataset or dataset folder (returns a Dataset) or one sensor's raw readings (N x 3 array "
+        "or plain x,y,z CSV; returns an array) into frame 'array', 'ins' or 'nav' (datasets only); the "
+        "calibration is a dict as calibrate() returns or a calibration JSON file");
+  m.def("read_dataset", [](const py::object& path) { return read_dataset(path_of(path)); }, "path"_a,
+        "Reads a dataset folder");
+  m.def("simulate", &simulate, "scenario"_a = none, "seed"_a = none, "point"_a = 0, "trial"_a = 0,
+        "One simulated trial: of the paper's scenario, or exactly trial `trial` of sweep point `point` that "
+        "run() scores for the scenario file");
+  m.def("_run", &run, "scenario"_a, "trials"_a = none, "threads"_a = 0, "seed"_a = none, "out"_a = none,
+        "sweep"_a = false, "per_trial"_a = false);
+  m.def("estimator_names", &estimator_names, "The registry's estimator names per stage");
+}
+
+}  // namespace
+}  // namespace mgtcal::python
+
+PYBIND11_MODULE(_mgtcal, m) { mgtcal::python::define_module(m); }

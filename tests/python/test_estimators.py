@@ -1,0 +1,104 @@
+"""Every estimator of the registry is reachable from Python and recovers the paper's scenario's
+truth. Tolerances: six times the single-trial RMSE of the paper's scenario over 1000 trials
+(results/README.md: offsets 0.45 nT per axis in stage 1; rotations 0.72 arcsec per axis in
+stage 2, with estimated intrinsics, here given the true ones; 403 arcsec per axis in stage 3, the
+worst method), times sqrt(3) for the norm of a rotation error."""
+import numpy as np
+import pytest
+
+import mgtcal
+from conftest import experiment
+
+ARCSEC = np.pi / (180 * 3600)
+OFFSET_TOLERANCE_NT = 6 * 0.45
+STAGE2_TOLERANCE_RAD = 6 * np.sqrt(3) * 0.72 * ARCSEC
+STAGE3_TOLERANCE_RAD = 6 * np.sqrt(3) * 403 * ARCSEC
+NAMES = mgtcal.estimator_names()
+
+
+def rotation_angle_rad(R, R_true):
+    """|rotation vector| of R R_true^T from its skew part: for the small angles here sin(a) = a to
+    1e-4, and unlike arccos of the trace it stays accurate when R is nearly but not exactly a
+    rotation (integrated's linear model)."""
+    E = R @ R_true.T
+    return np.linalg.norm([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]]) / 2
+
+
+def truth_calibration(trial, rotations=True):
+    c = trial.truth["calibration"]
+    if rotations:
+        return c
+    return {"sensors": [{"Q": s["Q"], "h": s["h"]} for s in c["sensors"]]}
+
+
+def test_the_registry_is_complete():
+    assert set(NAMES["intrinsic"]) == {"paper_ls", "ellipsoid", "ml", "twostep"}
+    assert set(NAMES["inter_sensor"]) == {"paper_lm", "paper_lm_nlopt_sbplx", "paper_lm_nlopt_lbfgs", "kabsch",
+                                          "integrated"}
+    assert set(NAMES["ins"]) == {"plane_normal", "dot_product", "wahba", "wahba_known_field"}
+
+
+@pytest.mark.parametrize("method", NAMES["intrinsic"])
+def test_stage_1(trial, method):
+    e = experiment(trial, "intrinsic")
+    for v, true in enumerate(trial.truth["calibration"]["sensors"]):
+        r = mgtcal.calibrate_intrinsic(e["raw_nT"][:, v, :], field_magnitude_nT=float(np.mean(e["scalar_nT"])),
+                                       method=method)
+        assert r["status"] == "Converged" and r["usable"], r["reason"]
+        assert np.max(np.abs(r["h_nT"] - true["h"])) < OFFSET_TOLERANCE_NT
+        assert r["final_cost"] <= r["initial_cost"]
+
+
+@pytest.mark.parametrize("method", NAMES["inter_sensor"])
+def test_stage_2(trial, method):
+    intrinsic_only = mgtcal.apply(truth_calibration(trial, rotations=False), trial, frame="array")
+    B = experiment(intrinsic_only, "inter_sensor")["raw_nT"]
+    raw = experiment(trial, "inter_sensor")["raw_nT"]
+    for v, true in enumerate(trial.truth["calibration"]["sensors"][1:], start=1):
+        sensor = raw[:, v, :] if method == "integrated" else B[:, v, :]
+        r = mgtcal.calibrate_inter_sensor(B[:, 0, :], sensor, method=method)
+        assert r["status"] == "Converged", r["reason"]
+        if method == "integrated":  # a general linear model of the raw readings instead of a rotation
+            M = r["replaces_intrinsic"]["Q"]
+            assert rotation_angle_rad(M @ np.linalg.inv(true["Q"]), true["R_inter"]) < STAGE2_TOLERANCE_RAD
+        else:
+            assert r["replaces_intrinsic"] is None
+            assert rotation_angle_rad(r["R_array_sensor"], true["R_inter"]) < STAGE2_TOLERANCE_RAD
+
+
+@pytest.mark.parametrize("method", NAMES["ins"])
+def test_stage_3(trial, method):
+    truth = trial.truth
+    stages_1_and_2 = dict(truth_calibration(trial), R_ins=np.eye(3))
+    e = experiment(mgtcal.apply(stages_1_and_2, trial, frame="array"), "ins_alignment")
+    B_array_nT = e["raw_nT"].mean(axis=1)
+    r = mgtcal.calibrate_ins(B_array_nT, e["ins_deg"], e["sweep"], method=method,
+                             B_nav_nT=truth["B_nav_background_nT"])
+    assert r["status"] == "Converged", r["reason"]
+    assert rotation_angle_rad(r["R"], truth["calibration"]["R_ins"]) < STAGE3_TOLERANCE_RAD
+    assert rotation_angle_rad(np.eye(3), truth["calibration"]["R_ins"]) > STAGE3_TOLERANCE_RAD
+
+
+def test_stage_3_takes_the_field_from_a_site(trial):
+    stages_1_and_2 = dict(truth_calibration(trial), R_ins=np.eye(3))
+    e = experiment(mgtcal.apply(stages_1_and_2, trial, frame="array"), "ins_alignment")
+    args = (e["raw_nT"].mean(axis=1), e["ins_deg"], e["sweep"])
+    B_nav_nT = mgtcal.field(30.95, 113.55, 50, "2025.5")["B_enu_nT"]
+    by_site = mgtcal.calibrate_ins(*args, method="wahba_known_field", lat_deg=30.95, lon_deg=113.55, height_m=50,
+                                   date="2025.5")
+    by_vector = mgtcal.calibrate_ins(*args, method="wahba_known_field", B_nav_nT=B_nav_nT)
+    assert np.array_equal(by_site["R"], by_vector["R"])
+
+
+def test_options_reach_the_estimator(readings):
+    raw_nT, F_nT = readings
+    nlopt = mgtcal.calibrate_intrinsic(raw_nT, field_magnitude_nT=F_nT, method="ml", options={"solver": "nlopt_lbfgs"})
+    assert nlopt["status"] == "Converged"
+    unobservable = mgtcal.calibrate_intrinsic(raw_nT, field_magnitude_nT=F_nT, options={"impose_k10": False})
+    assert unobservable["status"] != "Converged" and not unobservable["usable"]
+
+
+def test_a_failed_stage_is_reported_not_raised(trial):
+    one_axis = experiment(trial, "intrinsic")["raw_nT"][:3, 0, :]
+    r = mgtcal.calibrate_intrinsic(one_axis, field_magnitude_nT=5e4, method="ml")
+    assert r["status"] == "TooFewSamples" and r["reason"]
