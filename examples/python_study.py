@@ -24,8 +24,10 @@ def rotation_error_arcsec(R, R_true):
 
 
 def errors(result, truth):
-    """Per-stage errors against the truth: offsets (nT, every sensor and axis), the inter-sensor
-    rotations of sensors 2..4 and the INS rotation (arcsec)."""
+    """Per-stage errors against the truth of the whole pipeline's answer: offsets (nT, every sensor
+    and axis), the inter-sensor rotations of sensors 2..4 and the INS rotation (arcsec). Each stage
+    inherits the errors of those before it (results/README.md scores stage 2 and 3 on the exact
+    calibration of the stages before, so its figures are smaller)."""
     estimated, true = result["calibration"], truth["calibration"]
     offsets = [s["h"] - t["h"] for s, t in zip(estimated["sensors"], true["sensors"])]
     inter = [rotation_error_arcsec(s["R_inter"], t["R_inter"])

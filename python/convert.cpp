@@ -22,8 +22,9 @@ std::string shape_text(const py::array& a) {
   return text + (a.ndim() == 1 ? ",)" : ")");
 }
 
-void check_finite(double value, const std::string& where) {
-  if (!std::isfinite(value)) throw py::value_error(where + " is not finite");
+/// Element `index` of the argument `name`; the message is built only for a bad value.
+void check_finite(double value, const std::string& name, py::ssize_t index) {
+  if (!std::isfinite(value)) throw py::value_error(name + "[" + std::to_string(index) + "] is not finite");
 }
 
 py::object optional_array(const std::optional<Eigen::MatrixXd>& m) {
@@ -64,7 +65,7 @@ std::vector<Vec3> rows_of(const py::handle& array, const std::string& name) {
   const auto view = a.unchecked<2>();
   std::vector<Vec3> rows(static_cast<std::size_t>(a.shape(0)));
   for (py::ssize_t i = 0; i < a.shape(0); ++i) {
-    for (int k = 0; k < 3; ++k) check_finite(view(i, k), name + "[" + std::to_string(i) + "]");
+    for (int k = 0; k < 3; ++k) check_finite(view(i, k), name, i);
     rows[static_cast<std::size_t>(i)] = {view(i, 0), view(i, 1), view(i, 2)};
   }
   return rows;
@@ -77,7 +78,7 @@ std::vector<double> values_of(const py::handle& array, const std::string& name, 
   const auto view = a.unchecked<1>();
   std::vector<double> values(static_cast<std::size_t>(n));
   for (py::ssize_t i = 0; i < n; ++i) {
-    check_finite(view(i), name + "[" + std::to_string(i) + "]");
+    check_finite(view(i), name, i);
     values[static_cast<std::size_t>(i)] = view(i);
   }
   return values;

@@ -18,6 +18,7 @@
 #include "app/calibrate_inputs.hpp"
 #include "app/commands.hpp"
 #include "app/plain_csv.hpp"
+#include "app/process.hpp"
 #include "app/run_command.hpp"
 #include "app/trial_source.hpp"
 #include "core/dataset_io.hpp"
@@ -306,6 +307,9 @@ void add_dataset_class(py::module_& m) {
 
 void define_module(py::module_& m) {
   quiet_solver_logging("mgtcal");
+  // The program's malloc settings (app/process.hpp), so that a solve costs here what it costs there:
+  // without them ml on 3600 samples took 16 ms instead of 6 (bench/python_overhead.py).
+  app::keep_freed_memory();
   register_errors();
   m.doc() = "mgtcal's C++ library for NumPy: estimators, the simulated world, datasets and the runner";
   add_dataset_class(m);
