@@ -1,5 +1,7 @@
-"""Two Python threads solving at once (the GIL is released inside the solves) give the answers
+"""The GIL is released inside the solves, and two Python threads solving at once give the answers
 one thread gives, bit for bit: the estimators are pure functions."""
+import sys
+import threading
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -36,3 +38,30 @@ def test_two_threads_simulate_as_one():
     with ThreadPoolExecutor(max_workers=2) as pool:
         together = list(pool.map(lambda _: mgtcal.simulate(seed=3).experiments, range(2)))
     assert all(same(alone, answer) for answer in together)
+
+
+def test_a_solve_lets_other_threads_run(readings):
+    """With Python's thread switching off (a switch interval of an hour), a thread that holds the
+    GIL keeps it until it blocks or C++ releases it. The solving thread signals, then solves; the
+    main thread wakes as soon as the GIL is free: inside the solve if the binding released it,
+    after the solve otherwise."""
+    raw_nT, F = readings
+    many = np.tile(raw_nT, (2000, 1))  # 72000 samples: a solve of tens of milliseconds
+    started, finished = threading.Event(), threading.Event()
+
+    def solve():
+        started.set()
+        mgtcal.calibrate_intrinsic(many, field_magnitude_nT=F, method="ml")
+        finished.set()
+
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(3600)
+    try:
+        worker = threading.Thread(target=solve)
+        worker.start()
+        started.wait()
+        solving_meanwhile = not finished.is_set()
+        worker.join()
+    finally:
+        sys.setswitchinterval(interval)
+    assert solving_meanwhile
