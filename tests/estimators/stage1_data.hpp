@@ -50,7 +50,10 @@ inline std::vector<Mat3> random_attitudes(int n, std::mt19937_64& rng) {
   std::normal_distribution<double> normal;
   std::vector<Mat3> R;
   for (int i = 0; i < n; ++i) {
-    Eigen::Quaterniond q(normal(rng), normal(rng), normal(rng), normal(rng));
+    // Drawn last component first, as GCC evaluated the constructor's arguments when the tests'
+    // tolerances were set: C++ leaves that order unspecified, so it is spelled out.
+    const double qz = normal(rng), qy = normal(rng), qx = normal(rng), qw = normal(rng);
+    Eigen::Quaterniond q(qw, qx, qy, qz);
     R.push_back(q.normalized().toRotationMatrix());
   }
   return R;
@@ -71,7 +74,10 @@ inline IntrinsicData generate(const IntrinsicErrors& e, const std::vector<Mat3>&
   IntrinsicData data;
   for (std::size_t i = 0; i < R.size(); ++i) {
     const Vec3 B = B_nav_nT * (field_scale.empty() ? 1.0 : field_scale[i]);
-    const Vec3 n(normal(rng), normal(rng), normal(rng));
+    // Drawn last component first, as GCC evaluated the constructor's arguments when the tests'
+    // tolerances were set: C++ leaves that order unspecified, so it is spelled out.
+    const double nz = normal(rng), ny = normal(rng), nx = normal(rng);
+    const Vec3 n(nx, ny, nz);
     data.raw_nT.push_back(p.distort(R[i].transpose() * B) + noise.fluxgate_nT * n);
     data.scalar_nT.push_back(B.norm() + noise.scalar_nT * normal(rng));
   }

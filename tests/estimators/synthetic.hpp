@@ -66,7 +66,10 @@ inline std::vector<Pose> random_poses(std::size_t count, std::mt19937_64& rng) {
   std::normal_distribution<double> normal;
   std::vector<Pose> poses;
   while (poses.size() < count) {
-    const Eigen::Quaterniond q(normal(rng), normal(rng), normal(rng), normal(rng));
+    // Drawn last component first, as GCC evaluated the constructor's arguments when the tests'
+    // tolerances were set: C++ leaves that order unspecified, so it is spelled out.
+    const double qz = normal(rng), qy = normal(rng), qx = normal(rng), qw = normal(rng);
+    const Eigen::Quaterniond q(qw, qx, qy, qz);
     const Mat3 C = q.normalized().toRotationMatrix();
     if (std::abs(attitude_from_C_nav_ins(C).pitch_deg) < 70.0) poses.push_back({C, -1});
   }
@@ -75,7 +78,10 @@ inline std::vector<Pose> random_poses(std::size_t count, std::mt19937_64& rng) {
 
 inline Vec3 gaussian(double sigma, std::mt19937_64& rng) {
   std::normal_distribution<double> normal(0.0, sigma);
-  return Vec3(normal(rng), normal(rng), normal(rng));
+  // Drawn last component first, as GCC evaluated the constructor's arguments when the tests'
+  // tolerances were set: C++ leaves that order unspecified, so it is spelled out.
+  const double z = normal(rng), y = normal(rng), x = normal(rng);
+  return Vec3(x, y, z);
 }
 
 /// Sensor 1 and sensor v see the same field: B_1 = C^T B_nav, B_v = R_array_sensor^T B_1, each
