@@ -11,6 +11,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(MGTCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MGTCAL_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(MGTCAL_FUZZ "Also build the libFuzzer harnesses (clang; scripts/fuzz.sh)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)

@@ -1,4 +1,5 @@
 // `mgtcal apply`: corrects recorded readings with a calibration file.
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -7,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.hpp"
+#include "app/outputs.hpp"
 #include "app/plain_csv.hpp"
 #include "core/dataset_io.hpp"
 
@@ -19,15 +21,95 @@ struct ApplyOptions {
   std::string out;
   std::string frame = "ins";
   std::size_t sensor = 1;
+  bool accept_identity = false;  ///< use the identity for failed or null stages instead of refusing
 };
 
-Calibration read_calibration(const std::string& path) {
+using nlohmann::json;
+
+const std::vector<std::string> kStages = {"intrinsic", "inter_sensor", "ins"};
+
+/// Where under `report` a solve's "status" says it did not converge: "path (Status)".
+void find_failures(const json& report, const std::string& path, std::vector<std::string>* failures) {
+  if (report.is_object()) {
+    const auto status = report.find("status");
+    if (status != report.end() && status->is_string() && *status != "Converged")
+      failures->push_back(path + " (" + status->get<std::string>() + ")");
+    for (const auto& [key, value] : report.items()) find_failures(value, path + "." + key, failures);
+  } else if (report.is_array()) {
+    for (std::size_t i = 0; i < report.size(); ++i) find_failures(report[i], path + "[" + std::to_string(i) + "]", failures);
+  }
+}
+
+bool has_nan(const Mat3& m) { return m.array().isNaN().any(); }
+
+/// Whether stage `stage` holds a NaN (a null in the file) for any sensor.
+bool stage_holds_nulls(const Calibration& c, const std::string& stage) {
+  if (stage == "ins") return has_nan(c.R_ins_array);
+  for (std::size_t v = 0; v < c.sensor_count(); ++v) {
+    const bool bad = stage == "intrinsic" ? has_nan(c.intrinsic[v].Q) || c.intrinsic[v].h_nT.array().isNaN().any()
+                                          : has_nan(c.R_array_sensor[v]);
+    if (bad) return true;
+  }
+  return false;
+}
+
+void set_stage_to_identity(Calibration* c, const std::string& stage) {
+  const Calibration identity = Calibration::identity(c->sensor_count());
+  if (stage == "intrinsic") c->intrinsic = identity.intrinsic;
+  if (stage == "inter_sensor") c->R_array_sensor = identity.R_array_sensor;
+  if (stage == "ins") c->R_ins_array = identity.R_ins_array;
+}
+
+/// A stage that failed (by its report in "stages") or holds nulls is refused, or with
+/// --accept-identity replaced by the identity, which is said on stderr.
+void check_stages(const json& file, const std::string& path, bool accept_identity, Calibration* c) {
+  for (const std::string& stage : kStages) {
+    std::vector<std::string> failures;
+    if (file.contains("stages") && file["stages"].contains(stage))
+      find_failures(file["stages"][stage], "stages." + stage, &failures);
+    if (stage_holds_nulls(*c, stage)) failures.push_back(stage + " values (null)");
+    if (failures.empty()) continue;
+    std::string problem = "apply: " + path + ": stage " + stage + " is not usable:";
+    for (const auto& f : failures) problem += " " + f;
+    if (!accept_identity) throw CommandError{kExitBadInput, problem + "; --accept-identity applies the identity for it"};
+    std::cerr << "mgtcal: " << problem << "; using the identity for it (--accept-identity)\n";
+    set_stage_to_identity(c, stage);
+  }
+}
+
+Calibration read_calibration(const std::string& path, bool accept_identity) {
   std::ifstream in(path);
   if (!in) throw CommandError{kExitBadInput, "apply: cannot open " + path};
+  const json file = json::parse(in, nullptr, false);
+  if (!file.is_object()) throw CommandError{kExitBadInput, "apply: " + path + ": not a calibration JSON object"};
+  Calibration c;
   try {
-    return calibration_from_json(nlohmann::json::parse(in));
+    c = calibration_from_json(file);
   } catch (const std::exception& e) {
     throw CommandError{kExitBadInput, "apply: " + path + ": " + e.what()};
+  }
+  check_stages(file, path, accept_identity, &c);
+  return c;
+}
+
+/// The nav frame needs every sample's INS attitude.
+void check_attitudes(const Dataset& d, const std::string& input) {
+  for (const Experiment& e : d.experiments) {
+    for (std::size_t i = 0; i < e.samples.size(); ++i) {
+      const InsAttitudeDeg& a = e.samples[i].ins_deg;
+      if (std::isnan(a.roll_deg) || std::isnan(a.pitch_deg) || std::isnan(a.yaw_deg))
+        throw CommandError{kExitBadInput, "apply: --frame nav needs the INS attitude, and " + input + " experiment '" +
+                                              e.name + "' sample " + std::to_string(i + 1) + " has none"};
+    }
+  }
+}
+
+/// Writing over the input would destroy what is being read.
+void check_output_is_not_input(const ApplyOptions& o) {
+  std::error_code error;
+  for (const std::string& input : {o.input, o.calibration_file}) {
+    if (std::filesystem::equivalent(o.out, input, error))
+      throw CommandError{kExitBadInput, "apply: --out " + o.out + " is an input; write somewhere else"};
   }
 }
 
@@ -45,6 +127,7 @@ void apply_to_dataset(const Calibration& c, const ApplyOptions& o) {
   if (c.sensor_count() != d.geometry.sensor_count())
     throw CommandError{kExitBadInput, "apply: the calibration has " + std::to_string(c.sensor_count()) +
                                           " sensors, the dataset " + std::to_string(d.geometry.sensor_count())};
+  if (o.frame == "nav") check_attitudes(d, o.input);
   for (Experiment& e : d.experiments) {
     for (Sample& s : e.samples) {
       std::vector<Vec3> out(s.raw_nT.size());
@@ -53,7 +136,7 @@ void apply_to_dataset(const Calibration& c, const ApplyOptions& o) {
     }
   }
   d.truth.reset();
-  write_dataset(d, o.out);
+  app::write_dataset_atomically(d, o.out);
 }
 
 void apply_to_plain(const Calibration& c, const ApplyOptions& o) {
@@ -66,7 +149,8 @@ void apply_to_plain(const Calibration& c, const ApplyOptions& o) {
 }
 
 void run_apply(const ApplyOptions& o) {
-  const Calibration c = read_calibration(o.calibration_file);
+  check_output_is_not_input(o);
+  const Calibration c = read_calibration(o.calibration_file, o.accept_identity);
   if (std::filesystem::is_directory(o.input)) {
     apply_to_dataset(c, o);
   } else {
@@ -91,6 +175,8 @@ void add_apply_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--sensor", o->sensor, "For a plain CSV: which sensor's calibration to apply (1-based)")
       ->capture_default_str();
+  cmd->add_flag("--accept-identity", o->accept_identity,
+                "Apply the identity for a stage that failed or holds nulls (default: refuse such a calibration)");
   cmd->callback([o] { run_apply(*o); });
 }
 

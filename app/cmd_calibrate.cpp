@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.hpp"
+#include "app/limits.hpp"
 #include "app/outputs.hpp"
 #include "app/paper_metrics.hpp"
 #include "app/plain_csv.hpp"
@@ -193,10 +194,14 @@ void add_calibrate_command(CLI::App& app) {
   cmd->add_option("--inter-options", o->inter_sensor_settings, "Stage 2 options as a JSON object");
   cmd->add_option("--ins-options", o->ins_settings, "Stage 3 options as a JSON object");
   auto* magnitude = cmd->add_option("--field-magnitude", o->field_magnitude_nT,
-                                    "Known total field (nT), for missing scalar-reference readings");
-  auto* lat = cmd->add_option("--lat", o->latitude_deg, "Site latitude (deg), for the geomagnetic model");
-  cmd->add_option("--lon", o->longitude_deg, "Site longitude (deg)");
-  cmd->add_option("--height", o->height_m, "Site height above the WGS-84 ellipsoid (m)");
+                                    "Known total field (nT), for missing scalar-reference readings")
+                        ->check(finite_in_range(app::limits::kMinFieldMagnitude_nT, app::limits::kMaxFieldMagnitude_nT));
+  auto* lat = cmd->add_option("--lat", o->latitude_deg, "Site latitude (deg), for the geomagnetic model")
+                  ->check(finite_in_range(-kMaxLatitudeDeg, kMaxLatitudeDeg));
+  cmd->add_option("--lon", o->longitude_deg, "Site longitude (deg)")
+      ->check(finite_in_range(kMinLongitudeDeg, kMaxLongitudeDeg));
+  cmd->add_option("--height", o->height_m, "Site height above the WGS-84 ellipsoid (m)")
+      ->check(finite_in_range(-app::limits::kMaxDistance_m, app::limits::kMaxDistance_m));
   cmd->add_option("--date", o->date, "Decimal year or YYYY-MM-DD");
   cmd->add_option("--model", o->model, "Geomagnetic model")->capture_default_str();
   magnitude->excludes(lat);

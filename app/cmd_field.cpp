@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.hpp"
+#include "app/limits.hpp"
 #include "sim/geomagnetic.hpp"
 
 namespace mgtcal::cli {
@@ -41,9 +42,15 @@ void add_field_command(CLI::App& app) {
   auto options = std::make_shared<FieldOptions>();
   CLI::App* cmd =
       app.add_subcommand("field", "Print the geomagnetic model's field at a site and date as one JSON line");
-  cmd->add_option("--lat", options->site.latitude_deg, "Latitude, degrees north")->required();
-  cmd->add_option("--lon", options->site.longitude_deg, "Longitude, degrees east")->required();
-  cmd->add_option("--height", options->site.height_m, "Height above the WGS-84 ellipsoid, metres")->required();
+  cmd->add_option("--lat", options->site.latitude_deg, "Latitude, degrees north")
+      ->required()
+      ->check(finite_in_range(-kMaxLatitudeDeg, kMaxLatitudeDeg));
+  cmd->add_option("--lon", options->site.longitude_deg, "Longitude, degrees east")
+      ->required()
+      ->check(finite_in_range(kMinLongitudeDeg, kMaxLongitudeDeg));
+  cmd->add_option("--height", options->site.height_m, "Height above the WGS-84 ellipsoid, metres")
+      ->required()
+      ->check(finite_in_range(-app::limits::kMaxDistance_m, app::limits::kMaxDistance_m));
   cmd->add_option("--date", options->date, "Decimal year (2025.5) or YYYY-MM-DD")->required();
   cmd->add_option("--model", options->model,
                   "Geomagnetic model: wmm2025 (built in) or an installed GeographicLib model")

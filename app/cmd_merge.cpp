@@ -16,12 +16,13 @@ namespace {
 struct MergeOptions {
   std::vector<std::string> dirs;
   std::string out;
+  bool force = false;
 };
 
 void run_merge(const MergeOptions& o) {
   std::vector<std::filesystem::path> dirs(o.dirs.begin(), o.dirs.end());
   try {
-    app::merge_runs(dirs, o.out);
+    app::merge_runs(dirs, o.out, o.force);
   } catch (const app::RunError& e) {
     throw CommandError{kExitBadInput, e.what()};
   } catch (const std::runtime_error& e) {
@@ -37,6 +38,7 @@ void add_merge_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("merge", "Combine the shard folders of one sweep (mgtcal sweep --shard i/n)");
   cmd->add_option("DIR", options->dirs, "Shard output folders")->required()->check(CLI::ExistingDirectory);
   cmd->add_option("--out", options->out, "Merged output folder")->required();
+  cmd->add_flag("--force", options->force, "Replace the mgtcal run that --out holds (default: refuse a folder that is not empty)");
   cmd->callback([options] { run_merge(*options); });
 }
 

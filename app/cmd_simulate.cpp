@@ -10,6 +10,7 @@
 #include <string>
 
 #include "app/commands.hpp"
+#include "app/outputs.hpp"
 #include "app/runner.hpp"
 #include "app/scenario.hpp"
 #include "app/sweep.hpp"
@@ -54,7 +55,11 @@ void run_simulate(const SimulateOptions& options) {
   const sim::TrialGenerator generator{config};
   const Dataset dataset =
       generator.generate(sim::StreamId{seed, static_cast<std::uint32_t>(options.point), options.trial});
-  write_dataset(dataset, options.out);
+  try {
+    app::write_dataset_atomically(dataset, options.out);
+  } catch (const DatasetError& e) {
+    throw CommandError{kExitBadInput, std::string("simulate: ") + e.what()};
+  }
   std::size_t samples = 0;
   for (const auto& e : dataset.experiments) samples += e.samples.size();
   std::cout << "wrote " << dataset.experiments.size() << " experiments (" << samples << " samples) and the truth to "

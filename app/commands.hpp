@@ -16,6 +16,14 @@ struct CommandError {
   std::string message;
 };
 
+/// Accepts a finite number in [lo, hi] (CLI::Range lets NaN through); the message names the
+/// option through CLI11.
+CLI::Validator finite_in_range(double lo, double hi);
+/// The site options' ranges, shared by `field` and `calibrate`.
+constexpr double kMaxLatitudeDeg = 90.0;
+constexpr double kMinLongitudeDeg = -180.0;
+constexpr double kMaxLongitudeDeg = 360.0;
+
 void add_field_command(CLI::App& app);
 void add_simulate_command(CLI::App& app);
 void add_run_command(CLI::App& app);

@@ -5,6 +5,7 @@
 #include <regex>
 
 #include "app/commands.hpp"
+#include "app/limits.hpp"
 #include "app/runner.hpp"
 #include "app/summary_table.hpp"
 
@@ -12,16 +13,20 @@ namespace mgtcal::cli {
 
 namespace {
 
-/// "i/n" with 0 <= i < n.
+/// Far above any machine's cores: a larger count is a typo, and each thread costs a stack.
+constexpr int kMaxThreads = 1024;
+
+/// "i/n" with 0 <= i < n <= the sweep point limit (more shards than points would be empty).
 void parse_shard(const std::string& text, app::RunOptions* run) {
   std::smatch m;
-  if (!std::regex_match(text, m, std::regex(R"((\d+)/(\d+))"))) {
+  if (!std::regex_match(text, m, std::regex(R"((\d{1,9})/(\d{1,9}))"))) {
     throw CommandError{kExitBadInput, "--shard must be i/n (0 <= i < n), got '" + text + "'"};
   }
   run->shard = std::stoul(m[1].str());
   run->shards = std::stoul(m[2].str());
-  if (run->shards < 1 || run->shard >= run->shards) {
-    throw CommandError{kExitBadInput, "--shard " + text + ": need 0 <= i < n"};
+  if (run->shards < 1 || run->shard >= run->shards || run->shards > app::limits::kMaxSweepPoints) {
+    throw CommandError{kExitBadInput, "--shard " + text + ": need 0 <= i < n <= " +
+                                          std::to_string(app::limits::kMaxSweepPoints)};
   }
 }
 
@@ -29,21 +34,25 @@ void parse_shard(const std::string& text, app::RunOptions* run) {
 
 void add_run_options(CLI::App* cmd, RunCommandOptions* o) {
   cmd->add_option("FILE", o->file, "Scenario file (YAML)")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--trials", o->trials, "Trials per point (default: the scenario's)")->check(CLI::PositiveNumber);
-  cmd->add_option("--threads", o->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--trials", o->trials, "Trials per point (default: the scenario's)")
+      ->check(CLI::Range(1, static_cast<int>(app::limits::kMaxTrials)));
+  cmd->add_option("--threads", o->threads, "Worker threads (default 0: every core)")
+      ->check(CLI::Range(0, kMaxThreads));
   cmd->add_option_function<std::uint32_t>(
       "--seed", [o](const std::uint32_t& s) { o->seed = s, o->seed_given = true; },
       "Master seed (default: the scenario's)");
   cmd->add_option("--out", o->out, "Output folder (default: runs/<scenario name>)");
   cmd->add_flag("--quiet", o->quiet, "No progress output");
   cmd->add_flag("--per-trial", o->per_trial, "Also write trials.csv, one row per trial, estimator and metric");
+  cmd->add_flag("--force", o->force, "Replace the mgtcal run that --out holds (default: refuse a folder that is not empty)");
 }
 
 void execute_run(const RunCommandOptions& o, bool sweep) {
   try {
-    app::Scenario scenario = app::load_scenario(o.file);
-    if (o.per_trial) scenario.per_trial_csv = true;
+    const app::Scenario scenario = app::load_scenario(o.file);
     app::RunOptions run;
+    run.per_trial_csv = o.per_trial;
+    run.force = o.force;
     run.out_dir = o.out.empty() ? std::filesystem::path("runs") / scenario.name : std::filesystem::path(o.out);
     run.threads = o.threads;
     if (o.trials > 0) run.trials = o.trials;

@@ -16,11 +16,12 @@ struct RunCommandOptions {
   std::string out;                  ///< empty: runs/<scenario name>
   bool quiet = false;
   bool per_trial = false;           ///< also write trials.csv
+  bool force = false;               ///< replace the run that `out` holds
   bool resume = false;              ///< sweep only
   std::string shard;                ///< sweep only: "i/n", 0 <= i < n
 };
 
-/// Adds FILE, --trials, --threads, --seed, --out, --quiet and --per-trial to `cmd`.
+/// Adds FILE, --trials, --threads, --seed, --out, --quiet, --per-trial and --force to `cmd`.
 void add_run_options(CLI::App* cmd, RunCommandOptions* options);
 /// Runs the scenario (sweep = false: the scenario alone; true: its sweep). Throws CommandError.
 void execute_run(const RunCommandOptions& options, bool sweep);

@@ -13,6 +13,7 @@
 #include <tbb/task_arena.h>
 #include <unistd.h>
 
+#include "app/limits.hpp"
 #include "app/outputs.hpp"
 #include "app/scoring.hpp"
 #include "sim/generator.hpp"
@@ -27,6 +28,7 @@ using nlohmann::json;
 constexpr const char* kRunFile = "run.json";
 constexpr const char* kManifestFile = "manifest.json";
 constexpr const char* kScenarioCopy = "scenario.yaml";
+constexpr const char* kLockFile = ".lock";
 // Files that combine the points' files of the same suffix.
 const std::vector<std::pair<std::string, std::string>> kCombined = {
     {".summary.csv", "summary.csv"}, {".failures.csv", "failures.csv"}, {".timing.csv", "timing.csv"}};
@@ -151,28 +153,81 @@ json run_identity(const Scenario& s, const RunOptions& o) {
 
 std::string json_text(const json& j) { return j.dump(2) + "\n"; }
 
-bool is_point_file(const fs::path& p) { return p.filename().string().compare(0, 6, "point_") == 0; }
+/// A JSON file of an output folder; a missing or corrupt one is a RunError naming it.
+json read_json(const fs::path& file) {
+  if (!fs::exists(file)) throw RunError(file.string() + " is missing: not a finished mgtcal run");
+  const json j = json::parse(read_file(file), nullptr, false);
+  if (!j.is_object()) throw RunError(file.string() + " is not a JSON object (an interrupted or damaged run?)");
+  return j;
+}
 
-void prepare_folder(const fs::path& out, const json& identity, const Scenario& s, bool resume) {
-  std::error_code error;
-  fs::create_directories(out / "points", error);
-  if (error) throw RunError("cannot create " + (out / "points").string() + ": " + error.message());
+/// `key` of a JSON file's object, as T; a missing or mistyped value is a RunError naming the file.
+template <class T>
+T json_value(const json& j, const char* key, const fs::path& file) {
+  try {
+    return j.at(key).get<T>();
+  } catch (const json::exception& e) {
+    throw RunError(file.string() + ": " + key + ": " + e.what());
+  }
+}
+
+bool is_temporary(const fs::path& p) { return p.filename().string().find(".tmp-") != std::string::npos; }
+
+/// The folder's entries but the lock.
+std::vector<fs::path> folder_entries(const fs::path& out) {
+  std::vector<fs::path> entries;
+  for (const auto& entry : fs::directory_iterator(out)) {
+    if (entry.path().filename() != kLockFile) entries.push_back(entry.path());
+  }
+  return entries;
+}
+
+/// Readies `out` (locked by the caller) for a run with `identity`. A resume needs the same run
+/// there; otherwise the folder must be empty, or hold an mgtcal run and `force` be given, and
+/// then its contents go first, so that the folder never mixes two runs' files. The manifest is
+/// removed before anything else is written: a folder with a manifest is a finished run.
+void prepare_folder(const fs::path& out, const json& identity, const Scenario& s, bool resume, bool force) {
   const fs::path run_file = out / kRunFile;
   if (resume) {
     if (!fs::exists(run_file)) throw RunError(out.string() + " holds no run to resume (no " + kRunFile + ")");
     const json previous = json::parse(read_file(run_file), nullptr, false);
+    if (previous.is_discarded()) throw RunError(run_file.string() + " is not valid JSON: not a run to resume");
     if (previous != identity) {
       throw RunError(out.string() + " holds a different run (scenario, trials, seed, sweep or shard differ); "
                      "resume it with the same settings or use another --out");
     }
+  } else if (!folder_entries(out).empty()) {
+    if (!force) {
+      throw RunError(out.string() + " is not empty; use --resume to continue the run it holds, --force to replace "
+                     "it, or another --out");
+    }
+    if (!fs::exists(run_file)) throw RunError(out.string() + " holds files that are not an mgtcal run; not replacing them");
+    for (const fs::path& entry : folder_entries(out)) fs::remove_all(entry);
   }
-  // Leftovers: temporary files of an interrupted run; without --resume, every point file.
-  for (const auto& entry : fs::directory_iterator(out / "points")) {
-    const std::string name = entry.path().filename().string();
-    if (name.find(".tmp-") != std::string::npos || (!resume && is_point_file(entry.path()))) fs::remove(entry.path());
+  fs::remove(out / kManifestFile);
+  std::error_code error;
+  fs::create_directories(out / "points", error);
+  if (error) throw RunError("cannot create " + (out / "points").string() + ": " + error.message());
+  // Leftovers of an interrupted run of this process or another: temporary files.
+  for (const fs::path& folder : {out, out / "points"}) {
+    for (const auto& entry : fs::directory_iterator(folder)) {
+      if (is_temporary(entry.path())) fs::remove(entry.path());
+    }
   }
   write_file_atomically(run_file, json_text(identity));
   write_file_atomically(out / kScenarioCopy, s.source_text);
+}
+
+/// Creates `out` and takes its lock for the rest of the run.
+FolderLock lock_folder(const fs::path& out) {
+  std::error_code error;
+  fs::create_directories(out, error);
+  if (error) throw RunError("cannot create " + out.string() + ": " + error.message());
+  try {
+    return FolderLock(out / kLockFile);
+  } catch (const FolderLockBusy& e) {
+    throw RunError(std::string(e.what()) + ": another mgtcal is writing into " + out.string());
+  }
 }
 
 std::vector<std::size_t> finished_points(const fs::path& out, const std::vector<std::size_t>& points) {
@@ -198,9 +253,10 @@ json manifest(const Scenario& s, const json& identity, const std::vector<std::si
   double point_seconds = 0.0;
   std::size_t trials = 0;
   for (std::size_t p : points) {
-    const json marker = json::parse(read_file(point_file(out, p, ".json")));
-    point_seconds += marker.at("wall_time_s").get<double>();
-    trials += marker.at("trials").get<std::size_t>();
+    const fs::path file = point_file(out, p, ".json");
+    const json marker = read_json(file);
+    point_seconds += json_value<double>(marker, "wall_time_s", file);
+    trials += json_value<std::size_t>(marker, "trials", file);
   }
   std::vector<std::string> outputs{kRunFile, kScenarioCopy, "points/"};
   for (const auto& [suffix, name] : kCombined) outputs.push_back(name);
@@ -303,25 +359,33 @@ Scenario point_scenario(const Scenario& scenario, const SweepPoint& point, const
   Scenario s = point.overrides.empty() ? scenario : parse_scenario(scenario.source_text, scenario.file, point.overrides);
   if (options.trials) s.trials = *options.trials;
   if (options.seed) s.seed = *options.seed;
+  if (options.per_trial_csv) s.per_trial_csv = true;
   return s;
 }
 
-RunReport run_scenario(const Scenario& scenario, const RunOptions& options) {
+RunReport run_scenario(const Scenario& file_scenario, const RunOptions& options) {
   if (const std::string problem = options.validate(); !problem.empty()) throw RunError("run options: " + problem);
-  if (options.sweep && scenario.sweep.axes.empty()) throw RunError(scenario.file + " has no sweep section");
+  if (options.sweep && file_scenario.sweep.axes.empty()) throw RunError(file_scenario.file + " has no sweep section");
   const auto start = Clock::now();
   const std::string started_utc = utc_now();
   const fs::path& out = options.out_dir;
+  // The scenario with the options' overrides, as every point gets them.
+  const Scenario scenario = point_scenario(file_scenario, SweepPoint{}, options);
   const SweepSpec sweep = effective_sweep(scenario, options.sweep);
+  if (scenario.per_trial_csv) {
+    const std::string problem = limits::per_trial_problem(scenario.trials, point_count(sweep));
+    if (!problem.empty()) throw RunError(problem);
+  }
   const std::vector<std::string> keys = axis_keys(scenario, options.sweep);
   const json identity = run_identity(scenario, options);
   const std::vector<std::size_t> mine = shard_points(point_count(sweep), options.shard, options.shards);
 
   // Every point reads before anything runs, so a bad sweep value stops the run at once.
   std::vector<Scenario> scenarios;
-  for (std::size_t p : mine) scenarios.push_back(point_scenario(scenario, sweep_point(sweep, p), options));
+  for (std::size_t p : mine) scenarios.push_back(point_scenario(file_scenario, sweep_point(sweep, p), options));
 
-  prepare_folder(out, identity, scenario, options.resume);
+  const FolderLock lock = lock_folder(out);
+  prepare_folder(out, identity, scenario, options.resume, options.force);
   const std::vector<std::size_t> done = options.resume ? finished_points(out, mine) : std::vector<std::size_t>{};
   std::size_t total_trials = 0;
   for (std::size_t i = 0; i < mine.size(); ++i) {
@@ -330,8 +394,9 @@ RunReport run_scenario(const Scenario& scenario, const RunOptions& options) {
   RunReport report;
   report.points_total = point_count(sweep);
   report.points_resumed = done.size();
-  report.threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
-  tbb::task_arena arena(report.threads);
+  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::info::default_concurrency());
+  arena.initialize();
+  report.threads = arena.max_concurrency();
   Progress progress(options.progress, options.log != nullptr ? options.log : &std::cerr, total_trials);
   for (std::size_t i = 0; i < mine.size(); ++i) {
     const SweepPoint point = sweep_point(sweep, mine[i]);
@@ -350,21 +415,19 @@ RunReport run_scenario(const Scenario& scenario, const RunOptions& options) {
   return report;
 }
 
-void merge_runs(const std::vector<fs::path>& shard_dirs, const fs::path& out) {
+void merge_runs(const std::vector<fs::path>& shard_dirs, const fs::path& out, bool force) {
   const auto start = Clock::now();
   const std::string started_utc = utc_now();
   if (shard_dirs.empty()) throw RunError("merge needs at least one folder");
   for (const fs::path& dir : shard_dirs) {
     if (fs::exists(out) && fs::equivalent(dir, out)) throw RunError("the merged output cannot be one of the shards");
   }
-  const auto read_json = [](const fs::path& file) {
-    if (!fs::exists(file)) throw RunError(file.string() + " is missing: not a finished mgtcal run");
-    return json::parse(read_file(file));
-  };
-  json identity = read_json(shard_dirs.front() / kRunFile);
+  const fs::path first_run_file = shard_dirs.front() / kRunFile;
+  json identity = read_json(first_run_file);
   identity["shard"] = 0;
   identity["shards"] = 1;
-  const auto points = identity.at("points").get<std::size_t>();
+  const auto points = json_value<std::size_t>(identity, "points", first_run_file);
+  if (points > limits::kMaxSweepPoints) throw RunError(first_run_file.string() + ": points: too many");
   std::vector<fs::path> owner(points);
   json threads = json::array();
   for (const fs::path& dir : shard_dirs) {
@@ -375,7 +438,7 @@ void merge_runs(const std::vector<fs::path>& shard_dirs, const fs::path& out) {
       throw RunError(dir.string() + " is a shard of another run than " + shard_dirs.front().string() +
                      " (scenario, trials, seed or sweep differ)");
     }
-    threads.push_back(read_json(dir / kManifestFile).at("threads"));
+    threads.push_back(json_value<json>(read_json(dir / kManifestFile), "threads", dir / kManifestFile));
     for (std::size_t p = 0; p < points; ++p) {
       if (!fs::exists(point_file(dir, p, ".json"))) continue;
       if (!owner[p].empty()) {
@@ -387,10 +450,12 @@ void merge_runs(const std::vector<fs::path>& shard_dirs, const fs::path& out) {
   for (std::size_t p = 0; p < points; ++p) {
     if (owner[p].empty()) throw RunError("sweep point " + std::to_string(p) + " is in none of the folders");
   }
-  const json first_manifest = read_json(shard_dirs.front() / kManifestFile);
-  const Scenario scenario =
-      parse_scenario(read_file(shard_dirs.front() / kScenarioCopy), first_manifest.at("scenario").at("file").get<std::string>());
-  prepare_folder(out, identity, scenario, false);
+  const fs::path first_manifest_file = shard_dirs.front() / kManifestFile;
+  const json first_scenario = json_value<json>(read_json(first_manifest_file), "scenario", first_manifest_file);
+  const Scenario scenario = parse_scenario(read_file(shard_dirs.front() / kScenarioCopy),
+                                           json_value<std::string>(first_scenario, "file", first_manifest_file));
+  const FolderLock lock = lock_folder(out);
+  prepare_folder(out, identity, scenario, false, force);
   std::vector<std::size_t> all(points);
   for (std::size_t p = 0; p < points; ++p) {
     all[p] = p;

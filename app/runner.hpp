@@ -45,6 +45,10 @@ struct RunOptions {
   std::optional<std::uint32_t> seed;     ///< replaces the scenario's seed; default unset
   bool sweep = false;                    ///< false (default): the scenario alone, its sweep section unused
   bool resume = false;                   ///< skip finished points of the same run; default false
+  /// Replace what out_dir holds (another run, or files that are no run's); default false:
+  /// refuse a folder that is not empty unless resuming.
+  bool force = false;
+  bool per_trial_csv = false;            ///< also write trials.csv at every point; default false: the scenario's
   std::size_t shard = 0;                 ///< this shard, 0-based; default 0
   std::size_t shards = 1;                ///< number of shards; default 1
   ProgressStyle progress = ProgressStyle::Auto;
@@ -71,11 +75,13 @@ struct RunReport {
 RunReport run_scenario(const Scenario& scenario, const RunOptions& options);
 
 /// Combines shard folders (all shards of one sweep, each point exactly once) into `out`, which
-/// then holds what a single run would have written (the timing and manifest aside). Throws RunError.
-void merge_runs(const std::vector<std::filesystem::path>& shard_dirs, const std::filesystem::path& out);
+/// then holds what a single run would have written (the timing and manifest aside). `out` must
+/// be new or empty unless `force`. Throws RunError.
+void merge_runs(const std::vector<std::filesystem::path>& shard_dirs, const std::filesystem::path& out,
+                bool force = false);
 
 /// The effective scenario of one sweep point: the file read with the point's overrides and the
-/// options' trials and seed.
+/// options' trials, seed and per-trial output.
 Scenario point_scenario(const Scenario& scenario, const SweepPoint& point, const RunOptions& options);
 
 }  // namespace mgtcal::app

@@ -6,6 +6,7 @@
 #include <regex>
 #include <sstream>
 
+#include "app/limits.hpp"
 #include "core/dataset_io.hpp"
 #include "sim/generator.hpp"
 
@@ -19,30 +20,44 @@ using sim::Spread;
 // ---------------------------------------------------------------------------------------------
 // Values
 
-Vec3 read_vec3(const ScenarioNode& node) {
+/// Three numbers, each passing `check`.
+Vec3 read_vec3(const ScenarioNode& node, const Check& check = {}) {
   const auto items = node.items();
   if (items.size() != 3) node.fail("must be a list of three numbers");
-  return Vec3(items[0].as_double(), items[1].as_double(), items[2].as_double());
+  return Vec3(checked(items[0], check), checked(items[1], check), checked(items[2], check));
 }
 
-void read_vec3(MapReader& map, const std::string& key, Vec3* field) {
-  if (const auto value = map.get(key)) *field = read_vec3(*value);
+void read_vec3(MapReader& map, const std::string& key, Vec3* field, const Check& check = {}) {
+  if (const auto value = map.get(key)) *field = read_vec3(*value, check);
+}
+
+/// A position in metres, each component within the distance limit.
+Vec3 read_position(const ScenarioNode& node) {
+  return read_vec3(node, in_range(-limits::kMaxDistance_m, limits::kMaxDistance_m));
+}
+
+/// A list of at most `limit` items, else an error naming what is counted.
+std::vector<ScenarioNode> bounded_items(const ScenarioNode& node, std::size_t limit, const std::string& what) {
+  if (node.is_sequence() && node.yaml().size() > limit)
+    node.fail("has " + std::to_string(node.yaml().size()) + " " + what + "; at most " + std::to_string(limit));
+  return node.items();
 }
 
 /// A number (fixed), or {fixed: v}, {uniform: [lo, hi]}, {normal: [mean, sd]}.
 Spread read_spread(const ScenarioNode& node) {
-  if (node.is_scalar()) return Spread::fixed(node.as_double());
+  const Check bounded = in_range(-limits::kMaxSpreadValue, limits::kMaxSpreadValue);
+  if (node.is_scalar()) return Spread::fixed(checked(node, bounded));
   if (!node.is_map() || node.yaml().size() != 1)
     node.fail("must be a number or one of {fixed: v}, {uniform: [lo, hi]}, {normal: [mean, sd]}");
   MapReader map(node);
   Spread spread;
-  const auto pair = [](const ScenarioNode& value) {
+  const auto pair = [&](const ScenarioNode& value) {
     const auto items = value.items();
     if (items.size() != 2) value.fail("must be a list of two numbers");
-    return std::make_pair(items[0].as_double(), items[1].as_double());
+    return std::make_pair(checked(items[0], bounded), checked(items[1], bounded));
   };
   if (const auto fixed = map.get("fixed")) {
-    spread = Spread::fixed(fixed->as_double());
+    spread = Spread::fixed(checked(*fixed, bounded));
   } else if (const auto uniform = map.get("uniform")) {
     const auto [lo, hi] = pair(*uniform);
     spread = Spread::uniform(lo, hi);
@@ -68,7 +83,7 @@ void read_sensor_spread(MapReader& map, const std::string& key, std::size_t sens
     return;
   }
   std::vector<Spread> per_sensor;
-  for (const auto& item : value->items()) per_sensor.push_back(read_spread(item));
+  for (const auto& item : bounded_items(*value, limits::kMaxSensors, "entries")) per_sensor.push_back(read_spread(item));
   SensorSpread spread(std::move(per_sensor));
   if (const std::string problem = spread.validate(key, sensors); !problem.empty()) value->fail(problem);
   *field = spread;
@@ -83,7 +98,7 @@ void read_site(MapReader& root, sim::SimConfig* c) {
   MapReader map(*node);
   map.read("latitude_deg", &c->site.latitude_deg, in_range(-90.0, 90.0));
   map.read("longitude_deg", &c->site.longitude_deg, in_range(-180.0, 360.0));
-  map.read("height_m", &c->site.height_m);
+  map.read("height_m", &c->site.height_m, in_range(-limits::kMaxDistance_m, limits::kMaxDistance_m));
   map.finish();
 }
 
@@ -102,12 +117,22 @@ void read_field(MapReader& root, sim::SimConfig* c) {
   if (!node) return;
   MapReader map(*node);
   map.read("model", &c->model);
-  if (const auto B = map.get("B_nav_nT")) c->explicit_B_nav_nT = read_vec3(*B);
+  if (const auto B = map.get("B_nav_nT")) {
+    c->explicit_B_nav_nT = read_vec3(*B);
+    const double F_nT = c->explicit_B_nav_nT->norm();
+    if (!(F_nT >= limits::kMinFieldMagnitude_nT && F_nT <= limits::kMaxFieldMagnitude_nT)) {
+      std::ostringstream problem;
+      problem << "the field's magnitude must be in [" << limits::kMinFieldMagnitude_nT << ", "
+              << limits::kMaxFieldMagnitude_nT << "] nT (got " << F_nT << ")";
+      B->fail(problem.str());
+    }
+  }
   sim::TimeVariation& t = c->time_variation;
-  read_vec3(map, "drift_nT_per_h", &t.drift_nT_per_h);
-  read_vec3(map, "diurnal_amplitude_nT", &t.diurnal_amplitude_nT);
-  read_vec3(map, "diurnal_phase_deg", &t.diurnal_phase_deg);
-  map.read("diurnal_period_h", &t.diurnal_period_h, positive());
+  const Check rate = in_range(-limits::kMaxFieldRate_nT_per_h, limits::kMaxFieldRate_nT_per_h);
+  read_vec3(map, "drift_nT_per_h", &t.drift_nT_per_h, rate);
+  read_vec3(map, "diurnal_amplitude_nT", &t.diurnal_amplitude_nT, rate);
+  read_vec3(map, "diurnal_phase_deg", &t.diurnal_phase_deg, in_range(-limits::kMaxSpreadValue, limits::kMaxSpreadValue));
+  map.read("diurnal_period_h", &t.diurnal_period_h, in_range(1e-6, limits::kMaxDiurnalPeriod_h));
   map.finish();
 }
 
@@ -118,10 +143,11 @@ void read_array(MapReader& root, sim::SimConfig* c) {
   const auto baseline = map.get("baseline_m");
   const auto positions = map.get("positions_m");
   if (baseline && positions) positions->fail("give either baseline_m (the paper's cross) or positions_m, not both");
-  if (baseline) c->geometry = ArrayGeometry::cross(checked(*baseline, positive()));
+  if (baseline) c->geometry = ArrayGeometry::cross(checked(*baseline, in_range(1e-9, limits::kMaxDistance_m)));
   if (positions) {
     ArrayGeometry g;
-    for (const auto& p : positions->items()) g.position_array_m.push_back(read_vec3(p));
+    for (const auto& p : bounded_items(*positions, limits::kMaxSensors, "sensors"))
+      g.position_array_m.push_back(read_position(p));
     if (g.sensor_count() < 2) positions->fail("needs at least two sensors");
     for (std::size_t a = 0; a < g.sensor_count(); ++a) {
       for (std::size_t b = 0; b < a; ++b) {
@@ -138,18 +164,20 @@ void read_anomalies(MapReader& root, sim::SimConfig* c) {
   const auto node = root.get("anomalies");
   if (!node) return;
   c->dipoles.clear();
-  for (const auto& item : node->items()) {
+  for (const auto& item : bounded_items(*node, limits::kMaxAnomalies, "anomalies")) {
     MapReader map(item);
-    const Vec3 moment = read_vec3(map.require("moment_nav_Am2"));
+    const Vec3 moment =
+        read_vec3(map.require("moment_nav_Am2"), in_range(-limits::kMaxDipoleMoment_Am2, limits::kMaxDipoleMoment_Am2));
     const auto position = map.get("position_nav_m");
     const auto latitude = map.get("latitude_deg");
     if (position && latitude) latitude->fail("give either position_nav_m or latitude_deg/longitude_deg/height_m");
     if (position) {
-      c->dipoles.push_back(sim::Dipole{read_vec3(*position), moment});
+      c->dipoles.push_back(sim::Dipole{read_position(*position), moment});
     } else if (latitude) {
       const double lat = checked(*latitude, in_range(-90.0, 90.0));
       const double lon = checked(map.require("longitude_deg"), in_range(-180.0, 360.0));
-      const double height = map.require("height_m").as_double();
+      const double height =
+          checked(map.require("height_m"), in_range(-limits::kMaxDistance_m, limits::kMaxDistance_m));
       c->dipoles.push_back(sim::dipole_at_geodetic(c->site, lat, lon, height, moment));
     } else {
       item.fail("needs position_nav_m or latitude_deg/longitude_deg/height_m");
@@ -190,7 +218,7 @@ void read_scalar(MapReader& root, sim::SimConfig* c) {
   if (!node) return;
   MapReader map(*node);
   map.read("enabled", &c->scalar.enabled);
-  read_vec3(map, "position_nav_m", &c->scalar.position_nav_m);
+  if (const auto position = map.get("position_nav_m")) c->scalar.position_nav_m = read_position(*position);
   read_spread(map, "noise_nT", &c->scalar.noise_nT);
   map.finish();
 }
@@ -210,12 +238,11 @@ sim::PoseSource read_poses(const ScenarioNode& node, const sim::PoseSource& defa
   sim::PoseSource poses;
   if (const auto random = map.get("random")) {
     sim::RandomAttitudePlan plan;
-    plan.count = static_cast<std::size_t>(checked(*random, at_least(1)));
-    if (static_cast<double>(plan.count) != random->as_double()) random->fail("must be a whole number of poses");
+    plan.count = static_cast<std::size_t>(whole_number(*random, 1, limits::kMaxPosesPerExperiment));
     poses = plan;
   } else if (const auto list = map.get("attitudes_deg")) {
     sim::AttitudeListPlan plan;
-    for (const auto& a : list->items()) {
+    for (const auto& a : bounded_items(*list, limits::kMaxPosesPerExperiment, "attitudes")) {
       const Vec3 rpy = read_vec3(a);
       plan.true_deg.push_back(InsAttitudeDeg{rpy.x(), rpy.y(), rpy.z()});
     }
@@ -226,7 +253,7 @@ sim::PoseSource read_poses(const ScenarioNode& node, const sim::PoseSource& defa
     sim::SweepPlan plan = default_sweep != nullptr ? *default_sweep : sim::SweepPlan{};
     if (const auto axes = map.get("axes")) {
       plan.axes.clear();
-      for (const auto& a : axes->items()) plan.axes.push_back(axis_from(a));
+      for (const auto& a : bounded_items(*axes, limits::kMaxPosesPerExperiment, "axes")) plan.axes.push_back(axis_from(a));
       if (plan.axes.empty()) axes->fail("is empty: an experiment needs poses");
     }
     if (const auto step = map.get("step_deg")) {
@@ -235,6 +262,9 @@ sim::PoseSource read_poses(const ScenarioNode& node, const sim::PoseSource& defa
           std::abs(static_cast<double>(plan.poses_per_sweep()) * plan.step_deg - 360.0) > 1e-9 * 360.0)
         step->fail("must divide 360");
     }
+    if (plan.axes.size() * plan.poses_per_sweep() > limits::kMaxPosesPerExperiment)
+      node.fail(std::to_string(plan.axes.size() * plan.poses_per_sweep()) + " poses; at most " +
+                std::to_string(limits::kMaxPosesPerExperiment) + " per experiment");
     read_spread(map, "mounting_tilt_deg", &plan.mounting_tilt_deg);
     read_spread(map, "table_angle_error_deg", &plan.table_angle_error_deg);
     poses = plan;
@@ -259,6 +289,8 @@ void read_experiments(MapReader& root, sim::SimConfig* c) {
   } else {
     for (const auto& kv : node->yaml()) names.push_back(kv.first.Scalar());
   }
+  if (names.size() > limits::kMaxExperiments)
+    node->fail("has " + std::to_string(names.size()) + " experiments; at most " + std::to_string(limits::kMaxExperiments));
   MapReader experiments(*node);
   std::vector<sim::ExperimentPlan> plans;
   for (const auto& name : names) {
@@ -276,8 +308,8 @@ void read_experiments(MapReader& root, sim::SimConfig* c) {
     map.read_choice("kind", &kind, kExperimentKinds);
     plan.kind = experiment_kind_from_string(kind);
     if (const auto poses = map.get("poses")) plan.poses = read_poses(*poses, plan.poses);
-    read_vec3(map, "center_nav_m", &plan.center_nav_m);
-    map.read("seconds_per_pose", &plan.seconds_per_pose, non_negative());
+    if (const auto center = map.get("center_nav_m")) plan.center_nav_m = read_position(*center);
+    map.read("seconds_per_pose", &plan.seconds_per_pose, in_range(0.0, limits::kMaxDurationSeconds));
     map.finish();
     plans.push_back(plan);
   }
@@ -353,7 +385,7 @@ std::vector<EstimatorSpec> read_stage(MapReader& estimators, const std::string& 
     for (const auto& name : names) specs.push_back(EstimatorSpec{name, name, nullptr});
     return specs;
   }
-  for (const auto& item : node->items()) {
+  for (const auto& item : bounded_items(*node, limits::kMaxEstimatorsPerStage, "estimators")) {
     EstimatorSpec spec;
     ScenarioNode name_node = item;
     if (item.is_scalar()) {
@@ -390,6 +422,15 @@ std::vector<EstimatorSpec> read_stage(MapReader& estimators, const std::string& 
   return specs;
 }
 
+/// The scenario's name names its output folder runs/<name>: one plain path component.
+std::string read_name(const ScenarioNode& node) {
+  const std::string name = node.as_string();
+  static const std::regex plain(R"([A-Za-z0-9_][A-Za-z0-9_.+-]{0,99})");
+  if (!std::regex_match(name, plain) || name.find("..") != std::string::npos)
+    node.fail("'" + name + "' is not a plain folder name (letters, digits, _ . + -, at most 100, no '..')");
+  return name;
+}
+
 std::string pipeline_label(const PipelineSpec& p) { return p.intrinsic + "+" + p.inter_sensor + "+" + p.ins; }
 
 std::string read_stage_label(MapReader& map, const std::string& stage, const std::vector<EstimatorSpec>& specs) {
@@ -417,6 +458,9 @@ void read_pipelines(MapReader& root, Scenario* s) {
   if (node->is_scalar()) {
     if (node->as_string() != "all") node->fail("must be 'all' or a list of pipelines");
     if (!every_stage) node->fail("needs at least one estimator in every stage");
+    const std::size_t combinations = s->intrinsic.size() * s->inter_sensor.size() * s->ins.size();
+    if (combinations > limits::kMaxPipelines)
+      node->fail("makes " + std::to_string(combinations) + " pipelines; at most " + std::to_string(limits::kMaxPipelines));
     for (const auto& a : s->intrinsic)
       for (const auto& b : s->inter_sensor)
         for (const auto& c : s->ins) {
@@ -426,7 +470,7 @@ void read_pipelines(MapReader& root, Scenario* s) {
         }
     return;
   }
-  for (const auto& item : node->items()) {
+  for (const auto& item : bounded_items(*node, limits::kMaxPipelines, "pipelines")) {
     MapReader map(item);
     PipelineSpec p;
     p.intrinsic = read_stage_label(map, "intrinsic", s->intrinsic);
@@ -475,14 +519,15 @@ SweepAxis read_axis(const ScenarioNode& node) {
   const auto range = map.get("range");
   if (values && range) range->fail("give either values or range, not both");
   if (values) {
-    for (const auto& v : values->items()) {
+    for (const auto& v : bounded_items(*values, limits::kMaxSweepPoints, "values")) {
       axis.values.push_back(Override{v.yaml(), v.where()});
       axis.labels.push_back(label_of(v.yaml()));
     }
   } else if (range) {
     MapReader r(*range);
-    const double from = r.require("from").as_double();
-    const double to = r.require("to").as_double();
+    const Check bounded = in_range(-limits::kMaxSpreadValue, limits::kMaxSpreadValue);
+    const double from = checked(r.require("from"), bounded);
+    const double to = checked(r.require("to"), bounded);
     std::vector<double> numbers;
     const auto step = r.get("step");
     const auto count = r.get("count");
@@ -493,9 +538,11 @@ SweepAxis read_axis(const ScenarioNode& node) {
       const double h = step->as_double();
       if (h == 0.0 || (to - from) / h < 0) step->fail("must be non-zero and lead from 'from' to 'to'");
       if (scale == "log") step->fail("a log scale takes count, not step");
+      if ((to - from) / h >= static_cast<double>(limits::kMaxSweepPoints))
+        step->fail("makes more than " + std::to_string(limits::kMaxSweepPoints) + " values");
       numbers = range_by_step(from, to, h);
     } else if (count) {
-      const int n = static_cast<int>(checked(*count, at_least(1)));
+      const int n = static_cast<int>(whole_number(*count, 1, limits::kMaxSweepPoints));
       if (scale == "log" && !(from > 0 && to > 0)) range->fail("a log scale needs positive from and to");
       numbers = range_by_count(from, to, n, scale == "log");
     } else {
@@ -528,7 +575,8 @@ void read_sweep(MapReader& root, Scenario* s) {
   map.read_choice("mode", &mode, {"grid", "zip"});
   s->sweep.mode = mode == "zip" ? SweepSpec::Mode::Zip : SweepSpec::Mode::Grid;
   const ScenarioNode axes = map.require("axes");
-  for (const auto& item : axes.items()) {
+  std::size_t points = 1;
+  for (const auto& item : bounded_items(axes, limits::kMaxSweepPoints, "axes")) {
     SweepAxis axis = read_axis(item);
     for (const auto& other : s->sweep.axes) {
       if (other.key == axis.key) item.fail("key '" + axis.key + "' is swept twice");
@@ -538,6 +586,9 @@ void read_sweep(MapReader& root, Scenario* s) {
       item.fail("a zipped sweep needs the same number of values on every axis (" +
                 std::to_string(s->sweep.axes.front().values.size()) + " on the first)");
     }
+    points = s->sweep.mode == SweepSpec::Mode::Zip ? axis.values.size() : points * axis.values.size();
+    if (points > limits::kMaxSweepPoints)
+      item.fail("makes more than " + std::to_string(limits::kMaxSweepPoints) + " sweep points");
     s->sweep.axes.push_back(axis);
   }
   if (s->sweep.axes.empty()) axes.fail("is empty");
@@ -551,9 +602,9 @@ Scenario parse_root(const ScenarioNode& root, const std::string& file, const std
   s.source_text = text;
   s.name = std::filesystem::path(file).stem().string();
   MapReader map(root);
-  map.read("name", &s.name);
+  if (const auto name = map.get("name")) s.name = read_name(*name);
   map.read("description", &s.description);
-  map.read("trials", &s.trials, at_least(1));
+  map.read("trials", &s.trials, in_range(1, static_cast<double>(limits::kMaxTrials)));
   map.read("seed", &s.seed);
   // The array first: per-sensor lists are checked against its sensor count.
   read_array(map, &s.sim);
@@ -565,15 +616,21 @@ Scenario parse_root(const ScenarioNode& root, const std::string& file, const std
   read_ins(map, &s.sim);
   read_scalar(map, &s.sim);
   read_experiments(map, &s.sim);
-  map.read("seconds_between_experiments", &s.sim.seconds_between_experiments, non_negative());
+  map.read("seconds_between_experiments", &s.sim.seconds_between_experiments,
+           in_range(0.0, limits::kMaxDurationSeconds));
   read_estimators(map, &s);
   read_pipelines(map, &s);
-  if (const auto outputs = map.get("outputs")) {
+  const auto outputs = map.get("outputs");
+  if (outputs) {
     MapReader out(*outputs);
     out.read("per_trial_csv", &s.per_trial_csv);
     out.finish();
   }
   read_sweep(map, &s);
+  if (s.per_trial_csv) {
+    const std::string problem = limits::per_trial_problem(s.trials, point_count(s.sweep));
+    if (!problem.empty()) outputs->fail(problem);
+  }
   map.finish();
   check_overrides_used(*root.context());
   check_simulation(s.sim, root);

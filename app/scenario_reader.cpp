@@ -6,6 +6,10 @@
 #include <limits>
 #include <sstream>
 
+#include <yaml-cpp/eventhandler.h>
+
+#include "app/limits.hpp"
+
 namespace mgtcal::app {
 
 std::string SourceLocation::to_string() const {
@@ -65,6 +69,61 @@ const Override* first_override_below(const Overrides& overrides, const std::stri
   const auto it = overrides.lower_bound(prefix);
   if (it == overrides.end() || it->first.compare(0, prefix.size(), prefix) != 0) return nullptr;
   return &it->second;
+}
+
+/// Walks the file's parse events before it is loaded. yaml-cpp turns an alias into a second
+/// reference to the anchored node, so an alias inside its own anchor makes a cycle that every
+/// recursive reader follows until the stack overflows, and a few nested aliases expand to an
+/// exponential number of values; aliases are therefore refused (a scenario is short enough to
+/// spell its values out). Nesting and the number of values are bounded for the same reason.
+class StructureGuard : public YAML::EventHandler {
+ public:
+  explicit StructureGuard(std::string file) : file_(std::move(file)) {}
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { count(mark); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override {
+    throw ScenarioError(location_of(mark, file_), "",
+                        "YAML aliases (*name) are not supported: write the value out where it is used");
+  }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t, const std::string&) override {
+    count(mark);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    open(mark);
+  }
+  void OnSequenceEnd() override { --depth_; }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    open(mark);
+  }
+  void OnMapEnd() override { --depth_; }
+
+ private:
+  void count(const YAML::Mark& mark) {
+    if (++nodes_ > limits::kMaxYamlNodes)
+      throw ScenarioError(location_of(mark, file_), "",
+                          "more than " + std::to_string(limits::kMaxYamlNodes) + " values in one file");
+  }
+  void open(const YAML::Mark& mark) {
+    count(mark);
+    if (++depth_ > limits::kMaxNestingDepth)
+      throw ScenarioError(location_of(mark, file_), "",
+                          "nested more than " + std::to_string(limits::kMaxNestingDepth) + " levels deep");
+  }
+  std::string file_;
+  int depth_ = 0;
+  std::size_t nodes_ = 0;
+};
+
+void check_structure(const std::string& text, const std::string& file_name) {
+  if (text.size() > limits::kMaxScenarioBytes)
+    throw ScenarioError({file_name, 0, 0}, "",
+                        "the file is larger than " + std::to_string(limits::kMaxScenarioBytes) + " bytes");
+  std::istringstream stream(text);
+  YAML::Parser parser(stream);
+  StructureGuard guard(file_name);
+  while (parser.HandleNextDocument(guard)) {
+  }
 }
 
 }  // namespace
@@ -190,6 +249,12 @@ double checked(const ScenarioNode& node, const Check& check) {
   return value;
 }
 
+std::int64_t whole_number(const ScenarioNode& node, std::int64_t lo, std::int64_t hi) {
+  const double value = checked(node, in_range(static_cast<double>(lo), static_cast<double>(hi)));
+  if (value != std::floor(value)) node.fail("must be a whole number");
+  return static_cast<std::int64_t>(value);
+}
+
 MapReader::MapReader(const ScenarioNode& node) : node_(node) {
   if (!node.is_map() && !node.is_null()) node.fail("must be a mapping of keys to values");
   std::set<std::string> seen;
@@ -281,6 +346,7 @@ ScenarioNode parse_document(const std::string& text, const std::string& file_nam
   context->file = file_name;
   context->overrides = std::move(overrides);
   try {
+    check_structure(text, file_name);
     return ScenarioNode(YAML::Load(text), "", context);
   } catch (const YAML::ParserException& e) {
     throw ScenarioError(location_of(e.mark, file_name), "", "YAML syntax error: " + e.msg);

@@ -152,6 +152,9 @@ class MapReader {
 
 /// Applies `check` to a number read from `node`, failing with the check's message.
 double checked(const ScenarioNode& node, const Check& check);
+/// A whole number in [lo, hi] (written as an integer or as a number such as 1e3), checked before
+/// any conversion so that nothing wraps or overflows.
+std::int64_t whole_number(const ScenarioNode& node, std::int64_t lo, std::int64_t hi);
 
 /// Parses YAML text into the root node of a document; `file_name` is used in messages. A syntax
 /// error becomes a ScenarioError with the parser's line and column.

@@ -340,9 +340,12 @@ class HeaderReader {
   }
 
   void check_keys(const YAML::Node& map, const std::set<std::string>& allowed) const {
+    std::set<std::string> seen;
     for (const auto& item : map) {
       const std::string key = item.first.Scalar();
       if (!allowed.count(key)) fail_here(item.first, "unknown key " + in_quotes(key));
+      // yaml-cpp keeps both entries of a repeated key and finds the first: the second would be ignored.
+      if (!seen.insert(key).second) fail_here(item.first, "duplicate key " + in_quotes(key));
     }
   }
 
@@ -381,6 +384,12 @@ class HeaderReader {
           fail_here(p, "sensor position " + in_quotes(text) + " is not a finite number");
         }
         position(static_cast<Eigen::Index>(a)) = value;
+      }
+      for (std::size_t other = 0; other < geometry.sensor_count(); ++other) {
+        if (geometry.position_array_m[other] == position) {
+          fail_here(p, "sensors " + std::to_string(other + 1) + " and " + std::to_string(geometry.sensor_count() + 1) +
+                           " are at the same position");
+        }
       }
       geometry.position_array_m.push_back(position);
     }
@@ -430,7 +439,10 @@ const json& member(const json& j, const char* key, const std::string& where) {
 double number(const json& j, const std::string& where) {
   if (j.is_null()) return kNaN;
   if (!j.is_number()) json_fail(where, std::string("expected a number, got ") + j.type_name());
-  return j.get<double>();
+  const double value = j.get<double>();
+  // The parser turns a number beyond double's range into an infinity.
+  if (!std::isfinite(value)) json_fail(where, "number out of range");
+  return value;
 }
 
 Vec3 vec3(const json& j, const std::string& where) {

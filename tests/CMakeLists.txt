@@ -22,3 +22,24 @@ mgtcal_add_test_folder(app mgtcal_app_lib mgtcal_estimators mgtcal_sim)
 add_dependencies(test_app mgtcal)
 target_compile_definitions(test_app PRIVATE MGTCAL_EXE="$<TARGET_FILE:mgtcal>")
 target_link_libraries(test_app PRIVATE nlohmann_json::nlohmann_json)
+
+# The fuzz harnesses (tests/fuzz/fuzz_<name>.cpp) replay their seed corpora
+# (tests/fuzz/corpus/<name>/) as ordinary tests in every build; with MGTCAL_FUZZ (clang) each is
+# also a libFuzzer program fuzz_<name> (scripts/fuzz.sh). The dataset and JSON readers need only
+# the core library, so their fuzzers build without the estimators.
+set(MGTCAL_FUZZ_HARNESSES scenario:mgtcal_app_lib plain_csv:mgtcal_app_lib dataset:mgtcal_core json:mgtcal_core)
+foreach(entry IN LISTS MGTCAL_FUZZ_HARNESSES)
+  string(REPLACE ":" ";" parts ${entry})
+  list(GET parts 0 harness)
+  list(GET parts 1 library)
+  set(source ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_${harness}.cpp)
+  add_executable(fuzz_replay_${harness} ${source} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/replay_main.cpp)
+  target_link_libraries(fuzz_replay_${harness} PRIVATE ${library} mgtcal_warnings)
+  add_test(NAME fuzz.${harness}.corpus
+           COMMAND fuzz_replay_${harness} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${harness})
+  if(MGTCAL_FUZZ)
+    add_executable(fuzz_${harness} ${source})
+    target_link_libraries(fuzz_${harness} PRIVATE ${library} mgtcal_warnings)
+    target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)
+  endif()
+endforeach()

@@ -13,41 +13,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_helpers.hpp"
 #include "small_scenario.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-struct Outcome {
-  int exit_code = -1;
-  std::string output;  ///< standard output and standard error together
-};
-
-Outcome run_mgtcal(const std::string& arguments) {
-  const std::string command = std::string(MGTCAL_EXE) + " " + arguments + " 2>&1";
-  Outcome outcome;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return outcome;
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) outcome.output += buffer.data();
-  const int status = ::pclose(pipe);
-  outcome.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return outcome;
-}
-
-// CTest runs each test in its own process, several at once: the process id keeps their folders apart.
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::path(testing::TempDir()) / ("mgtcal_cli_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-fs::path write(const fs::path& path, const std::string& text) {
-  std::ofstream(path) << text;
-  return path;
-}
+using namespace mgtcal::app_test;
 
 const std::string kSmallScenario = "name: cli_small\ntrials: 3\nseed: 11\n" + mgtcal::app_test::kSmallExperiments + R"(estimators:
   intrinsic: [paper_ls]
@@ -149,6 +121,64 @@ TEST(Cli, CalibrateSucceedsOnSimulatedDataWithZero) {
   const Outcome outcome = run_mgtcal("calibrate " + (dir / "data").string() + " --intrinsic ml --inter kabsch --ins wahba");
   EXPECT_EQ(outcome.exit_code, 0) << outcome.output.substr(0, 600);
   EXPECT_NE(outcome.output.find("\"R_ins\""), std::string::npos);
+}
+
+const std::string kSmallSweep = kSmallScenario + "sweep: {axes: [{key: fluxgates.noise_nT, values: [0.5, 2]}]}\n";
+
+nlohmann::json read_json(const fs::path& file) { return nlohmann::json::parse(read_text(file)); }
+
+// --per-trial and --trials reach every sweep point (each point re-reads the file with its own
+// overrides, and once lost the command-line ones: exit 1 and no manifest).
+TEST(Cli, SweepCommandLineValuesReachEveryPoint) {
+  const fs::path dir = fresh_dir("sweep_per_trial");
+  const fs::path file = write(dir / "sweep.yaml", kSmallSweep);
+  const fs::path out = dir / "out";
+  const Outcome sweep = run_mgtcal("sweep --quiet --per-trial --trials 2 --seed 5 --out " + out.string() + " " + file.string());
+  ASSERT_EQ(sweep.exit_code, 0) << sweep.output;
+  ASSERT_TRUE(fs::exists(out / "manifest.json"));
+  const std::string trials = read_text(out / "trials.csv");
+  for (const std::string point : {"0", "1"}) {
+    EXPECT_NE(trials.find("\n" + point + ",1,intrinsic,"), std::string::npos) << point;
+    EXPECT_EQ(trials.find("\n" + point + ",2,intrinsic,"), std::string::npos) << point;  // trial 2 of 0..1: none
+    EXPECT_EQ(read_json(out / "points" / ("point_00000" + point + ".json"))["trials"], 2);
+  }
+}
+
+// A run over an existing run needs --resume or --force; --force leaves none of the old files.
+TEST(Cli, ForceReplacesARunWithoutLeavingItsFiles) {
+  const fs::path dir = fresh_dir("force");
+  const fs::path sweep = write(dir / "sweep.yaml", kSmallSweep);
+  const fs::path out = dir / "out";
+  ASSERT_EQ(run_mgtcal("sweep --quiet --trials 1 --out " + out.string() + " " + sweep.string()).exit_code, 0);
+  ASSERT_TRUE(fs::exists(out / "points" / "point_000001.json"));
+  const Outcome forced = run_mgtcal("run --quiet --force --trials 1 --seed 8 --out " + out.string() + " " + sweep.string());
+  ASSERT_EQ(forced.exit_code, 0) << forced.output;
+  EXPECT_FALSE(fs::exists(out / "points" / "point_000001.json"));
+  EXPECT_EQ(read_json(out / "run.json")["seed"], 8);
+  EXPECT_EQ(read_json(out / "manifest.json")["points_in_folder"], nlohmann::json::array({0}));
+}
+
+// The manifest records the threads the run had, not the number asked for.
+TEST(Cli, ManifestRecordsTheThreadsUsed) {
+  const fs::path dir = fresh_dir("threads");
+  const fs::path file = write(dir / "small.yaml", kSmallScenario);
+  const fs::path out = dir / "out";
+  ASSERT_EQ(run_mgtcal("run --quiet --trials 1 --threads 3 --out " + out.string() + " " + file.string()).exit_code, 0);
+  EXPECT_EQ(read_json(out / "manifest.json")["threads"], 3);
+  EXPECT_EQ(read_json(out / "points" / "point_000000.json")["threads"], 3);
+}
+
+// simulate and apply replace a dataset whole: no file of the old one survives the new one.
+TEST(Cli, SimulateReplacesADatasetWhole) {
+  const fs::path dir = fresh_dir("replace_dataset");
+  const fs::path data = dir / "data";
+  ASSERT_EQ(run_mgtcal("simulate --seed 4 --out " + data.string()).exit_code, 0);
+  write(data / "stale.csv", "x\n");
+  const std::string first_truth = read_text(data / "truth.json");
+  ASSERT_EQ(run_mgtcal("simulate --seed 5 --out " + data.string()).exit_code, 0);
+  EXPECT_FALSE(fs::exists(data / "stale.csv"));
+  EXPECT_NE(read_text(data / "truth.json"), first_truth);
+  for (const auto& entry : fs::directory_iterator(dir)) EXPECT_EQ(entry.path().filename(), "data");  // no .tmp or .old
 }
 
 }  // namespace

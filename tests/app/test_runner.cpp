@@ -1,6 +1,7 @@
 // The runner's guarantees: outputs identical for any thread count; an interrupted and resumed
 // sweep, and merged shards, equal one uninterrupted run; and the scores' basic properties.
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -123,6 +124,37 @@ TEST_F(RunnerTest, ResumeOfADifferentRunIsRefused) {
   other.seed = 99;
   other.resume = true;
   EXPECT_THROW(run_scenario(*scenario_, other), RunError);
+}
+
+// A second run into a folder that a run is writing is refused while the first holds its lock
+// (the lock goes with the process, so a killed run leaves none behind).
+TEST_F(RunnerTest, ASecondRunIntoALockedFolderIsRefused) {
+  const fs::path dir = fresh_dir("locked");
+  fs::create_directories(dir);
+  {
+    const FolderLock first(dir / ".lock");
+    try {
+      run_scenario(*scenario_, options(dir, 1, false));
+      ADD_FAILURE() << "the locked folder was written";
+    } catch (const RunError& e) {
+      EXPECT_NE(std::string(e.what()).find("another mgtcal is writing into"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(dir / "run.json"));
+  }
+  EXPECT_NO_THROW(run_scenario(*scenario_, options(dir, 1, false)));
+}
+
+// A resume clears the temporary files that a killed run left in the folder and in points/.
+TEST_F(RunnerTest, ResumeRemovesTemporaryFilesOfAKilledRun) {
+  const fs::path dir = fresh_dir("leftovers");
+  run_scenario(*scenario_, options(dir, 1, false));
+  std::ofstream(dir / "summary.csv.tmp-12345") << "half";
+  std::ofstream(dir / "points" / "point_000000.summary.csv.tmp-12345") << "half";
+  RunOptions resume = options(dir, 1, false);
+  resume.resume = true;
+  run_scenario(*scenario_, resume);
+  EXPECT_FALSE(fs::exists(dir / "summary.csv.tmp-12345"));
+  EXPECT_FALSE(fs::exists(dir / "points" / "point_000000.summary.csv.tmp-12345"));
 }
 
 /// summary.csv rows of one estimator and metric, as field lists.

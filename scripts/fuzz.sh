@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer harnesses of tests/fuzz with clang, ASan and UBSan in build-fuzz/ (or
+# $MGTCAL_FUZZ_BUILD_DIR) and runs each for SECONDS (default 60) from its seed corpus
+# tests/fuzz/corpus/<name>; the inputs it finds go to build-fuzz/corpus/<name>, crashes to
+# build-fuzz/findings/. Prints the executions and findings per harness; exits 1 if any.
+# Usage: scripts/fuzz.sh [SECONDS [HARNESS...]]   harnesses: dataset json plain_csv scenario
+# The dataset and JSON harnesses need only the core library; plain_csv and scenario build the
+# estimators too (a long clang build on 2 cores the first time).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${MGTCAL_FUZZ_BUILD_DIR:-$root/build-fuzz}
+seconds=${1:-60}
+shift || true
+harnesses=("$@")
+((${#harnesses[@]})) || harnesses=(dataset json plain_csv scenario)
+
+# Fuzz-only packages: the CI test command does not need them, so setup.sh does not install them.
+packages=(clang-14 libclang-rt-14-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update
+  apt-get install -y --no-install-recommends "${missing[@]}"
+fi
+"$root/scripts/setup.sh"
+
+sanitizers="address,undefined"
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++-14 \
+  -DCMAKE_CXX_FLAGS="-g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,$sanitizers -fno-sanitize-recover=undefined" \
+  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=$sanitizers" -DMGTCAL_FUZZ=ON -DMGTCAL_BUILD_BENCH=OFF >/dev/null
+mkdir -p "$build/findings" "$build/tmp"
+status=0
+summary=""
+for h in "${harnesses[@]}"; do
+  nice -n 10 cmake --build "$build" --target "fuzz_$h" -j"$(nproc)"
+  mkdir -p "$build/corpus/$h"
+  log="$build/fuzz_$h.log"
+  # TMPDIR: the harnesses' scratch folders stay inside the build folder.
+  TMPDIR="$build/tmp" nice -n 10 "$build/tests/fuzz_$h" -max_total_time="$seconds" -max_len=8192 -timeout=20 \
+    -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$build/findings/$h-" \
+    "$build/corpus/$h" "$root/tests/fuzz/corpus/$h" >"$log" 2>&1 || status=1
+  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
+  findings=$(find "$build/findings" -name "$h-*" | wc -l)
+  summary+="$h: $runs executions in ${seconds} s, $findings finding(s) (log: $log)"$'\n'
+done
+rm -rf "$build/tmp"
+printf '%s' "$summary"
+exit "$status"

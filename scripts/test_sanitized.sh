@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Builds mgtcal with ASan+UBSan (build-asan/) and, separately, with TSan (build-tsan/), and in
+# each runs the whole test suite and a short run of every shipped scenario (2 trials; a sweep
+# runs every point). Any report stops it with a non-zero exit.
+# Usage: scripts/test_sanitized.sh [asan] [tsan]   (default both; each is a full rebuild, long on 2 cores)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+modes=("$@")
+((${#modes[@]})) || modes=(asan tsan)
+"$root/scripts/setup.sh"
+
+for mode in "${modes[@]}"; do
+  case "$mode" in
+    asan)
+      flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+      export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" ;;
+    tsan)
+      flags="-fsanitize=thread"
+      export TSAN_OPTIONS="halt_on_error=1:suppressions=$root/scripts/tsan_suppressions.txt" ;;
+    *) echo "unknown mode '$mode' (asan or tsan)" >&2; exit 2 ;;
+  esac
+  build="$root/build-$mode"
+  cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMGTCAL_BUILD_BENCH=OFF \
+    -DCMAKE_CXX_FLAGS="-g $flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" >/dev/null
+  nice -n 10 cmake --build "$build" -j"$(nproc)"
+  ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
+  for scenario in "$root"/scenarios/*.yaml; do
+    name=$(basename "$scenario" .yaml)
+    command=run
+    grep -q '^sweep:' "$scenario" && command=sweep
+    echo "== $mode: mgtcal $command $name"
+    "$build/app/mgtcal" "$command" "$scenario" --trials 2 --quiet --force --out "$build/scenario_runs/$name" >/dev/null
+  done
+  echo "$mode: clean"
+done

@@ -1,0 +1,225 @@
+// The catalogue of bad inputs: every input that once crashed, hung, exhausted memory, wrapped a
+// number or was silently accepted, each with the exit code and the words of the message that a
+// user must get. One test per entry, running the built program, so a regression names itself.
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "cli_helpers.hpp"
+#include "core/dataset_io.hpp"
+#include "small_scenario.hpp"
+
+namespace {
+
+using namespace mgtcal::app_test;
+
+struct BadInput {
+  std::string name;                          ///< the test's name
+  std::map<std::string, std::string> files;  ///< written into the case's folder first
+  std::vector<std::string> setup;            ///< mgtcal commands that must succeed first
+  std::string command;                       ///< "{d}" is the case's folder
+  int exit_code;
+  std::vector<std::string> fragments;        ///< each must appear in the output
+  std::map<std::string, std::string> damage = {};  ///< written after the setup, over what it made
+  std::string kept = {};                     ///< a file of `files` that the command must leave alone
+};
+
+const std::string kSmall = "name: small\ntrials: 2\nseed: 5\n" + kSmallExperiments +
+                           "estimators: {intrinsic: [paper_ls], inter_sensor: [kabsch], ins: [wahba]}\n";
+const std::string kIdentity = "[[1, 0, 0], [0, 1, 0], [0, 0, 1]]";
+const std::string kOneSensorYaml =
+    "format: mgtcal-dataset\nversion: 1\nsensor_positions_array_m:\n  - [0, 0, 0]\n"
+    "experiments:\n  - {name: intrinsic, kind: intrinsic}\n";
+// No ins_*_deg columns: the INS attitude is unknown (NaN).
+const std::string kNoAttitudeCsv = "s1_x_nT,s1_y_nT,s1_z_nT\n100,200,300\n-100,50,300\n";
+const std::string kOneSensorCalibration =
+    "{\"sensors\": [{\"Q\": " + kIdentity + ", \"h\": [0, 0, 0], \"R_inter\": " + kIdentity + "}], \"R_ins\": " + kIdentity;
+
+std::string nested_lists(int depth) { return "trials: " + std::string(depth, '[') + std::string(depth, ']') + "\n"; }
+
+std::string alias_bomb() {
+  std::string text = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i < 9; ++i) {
+    const std::string p = "*a" + std::to_string(i - 1);
+    text += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [" + p + ", " + p + ", " + p + ", " + p + "]\n";
+  }
+  return "description: bomb\nestimators: {intrinsic: [{name: paper_ls, options: {x: *a8}}]}\n" + text;
+}
+
+std::vector<BadInput> catalogue() {
+  const std::string v = "validate {d}/s.yaml";
+  return {
+      // Scenario files: structure.
+      {"AliasCycle", {{"s.yaml", "estimators: {intrinsic: [{name: paper_ls, options: &o {a: [*o]}}]}\n"}}, {}, v, 2,
+       {"s.yaml:1:", "aliases"}},
+      {"AliasBomb", {{"s.yaml", alias_bomb()}}, {}, v, 2, {"s.yaml:", "aliases"}},
+      {"DeepNesting", {{"s.yaml", nested_lists(200)}}, {}, v, 2, {"s.yaml:1:", "nested more than 32"}},
+      {"HugeFile", {{"s.yaml", "description: \"" + std::string(1100000, 'x') + "\"\n"}}, {}, v, 2, {"larger than"}},
+      // Counts that size work or memory.
+      {"RangeCountHuge",
+       {{"s.yaml", "sweep: {axes: [{key: fluxgates.noise_nT, range: {from: 0.1, to: 10, count: 1000000000}}]}\n"}},
+       {}, v, 2, {"s.yaml:1:", "sweep.axes.0.range.count", "must be in [1, 10000]"}},
+      {"RangeStepTiny", {{"s.yaml", "sweep: {axes: [{key: fluxgates.noise_nT, range: {from: 0, to: 1, step: 1e-9}}]}\n"}},
+       {}, v, 2, {"range.step", "more than 10000 values"}},
+      {"GridTooLarge",
+       {{"s.yaml", "sweep: {axes: [{key: fluxgates.noise_nT, range: {from: 1, to: 2, count: 200}},\n"
+                   "  {key: ins.roll_noise_deg, range: {from: 0.1, to: 1, count: 200}}]}\n"}},
+       {}, v, 2, {"s.yaml:2:", "sweep.axes.1", "more than 10000 sweep points"}},
+      {"RandomPosesHuge", {{"s.yaml", "experiments: {intrinsic: {poses: {random: 1e9}}}\n"}}, {}, v, 2,
+       {"s.yaml:1:", "experiments.intrinsic.poses.random", "must be in [1, 100000]"}},
+      {"RandomPosesFraction", {{"s.yaml", "experiments: {intrinsic: {poses: {random: 2.5}}}\n"}}, {}, v, 2,
+       {"poses.random", "whole number"}},
+      {"RunRandomPosesHuge", {{"s.yaml", "experiments: {intrinsic: {poses: {random: 1e9}}}\n"}}, {},
+       "run --quiet {d}/s.yaml --out {d}/o", 2, {"poses.random", "must be in [1, 100000]"}},
+      {"StepTooFine", {{"s.yaml", "experiments: {intrinsic: {poses: {step_deg: 1e-6}}}\n"}}, {}, v, 2,
+       {"experiments.intrinsic.poses", "poses; at most 100000"}},
+      {"TrialsWrapAround", {{"s.yaml", "trials: 4294967296\n"}}, {}, v, 2, {"s.yaml:1:", "trials", "too large"}},
+      {"TrialsOverLimit", {{"s.yaml", "trials: 20000000\n"}}, {}, v, 2, {"trials", "must be in [1, 1e+07]"}},
+      {"SeedWrapAround", {{"s.yaml", "seed: 4294967296\n"}}, {}, v, 2, {"seed", "must be in [0, 4294967295]"}},
+      {"TooManySensors", {{"s.yaml", "array: {positions_m: [" + [] {
+          std::string p;
+          for (int i = 0; i < 65; ++i) p += (i ? ", " : "") + std::string("[") + std::to_string(i) + ", 0, 0]";
+          return p;
+        }() + "]}\n"}}, {}, v, 2, {"array.positions_m", "at most 64"}},
+      {"PerTrialOverLimit", {{"s.yaml", "trials: 2000000\noutputs: {per_trial_csv: true}\n"}}, {}, v, 2,
+       {"s.yaml:2:", "outputs", "per-trial output"}},
+      {"PerTrialOverLimitFromCommandLine", {{"s.yaml", kSmall}}, {},
+       "run --quiet --per-trial --trials 2000000 {d}/s.yaml --out {d}/o", 2, {"per-trial output"}},
+      // Physically absurd values.
+      {"ZeroField", {{"s.yaml", "field: {B_nav_nT: [0, 0, 0]}\n"}}, {}, v, 2, {"field.B_nav_nT", "magnitude"}},
+      {"HugeField", {{"s.yaml", "field: {B_nav_nT: [1e300, 0, 0]}\n"}}, {}, v, 2, {"field.B_nav_nT", "magnitude"}},
+      {"HugeDuration", {{"s.yaml", "experiments: {intrinsic: {seconds_per_pose: 1e300}}\n"}}, {}, v, 2,
+       {"experiments.intrinsic.seconds_per_pose", "must be in"}},
+      {"HugeGap", {{"s.yaml", "seconds_between_experiments: 1e300\n"}}, {}, v, 2, {"seconds_between_experiments"}},
+      {"HugeMoment", {{"s.yaml", "anomalies: [{position_nav_m: [30, 0, 0], moment_nav_Am2: [1e300, 0, 0]}]\n"}}, {}, v,
+       2, {"anomalies.0.moment_nav_Am2.0", "must be in"}},
+      {"HugeNoise", {{"s.yaml", "fluxgates: {noise_nT: 1e300}\n"}}, {}, v, 2, {"fluxgates.noise_nT", "must be in"}},
+      {"HugePosition", {{"s.yaml", "scalar: {position_nav_m: [1e300, 0, 0]}\n"}}, {}, v, 2,
+       {"scalar.position_nav_m.0", "must be in"}},
+      {"NameEscapesRuns", {{"s.yaml", "name: ../../tmp/x\n"}}, {}, v, 2, {"s.yaml:1:", "name", "plain folder name"}},
+      // Output folders.
+      {"OutHoldsOtherFiles", {{"s.yaml", kSmall}, {"o/mine.txt", "keep me"}}, {}, "run --quiet {d}/s.yaml --out {d}/o",
+       2, {"is not empty", "--force"}, {}, "o/mine.txt"},
+      {"OutHoldsAnotherRun", {{"s.yaml", kSmall}}, {"run --quiet {d}/s.yaml --out {d}/o"},
+       "run --quiet --seed 9 {d}/s.yaml --out {d}/o", 2, {"is not empty", "--resume"}},
+      {"ForceOverNonRun", {{"s.yaml", kSmall}, {"o/mine.txt", "keep me"}}, {},
+       "run --quiet --force {d}/s.yaml --out {d}/o", 2, {"not an mgtcal run"}, {}, "o/mine.txt"},
+      {"ResumeCorruptRunFile", {{"s.yaml", kSmall}, {"o/run.json", "{\"program\": \"mgt"}}, {},
+       "run --quiet --resume {d}/s.yaml --out {d}/o", 2, {"o/run.json", "not a JSON object"}},
+      {"MergeCorruptManifest", {{"s.yaml", kSmall}}, {"run --quiet {d}/s.yaml --out {d}/a"},
+       "merge {d}/a --out {d}/m", 2, {"a/manifest.json is not a JSON object"}, {{"a/manifest.json", "[1, 2"}}},
+      {"MergeCorruptMarker", {{"s.yaml", kSmall}}, {"run --quiet {d}/s.yaml --out {d}/a"},
+       "merge {d}/a --out {d}/m", 2, {"point_000000.json is not a JSON object"},
+       {{"a/points/point_000000.json", "{\"point\": 0, \"tri"}}},
+      {"MergeIntoShard", {{"s.yaml", kSmall}}, {"run --quiet {d}/s.yaml --out {d}/a"}, "merge {d}/a --out {d}/a", 2,
+       {"cannot be one of the shards"}},
+      // Command-line numbers.
+      {"ThreadsNegative", {{"s.yaml", kSmall}}, {}, "run --threads -1 {d}/s.yaml --out {d}/o", 2, {"--threads"}},
+      {"ThreadsOverflow", {{"s.yaml", kSmall}}, {}, "run --threads 99999999999 {d}/s.yaml --out {d}/o", 2,
+       {"--threads"}},
+      {"TrialsZero", {{"s.yaml", kSmall}}, {}, "run --trials 0 {d}/s.yaml --out {d}/o", 2, {"--trials"}},
+      {"TrialsOverflow", {{"s.yaml", kSmall}}, {}, "run --trials 4294967297 {d}/s.yaml --out {d}/o", 2, {"--trials"}},
+      {"SeedNegative", {{"s.yaml", kSmall}}, {}, "run --seed -1 {d}/s.yaml --out {d}/o", 2, {"--seed"}},
+      {"SeedOverflow", {{"s.yaml", kSmall}}, {}, "run --seed 4294967296 {d}/s.yaml --out {d}/o", 2, {"--seed"}},
+      {"ShardOutOfRange", {{"s.yaml", kSmall}}, {}, "sweep --shard 3/2 {d}/s.yaml --out {d}/o", 2, {"--shard"}},
+      {"ShardOverflow", {{"s.yaml", kSmall}}, {}, "sweep --shard 1/99999999999999999999 {d}/s.yaml --out {d}/o", 2,
+       {"--shard"}},
+      {"ShardNegative", {{"s.yaml", kSmall}}, {}, "sweep --shard -1/2 {d}/s.yaml --out {d}/o", 2, {"--shard"}},
+      {"SimulateTrialNegative", {}, {}, "simulate --trial -1 --out {d}/x", 2, {"--trial"}},
+      {"SimulatePointNegative", {}, {}, "simulate --point -1 --out {d}/x", 2, {"--point"}},
+      {"LatitudeOutOfRange", {}, {}, "field --lat 91 --lon 0 --height 0 --date 2025.5", 2, {"--lat"}},
+      {"LatitudeNaN", {}, {}, "field --lat nan --lon 0 --height 0 --date 2025.5", 2, {"--lat"}},
+      {"LongitudeOutOfRange", {}, {}, "field --lat 0 --lon 400 --height 0 --date 2025.5", 2, {"--lon"}},
+      {"HeightHuge", {}, {}, "field --lat 0 --lon 0 --height 1e300 --date 2025.5", 2, {"--height"}},
+      {"DateHuge", {}, {}, "field --lat 0 --lon 0 --height 0 --date 1e300", 2, {"field:"}},
+      {"DateNoSuchDay", {}, {}, "field --lat 0 --lon 0 --height 0 --date 2025-02-30", 2, {"day 30"}},
+      {"FieldMagnitudeZero", {{"r.csv", "1,2,3\n"}}, {}, "calibrate {d}/r.csv --field-magnitude 0", 2,
+       {"--field-magnitude"}},
+      {"FieldMagnitudeNegative", {{"r.csv", "1,2,3\n"}}, {}, "calibrate {d}/r.csv --field-magnitude -5e4", 2,
+       {"--field-magnitude"}},
+      {"FieldMagnitudeNaN", {{"r.csv", "1,2,3\n"}}, {}, "calibrate {d}/r.csv --field-magnitude nan", 2,
+       {"--field-magnitude"}},
+      {"FieldMagnitudeInfinite", {{"r.csv", "1,2,3\n"}}, {}, "calibrate {d}/r.csv --field-magnitude inf", 2,
+       {"--field-magnitude"}},
+      // Datasets and calibrations.
+      {"DatasetDuplicateKey", {{"ds/dataset.yaml", kOneSensorYaml + "version: 1\n"}, {"ds/intrinsic.csv", kNoAttitudeCsv}},
+       {}, "calibrate {d}/ds", 2, {"dataset.yaml:7", "duplicate key \"version\""}},
+      {"DatasetDuplicatePositions",
+       {{"ds/dataset.yaml", "format: mgtcal-dataset\nversion: 1\nsensor_positions_array_m:\n  - [0, 0, 0]\n  - [0, 0, 0]\n"
+                            "experiments:\n  - {name: intrinsic, kind: intrinsic}\n"},
+        {"ds/intrinsic.csv", "s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT\n1,2,3,4,5,6\n"}},
+       {}, "calibrate {d}/ds", 2, {"dataset.yaml:5", "sensors 1 and 2 are at the same position"}},
+      {"TruthOutOfRange", {}, {"simulate --out {d}/ds"}, "calibrate {d}/ds --out {d}/c.json", 2,
+       {"truth.json", "B_nav_background_nT[0]: number out of range"},
+       {{"ds/truth.json", "{\"B_nav_background_nT\": [1e400, 0, 0]}"}}},
+      {"ApplyNavWithoutAttitude",
+       {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv}, {"c.json", kOneSensorCalibration + "}"}},
+       {}, "apply {d}/c.json {d}/ds --frame nav --out {d}/o", 2, {"--frame nav", "'intrinsic' sample 1"}},
+      {"ApplyFailedStage",
+       {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv},
+        {"c.json", kOneSensorCalibration + ", \"stages\": {\"ins\": {\"solve\": {\"status\": \"NotConverged\"}}}}"}},
+       {}, "apply {d}/c.json {d}/ds --out {d}/o", 2,
+       {"c.json", "stage ins is not usable", "stages.ins.solve (NotConverged)", "--accept-identity"}},
+      {"ApplyFailedStageAccepted",
+       {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv},
+        {"c.json", kOneSensorCalibration + ", \"stages\": {\"ins\": {\"solve\": {\"status\": \"NotConverged\"}}}}"}},
+       {}, "apply {d}/c.json {d}/ds --accept-identity --out {d}/o", 0, {"stage ins", "using the identity"}},
+      {"ApplyNullStage",
+       {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv},
+        {"c.json", "{\"sensors\": [{\"Q\": [[null, 0, 0], [0, 1, 0], [0, 0, 1]], \"h\": [0, 0, 0]}]}"}},
+       {}, "apply {d}/c.json {d}/ds --frame array --out {d}/o", 2, {"stage intrinsic is not usable", "null"}},
+      {"ApplySensorCount",
+       {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv},
+        {"c.json", "{\"sensors\": [{\"Q\": " + kIdentity + ", \"h\": [0, 0, 0]}, {\"Q\": " + kIdentity +
+                       ", \"h\": [0, 0, 0]}]}"}},
+       {}, "apply {d}/c.json {d}/ds --out {d}/o", 2, {"calibration has 2 sensors, the dataset 1"}},
+      {"ApplyOutIsInput",
+       {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv}, {"c.json", kOneSensorCalibration + "}"}},
+       {}, "apply {d}/c.json {d}/ds --out {d}/ds", 2, {"is an input"}},
+      {"ApplyCorruptCalibration", {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv},
+                                   {"c.json", "{\"sensors\": [{\"Q\""}},
+       {}, "apply {d}/c.json {d}/ds --out {d}/o", 2, {"c.json", "not a calibration JSON object"}},
+      {"SimulateOverNonDataset", {{"x/mine.txt", "keep me"}}, {}, "simulate --out {d}/x", 2,
+       {"not a dataset folder"}, {}, "x/mine.txt"},
+  };
+}
+
+class BadInputs : public testing::TestWithParam<BadInput> {};
+
+std::string substitute(std::string text, const std::string& dir) {
+  for (std::size_t at = text.find("{d}"); at != std::string::npos; at = text.find("{d}", at + dir.size()))
+    text.replace(at, 3, dir);
+  return text;
+}
+
+TEST_P(BadInputs, ExitCodeAndMessage) {
+  const BadInput& c = GetParam();
+  const fs::path dir = fresh_dir("bad_" + c.name);
+  const auto write_all = [&](const std::map<std::string, std::string>& files) {
+    for (const auto& [name, text] : files) {
+      fs::create_directories((dir / name).parent_path());
+      write(dir / name, text);
+    }
+  };
+  write_all(c.files);
+  for (const auto& setup : c.setup) {
+    ASSERT_EQ(run_mgtcal(substitute(setup, dir.string())).exit_code, 0) << setup;
+  }
+  write_all(c.damage);
+  const Outcome outcome = run_mgtcal(substitute(c.command, dir.string()));
+  EXPECT_EQ(outcome.exit_code, c.exit_code) << outcome.output;
+  for (const auto& fragment : c.fragments) {
+    EXPECT_NE(outcome.output.find(fragment), std::string::npos) << "'" << fragment << "' not in:\n" << outcome.output;
+  }
+  if (!c.kept.empty()) {
+    EXPECT_EQ(read_text(dir / c.kept), c.files.at(c.kept));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Catalogue, BadInputs, testing::ValuesIn(catalogue()),
+                         [](const testing::TestParamInfo<BadInput>& info) { return info.param.name; });
+
+}  // namespace

@@ -1,0 +1,1 @@
+estimators: {intrinsic: [{name: paper_ls, options: &o {a: [*o]}}]}

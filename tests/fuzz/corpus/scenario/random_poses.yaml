@@ -1,0 +1,1 @@
+experiments: {intrinsic: {poses: {random: 1e9}}}

@@ -1,0 +1,17 @@
+// One sensor's plain x,y,z CSV (app/plain_csv.hpp): any file reads or is refused with a
+// DatasetError.
+#include <string>
+
+#include "app/plain_csv.hpp"
+#include "core/dataset_io.hpp"
+#include "fuzz_input.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const auto file = mgtcal::fuzz::scratch_dir() / "readings.csv";
+  mgtcal::fuzz::write_bytes(file, std::string(reinterpret_cast<const char*>(data), size));
+  try {
+    mgtcal::app::read_plain_xyz(file);
+  } catch (const mgtcal::DatasetError&) {
+  }
+  return 0;
+}
