@@ -99,6 +99,9 @@ std::vector<BadInput> catalogue() {
       {"HugeNoise", {{"s.yaml", "fluxgates: {noise_nT: 1e300}\n"}}, {}, v, 2, {"fluxgates.noise_nT", "must be in"}},
       {"HugePosition", {{"s.yaml", "scalar: {position_nav_m: [1e300, 0, 0]}\n"}}, {}, v, 2,
        {"scalar.position_nav_m.0", "must be in"}},
+      {"OptionWrapAround",
+       {{"s.yaml", "estimators: {inter_sensor: [{name: paper_lm, options: {max_iterations: 4294967296}}]}\n"}}, {}, v, 2,
+       {"s.yaml:1:", "estimators.inter_sensor.0", "max_iterations is out of range"}},
       {"NameEscapesRuns", {{"s.yaml", "name: ../../tmp/x\n"}}, {}, v, 2, {"s.yaml:1:", "name", "plain folder name"}},
       // Output folders.
       {"OutHoldsOtherFiles", {{"s.yaml", kSmall}, {"o/mine.txt", "keep me"}}, {}, "run --quiet {d}/s.yaml --out {d}/o",
