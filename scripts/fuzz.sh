@@ -14,18 +14,8 @@ shift || true
 harnesses=("$@")
 ((${#harnesses[@]})) || harnesses=(dataset json plain_csv scenario)
 
-# Fuzz-only packages: the CI test command does not need them, so setup.sh does not install them.
-packages=(clang-14 libclang-rt-14-dev)
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  export DEBIAN_FRONTEND=noninteractive
-  apt-get update
-  apt-get install -y --no-install-recommends "${missing[@]}"
-fi
-"$root/scripts/setup.sh"
+# Fuzz-only packages: the CI test command does not need them, so setup.sh's own list has none.
+"$root/scripts/setup.sh" clang-14 libclang-rt-14-dev
 
 sanitizers="address,undefined"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++-14 \

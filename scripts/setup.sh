@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages mgtcal needs (as root, idempotent). Nothing else.
+# Usage: scripts/setup.sh [PACKAGE...]: also the packages named (a tool's own, such as fuzz.sh's).
 set -euo pipefail
-packages=(
+packages=("$@"
   build-essential cmake pkg-config
   libeigen3-dev libceres-dev libnlopt-cxx-dev libgeographiclib-dev
   libbenchmark-dev libgtest-dev
