@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.hpp"
+#include "app/limits.hpp"
 #include "app/outputs.hpp"
 #include "app/plain_csv.hpp"
 #include "core/dataset_io.hpp"
@@ -81,7 +82,10 @@ Calibration read_calibration(const std::string& path, bool accept_identity) {
   std::ifstream in(path);
   if (!in) throw CommandError{kExitBadInput, "apply: cannot open " + path};
   const json file = json::parse(in, nullptr, false);
-  if (!file.is_object()) throw CommandError{kExitBadInput, "apply: " + path + ": not a calibration JSON object"};
+  if (!file.is_object()) {
+    throw CommandError{kExitBadInput,
+                       "apply: " + path + ": not a calibration (not valid JSON, a number out of range, or not an object)"};
+  }
   Calibration c;
   try {
     c = calibration_from_json(file);
@@ -174,7 +178,8 @@ void add_apply_command(CLI::App& app) {
       ->check(CLI::IsMember({"array", "ins", "nav"}))
       ->capture_default_str();
   cmd->add_option("--sensor", o->sensor, "For a plain CSV: which sensor's calibration to apply (1-based)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(whole_number_in_range(1, app::limits::kMaxSensors));
   cmd->add_flag("--accept-identity", o->accept_identity,
                 "Apply the identity for a stage that failed or holds nulls (default: refuse such a calibration)");
   cmd->callback([o] { run_apply(*o); });

@@ -5,11 +5,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
 
 #include "app/commands.hpp"
+#include "app/limits.hpp"
 #include "app/outputs.hpp"
 #include "app/runner.hpp"
 #include "app/scenario.hpp"
@@ -75,9 +77,14 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--out", options->out, "Output dataset folder")->required();
   cmd->add_option("--scenario", options->scenario_file,
                   "Scenario file: write the trial that `mgtcal run`/`sweep` scores (default: the paper's scenario)");
-  cmd->add_option("--point", options->point, "Sweep point of the scenario (0-based)")->capture_default_str();
-  cmd->add_option("--seed", options->seed, "Master seed (default: the scenario's, or 1)");
-  cmd->add_option("--trial", options->trial, "Trial index")->capture_default_str();
+  cmd->add_option("--point", options->point, "Sweep point of the scenario (0-based)")
+      ->capture_default_str()
+      ->check(whole_number_in_range(0, app::limits::kMaxSweepPoints - 1));
+  cmd->add_option("--seed", options->seed, "Master seed (default: the scenario's, or 1)")
+      ->check(whole_number_in_range(0, std::numeric_limits<std::uint32_t>::max()));
+  cmd->add_option("--trial", options->trial, "Trial index")
+      ->capture_default_str()
+      ->check(whole_number_in_range(0, std::numeric_limits<std::uint64_t>::max()));
   cmd->callback([options] { run_simulate(*options); });
 }
 

@@ -2,6 +2,8 @@
 // Each subcommand of `mgtcal` lives in its own cmd_<name>.cpp and registers itself here.
 // Exit codes (documented in README.md):
 //   0 success, 1 runtime failure (an estimator or run failed), 2 bad usage or bad input file.
+#include <cstdint>
+
 #include <CLI/CLI.hpp>
 
 namespace mgtcal::cli {
@@ -19,6 +21,8 @@ struct CommandError {
 /// Accepts a finite number in [lo, hi] (CLI::Range lets NaN through); the message names the
 /// option through CLI11.
 CLI::Validator finite_in_range(double lo, double hi);
+/// Accepts a whole number in [lo, hi] written in plain decimal digits.
+CLI::Validator whole_number_in_range(std::uint64_t lo, std::uint64_t hi);
 /// The site options' ranges, shared by `field` and `calibrate`.
 constexpr double kMaxLatitudeDeg = 90.0;
 constexpr double kMinLongitudeDeg = -180.0;

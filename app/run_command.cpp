@@ -2,6 +2,7 @@
 
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <regex>
 
 #include "app/commands.hpp"
@@ -35,12 +36,13 @@ void parse_shard(const std::string& text, app::RunOptions* run) {
 void add_run_options(CLI::App* cmd, RunCommandOptions* o) {
   cmd->add_option("FILE", o->file, "Scenario file (YAML)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--trials", o->trials, "Trials per point (default: the scenario's)")
-      ->check(CLI::Range(1, static_cast<int>(app::limits::kMaxTrials)));
+      ->check(whole_number_in_range(1, app::limits::kMaxTrials));
   cmd->add_option("--threads", o->threads, "Worker threads (default 0: every core)")
-      ->check(CLI::Range(0, kMaxThreads));
+      ->check(whole_number_in_range(0, kMaxThreads));
   cmd->add_option_function<std::uint32_t>(
       "--seed", [o](const std::uint32_t& s) { o->seed = s, o->seed_given = true; },
-      "Master seed (default: the scenario's)");
+      "Master seed (default: the scenario's)")
+      ->check(whole_number_in_range(0, std::numeric_limits<std::uint32_t>::max()));
   cmd->add_option("--out", o->out, "Output folder (default: runs/<scenario name>)");
   cmd->add_flag("--quiet", o->quiet, "No progress output");
   cmd->add_flag("--per-trial", o->per_trial, "Also write trials.csv, one row per trial, estimator and metric");

@@ -585,7 +585,7 @@ Truth read_truth(const fs::path& file, std::size_t sensors) {
   json j;
   try {
     j = json::parse(read_text(file));
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // a syntax error, or a number beyond double's range
     fail(file, std::string("bad JSON: ") + e.what());
   }
   Truth truth;

@@ -38,6 +38,19 @@ const std::string kNoAttitudeCsv = "s1_x_nT,s1_y_nT,s1_z_nT\n100,200,300\n-100,5
 const std::string kOneSensorCalibration =
     "{\"sensors\": [{\"Q\": " + kIdentity + ", \"h\": [0, 0, 0], \"R_inter\": " + kIdentity + "}], \"R_ins\": " + kIdentity;
 
+/// A truth.json for the four sensors of `mgtcal simulate`, with the given background field.
+std::string truth_json(const std::string& B_nav_background_nT) {
+  std::string errors, sensors;
+  for (int v = 0; v < 4; ++v) {
+    errors += std::string(v ? ", " : "") +
+              "{\"alpha_deg\": 0, \"beta_deg\": 0, \"gamma_deg\": 0, \"scale\": [1, 1, 1], \"offset_nT\": [0, 0, 0]}";
+    sensors += std::string(v ? ", " : "") + "{\"Q\": " + kIdentity + ", \"h\": [0, 0, 0], \"R_inter\": " + kIdentity + "}";
+  }
+  return "{\"intrinsic_errors\": [" + errors + "], \"calibration\": {\"sensors\": [" + sensors +
+         "], \"R_ins\": " + kIdentity + "}, \"B_nav_background_nT\": " + B_nav_background_nT +
+         ", \"description\": \"damaged\"}";
+}
+
 std::string nested_lists(int depth) { return "trials: " + std::string(depth, '[') + std::string(depth, ']') + "\n"; }
 
 std::string alias_bomb() {
@@ -132,6 +145,10 @@ std::vector<BadInput> catalogue() {
        {"--shard"}},
       {"ShardNegative", {{"s.yaml", kSmall}}, {}, "sweep --shard -1/2 {d}/s.yaml --out {d}/o", 2, {"--shard"}},
       {"SimulateTrialNegative", {}, {}, "simulate --trial -1 --out {d}/x", 2, {"--trial"}},
+      {"SimulateTrialOverflow", {}, {}, "simulate --trial 18446744073709551616 --out {d}/x", 2, {"--trial"}},
+      {"TrialsInHex", {{"s.yaml", kSmall}}, {}, "run --trials 0x10 {d}/s.yaml --out {d}/o", 2, {"--trials"}},
+      {"ApplySensorNegative", {{"r.csv", "1,2,3\n"}, {"c.json", kOneSensorCalibration + "}"}}, {},
+       "apply {d}/c.json {d}/r.csv --sensor -1 --out {d}/o.csv", 2, {"--sensor"}},
       {"SimulatePointNegative", {}, {}, "simulate --point -1 --out {d}/x", 2, {"--point"}},
       {"LatitudeOutOfRange", {}, {}, "field --lat 91 --lon 0 --height 0 --date 2025.5", 2, {"--lat"}},
       {"LatitudeNaN", {}, {}, "field --lat nan --lon 0 --height 0 --date 2025.5", 2, {"--lat"}},
@@ -156,8 +173,8 @@ std::vector<BadInput> catalogue() {
         {"ds/intrinsic.csv", "s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT\n1,2,3,4,5,6\n"}},
        {}, "calibrate {d}/ds", 2, {"dataset.yaml:5", "sensors 1 and 2 are at the same position"}},
       {"TruthOutOfRange", {}, {"simulate --out {d}/ds"}, "calibrate {d}/ds --out {d}/c.json", 2,
-       {"truth.json", "B_nav_background_nT[0]: number out of range"},
-       {{"ds/truth.json", "{\"B_nav_background_nT\": [1e400, 0, 0]}"}}},
+       {"truth.json: bad JSON", "number overflow"},
+       {{"ds/truth.json", truth_json("[1e400, 0, 0]")}}},
       {"ApplyNavWithoutAttitude",
        {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv}, {"c.json", kOneSensorCalibration + "}"}},
        {}, "apply {d}/c.json {d}/ds --frame nav --out {d}/o", 2, {"--frame nav", "'intrinsic' sample 1"}},
@@ -184,7 +201,10 @@ std::vector<BadInput> catalogue() {
        {}, "apply {d}/c.json {d}/ds --out {d}/ds", 2, {"is an input"}},
       {"ApplyCorruptCalibration", {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv},
                                    {"c.json", "{\"sensors\": [{\"Q\""}},
-       {}, "apply {d}/c.json {d}/ds --out {d}/o", 2, {"c.json", "not a calibration JSON object"}},
+       {}, "apply {d}/c.json {d}/ds --out {d}/o", 2, {"c.json", "not a calibration (not valid JSON"}},
+      {"ApplyCalibrationOutOfRange", {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv},
+                                      {"c.json", "{\"sensors\": [{\"Q\": " + kIdentity + ", \"h\": [1e400, 0, 0]}]}"}},
+       {}, "apply {d}/c.json {d}/ds --out {d}/o", 2, {"c.json", "a number out of range"}},
       {"SimulateOverNonDataset", {{"x/mine.txt", "keep me"}}, {}, "simulate --out {d}/x", 2,
        {"not a dataset folder"}, {}, "x/mine.txt"},
   };
