@@ -190,9 +190,7 @@ void prepare_folder(const fs::path& out, const json& identity, const Scenario& s
   const fs::path run_file = out / kRunFile;
   if (resume) {
     if (!fs::exists(run_file)) throw RunError(out.string() + " holds no run to resume (no " + kRunFile + ")");
-    const json previous = json::parse(read_file(run_file), nullptr, false);
-    if (previous.is_discarded()) throw RunError(run_file.string() + " is not valid JSON: not a run to resume");
-    if (previous != identity) {
+    if (read_json(run_file) != identity) {
       throw RunError(out.string() + " holds a different run (scenario, trials, seed, sweep or shard differ); "
                      "resume it with the same settings or use another --out");
     }

@@ -3,6 +3,7 @@
 // user must get. One test per entry, running the built program, so a regression names itself.
 #include <cmath>
 #include <map>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,7 @@ struct BadInput {
 
 const std::string kSmall = "name: small\ntrials: 2\nseed: 5\n" + kSmallExperiments +
                            "estimators: {intrinsic: [paper_ls], inter_sensor: [kabsch], ins: [wahba]}\n";
+const std::string kSmallSweep = kSmall + "sweep: {axes: [{key: fluxgates.noise_nT, values: [0.5, 2]}]}\n";
 const std::string kIdentity = "[[1, 0, 0], [0, 1, 0], [0, 0, 1]]";
 const std::string kOneSensorYaml =
     "format: mgtcal-dataset\nversion: 1\nsensor_positions_array_m:\n  - [0, 0, 0]\n"
@@ -59,7 +61,7 @@ std::string alias_bomb() {
     const std::string p = "*a" + std::to_string(i - 1);
     text += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [" + p + ", " + p + ", " + p + ", " + p + "]\n";
   }
-  return "description: bomb\nestimators: {intrinsic: [{name: paper_ls, options: {x: *a8}}]}\n" + text;
+  return "description: bomb\n" + text + "estimators: {intrinsic: [{name: paper_ls, options: {x: *a8}}]}\n";
 }
 
 std::vector<BadInput> catalogue() {
@@ -123,8 +125,8 @@ std::vector<BadInput> catalogue() {
        "run --quiet --seed 9 {d}/s.yaml --out {d}/o", 2, {"is not empty", "--resume"}},
       {"ForceOverNonRun", {{"s.yaml", kSmall}, {"o/mine.txt", "keep me"}}, {},
        "run --quiet --force {d}/s.yaml --out {d}/o", 2, {"not an mgtcal run"}, {}, "o/mine.txt"},
-      {"ResumeCorruptRunFile", {{"s.yaml", kSmall}, {"o/run.json", "{\"program\": \"mgt"}}, {},
-       "run --quiet --resume {d}/s.yaml --out {d}/o", 2, {"o/run.json", "not a JSON object"}},
+      {"ResumeCorruptRunFile", {{"s.yaml", kSmallSweep}, {"o/run.json", "{\"program\": \"mgt"}}, {},
+       "sweep --quiet --resume {d}/s.yaml --out {d}/o", 2, {"o/run.json", "not a JSON object"}},
       {"MergeCorruptManifest", {{"s.yaml", kSmall}}, {"run --quiet {d}/s.yaml --out {d}/a"},
        "merge {d}/a --out {d}/m", 2, {"a/manifest.json is not a JSON object"}, {{"a/manifest.json", "[1, 2"}}},
       {"MergeCorruptMarker", {{"s.yaml", kSmall}}, {"run --quiet {d}/s.yaml --out {d}/a"},
@@ -166,7 +168,7 @@ std::vector<BadInput> catalogue() {
        {"--field-magnitude"}},
       // Datasets and calibrations.
       {"DatasetDuplicateKey", {{"ds/dataset.yaml", kOneSensorYaml + "version: 1\n"}, {"ds/intrinsic.csv", kNoAttitudeCsv}},
-       {}, "calibrate {d}/ds", 2, {"dataset.yaml:7", "duplicate key \"version\""}},
+       {}, "calibrate {d}/ds", 2, {"dataset.yaml:7", "duplicate key 'version'"}},
       {"DatasetDuplicatePositions",
        {{"ds/dataset.yaml", "format: mgtcal-dataset\nversion: 1\nsensor_positions_array_m:\n  - [0, 0, 0]\n  - [0, 0, 0]\n"
                             "experiments:\n  - {name: intrinsic, kind: intrinsic}\n"},
@@ -209,6 +211,9 @@ std::vector<BadInput> catalogue() {
        {"not a dataset folder"}, {}, "x/mine.txt"},
   };
 }
+
+// The test's name is enough in listings (gtest would print the struct's bytes).
+void PrintTo(const BadInput& c, std::ostream* out) { *out << c.name; }
 
 class BadInputs : public testing::TestWithParam<BadInput> {};
 

@@ -65,8 +65,8 @@ TEST(ScenarioErrors, WrongTypes) {
 
 TEST(ScenarioErrors, OutOfRangeValues) {
   expect_error("fluxgates:\n  noise_nT: -1\n", 2, 13, "fluxgates.noise_nT", "outside");
-  expect_error("array:\n  baseline_m: 0\n", 2, 15, "array.baseline_m", "must be positive");
-  expect_error("trials: 0\n", 1, 9, "trials", "at least 1");
+  expect_error("array:\n  baseline_m: 0\n", 2, 15, "array.baseline_m", "must be in [1e-09, 1e+07]");
+  expect_error("trials: 0\n", 1, 9, "trials", "must be in [1, 1e+07]");
   expect_error("site:\n  latitude_deg: 91\n", 2, 17, "site.latitude_deg", "must be in [-90, 90]");
   expect_error("ins:\n  roll_noise_deg: {normal: [0.1, -1]}\n", 2, 19, "ins.roll_noise_deg", "negative standard deviation");
   expect_error("fluxgates:\n  offset_nT: {uniform: [5, -5]}\n", 2, 14, "fluxgates.offset_nT", "lower bound above upper");
@@ -78,7 +78,7 @@ TEST(ScenarioErrors, EmptyOrImpossiblePlans) {
                "must divide 360");
   expect_error("experiments: {}\n", 1, 14, "experiments", "is empty");
   expect_error("experiments:\n  intrinsic:\n    poses: {random: 0}\n", 3, 21, "experiments.intrinsic.poses.random",
-               "at least 1");
+               "must be in [1, 100000]");
   expect_error("experiments:\n  mine:\n    poses: {random: 5}\n", 3, 5, "experiments.mine.kind", "missing key");
   expect_error("experiments:\n  mine:\n    kind: intrinsik\n", 3, 11, "experiments.mine.kind", "did you mean 'intrinsic'?");
   expect_error("experiments:\n  intrinsic:\n    poses: {axes: [w]}\n", 3, 20, "experiments.intrinsic.poses.axes.0",
@@ -125,10 +125,10 @@ TEST(ScenarioErrors, Sweeps) {
 TEST(ScenarioErrors, SweepValueErrorsPointAtTheValue) {
   // Reading the file reads every sweep point: the zero baseline of the second is found at once.
   expect_error("sweep:\n  axes:\n    - key: array.baseline_m\n      values: [0.5, 0]\n", 4, 21, "array.baseline_m",
-               "must be positive");
+               "must be in [1e-09, 1e+07]");
   // A value computed from a range has no place of its own: the range is reported.
   expect_error("sweep:\n  axes:\n    - key: array.baseline_m\n      range: {from: 0.5, to: 0, count: 2}\n", 4, 14,
-               "array.baseline_m", "must be positive");
+               "array.baseline_m", "must be in [1e-09, 1e+07]");
 }
 
 TEST(ScenarioErrors, GeomagneticModelProblems) {
