@@ -1,11 +1,14 @@
 // `mgtcal apply`: corrects recorded readings with a calibration file.
 #include <filesystem>
+#include <iostream>
 #include <memory>
 #include <stdexcept>
 #include <string>
 
 #include "app/apply.hpp"
 #include "app/commands.hpp"
+#include "app/limits.hpp"
+#include "app/outputs.hpp"
 #include "app/plain_csv.hpp"
 #include "core/dataset_io.hpp"
 
@@ -18,13 +21,26 @@ struct ApplyOptions {
   std::string out;
   std::string frame = "ins";
   std::size_t sensor = 1;
+  bool accept_identity = false;  ///< use the identity for failed or null stages instead of refusing
 };
 
+/// Writing over the input would destroy what is being read.
+void check_output_is_not_input(const ApplyOptions& o) {
+  std::error_code error;
+  for (const std::string& input : {o.input, o.calibration_file}) {
+    if (std::filesystem::equivalent(o.out, input, error))
+      throw CommandError{kExitBadInput, "apply: --out " + o.out + " is an input; write somewhere else"};
+  }
+}
+
 void run_apply(const ApplyOptions& o) {
+  check_output_is_not_input(o);
   try {
-    const Calibration c = app::read_calibration_file(o.calibration_file);
+    std::vector<std::string> notices;
+    const Calibration c = app::read_calibration_file(o.calibration_file, o.accept_identity, &notices);
+    for (const auto& n : notices) std::cerr << "mgtcal: apply: " << n << "\n";
     if (std::filesystem::is_directory(o.input)) {
-      write_dataset(app::apply_calibration(c, read_dataset(o.input), o.frame), o.out);
+      app::write_dataset_atomically(app::apply_calibration(c, read_dataset(o.input), o.frame, o.input), o.out);
     } else {
       app::check_plain_target(c, o.frame, o.sensor);  // before the file is read, so these are reported first
       app::write_plain_xyz(o.out, app::apply_calibration(c, app::read_plain_xyz(o.input), o.frame, o.sensor));
@@ -50,7 +66,10 @@ void add_apply_command(CLI::App& app) {
       ->check(CLI::IsMember({"array", "ins", "nav"}))
       ->capture_default_str();
   cmd->add_option("--sensor", o->sensor, "For a plain CSV: which sensor's calibration to apply (1-based)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(whole_number_in_range(1, app::limits::kMaxSensors));
+  cmd->add_flag("--accept-identity", o->accept_identity,
+                "Apply the identity for a stage that failed or holds nulls (default: refuse such a calibration)");
   cmd->callback([o] { run_apply(*o); });
 }
 

@@ -5,12 +5,15 @@
 #include <cstdint>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "app/commands.hpp"
+#include "app/limits.hpp"
+#include "app/outputs.hpp"
 #include "app/scenario_reader.hpp"
 #include "app/trial_source.hpp"
 #include "core/dataset_io.hpp"
@@ -44,7 +47,11 @@ void run_simulate(const SimulateOptions& options) {
   const sim::TrialGenerator generator{source.sim};
   const Dataset dataset =
       generator.generate(sim::StreamId{source.seed, static_cast<std::uint32_t>(options.point), options.trial});
-  write_dataset(dataset, options.out);
+  try {
+    app::write_dataset_atomically(dataset, options.out);
+  } catch (const DatasetError& e) {
+    throw CommandError{kExitBadInput, std::string("simulate: ") + e.what()};
+  }
   std::size_t samples = 0;
   for (const auto& e : dataset.experiments) samples += e.samples.size();
   std::cout << "wrote " << dataset.experiments.size() << " experiments (" << samples << " samples) and the truth to "
@@ -60,9 +67,14 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--out", options->out, "Output dataset folder")->required();
   cmd->add_option("--scenario", options->scenario_file,
                   "Scenario file: write the trial that `mgtcal run`/`sweep` scores (default: the paper's scenario)");
-  cmd->add_option("--point", options->point, "Sweep point of the scenario (0-based)")->capture_default_str();
-  cmd->add_option("--seed", options->seed, "Master seed (default: the scenario's, or 1)");
-  cmd->add_option("--trial", options->trial, "Trial index")->capture_default_str();
+  cmd->add_option("--point", options->point, "Sweep point of the scenario (0-based)")
+      ->capture_default_str()
+      ->check(whole_number_in_range(0, app::limits::kMaxSweepPoints - 1));
+  cmd->add_option("--seed", options->seed, "Master seed (default: the scenario's, or 1)")
+      ->check(whole_number_in_range(0, std::numeric_limits<std::uint32_t>::max()));
+  cmd->add_option("--trial", options->trial, "Trial index")
+      ->capture_default_str()
+      ->check(whole_number_in_range(0, std::numeric_limits<std::uint64_t>::max()));
   cmd->callback([options] { run_simulate(*options); });
 }
 

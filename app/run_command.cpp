@@ -2,10 +2,12 @@
 
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <regex>
 #include <utility>
 
 #include "app/commands.hpp"
+#include "app/limits.hpp"
 #include "app/runner.hpp"
 #include "app/summary_table.hpp"
 
@@ -13,16 +15,20 @@ namespace mgtcal::cli {
 
 namespace {
 
-/// "i/n" with 0 <= i < n.
+/// Far above any machine's cores: a larger count is a typo, and each thread costs a stack.
+constexpr int kMaxThreads = 1024;
+
+/// "i/n" with 0 <= i < n <= the sweep point limit (more shards than points would be empty).
 void parse_shard(const std::string& text, app::RunOptions* run) {
   std::smatch m;
-  if (!std::regex_match(text, m, std::regex(R"((\d+)/(\d+))"))) {
+  if (!std::regex_match(text, m, std::regex(R"((\d{1,9})/(\d{1,9}))"))) {
     throw CommandError{kExitBadInput, "--shard must be i/n (0 <= i < n), got '" + text + "'"};
   }
   run->shard = std::stoul(m[1].str());
   run->shards = std::stoul(m[2].str());
-  if (run->shards < 1 || run->shard >= run->shards) {
-    throw CommandError{kExitBadInput, "--shard " + text + ": need 0 <= i < n"};
+  if (run->shards < 1 || run->shard >= run->shards || run->shards > app::limits::kMaxSweepPoints) {
+    throw CommandError{kExitBadInput, "--shard " + text + ": need 0 <= i < n <= " +
+                                          std::to_string(app::limits::kMaxSweepPoints)};
   }
 }
 
@@ -30,20 +36,25 @@ void parse_shard(const std::string& text, app::RunOptions* run) {
 
 void add_run_options(CLI::App* cmd, RunCommandOptions* o) {
   cmd->add_option("FILE", o->file, "Scenario file (YAML)")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--trials", o->trials, "Trials per point (default: the scenario's)")->check(CLI::PositiveNumber);
-  cmd->add_option("--threads", o->threads, "Worker threads (default: every core)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--trials", o->trials, "Trials per point (default: the scenario's)")
+      ->check(whole_number_in_range(1, app::limits::kMaxTrials));
+  cmd->add_option("--threads", o->threads, "Worker threads (default 0: every core)")
+      ->check(whole_number_in_range(0, kMaxThreads));
   cmd->add_option_function<std::uint32_t>(
       "--seed", [o](const std::uint32_t& s) { o->seed = s, o->seed_given = true; },
-      "Master seed (default: the scenario's)");
+      "Master seed (default: the scenario's)")
+      ->check(whole_number_in_range(0, std::numeric_limits<std::uint32_t>::max()));
   cmd->add_option("--out", o->out, "Output folder (default: runs/<scenario name>)");
   cmd->add_flag("--quiet", o->quiet, "No progress output");
   cmd->add_flag("--per-trial", o->per_trial, "Also write trials.csv, one row per trial, estimator and metric");
+  cmd->add_flag("--force", o->force, "Replace the mgtcal run that --out holds (default: refuse a folder that is not empty)");
 }
 
 RunSetup run_setup(const RunCommandOptions& o, bool sweep) {
   app::Scenario scenario = app::load_scenario(o.file);
-  if (o.per_trial) scenario.per_trial_csv = true;
   app::RunOptions run;
+  run.per_trial_csv = o.per_trial;
+  run.force = o.force;
   run.out_dir = o.out.empty() ? std::filesystem::path("runs") / scenario.name : std::filesystem::path(o.out);
   run.threads = o.threads;
   if (o.trials > 0) run.trials = o.trials;
