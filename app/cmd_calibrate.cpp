@@ -26,7 +26,8 @@ struct CalibrateOptions {
   std::string intrinsic = "paper_ls";
   std::string inter_sensor = "paper_lm";
   std::string ins = "plane_normal";
-  std::string intrinsic_settings, inter_sensor_settings, ins_settings;  // JSON objects
+  std::string intrinsic_settings, inter_sensor_settings, ins_settings, joint_settings;  // JSON objects
+  bool joint = false;
   std::optional<double> field_magnitude_nT;
   std::optional<double> latitude_deg, longitude_deg, height_m;
   std::string date;
@@ -117,7 +118,9 @@ json calibrate_dataset(const CalibrateOptions& o, const KnownField& known, bool*
   const Dataset dataset = read_dataset(o.input);
   const PipelineChoice choice{make_intrinsic_estimator(o.intrinsic, parse_settings(o.intrinsic_settings, "--intrinsic-options")),
                               make_inter_sensor_estimator(o.inter_sensor, parse_settings(o.inter_sensor_settings, "--inter-options")),
-                              make_ins_estimator(o.ins, parse_settings(o.ins_settings, "--ins-options"))};
+                              make_ins_estimator(o.ins, parse_settings(o.ins_settings, "--ins-options")),
+                              o.joint ? std::optional(make_joint_estimator("joint", parse_settings(o.joint_settings, "--joint-options")))
+                                      : std::nullopt};
   const PipelineResult r = run_pipeline(dataset, choice, known);
   *usable = r.usable();
   Calibration intrinsic_only = Calibration::identity(dataset.geometry.sensor_count());
@@ -127,6 +130,8 @@ json calibrate_dataset(const CalibrateOptions& o, const KnownField& known, bool*
                    {"inter_sensor", inter_sensor_report(dataset.find(ExperimentKind::InterSensor), r, intrinsic_only,
                                                         o.inter_sensor)},
                    {"ins", ins_report(dataset.find(ExperimentKind::InsAlignment), r, o.ins)}};
+  // With --joint the stages above are its start; the calibration written is the joint answer.
+  if (r.joint) out["stages"]["joint"] = {{"estimator", "joint"}, {"start", "the three stages above"}, {"solve", summary_json(*r.joint)}};
   return out;
 }
 
@@ -134,6 +139,7 @@ json calibrate_dataset(const CalibrateOptions& o, const KnownField& known, bool*
 json calibrate_plain(const CalibrateOptions& o, const KnownField& known, bool* usable) {
   const auto F = known.magnitude();
   if (!F) throw CommandError{kExitBadInput, "calibrate: a plain x,y,z file needs --field-magnitude or a site and date"};
+  if (o.joint) throw CommandError{kExitBadInput, "calibrate: --joint needs a dataset folder (every calibration experiment)"};
   Experiment e{ExperimentKind::Intrinsic, "readings", {}};
   for (const Vec3& xyz : app::read_plain_xyz(o.input)) {
     Sample s;
@@ -192,6 +198,10 @@ void add_calibrate_command(CLI::App& app) {
   cmd->add_option("--intrinsic-options", o->intrinsic_settings, "Stage 1 options as a JSON object");
   cmd->add_option("--inter-options", o->inter_sensor_settings, "Stage 2 options as a JSON object");
   cmd->add_option("--ins-options", o->ins_settings, "Stage 3 options as a JSON object");
+  auto* joint = cmd->add_flag("--joint", o->joint,
+                              "Refine the staged answer by the joint maximum-likelihood estimate of every parameter at once "
+                              "(dataset folders only); the calibration written is the joint one");
+  cmd->add_option("--joint-options", o->joint_settings, "Joint estimator options as a JSON object")->needs(joint);
   auto* magnitude = cmd->add_option("--field-magnitude", o->field_magnitude_nT,
                                     "Known total field (nT), for missing scalar-reference readings");
   auto* lat = cmd->add_option("--lat", o->latitude_deg, "Site latitude (deg), for the geomagnetic model");

@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
 namespace mgtcal::app {
@@ -14,42 +13,48 @@ constexpr double kMaxFisherCondition = 1e14;
 /// F^-1, or nothing when F is not safely invertible.
 template <int N>
 std::optional<Eigen::Matrix<double, N, N>> invert_fisher(const Eigen::Matrix<double, N, N>& F) {
-  // Equilibrate first: the parameters have different units, which alone would make F's
-  // condition number large without the problem being ill-posed.
-  const Eigen::Matrix<double, N, 1> d = F.diagonal().cwiseMax(0.0).cwiseSqrt();
-  if (!(d.array() > 0.0).all() || !F.allFinite()) return std::nullopt;
-  const Eigen::Matrix<double, N, N> scaled = d.cwiseInverse().asDiagonal() * F * d.cwiseInverse().asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> eig(scaled);
-  const auto& lambda = eig.eigenvalues();
-  if (!(lambda(0) > 0.0) || lambda(N - 1) / lambda(0) > kMaxFisherCondition) return std::nullopt;
-  const Eigen::Matrix<double, N, N> inverse_scaled =
-      eig.eigenvectors() * lambda.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
-  return d.cwiseInverse().asDiagonal() * inverse_scaled * d.cwiseInverse().asDiagonal();
+  const auto inverse = joint::invert_information(F, kMaxFisherCondition);
+  if (!inverse) return std::nullopt;
+  return Eigen::Matrix<double, N, N>(*inverse);
 }
 
 using Vec9 = Eigen::Matrix<double, 9, 1>;
 
-// The nine free parameters of stage 1: the six entries of Q's pattern (eq. 8), then h.
+// The nine free parameters of stage 1: the six entries of Q's pattern (eq. 8) in the joint
+// model's order, then h.
 Vec9 pack(const IntrinsicParams& p) {
+  const std::array<double, 6> q = joint::q_entries(p.Q);
   Vec9 t;
-  t << p.Q(0, 0), p.Q(0, 2), p.Q(1, 0), p.Q(1, 1), p.Q(1, 2), p.Q(2, 2), p.h_nT;
+  t << Eigen::Map<const Eigen::Matrix<double, 6, 1>>(q.data()), p.h_nT;
   return t;
 }
 
 IntrinsicParams unpack(const Vec9& t) {
   IntrinsicParams p;
-  p.Q << t(0), 0.0, t(1), t(2), t(3), t(4), 0.0, 0.0, t(5);
+  p.Q = joint::q_matrix(t.data());
   p.h_nT = t.tail<3>();
   return p;
 }
 
 /// The physical parameters (offsets, scales, angles) as one vector.
-Vec9 physical(const Vec9& t) {
-  const IntrinsicErrors e = to_errors(unpack(t));
+Vec9 physical(const IntrinsicParams& p) {
+  const IntrinsicErrors e = to_errors(p);
   Vec9 g;
   g << e.offset_nT, e.scale, e.alpha_rad, e.beta_rad, e.gamma_rad;
   return g;
 }
+Vec9 physical(const Vec9& t) { return physical(unpack(t)); }
+
+IntrinsicBound intrinsic_bound_of(const Vec9& var) {
+  IntrinsicBound bound;
+  bound.offset_var_nT2 = var.segment<3>(0);
+  bound.scale_var = var.segment<3>(3);
+  bound.angle_var_rad2 = var.segment<3>(6);
+  return bound;
+}
+
+/// The rotation vector of the rotation nearest to M M_true^-1.
+Vec3 rotation_error(const Mat3& M, const Mat3& M_true) { return so3_log(nearest_rotation(M * M_true.inverse())); }
 
 }  // namespace
 
@@ -81,12 +86,7 @@ std::optional<IntrinsicBound> intrinsic_bound(const IntrinsicData& data, const I
     minus(j) -= step;
     G.col(j) = (physical(plus) - physical(minus)) / (2.0 * step);
   }
-  const Vec9 var = (G * *cov * G.transpose()).diagonal();
-  IntrinsicBound bound;
-  bound.offset_var_nT2 = var.segment<3>(0);
-  bound.scale_var = var.segment<3>(3);
-  bound.angle_var_rad2 = var.segment<3>(6);
-  return bound;
+  return intrinsic_bound_of((G * *cov * G.transpose()).diagonal());
 }
 
 double inter_sensor_bound(const InterSensorData& data, const Mat3& R_true, const Mat3& Q_reference,
@@ -143,6 +143,75 @@ double ins_bound(const InsData& data, const std::vector<InsAttitudeDeg>& true_de
   }
   const auto cov = invert_fisher<6>(F);
   return cov ? cov->topLeftCorner<3, 3>().trace() : kNaN;
+}
+
+Eigen::MatrixXd system_information(const std::vector<const Experiment*>& experiments, const Calibration& truth,
+                                   const Vec3& B_nav_nT, const joint::Noise& noise) {
+  const joint::Layout layout{truth.sensor_count(), experiments.size()};
+  const joint::Problem problem{layout, experiments, truth,
+                               std::vector<Vec3>(experiments.size(), B_nav_nT.normalized()), noise};
+  joint::Point point = joint::base_point(problem);
+  std::size_t i = 0;
+  for (const Experiment* e : experiments) {
+    for (const Sample& s : e->samples) {
+      const InsAttitudeDeg a = s.true_deg.value_or(s.ins_deg);
+      point.samples[i++] = {B_nav_nT.norm(), deg_to_rad(a.roll_deg - s.ins_deg.roll_deg),
+                            deg_to_rad(a.pitch_deg - s.ins_deg.pitch_deg), deg_to_rad(a.yaw_deg - s.ins_deg.yaw_deg)};
+    }
+  }
+  return joint::information(problem, point);
+}
+
+std::optional<SystemBound> system_bound(const std::vector<const Experiment*>& experiments, const Calibration& truth,
+                                        const Vec3& B_nav_nT, const joint::Noise& noise) {
+  const auto inverse =
+      joint::invert_information(system_information(experiments, truth, B_nav_nT, noise), kMaxFisherCondition);
+  if (!inverse) return std::nullopt;
+  SystemBound bound;
+  bound.layout = joint::Layout{truth.sensor_count(), experiments.size()};
+  bound.truth = truth;
+  const int n = bound.layout.calibration_size();
+  bound.covariance = inverse->topLeftCorner(n, n);
+  return bound;
+}
+
+Eigen::MatrixXd SystemBound::jacobian(const std::function<Eigen::VectorXd(const Calibration&)>& f) const {
+  const int n = layout.calibration_size();
+  Eigen::MatrixXd J(f(truth).size(), n);
+  for (int j = 0; j < n; ++j) {
+    // Offsets are in nT (the readings' scale is 5e4 nT): a step of 1e-2 nT keeps the rounding of
+    // the differences near 1e-10 relative; every other parameter is O(1).
+    const bool offset = j < static_cast<int>(9 * layout.sensors) && j % 9 >= 6;
+    const double step = offset ? 1e-2 : 1e-6;
+    J.col(j) = (f(joint::with_step(truth, layout, j, step)) - f(joint::with_step(truth, layout, j, -step))) / (2.0 * step);
+  }
+  return J;
+}
+
+Eigen::MatrixXd SystemBound::of(const std::function<Eigen::VectorXd(const Calibration&)>& f) const {
+  const Eigen::MatrixXd J = jacobian(f);
+  return J * covariance * J.transpose();
+}
+
+Eigen::VectorXd SystemBound::variances(const std::function<Eigen::VectorXd(const Calibration&)>& f) const {
+  const Eigen::MatrixXd J = jacobian(f);
+  return (J * covariance).cwiseProduct(J).rowwise().sum();
+}
+
+IntrinsicBound SystemBound::intrinsic(std::size_t v) const {
+  return intrinsic_bound_of(of([v](const Calibration& c) { return Eigen::VectorXd(physical(c.intrinsic[v])); }).diagonal());
+}
+
+double SystemBound::inter_sensor(std::size_t v) const {
+  const Mat3 M_true = truth.R_array_sensor[v] * truth.intrinsic[v].Q;
+  return of([&](const Calibration& c) {
+           return Eigen::VectorXd(rotation_error(c.R_array_sensor[v] * c.intrinsic[v].Q, M_true));
+         }).trace();
+}
+
+double SystemBound::ins() const {
+  return of([&](const Calibration& c) { return Eigen::VectorXd(rotation_error(c.R_ins_array, truth.R_ins_array)); })
+      .trace();
 }
 
 }  // namespace mgtcal::app

@@ -12,11 +12,13 @@
 //
 // Units: variances in the units of the parameters (nT^2, dimensionless scale^2, rad^2).
 // A Fisher matrix that is singular (condition number above 1e14) has no bound: NaN.
+#include <functional>
 #include <optional>
 #include <vector>
 
 #include "core/dataset.hpp"
 #include "estimators/inputs.hpp"
+#include "estimators/joint/model.hpp"
 
 namespace mgtcal::app {
 
@@ -46,5 +48,39 @@ double inter_sensor_bound(const InterSensorData& data, const Mat3& R_true, const
 /// E|d|^2, rad^2.
 double ins_bound(const InsData& data, const std::vector<InsAttitudeDeg>& true_deg, const Mat3& R_ins_array_true,
                  const Vec3& B_nav_nT, const Mat3& fluxgate_cov_array_nT2, const InsAttitudeDeg& attitude_noise_deg);
+
+/// The whole system (issue 12): the joint model of estimators/joint/model.hpp over every
+/// calibration experiment at the truth (true attitudes, the field B_nav_nT in every experiment),
+/// each sample's magnitude and attitude eliminated. Rows and columns: joint::Layout for
+/// `experiments.size()` experiments (the calibration, then two per experiment for the field's
+/// direction). An infinite noise level holds that instrument's data out.
+Eigen::MatrixXd system_information(const std::vector<const Experiment*>& experiments, const Calibration& truth,
+                                   const Vec3& B_nav_nT, const joint::Noise& noise);
+
+/// The whole-system Cramer-Rao bound of the calibration: the covariance of its parameters
+/// (joint::Layout, directions marginalised) and of any quantity computed from a calibration.
+struct SystemBound {
+  joint::Layout layout;
+  Calibration truth;
+  Eigen::MatrixXd covariance;  ///< calibration_size() square
+  /// J P J^T, J = d f / d(calibration parameters) at the truth by central differences (steps
+  /// 1e-6 of each parameter's scale: rounding and truncation both near 1e-10 relative).
+  Eigen::MatrixXd of(const std::function<Eigen::VectorXd(const Calibration&)>& f) const;
+  /// The diagonal of of(f) alone, for quantities with many entries.
+  Eigen::VectorXd variances(const std::function<Eigen::VectorXd(const Calibration&)>& f) const;
+  /// Stage 1, sensor v (0-based): the physical parameters, as IntrinsicBound.
+  IntrinsicBound intrinsic(std::size_t v) const;
+  /// Stage 2, sensor v >= 1: E|e|^2 of the rotation error e = log of the rotation nearest to
+  /// M_est M_true^-1, M = R_array_sensor Q (the scorer's rotation_error_arcsec), rad^2.
+  double inter_sensor(std::size_t v) const;
+  /// Stage 3: E|e|^2 of e = log(R_est R_true^T), rad^2.
+  double ins() const;
+
+ private:
+  Eigen::MatrixXd jacobian(const std::function<Eigen::VectorXd(const Calibration&)>& f) const;
+};
+/// Nothing when the information is singular (condition above 1e14, as the per-stage bounds).
+std::optional<SystemBound> system_bound(const std::vector<const Experiment*>& experiments, const Calibration& truth,
+                                        const Vec3& B_nav_nT, const joint::Noise& noise);
 
 }  // namespace mgtcal::app

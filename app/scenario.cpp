@@ -408,7 +408,7 @@ void read_pipelines(MapReader& root, Scenario* s) {
   const auto node = root.get("pipelines");
   if (!node) {
     if (every_stage) {
-      PipelineSpec p{"", s->intrinsic.front().label, s->inter_sensor.front().label, s->ins.front().label};
+      PipelineSpec p{"", s->intrinsic.front().label, s->inter_sensor.front().label, s->ins.front().label, std::nullopt};
       p.label = pipeline_label(p);
       s->pipelines.push_back(p);
     }
@@ -420,7 +420,7 @@ void read_pipelines(MapReader& root, Scenario* s) {
     for (const auto& a : s->intrinsic)
       for (const auto& b : s->inter_sensor)
         for (const auto& c : s->ins) {
-          PipelineSpec p{"", a.label, b.label, c.label};
+          PipelineSpec p{"", a.label, b.label, c.label, std::nullopt};
           p.label = pipeline_label(p);
           s->pipelines.push_back(p);
         }
@@ -434,6 +434,15 @@ void read_pipelines(MapReader& root, Scenario* s) {
     p.ins = read_stage_label(map, "ins", s->ins);
     p.label = pipeline_label(p);
     map.read("label", &p.label);
+    if (const auto joint = map.get("joint")) {
+      if (!joint->is_map() && !joint->is_null()) joint->fail("must be a mapping of the joint estimator's options ({} for its defaults)");
+      p.joint = joint->as_json();
+      try {
+        make_joint_estimator("joint", *p.joint);
+      } catch (const std::invalid_argument& e) {
+        joint->fail(e.what());
+      }
+    }
     for (const auto& other : s->pipelines) {
       if (other.label == p.label) item.fail("pipeline label '" + p.label + "' is used twice");
     }
@@ -616,6 +625,9 @@ EstimatorSet make_estimators(const Scenario& scenario) {
   for (const auto& s : scenario.ins) {
     set.ins.push_back(make_ins_estimator(s.name, s.options));
     set.ins.back().name = s.label;
+  }
+  for (const auto& p : scenario.pipelines) {
+    set.joint.push_back(p.joint ? std::optional<JointEstimator>(make_joint_estimator("joint", *p.joint)) : std::nullopt);
   }
   return set;
 }

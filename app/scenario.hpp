@@ -4,6 +4,7 @@
 // or of Scenario below, with units in the key names. Reading is an edge: every problem throws a
 // ScenarioError naming the file, line, column and key (app/scenario_reader.hpp).
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,10 @@ struct PipelineSpec {
   std::string intrinsic;
   std::string inter_sensor;
   std::string ins;
+  /// Set: the joint estimator's option settings (null or a mapping): the staged answer of the
+  /// three estimators above is the start of a joint estimate, which is the pipeline's answer.
+  /// Default unset: the staged pipeline.
+  std::optional<nlohmann::json> joint;
 };
 
 /// A parsed scenario: the simulation and everything the runner needs.
@@ -56,6 +61,7 @@ struct EstimatorSet {
   std::vector<IntrinsicEstimator> intrinsic;
   std::vector<InterSensorEstimator> inter_sensor;
   std::vector<InsEstimator> ins;
+  std::vector<std::optional<JointEstimator>> joint;  ///< per pipeline of the scenario, in order
 };
 
 /// Reads and checks a scenario. `overrides` replace values by key path (a sweep point). Throws

@@ -21,6 +21,8 @@ constexpr const char* kUncalibrated = "uncalibrated";
 constexpr const char* kTruth = "truth";
 constexpr const char* kParameters = "parameters";
 constexpr double kPpm = 1e6;
+// Q from to_params() or an estimator keeps the pattern to rounding; `integrated`'s general map does not.
+constexpr double kPatternTolerance = 1e-12;
 
 // ---------------------------------------------------------------------------------------------
 // The truth of every sample, for the metrics that compare with it
@@ -169,8 +171,9 @@ struct Trial {
 // ---------------------------------------------------------------------------------------------
 // Stage 1
 
-void score_intrinsic_one(const Trial& t, const Experiment& own, std::size_t v, std::size_t solve,
-                         const IntrinsicParams& p, const std::optional<IntrinsicBound>& bound, Sheet* sheet) {
+/// Stage 1's parameter errors of sensor v.
+void score_intrinsic_parameters(const Trial& t, std::size_t v, std::size_t solve, const IntrinsicParams& p,
+                                const std::optional<IntrinsicBound>& bound, Sheet* sheet) {
   const IntrinsicErrors e = to_errors(p);
   const IntrinsicErrors& truth = t.errors.intrinsic[v];
   const int sensor = static_cast<int>(v + 1);
@@ -186,6 +189,12 @@ void score_intrinsic_one(const Trial& t, const Experiment& own, std::size_t v, s
     sheet->put(solve, sensor, std::string(names[k]) + "_error_arcsec", kParameters, angle_error(k) * kArcsecPerRad,
                angle_bound(k));
   }
+}
+
+void score_intrinsic_one(const Trial& t, const Experiment& own, std::size_t v, std::size_t solve,
+                         const IntrinsicParams& p, const std::optional<IntrinsicBound>& bound, Sheet* sheet) {
+  const int sensor = static_cast<int>(v + 1);
+  score_intrinsic_parameters(t, v, solve, p, bound, sheet);
   for (const Experiment* x : t.scored_on(own)) {
     const std::vector<Vec3> readings = intrinsic_readings(*x, p, v);
     sheet->put(solve, sensor, "total_field_sd_nT", x->name, total_field_sd_nT(readings));
@@ -322,32 +331,130 @@ void score_ins(const Trial& t, const EstimatorSet& estimators, Sheet* sheet) {
 // ---------------------------------------------------------------------------------------------
 // Pipelines
 
-void score_pipeline_one(const Trial& t, std::size_t solve, const Calibration& c, Sheet* sheet) {
+// The whole-system bound (app/crlb.hpp) of the pipelines' metrics
+
+/// Bound variances of one validation experiment's pipeline metrics: the truth's own squared
+/// error (the readings' noise and the finite baseline, which no calibration removes and which are
+/// independent of the calibration data) plus the calibration's part, trace(J P J^T) per sample.
+struct ValidationBound {
+  std::vector<double> total_field_nT2;  ///< per sensor
+  std::vector<double> vector_nT2;       ///< per sensor
+  double tensor_nT2_per_m2 = kNaN;
+};
+
+struct PipelineBounds {
+  std::optional<SystemBound> system;
+  std::vector<std::size_t> validation_experiment;  ///< dataset index of each validation experiment
+  std::vector<ValidationBound> validation;
+};
+
+ValidationBound validation_bound(const Trial& t, const Experiment& x, const SystemBound& bound) {
+  const std::size_t samples = x.samples.size(), n = t.sensors, stride = 9 + 4 * n;
+  // Per sample: G (9 entries), then per sensor the array-frame reading (3) and |Q (raw - h)|.
+  const auto quantities = [&](const Calibration& c) {
+    const CalibratedReadings r = calibrated_readings(x, c);
+    Eigen::VectorXd out(static_cast<Eigen::Index>(samples * stride));
+    std::vector<Vec3> B(n);
+    for (std::size_t i = 0; i < samples; ++i) {
+      for (std::size_t v = 0; v < n; ++v) B[v] = r.array_nT[v][i];
+      const Mat3 G = gradient_tensor_nT_per_m(B, t.data.geometry);
+      double* o = out.data() + i * stride;
+      std::copy(G.data(), G.data() + 9, o);
+      for (std::size_t v = 0; v < n; ++v) {
+        std::copy(B[v].data(), B[v].data() + 3, o + 9 + 3 * v);
+        o[9 + 3 * n + v] = r.intrinsic_nT[v][i].norm();
+      }
+    }
+    return out;
+  };
+  const Eigen::VectorXd var = bound.variances(quantities);
+  const ExperimentTruth& truth = t.truth_of(x);
+  const CalibratedReadings exact = calibrated_readings(x, t.truth);
+  const auto mean_over_samples = [&](std::size_t offset, std::size_t count) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < samples; ++i) sum += var.segment(static_cast<Eigen::Index>(i * stride + offset), static_cast<Eigen::Index>(count)).sum();
+    return sum / static_cast<double>(samples);
+  };
+  ValidationBound out;
+  out.tensor_nT2_per_m2 = std::pow(tensor_error_rms(exact, t.data.geometry, truth), 2) + mean_over_samples(0, 9);
+  for (std::size_t v = 0; v < n; ++v) {
+    out.vector_nT2.push_back(std::pow(vector_error_rms(exact.array_nT[v], v, truth), 2) + mean_over_samples(9 + 3 * v, 3));
+    out.total_field_nT2.push_back(std::pow(total_field_error_rms(exact.intrinsic_nT[v], v, truth), 2) +
+                                  mean_over_samples(9 + 3 * n + v, 1));
+  }
+  return out;
+}
+
+/// At the trial's truth and noise levels, from every calibration experiment.
+PipelineBounds pipeline_bounds(const Trial& t) {
+  PipelineBounds b;
+  std::vector<const Experiment*> calibration;
+  for (const Experiment& e : t.data.experiments) {
+    if (e.kind != ExperimentKind::Validation) calibration.push_back(&e);
+  }
+  const InsAttitudeDeg& a = t.errors.attitude_noise_deg;
+  const joint::Noise noise{t.errors.fluxgate_noise_nT, t.errors.scalar_noise_nT,
+                           Vec3(deg_to_rad(a.roll_deg), deg_to_rad(a.pitch_deg), deg_to_rad(a.yaw_deg))};
+  b.system = system_bound(calibration, t.truth, t.data.truth->B_nav_background_nT, noise);
+  if (!b.system) return b;
+  for (const Experiment* x : t.data.all(ExperimentKind::Validation)) {
+    b.validation_experiment.push_back(t.index_of(*x));
+    b.validation.push_back(validation_bound(t, *x, *b.system));
+  }
+  return b;
+}
+
+const ValidationBound* validation_bound_of(const PipelineBounds* b, const Trial& t, const Experiment& x) {
+  if (b == nullptr) return nullptr;
+  for (std::size_t k = 0; k < b->validation.size(); ++k) {
+    if (b->validation_experiment[k] == t.index_of(x)) return &b->validation[k];
+  }
+  return nullptr;
+}
+
+/// `bounds`: the whole-system bound of an estimated calibration's metrics; null for the references.
+void score_pipeline_one(const Trial& t, std::size_t solve, const Calibration& c, Sheet* sheet,
+                        const PipelineBounds* bounds = nullptr) {
+  const SystemBound* system = bounds != nullptr && bounds->system ? &*bounds->system : nullptr;
+  const double arcsec2 = kArcsecPerRad * kArcsecPerRad;
+  for (std::size_t v = 0; v < t.sensors; ++v) {
+    // A general linear map (`integrated` in stage 2) has no stage-1 parameters.
+    IntrinsicParams p = c.intrinsic[v];
+    if (!(pattern_violation(p.Q) <= kPatternTolerance)) p.Q = Mat3::Constant(kNaN);
+    score_intrinsic_parameters(t, v, solve, p, system ? std::optional(system->intrinsic(v)) : std::nullopt, sheet);
+  }
   for (std::size_t v = 1; v < t.sensors; ++v) {
     sheet->put(solve, static_cast<int>(v + 1), "rotation_error_arcsec", kParameters,
-               rotation_error_arcsec(sensor_to_array(c, v), sensor_to_array(t.truth, v)));
+               rotation_error_arcsec(sensor_to_array(c, v), sensor_to_array(t.truth, v)),
+               system ? system->inter_sensor(v) * arcsec2 : kNaN);
   }
   sheet->put(solve, 0, "rotation_error_arcsec", kParameters,
-             rotation_angle_rad(c.R_ins_array * t.truth.R_ins_array.transpose()) * kArcsecPerRad);
+             rotation_angle_rad(c.R_ins_array * t.truth.R_ins_array.transpose()) * kArcsecPerRad,
+             system ? system->ins() * arcsec2 : kNaN);
   for (const Experiment& x : t.data.experiments) {
     const ExperimentTruth& truth = t.truth_of(x);
     const CalibratedReadings r = calibrated_readings(x, c);
+    const ValidationBound* vb = validation_bound_of(bounds, t, x);
     for (std::size_t v = 0; v < t.sensors; ++v) {
       const int sensor = static_cast<int>(v + 1);
       sheet->put(solve, sensor, "total_field_sd_nT", x.name, total_field_sd_nT(r.intrinsic_nT[v]));
-      sheet->put(solve, sensor, "total_field_error_rms_nT", x.name, total_field_error_rms(r.intrinsic_nT[v], v, truth));
-      sheet->put(solve, sensor, "vector_error_rms_nT", x.name, vector_error_rms(r.array_nT[v], v, truth));
+      sheet->put(solve, sensor, "total_field_error_rms_nT", x.name, total_field_error_rms(r.intrinsic_nT[v], v, truth),
+                 vb ? vb->total_field_nT2[v] : kNaN);
+      sheet->put(solve, sensor, "vector_error_rms_nT", x.name, vector_error_rms(r.array_nT[v], v, truth),
+                 vb ? vb->vector_nT2[v] : kNaN);
       if (v > 0) sheet->put_xyz(solve, sensor, "rmsd", "nT", x.name, rmsd_to_sensor1_nT(r.array_nT[v], r.array_nT[0]));
     }
     sheet->put_xyz(solve, 0, "common_sd", "nT", x.name,
                    common_frame_sd_nT(r, t.reported_C_nav_ins_of(x), c.R_ins_array), Vec3::Constant(kNaN),
                    "enu");
-    sheet->put(solve, 0, "tensor_error_rms_nT_per_m", x.name, tensor_error_rms(r, t.data.geometry, truth));
+    sheet->put(solve, 0, "tensor_error_rms_nT_per_m", x.name, tensor_error_rms(r, t.data.geometry, truth),
+               vb ? vb->tensor_nT2_per_m2 : kNaN);
   }
 }
 
 /// The first unusable status of a pipeline's solves, or Converged.
 Status pipeline_status(const PipelineResult& r) {
+  if (r.joint) return r.joint->status;  // the joint answer replaces the staged one
   for (const auto& s : r.intrinsic) {
     if (!s.summary.usable()) return s.summary.status;
   }
@@ -365,10 +472,13 @@ void score_pipelines(const Trial& t, const Scenario& scenario, const EstimatorSe
   score_pipeline_one(t, sheet->solve("pipeline", kUncalibrated, 0, Status::Converged, 0.0),
                      Calibration::identity(t.sensors), sheet);
   score_pipeline_one(t, sheet->solve("pipeline", kTruth, 0, Status::Converged, 0.0), t.truth, sheet);
-  for (const auto& spec : scenario.pipelines) {
+  const PipelineBounds bounds = pipeline_bounds(t);
+  for (std::size_t k = 0; k < scenario.pipelines.size(); ++k) {
+    const PipelineSpec& spec = scenario.pipelines[k];
     const PipelineChoice choice{find_estimator(estimators.intrinsic, spec.intrinsic),
                                 find_estimator(estimators.inter_sensor, spec.inter_sensor),
-                                find_estimator(estimators.ins, spec.ins)};
+                                find_estimator(estimators.ins, spec.ins),
+                                k < estimators.joint.size() ? estimators.joint[k] : std::nullopt};
     const auto done = stage1.results.find(spec.intrinsic);
     const bool reuse = stage1.same_data && done != stage1.results.end();
     PipelineResult r;
@@ -382,7 +492,7 @@ void score_pipelines(const Trial& t, const Scenario& scenario, const EstimatorSe
     }
     const double time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() +
                           (reuse ? stage1.time_s.at(spec.intrinsic) : 0.0);
-    score_pipeline_one(t, sheet->solve("pipeline", spec.label, 0, status, time_s), r.calibration, sheet);
+    score_pipeline_one(t, sheet->solve("pipeline", spec.label, 0, status, time_s), r.calibration, sheet, &bounds);
   }
 }
 

@@ -20,13 +20,20 @@
 //   ins:                   rotation_error_arcsec (angle of R_est R_true^T); per experiment:
 //                          common_sd_{e,n,u}_nT (paper Table 3: the readings, mean over sensors,
 //                          turned into nav by the reported attitude)
-//   pipeline:              rotation_error_arcsec per sensor v >= 2 (stage 2) and for the system
-//                          (stage 3); per experiment: the paper metrics above, per sensor
+//   pipeline:              stage 1's parameter errors per sensor (as intrinsic; NaN for a
+//                          general map that replaced them), rotation_error_arcsec per sensor
+//                          v >= 2 (stage 2) and for the system (stage 3); per experiment: the
+//                          paper metrics above, per sensor
 //                          vector_error_rms_nT (array frame), total_field_error_rms_nT, and for
 //                          the system tensor_error_rms_nT_per_m (Frobenius norm of G_est - G_true,
 //                          eq. 5 or least squares, in the array frame)
 // Cramer-Rao bounds (app/crlb.hpp) go with the parameter errors of the intrinsic estimators and
-// the rotation errors of the inter_sensor and ins estimators (not the references).
+// the rotation errors of the inter_sensor and ins estimators (not the references). The
+// whole-system bound (SystemBound) goes with every estimated pipeline's parameter errors and,
+// on the validation experiments, its total_field_error_rms_nT, vector_error_rms_nT and
+// tensor_error_rms_nT_per_m: there the bound of the mean square is the exact calibration's own
+// squared error in the trial plus the calibration's part (validation noise and calibration
+// errors are independent).
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -131,6 +131,55 @@ std::string rotation_stage(const Table& t, const std::string& stage, const std::
   return render(title, {"estimator", "failed", "rotation arcsec", "CRLB", "eff", spread.header}, rows) + "\n";
 }
 
+/// Each pipeline's RMSE against the whole-system bound, for the quantities of the tables above;
+/// the first row is the bound itself (the same for every pipeline). Empty without pipelines.
+std::string system_bound_table(const Table& t, const sim::SimConfig& config, const std::vector<std::string>& validation) {
+  std::vector<std::string> header{"pipeline", "offset", "scale", "angles", "stage 2", "stage 3"};
+  std::vector<std::pair<std::vector<std::string>, std::string>> columns = {
+      {xyz("offset_error", "nT"), "parameters"},
+      {xyz("scale_error", "ppm"), "parameters"},
+      {{"alpha_error_arcsec", "beta_error_arcsec", "gamma_error_arcsec"}, "parameters"}};
+  for (const auto& v : validation) {
+    header.push_back("|B| " + v);
+    header.push_back("G " + v);
+  }
+  const int sensors = static_cast<int>(config.geometry.sensor_count());
+  const auto pooled = [&](const std::string& e) {
+    std::vector<Pooled> p;
+    for (const auto& [metrics, data] : columns) p.push_back(t.pool("pipeline", e, metrics, data));
+    // Stage 2 pooled over sensors 2..n, stage 3 the system's.
+    Pooled stage2{0.0, 0.0, kNaN};
+    for (int v = 2; v <= sensors; ++v) {
+      const Pooled one = t.pool("pipeline", e, {"rotation_error_arcsec"}, "parameters", v);
+      stage2.rmse += one.rmse * one.rmse / (sensors - 1);
+      stage2.bound += one.bound * one.bound / (sensors - 1);
+    }
+    p.push_back({std::sqrt(stage2.rmse), std::sqrt(stage2.bound), kNaN});
+    p.push_back(t.pool("pipeline", e, {"rotation_error_arcsec"}, "parameters", 0));
+    for (const auto& v : validation) {
+      p.push_back(t.pool("pipeline", e, {"total_field_error_rms_nT"}, v));
+      p.push_back(t.pool("pipeline", e, {"tensor_error_rms_nT_per_m"}, v));
+    }
+    return p;
+  };
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& e : t.estimators("pipeline")) {
+    const std::vector<Pooled> p = pooled(e);
+    if (!std::isfinite(p.back().bound)) continue;  // the references have no bound
+    if (rows.empty()) {
+      std::vector<std::string> bound_row{"whole-system CRLB"};
+      for (const Pooled& x : p) bound_row.push_back(cell(x.bound, 2));
+      rows.push_back(bound_row);
+    }
+    std::vector<std::string> row{e};
+    for (const Pooled& x : p) row.push_back(cell(x.rmse / x.bound, 2));
+    rows.push_back(row);
+  }
+  if (rows.empty()) return "";
+  return "\n" + render("Whole-system Cramer-Rao bound (first row: the bound, units as above; then RMSE / bound)",
+                        header, rows);
+}
+
 }  // namespace
 
 std::string summary_table(const PointAccumulator& acc, const sim::SimConfig& config) {
@@ -190,6 +239,7 @@ std::string summary_table(const PointAccumulator& acc, const sim::SimConfig& con
     rows.push_back(row);
   }
   if (!rows.empty()) out << render("Whole calibration (RMSE over trials; validation data)", header, rows);
+  out << system_bound_table(t, config, validation);
   return out.str();
 }
 

@@ -40,7 +40,8 @@ constexpr PipelineCase kPipelines[] = {
 void time_pipeline(benchmark::State& state, const PipelineCase& pipeline) {
   const Dataset dataset = paper_generator().generate(problem_stream(0));
   const PipelineChoice choice{make_intrinsic_estimator(pipeline.intrinsic),
-                              make_inter_sensor_estimator(pipeline.inter_sensor), make_ins_estimator(pipeline.ins)};
+                              make_inter_sensor_estimator(pipeline.inter_sensor), make_ins_estimator(pipeline.ins),
+                              std::nullopt};
   const KnownField known{dataset.truth->B_nav_background_nT, std::nullopt};
   PipelineResult result;
   for (auto _ : state) {

@@ -122,7 +122,7 @@ struct Workload {
     for (const auto& spec : scenario.pipelines) {
       pipelines.push_back({find_by_label(estimators.intrinsic, spec.intrinsic),
                            find_by_label(estimators.inter_sensor, spec.inter_sensor),
-                           find_by_label(estimators.ins, spec.ins)});
+                           find_by_label(estimators.ins, spec.ins), std::nullopt});
     }
     for (std::uint64_t trial = 0; trial < kTrialsPerPass; ++trial) {
       trials.push_back(make_case(generator, sim::StreamId{scenario.seed, 0, trial}, known));

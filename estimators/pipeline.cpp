@@ -85,6 +85,7 @@ IntrinsicData intrinsic_data(const Experiment& experiment, std::size_t sensor, c
 }
 
 bool PipelineResult::usable() const {
+  if (joint) return joint->usable();
   const auto ok = [](const auto& r) { return r.summary.usable(); };
   return std::all_of(intrinsic.begin(), intrinsic.end(), ok) &&
          std::all_of(inter_sensor.begin(), inter_sensor.end(), ok) && ins.summary.usable();
@@ -97,6 +98,11 @@ PipelineResult run_pipeline(const Dataset& dataset, const PipelineChoice& choice
   run_intrinsic(dataset, choice.intrinsic, known, stage1, &out);
   run_inter_sensor(dataset, choice.inter_sensor, &out);
   run_ins(dataset, choice.ins, known, &out);
+  if (choice.joint) {
+    const joint::Result r = choice.joint->estimate(joint::data(dataset, out.calibration));
+    out.joint = r.summary;
+    if (r.summary.usable()) out.calibration = r.calibration;
+  }
   return out;
 }
 

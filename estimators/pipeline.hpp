@@ -14,6 +14,8 @@ struct PipelineChoice {
   IntrinsicEstimator intrinsic;
   InterSensorEstimator inter_sensor;
   InsEstimator ins;
+  /// Set: the staged answer is the start of the joint estimate, which replaces it.
+  std::optional<JointEstimator> joint;
 };
 
 struct PipelineResult {
@@ -21,7 +23,9 @@ struct PipelineResult {
   std::vector<IntrinsicResult> intrinsic;      ///< per sensor
   std::vector<InterSensorOutcome> inter_sensor;///< per sensor; [0] is the reference (identity, Converged)
   RotationResult ins;
-  /// True when every stage's every solve is usable.
+  /// The joint solve's summary, when the choice has one.
+  std::optional<SolveSummary> joint;
+  /// True when every stage's every solve is usable; with a joint solve, when it is.
   bool usable() const;
 };
 
@@ -37,6 +41,8 @@ struct KnownField {
 /// Stage 1's data for one sensor, missing scalar readings filled from the known magnitude.
 IntrinsicData intrinsic_data(const Experiment& experiment, std::size_t sensor, const KnownField& known);
 
+/// With choice.joint, the joint estimate starts from the staged calibration (stages that failed
+/// at identity) and replaces it when usable.
 /// stage1 (optional): stage 1's results per sensor, already computed by choice.intrinsic on the
 /// data intrinsic_data(experiment, v, known) gives; the pipeline then starts from them (the
 /// runner has scored the same estimator on the same data, and an estimator is a pure function).

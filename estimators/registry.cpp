@@ -98,6 +98,15 @@ const std::map<std::string, Entry<InsFactory>>& ins_table() {
   return table;
 }
 
+using JointFactory = std::function<JointEstimator::Fn(const nlohmann::json&, const std::string&)>;
+
+const std::map<std::string, Entry<JointFactory>>& joint_table() {
+  static const std::map<std::string, Entry<JointFactory>> table = {
+      {"joint", {[](const auto& s, const auto& n) { return bind(&joint::estimate, s, n); }, {}}},
+  };
+  return table;
+}
+
 template <class Table>
 std::vector<std::string> names_of(const Table& table) {
   std::vector<std::string> names;
@@ -121,6 +130,7 @@ const auto& lookup(const Table& table, const std::string& name, const char* stag
 std::vector<std::string> intrinsic_estimator_names() { return names_of(intrinsic_table()); }
 std::vector<std::string> inter_sensor_estimator_names() { return names_of(inter_sensor_table()); }
 std::vector<std::string> ins_estimator_names() { return names_of(ins_table()); }
+std::vector<std::string> joint_estimator_names() { return names_of(joint_table()); }
 
 IntrinsicEstimator make_intrinsic_estimator(const std::string& name, const nlohmann::json& settings) {
   const auto& entry = lookup(intrinsic_table(), name, "intrinsic");
@@ -134,6 +144,11 @@ InterSensorEstimator make_inter_sensor_estimator(const std::string& name, const 
 
 InsEstimator make_ins_estimator(const std::string& name, const nlohmann::json& settings) {
   const auto& entry = lookup(ins_table(), name, "INS alignment");
+  return {name, entry.make(merged(entry.preset, settings), name)};
+}
+
+JointEstimator make_joint_estimator(const std::string& name, const nlohmann::json& settings) {
+  const auto& entry = lookup(joint_table(), name, "joint");
   return {name, entry.make(merged(entry.preset, settings), name)};
 }
 

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "estimators/inputs.hpp"
+#include "estimators/joint/joint.hpp"
 #include "estimators/result.hpp"
 
 namespace mgtcal {
@@ -42,13 +43,23 @@ struct InsEstimator {
   Fn estimate;
 };
 
+/// The whole calibration at once from a staged start (estimators/joint/joint.hpp).
+struct JointEstimator {
+  using Fn = std::function<joint::Result(const joint::Data&)>;
+  std::string name;
+  Fn estimate;
+};
+
 std::vector<std::string> intrinsic_estimator_names();
 std::vector<std::string> inter_sensor_estimator_names();
 std::vector<std::string> ins_estimator_names();
+std::vector<std::string> joint_estimator_names();
 
 /// `settings` are the estimator's options by field name (null for the defaults).
 IntrinsicEstimator make_intrinsic_estimator(const std::string& name, const nlohmann::json& settings = {});
 InterSensorEstimator make_inter_sensor_estimator(const std::string& name, const nlohmann::json& settings = {});
 InsEstimator make_ins_estimator(const std::string& name, const nlohmann::json& settings = {});
+/// "joint" is the one name.
+JointEstimator make_joint_estimator(const std::string& name, const nlohmann::json& settings = {});
 
 }  // namespace mgtcal

@@ -151,4 +151,17 @@ TEST(Cli, CalibrateSucceedsOnSimulatedDataWithZero) {
   EXPECT_NE(outcome.output.find("\"R_ins\""), std::string::npos);
 }
 
+TEST(Cli, CalibrateJointReportsTheJointSolveAndNeedsADatasetFolder) {
+  const fs::path dir = fresh_dir("joint");
+  ASSERT_EQ(run_mgtcal("simulate --seed 4 --out " + (dir / "data").string()).exit_code, 0);
+  const Outcome outcome =
+      run_mgtcal("calibrate " + (dir / "data").string() + " --intrinsic ml --inter kabsch --ins wahba --joint");
+  EXPECT_EQ(outcome.exit_code, 0) << outcome.output.substr(0, 600);
+  const nlohmann::json calibration = nlohmann::json::parse(outcome.output.substr(outcome.output.find('{')));
+  EXPECT_EQ(calibration["stages"]["joint"]["solve"]["status"], "Converged") << outcome.output.substr(0, 600);
+  const Outcome bad = run_mgtcal("calibrate " + (dir / "data").string() + " --joint --joint-options '{\"linear_solver\": \"qr\"}'");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("linear_solver"), std::string::npos) << bad.output;
+}
+
 }  // namespace

@@ -14,6 +14,8 @@
 
 #include "estimators/inputs.hpp"
 #include "estimators/registry.hpp"
+#include "exact_sim.hpp"
+#include "joint_start.hpp"
 #include "sim/generator.hpp"
 
 namespace mgtcal {
@@ -29,13 +31,7 @@ constexpr double kRoundOff = 1e-10;
 
 sim::SimConfig noiseless_config(sim::PoseSource intrinsic_poses, sim::PoseSource inter_poses,
                                 sim::PoseSource ins_poses) {
-  sim::SimConfig c;
-  c.time_variation = sim::TimeVariation{};
-  c.dipoles.clear();
-  c.fluxgates.noise_nT = sim::Spread::fixed(0.0);
-  c.ins.roll_noise_deg = c.ins.pitch_noise_deg = c.ins.yaw_noise_deg = sim::Spread::fixed(0.0);
-  c.scalar.noise_nT = sim::Spread::fixed(0.0);
-  c.experiments = {sim::paper_intrinsic_plan(), sim::paper_inter_sensor_plan(), sim::paper_ins_alignment_plan()};
+  sim::SimConfig c = test::exact_paper_config();
   c.experiments[0].poses = std::move(intrinsic_poses);
   c.experiments[1].poses = std::move(inter_poses);
   c.experiments[2].poses = std::move(ins_poses);
@@ -267,6 +263,72 @@ TEST_P(InsLaws, OneSweepAxisIsReportedUnobservable) {
 
 INSTANTIATE_TEST_SUITE_P(Registry, InsLaws, ::testing::ValuesIn(ins_estimator_names()));
 
+// ---- the whole system at once ----------------------------------------------------------
+
+class JointLaws : public ::testing::TestWithParam<std::string> {
+ protected:
+  JointEstimator estimator = make_joint_estimator(GetParam());
+
+  /// Largest error: Q relative, h over |B|, rotation angles.
+  static double worst_error(const Calibration& est, const Calibration& truth, double field_nT) {
+    double worst = rotation_angle_rad(est.R_ins_array * truth.R_ins_array.transpose());
+    for (std::size_t v = 0; v < truth.sensor_count(); ++v) {
+      worst = std::max({worst, relative_error(est.intrinsic[v].Q, truth.intrinsic[v].Q),
+                        relative_error(est.intrinsic[v].h_nT, truth.intrinsic[v].h_nT, field_nT),
+                        rotation_angle_rad(est.R_array_sensor[v] * truth.R_array_sensor[v].transpose())});
+    }
+    return worst;
+  }
+};
+
+TEST_P(JointLaws, NoiselessDataRecoversTheTruth) {
+  for (std::uint64_t k = 0; k < 2; ++k) {
+    const Dataset d = trial(well_conditioned(), k);
+    const joint::Result r = estimator.estimate(joint::data(d, joint_start::perturbed(d.truth->calibration)));
+    ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
+    EXPECT_LT(worst_error(r.calibration, d.truth->calibration, d.truth->B_nav_background_nT.norm()), kExact);
+  }
+}
+
+TEST_P(JointLaws, ShuffledSamplesGiveTheSameAnswer) {
+  const Dataset d = trial(well_conditioned(), 4);
+  Dataset reordered = d;
+  for (Experiment& e : reordered.experiments) e = shuffled(e);
+  const Calibration start = joint_start::perturbed(d.truth->calibration);
+  const joint::Result a = estimator.estimate(joint::data(d, start));
+  const joint::Result b = estimator.estimate(joint::data(reordered, start));
+  ASSERT_TRUE(a.summary.usable() && b.summary.usable());
+  EXPECT_LT(worst_error(b.calibration, a.calibration, d.truth->B_nav_background_nT.norm()), kRoundOff);
+}
+
+TEST_P(JointLaws, CalibratedDataCalibratesToIdentity) {
+  Dataset d = trial(well_conditioned(), 5);
+  const Calibration& truth = d.truth->calibration;
+  for (Experiment& e : d.experiments) {
+    for (Sample& s : e.samples) {
+      for (std::size_t v = 0; v < s.raw_nT.size(); ++v) s.raw_nT[v] = truth.to_array(v, s.raw_nT[v]);
+    }
+  }
+  // What remains to calibrate is R_ins_array alone.
+  Calibration aligned = Calibration::identity(d.geometry.sensor_count());
+  aligned.R_ins_array = truth.R_ins_array;
+  const joint::Result r = estimator.estimate(joint::data(d, joint_start::perturbed(aligned)));
+  ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
+  EXPECT_LT(worst_error(r.calibration, aligned, d.truth->B_nav_background_nT.norm()), kExact);
+}
+
+TEST_P(JointLaws, OnThePaperPlanRecoversOrSaysWhyNot) {
+  const Dataset d = trial(paper_plans(), 6);
+  const joint::Result r = estimator.estimate(joint::data(d, joint_start::perturbed(d.truth->calibration)));
+  if (r.summary.usable()) {
+    EXPECT_LT(worst_error(r.calibration, d.truth->calibration, d.truth->B_nav_background_nT.norm()), kExact);
+  } else {
+    EXPECT_FALSE(r.summary.reason.empty());
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Registry, JointLaws, ::testing::ValuesIn(joint_estimator_names()));
+
 TEST(Registry, UnknownNamesAndOptionsAreClearErrors) {
   EXPECT_THROW(make_intrinsic_estimator("ellipse"), std::invalid_argument);
   try {
@@ -280,6 +342,12 @@ TEST(Registry, UnknownNamesAndOptionsAreClearErrors) {
     FAIL() << "an unknown solver was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("gauss"), std::string::npos) << e.what();
+  }
+  try {
+    make_joint_estimator("joint", nlohmann::json{{"linear_solver", "qr"}});
+    FAIL() << "an unknown linear solver was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("linear_solver"), std::string::npos) << e.what();
   }
 }
 
