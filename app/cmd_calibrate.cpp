@@ -27,7 +27,8 @@ struct CalibrateOptions {
   std::string intrinsic = "paper_ls";
   std::string inter_sensor = "paper_lm";
   std::string ins = "plane_normal";
-  std::string intrinsic_settings, inter_sensor_settings, ins_settings;  // JSON objects
+  std::string intrinsic_settings, inter_sensor_settings, ins_settings, joint_settings;  // JSON objects
+  bool joint = false;
   app::FieldSource field;
   std::string out;
 };
@@ -88,9 +89,12 @@ json ins_report(const Experiment* e, const PipelineResult& r, const std::string&
 /// Calibration JSON ("sensors": Q, h[, R_inter], "R_ins") plus "stages" with the reports.
 json calibrate_dataset(const CalibrateOptions& o, const KnownField& known, bool* usable) {
   const Dataset dataset = read_dataset(o.input);
-  const PipelineChoice choice{make_intrinsic_estimator(o.intrinsic, app::estimator_settings(o.intrinsic_settings, "--intrinsic-options")),
-                              make_inter_sensor_estimator(o.inter_sensor, app::estimator_settings(o.inter_sensor_settings, "--inter-options")),
-                              make_ins_estimator(o.ins, app::estimator_settings(o.ins_settings, "--ins-options"))};
+  const PipelineChoice choice{
+      make_intrinsic_estimator(o.intrinsic, app::estimator_settings(o.intrinsic_settings, "--intrinsic-options")),
+      make_inter_sensor_estimator(o.inter_sensor, app::estimator_settings(o.inter_sensor_settings, "--inter-options")),
+      make_ins_estimator(o.ins, app::estimator_settings(o.ins_settings, "--ins-options")),
+      o.joint ? std::optional(make_joint_estimator("joint", app::estimator_settings(o.joint_settings, "--joint-options")))
+              : std::nullopt};
   const PipelineResult r = run_pipeline(dataset, choice, known);
   *usable = r.usable();
   Calibration intrinsic_only = Calibration::identity(dataset.geometry.sensor_count());
@@ -100,11 +104,14 @@ json calibrate_dataset(const CalibrateOptions& o, const KnownField& known, bool*
                    {"inter_sensor", inter_sensor_report(dataset.find(ExperimentKind::InterSensor), r, intrinsic_only,
                                                         o.inter_sensor)},
                    {"ins", ins_report(dataset.find(ExperimentKind::InsAlignment), r, o.ins)}};
+  // With --joint the stages above are its start; the calibration written is the joint answer.
+  if (r.joint) out["stages"]["joint"] = {{"estimator", "joint"}, {"start", "the three stages above"}, {"solve", summary_json(*r.joint)}};
   return out;
 }
 
 /// One sensor's plain x, y, z readings: stage 1 only, against the known field magnitude.
 json calibrate_plain(const CalibrateOptions& o, const KnownField& known, bool* usable) {
+  if (o.joint) throw CommandError{kExitBadInput, "calibrate: --joint needs a dataset folder (every calibration experiment)"};
   const double F = app::plain_readings_magnitude_nT(known);
   const Experiment e = app::plain_readings_experiment(app::read_plain_xyz(o.input), F);
   const IntrinsicEstimator estimator =
@@ -158,6 +165,10 @@ void add_calibrate_command(CLI::App& app) {
   cmd->add_option("--intrinsic-options", o->intrinsic_settings, "Stage 1 options as a JSON object");
   cmd->add_option("--inter-options", o->inter_sensor_settings, "Stage 2 options as a JSON object");
   cmd->add_option("--ins-options", o->ins_settings, "Stage 3 options as a JSON object");
+  auto* joint = cmd->add_flag("--joint", o->joint,
+                              "Refine the staged answer by the joint maximum-likelihood estimate of every parameter at once "
+                              "(dataset folders only); the calibration written is the joint one");
+  cmd->add_option("--joint-options", o->joint_settings, "Joint estimator options as a JSON object")->needs(joint);
   auto* magnitude = cmd->add_option("--field-magnitude", o->field.magnitude_nT,
                                     "Known total field (nT), for missing scalar-reference readings")
                         ->check(finite_in_range(app::limits::kMinFieldMagnitude_nT, app::limits::kMaxFieldMagnitude_nT));
