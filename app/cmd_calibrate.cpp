@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/calibration_report.hpp"
 #include "app/commands.hpp"
 #include "app/outputs.hpp"
 #include "app/paper_metrics.hpp"
@@ -31,6 +32,7 @@ struct CalibrateOptions {
   std::optional<double> latitude_deg, longitude_deg, height_m;
   std::string date;
   std::string model = sim::GeomagneticModel::kBuiltinName;
+  std::vector<std::string> columns;  // of a plain file: three names or positions from 1
   std::string out;
 };
 
@@ -59,28 +61,20 @@ KnownField known_field(const CalibrateOptions& o) {
   return known;
 }
 
-json summary_json(const SolveSummary& s) {
-  json j = {{"status", to_string(s.status)}, {"reason", s.reason},       {"iterations", s.iterations},
-            {"initial_cost", s.initial_cost}, {"final_cost", s.final_cost}, {"condition_number", s.condition_number},
-            {"wall_time_s", s.wall_time_s}};
-  if (s.covariance) {
-    json sd = json::array();
-    for (Eigen::Index i = 0; i < s.covariance->rows(); ++i) sd.push_back(std::sqrt((*s.covariance)(i, i)));
-    j["parameter_sd"] = sd;
-  }
-  return j;
-}
+using app::summary_json;
+using app::vec_json;
 
-json vec_json(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
-
-json intrinsic_report(const Experiment* e, const PipelineResult& r, const std::string& name) {
+json intrinsic_report(const Experiment* e, const PipelineResult& r, const KnownField& known, const std::string& name) {
   json sensors = json::array();
   for (std::size_t v = 0; v < r.intrinsic.size(); ++v) {
-    json s = summary_json(r.intrinsic[v].summary);
-    if (e != nullptr) {
-      s["total_field_sd_before_nT"] = app::total_field_sd_nT(*e, IntrinsicParams{}, v);
-      s["total_field_sd_after_nT"] = app::total_field_sd_nT(*e, r.calibration.intrinsic[v], v);
+    if (e == nullptr) {
+      sensors.push_back(summary_json(r.intrinsic[v].summary));
+      continue;
     }
+    const IntrinsicData data = intrinsic_data(*e, v, known);
+    json s = app::intrinsic_fit_report(r.intrinsic[v], data.raw_nT, data.scalar_nT);
+    s["total_field_sd_before_nT"] = app::total_field_sd_nT(*e, IntrinsicParams{}, v);
+    s["total_field_sd_after_nT"] = app::total_field_sd_nT(*e, r.calibration.intrinsic[v], v);
     sensors.push_back(s);
   }
   return {{"estimator", name}, {"experiment", e ? e->name : ""}, {"sensors", sensors}};
@@ -123,7 +117,8 @@ json calibrate_dataset(const CalibrateOptions& o, const KnownField& known, bool*
   Calibration intrinsic_only = Calibration::identity(dataset.geometry.sensor_count());
   intrinsic_only.intrinsic = r.calibration.intrinsic;
   json out = json::parse(to_json(r.calibration).dump());
-  out["stages"] = {{"intrinsic", intrinsic_report(dataset.find(ExperimentKind::Intrinsic), r, o.intrinsic)},
+  out["usable"] = r.usable();
+  out["stages"] = {{"intrinsic", intrinsic_report(dataset.find(ExperimentKind::Intrinsic), r, known, o.intrinsic)},
                    {"inter_sensor", inter_sensor_report(dataset.find(ExperimentKind::InterSensor), r, intrinsic_only,
                                                         o.inter_sensor)},
                    {"ins", ins_report(dataset.find(ExperimentKind::InsAlignment), r, o.ins)}};
@@ -134,26 +129,13 @@ json calibrate_dataset(const CalibrateOptions& o, const KnownField& known, bool*
 json calibrate_plain(const CalibrateOptions& o, const KnownField& known, bool* usable) {
   const auto F = known.magnitude();
   if (!F) throw CommandError{kExitBadInput, "calibrate: a plain x,y,z file needs --field-magnitude or a site and date"};
-  Experiment e{ExperimentKind::Intrinsic, "readings", {}};
-  for (const Vec3& xyz : app::read_plain_xyz(o.input)) {
-    Sample s;
-    s.raw_nT = {xyz};
-    s.scalar_nT = *F;
-    e.samples.push_back(s);
-  }
+  const app::PlainReadings input = app::read_plain_readings(o.input, o.columns);
   const IntrinsicEstimator estimator =
       make_intrinsic_estimator(o.intrinsic, parse_settings(o.intrinsic_settings, "--intrinsic-options"));
-  const IntrinsicResult r = estimator.estimate(intrinsic_data(e, 0));
-  *usable = r.summary.usable();
-  PipelineResult as_pipeline;
-  as_pipeline.intrinsic = {r};
-  as_pipeline.calibration = Calibration::identity(1);
-  if (r.summary.usable()) as_pipeline.calibration.intrinsic[0] = r.params;
-  const IntrinsicParams& p = as_pipeline.calibration.intrinsic[0];
-  json sensor = {{"Q", json::parse(matrix_to_json(p.Q).dump())}, {"h", vec_json(p.h_nT)}};
-  return {{"sensors", json::array({sensor})},
-          {"field_magnitude_nT", *F},
-          {"stages", {{"intrinsic", intrinsic_report(&e, as_pipeline, o.intrinsic)}}}};
+  app::PlainCalibration c = app::calibrate_plain_readings(input, *F, estimator);
+  std::cerr << c.text;
+  *usable = c.usable;
+  return std::move(c.json);
 }
 
 void run_calibrate(const CalibrateOptions& o) {
@@ -171,7 +153,9 @@ void run_calibrate(const CalibrateOptions& o) {
   } else {
     app::write_file_atomically(o.out, text);
   }
-  if (!usable) throw CommandError{kExitFailure, "calibrate: at least one stage failed; see \"stages\" in the output"};
+  if (!usable)
+    throw CommandError{kExitFailure, "calibrate: at least one stage is not usable; its estimate, reason and advice are "
+                                     "in \"stages\" of the output"};
 }
 
 }  // namespace
@@ -180,10 +164,15 @@ void add_calibrate_command(CLI::App& app) {
   auto o = std::make_shared<CalibrateOptions>();
   CLI::App* cmd = app.add_subcommand(
       "calibrate", "Calibrate a dataset folder (all three stages) or a plain x,y,z CSV of one sensor (stage 1)");
-  cmd->add_option("input", o->input, "Dataset folder, or a CSV of one sensor's raw x,y,z readings (nT)")
+  cmd->add_option("input", o->input, "Dataset folder, or a plain table of one sensor's raw x,y,z readings (any unit, that of --field-magnitude)")
       ->required()
       ->check(CLI::ExistingPath);
-  cmd->add_option("--intrinsic", o->intrinsic, "Stage 1 estimator: paper_ls, ellipsoid, ml, twostep")->capture_default_str();
+  cmd->add_option("--intrinsic", o->intrinsic, "Stage 1 estimator: paper_ls, ellipsoid, ml, twostep, diagonal, sphere")
+      ->capture_default_str();
+  cmd->add_option("--columns", o->columns,
+                  "Plain file: the x, y, z columns by header name or position from 1 (e.g. mx,my,mz or 2,3,4)")
+      ->delimiter(',')
+      ->expected(3);
   cmd->add_option("--inter", o->inter_sensor,
                   "Stage 2 estimator: paper_lm, paper_lm_nlopt_sbplx, paper_lm_nlopt_lbfgs, kabsch, integrated")
       ->capture_default_str();

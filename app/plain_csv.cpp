@@ -1,7 +1,11 @@
 #include "app/plain_csv.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
+#include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -11,46 +15,134 @@
 namespace mgtcal::app {
 namespace {
 
-std::vector<std::string> cells_of(const std::string& line) {
-  std::string spaced = line;
-  for (char& c : spaced) {
-    if (c == ',' || c == ';' || c == '\t' || c == '\r') c = ' ';
-  }
-  std::istringstream in(spaced);
+std::string trimmed(const std::string& text) {
+  const auto first = text.find_first_not_of(" \t\r");
+  if (first == std::string::npos) return {};
+  return text.substr(first, text.find_last_not_of(" \t\r") - first + 1);
+}
+
+/// The first of ',', ';', '\t' in the line, else ' ' (runs of white space).
+char separator_of(const std::string& line) {
+  for (char c : {',', ';', '\t'})
+    if (line.find(c) != std::string::npos) return c;
+  return ' ';
+}
+
+std::vector<std::string> cells_of(const std::string& line, char separator) {
   std::vector<std::string> cells;
-  for (std::string cell; in >> cell;) cells.push_back(cell);
+  if (separator == ' ') {
+    std::istringstream in(line);
+    for (std::string cell; in >> cell;) cells.push_back(cell);
+    return cells;
+  }
+  std::stringstream in(line);
+  for (std::string cell; std::getline(in, cell, separator);) cells.push_back(trimmed(cell));
+  if (!line.empty() && line.back() == separator) cells.emplace_back();
   return cells;
 }
 
-bool parse_number(const std::string& text, double* value) {
-  const char* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(text.data(), end, *value);
-  return ec == std::errc() && ptr == end;
+std::optional<double> number(const std::string& text) {
+  const std::string digits = !text.empty() && text[0] == '+' ? text.substr(1) : text;
+  double value = 0.0;
+  const char* end = digits.data() + digits.size();
+  const auto [ptr, ec] = std::from_chars(digits.data(), end, value);
+  if (digits.empty() || ec != std::errc() || ptr != end || !std::isfinite(value)) return std::nullopt;
+  return value;
+}
+
+bool all_numeric(const std::vector<std::string>& cells) {
+  return std::all_of(cells.begin(), cells.end(), [](const std::string& c) { return number(c).has_value(); });
+}
+
+std::string lowercase(std::string text) {
+  std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
+  return text;
+}
+
+std::string joined(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& item : items) out += (out.empty() ? "" : ",") + item;
+  return out;
+}
+
+/// Zero-based positions of the requested columns: header names (any case) or positions from 1.
+std::vector<int> column_positions(const std::vector<std::string>& requested, const std::vector<std::string>& header,
+                                  std::size_t width, const std::string& where) {
+  if (requested.size() != 3)
+    throw DatasetError(where + ": --columns needs three columns (x, y, z), got '" + joined(requested) + "'");
+  std::vector<int> positions;
+  for (const std::string& name : requested) {
+    const auto it = std::find_if(header.begin(), header.end(),
+                                 [&](const std::string& h) { return lowercase(h) == lowercase(name); });
+    const std::optional<double> index = number(name);
+    if (it != header.end()) {
+      positions.push_back(static_cast<int>(it - header.begin()));
+    } else if (index && *index >= 1 && *index <= static_cast<double>(width) && *index == std::floor(*index)) {
+      positions.push_back(static_cast<int>(*index) - 1);
+    } else {
+      throw DatasetError(where + ": no column '" + name + "' (" +
+                         (header.empty() ? "no header row; " : "header: " + joined(header) + "; ") + "positions 1 to " +
+                         std::to_string(width) + ")");
+    }
+  }
+  return positions;
 }
 
 }  // namespace
 
-std::vector<Vec3> read_plain_xyz(const std::filesystem::path& file) {
+PlainReadings read_plain_readings(const std::filesystem::path& file, const std::vector<std::string>& columns) {
   std::ifstream in(file);
   if (!in) throw DatasetError(file.string() + ": cannot open the file");
-  std::vector<Vec3> out;
-  std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
-    const std::vector<std::string> cells = cells_of(line);
-    if (cells.empty()) continue;
+  PlainReadings out;
+  std::vector<std::string> header;
+  std::vector<int> positions;
+  char separator = 0;
+  std::size_t width = 0;
+  std::string raw;
+  for (int number_of_line = 1; std::getline(in, raw); ++number_of_line) {
+    const std::string line = trimmed(raw);
+    if (line.empty() || line[0] == '#') continue;
+    const std::string where = file.string() + ":" + std::to_string(number_of_line);
+    if (separator == 0) separator = separator_of(line);
+    const std::vector<std::string> cells = cells_of(line, separator);
+    if (width == 0 && header.empty() && !all_numeric(cells)) {
+      header = cells;  // the header row: names, not numbers
+      continue;
+    }
+    if (width == 0) {
+      width = cells.size();
+      if (!header.empty() && header.size() != width)
+        throw DatasetError(where + ": " + std::to_string(width) + " cells, the header has " +
+                           std::to_string(header.size()));
+      if (columns.empty() && width != 3)
+        throw DatasetError(where + ": " + std::to_string(width) +
+                           " columns; expected x, y, z, or say which three with --columns (names or positions from 1)" +
+                           (header.empty() ? "" : "; header: " + joined(header)));
+      positions = columns.empty() ? std::vector<int>{0, 1, 2} : column_positions(columns, header, width, where);
+    }
+    if (cells.size() != width)
+      throw DatasetError(where + ": " + std::to_string(cells.size()) + " cells, expected " + std::to_string(width) +
+                         " as on the first data row: '" + line + "'");
     Vec3 xyz;
-    const bool numeric = cells.size() >= 3 && parse_number(cells[0], &xyz.x()) && parse_number(cells[1], &xyz.y()) &&
-                         parse_number(cells[2], &xyz.z());
-    if (numeric) {
-      out.push_back(xyz);
-    } else if (number > 1 || !out.empty()) {
-      throw DatasetError(file.string() + ":" + std::to_string(number) +
-                         ": expected three numbers x, y, z (nT), got '" + line + "'");
-    }  // else: the header line
+    for (int j = 0; j < 3; ++j) {
+      const std::optional<double> value = number(cells[static_cast<std::size_t>(positions[j])]);
+      if (!value)
+        throw DatasetError(where + ": '" + cells[static_cast<std::size_t>(positions[j])] + "' in column " +
+                           std::to_string(positions[j] + 1) + " is not a finite number");
+      xyz(j) = *value;
+    }
+    out.xyz.push_back(xyz);
+    out.line.push_back(number_of_line);
   }
-  if (out.empty()) throw DatasetError(file.string() + ": no readings (expected lines of x, y, z in nT)");
+  if (out.xyz.empty()) throw DatasetError(file.string() + ": no readings (expected rows of x, y, z)");
+  for (int p : positions) {
+    out.columns.push_back(p + 1);
+    out.names.push_back(header.empty() ? "" : header[static_cast<std::size_t>(p)]);
+  }
   return out;
 }
+
+std::vector<Vec3> read_plain_xyz(const std::filesystem::path& file) { return read_plain_readings(file).xyz; }
 
 void write_plain_xyz(const std::filesystem::path& file, const std::vector<Vec3>& xyz) {
   std::string text = "x_nT,y_nT,z_nT\n";

@@ -4,9 +4,11 @@
 #include <stdexcept>
 
 #include "estimators/options_reader.hpp"
+#include "estimators/stage1/diagonal.hpp"
 #include "estimators/stage1/ellipsoid.hpp"
 #include "estimators/stage1/ml.hpp"
 #include "estimators/stage1/paper_ls.hpp"
+#include "estimators/stage1/sphere.hpp"
 #include "estimators/stage1/twostep.hpp"
 #include "estimators/stage2/integrated.hpp"
 #include "estimators/stage2/kabsch.hpp"
@@ -71,6 +73,8 @@ const std::map<std::string, Entry<IntrinsicFactory>>& intrinsic_table() {
       {"ellipsoid", {[](const auto& s, const auto& n) { return bind(&ellipsoid::estimate, s, n); }, {}}},
       {"ml", {[](const auto& s, const auto& n) { return bind(&ml::estimate, s, n); }, {}}},
       {"twostep", {[](const auto& s, const auto& n) { return bind(&twostep::estimate, s, n); }, {}}},
+      {"diagonal", {[](const auto& s, const auto& n) { return bind(&diagonal::estimate, s, n); }, {}}},
+      {"sphere", {[](const auto& s, const auto& n) { return bind(&sphere::estimate, s, n); }, {}}},
   };
   return table;
 }

@@ -3,6 +3,7 @@
 // stopped and whether its answer is usable.
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -37,6 +38,11 @@ struct SolveSummary {
 struct IntrinsicResult {
   IntrinsicParams params;
   SolveSummary summary;
+  /// params hold a fit, usable or not; false: the method produced none (params are the identity).
+  bool estimated = false;
+  std::string advice;                 ///< when not usable: what to do next
+  std::vector<std::size_t> rejected;  ///< samples outlier rejection left out (indices into the data)
+  double rejection_limit_nT = kNaN;   ///< their residual's distance from the median exceeded this
 };
 
 /// Stage 2 (R_array_sensor for one sensor) or stage 3 (R_ins_array) result.

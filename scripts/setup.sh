@@ -6,7 +6,7 @@ packages=(
   libeigen3-dev libceres-dev libnlopt-cxx-dev libgeographiclib-dev
   libbenchmark-dev libgtest-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev librandom123-dev libtbb-dev
-  python3 python3-matplotlib
+  python3 python3-matplotlib python3-numpy
 )
 missing=()
 for p in "${packages[@]}"; do

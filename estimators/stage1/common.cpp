@@ -111,6 +111,15 @@ bool reference_magnitudes(const IntrinsicData& data, FieldSource source, double 
 // ---------------------------------------------------------------------------------------------
 // Linear algebra
 
+NormalisedPoints::NormalisedPoints(const std::vector<Vec3>& raw_nT) {
+  const double n = static_cast<double>(raw_nT.size());
+  for (const Vec3& b : raw_nT) mean += b / n;
+  double radius2 = 0.0;
+  for (const Vec3& b : raw_nT) radius2 += (b - mean).squaredNorm() / n;
+  if (radius2 > 0.0) scale = std::sqrt(radius2);
+  for (const Vec3& b : raw_nT) points.push_back((b - mean) / scale);
+}
+
 Eigen::MatrixXd ten_term_design(const std::vector<Vec3>& points) {
   Eigen::MatrixXd M(static_cast<Eigen::Index>(points.size()), 10);
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -127,17 +136,6 @@ Mat3 quadratic_part(const Eigen::VectorXd& k) {
   return A;
 }
 
-std::string ConditioningLimits::validate() const {
-  if (!(max_condition >= 1.0)) return "max_condition must be at least 1";
-  if (!(max_error_bound > 0.0)) return "max_error_bound must be positive";
-  return {};
-}
-
-void ConditioningLimits::read(OptionReader& reader) {
-  reader.read("max_condition", &max_condition);
-  reader.read("max_error_bound", &max_error_bound);
-}
-
 double condition(const Eigen::VectorXd& singular_values, int directions) {
   if (directions > singular_values.size()) return HUGE_VAL;
   const double weakest = singular_values(directions - 1);
@@ -152,24 +150,16 @@ bool numerically_zero(const Eigen::VectorXd& s, Eigen::Index rows, int direction
 }
 }  // namespace
 
-Status verdict(const Eigen::VectorXd& singular_values, Eigen::Index rows, int directions, double rho,
-               const ConditioningLimits& limits, std::string* why) {
+Status rank_verdict(const Eigen::VectorXd& singular_values, Eigen::Index rows, int directions, double max_condition,
+                    std::string* why) {
   const double kappa = condition(singular_values, directions);
-  const double bound = kappa * std::max(rho, kEps);
-  const std::string figures = "condition number " + format(kappa) + " over " + std::to_string(directions) +
-                              " directions, noise floor " + format(rho) + ", error bound " + format(bound);
+  const std::string figures = "condition number " + format(kappa) + " over " + std::to_string(directions) + " directions";
   if (numerically_zero(singular_values, rows, directions)) {
     *why = "rank deficient (" + figures + "): the poses leave a direction of the parameters unconstrained";
     return Status::Unobservable;
   }
-  if (kappa > limits.max_condition) {
-    *why = "ill-conditioned (" + figures + " > max_condition " + format(limits.max_condition) + ")";
-    return Status::IllConditioned;
-  }
-  if (bound > limits.max_error_bound) {
-    *why = "ill-conditioned (" + figures + " > max_error_bound " + format(limits.max_error_bound) +
-           "): the data fix the weakest direction no better than the fit's residual (a large noise floor "
-           "means the model does not fit)";
+  if (kappa > max_condition) {
+    *why = "ill-conditioned (" + figures + " > max_condition " + format(max_condition) + ")";
     return Status::IllConditioned;
   }
   *why = figures;
@@ -191,20 +181,6 @@ Eigen::VectorXd scaled_singular_values(const Eigen::MatrixXd& J, int directions)
 
 double noise_floor(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT) {
   return rms(magnitude_residuals(p, raw_nT, F_nT)) / rms(F_nT);
-}
-
-Status pose_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT,
-                    const ConditioningLimits& limits, std::string* why, double* condition_number) {
-  const double F = rms(F_nT);
-  std::vector<Vec3> centred;
-  for (const Vec3& b : raw_nT) centred.push_back((b - p.h_nT) / F);
-  // Not column-scaled: in units of the field every column is of order one for readings that
-  // surround the centre, while a column that the poses leave at the noise level (the readings'
-  // offset across the plane of a single sweep, when the fit has put the centre in that plane)
-  // must stay small instead of being scaled up to look independent.
-  const Eigen::VectorXd s = leading_svd(ten_term_design(centred), 9, false).singular_values;
-  *condition_number = condition(s, 9);
-  return verdict(s, static_cast<Eigen::Index>(raw_nT.size()), 9, noise_floor(p, raw_nT, F_nT), limits, why);
 }
 
 ScaledLeastSquares::ScaledLeastSquares(const Eigen::MatrixXd& M, const Eigen::VectorXd& rhs) : rows_(M.rows()) {
@@ -323,7 +299,8 @@ double rms(const std::vector<double>& values) {
 
 IntrinsicResult finish_refinement(Eigen::VectorXd x, SolveSummary summary, double unit_nT,
                                   const Eigen::MatrixXd& jacobian, const std::vector<Vec3>& raw_nT,
-                                  const std::vector<double>& F_nT, const ConditioningLimits& limits) {
+                                  const std::vector<double>& F_nT, const ConditioningLimits& limits,
+                                  ModelOrder model) {
   IntrinsicResult result;
   canonical_signs(&x, &summary.covariance);
   result.params = to_params(x, unit_nT);
@@ -334,21 +311,22 @@ IntrinsicResult finish_refinement(Eigen::VectorXd x, SolveSummary summary, doubl
     to_nT.tail<3>().setConstant(unit_nT);
     *summary.covariance = to_nT.asDiagonal() * *summary.covariance * to_nT.asDiagonal();
   }
+  const int directions = static_cast<int>(jacobian.cols());
+  summary.condition_number = condition(scaled_singular_values(jacobian, directions), directions);
   if (summary.status != Status::Converged) {
+    // An iteration limit or a stall leaves the last iterate, which is an estimate (judged, to say
+    // what the data lack); a refused start is none.
+    const Status stopped = summary.status;
     result.summary = std::move(summary);
+    if (stopped == Status::NotConverged) {
+      const FitVerdict v = judge(result.params, raw_nT, F_nT, model, limits, &result);
+      result.summary.status = stopped;
+      if (v.status == Status::Converged) result.advice = "raise max_iterations or start from another estimator";
+    }
     return result;
   }
-  const Eigen::VectorXd s = scaled_singular_values(jacobian, kParameters);
-  const double rho = noise_floor(result.params, raw_nT, F_nT);
-  std::string poses, jacobian_why;
-  double pose_condition = 0.0;
-  const Status pose_status = pose_verdict(result.params, raw_nT, F_nT, limits, &poses, &pose_condition);
-  const Status jacobian_status = verdict(s, jacobian.rows(), kParameters, rho, limits, &jacobian_why);
-  summary.status = pose_status != Status::Converged ? pose_status : jacobian_status;
-  summary.condition_number = condition(s, kParameters);
-  summary.reason += "; poses (ten-term design about the centre): " + poses + "; Jacobian: " + jacobian_why +
-                    "; rms total-field residual " + format(rho * rms(F_nT)) + " nT";
   result.summary = std::move(summary);
+  judge(result.params, raw_nT, F_nT, model, limits, &result);
   return result;
 }
 
@@ -387,7 +365,7 @@ IntrinsicData subset(const IntrinsicData& data, const std::vector<bool>& keep) {
 
 /// Inliers of the current fit: within threshold robust deviations of the inliers' median residual.
 std::vector<bool> inliers(const std::vector<double>& residual, const std::vector<bool>& current,
-                          const std::vector<double>& F_nT, double threshold) {
+                          const std::vector<double>& F_nT, double threshold, double* limit_nT) {
   std::vector<double> kept, deviation;
   for (std::size_t i = 0; i < residual.size(); ++i)
     if (current[i]) kept.push_back(residual[i]);
@@ -395,6 +373,7 @@ std::vector<bool> inliers(const std::vector<double>& residual, const std::vector
   for (double r : kept) deviation.push_back(std::abs(r - centre));
   const double F_mean = std::accumulate(F_nT.begin(), F_nT.end(), 0.0) / static_cast<double>(F_nT.size());
   const double limit = std::max(threshold * 1.4826 * median(deviation), std::sqrt(kEps) * F_mean);
+  *limit_nT = limit;
   std::vector<bool> keep(residual.size());
   for (std::size_t i = 0; i < residual.size(); ++i) keep[i] = std::abs(residual[i] - centre) <= limit;
   return keep;
@@ -407,29 +386,37 @@ IntrinsicResult fit_rejecting_outliers(const IntrinsicData& data, const std::vec
                                        const std::function<IntrinsicResult(const IntrinsicData&)>& fit) {
   IntrinsicResult result = fit(data);
   std::vector<bool> keep(data.raw_nT.size(), true);
+  double limit_nT = kNaN;
   std::string stop;
   int refits = 0;
-  for (; refits < rejection.outlier_rounds && result.summary.usable(); ++refits) {
-    const std::vector<bool> next =
-        inliers(magnitude_residuals(result.params, data.raw_nT, F_nT), keep, F_nT, rejection.outlier_threshold);
+  for (; refits < rejection.outlier_rounds && result.estimated; ++refits) {
+    double next_limit_nT = kNaN;
+    const std::vector<bool> next = inliers(magnitude_residuals(result.params, data.raw_nT, F_nT), keep, F_nT,
+                                           rejection.outlier_threshold, &next_limit_nT);
     if (next == keep) break;
     if (static_cast<std::size_t>(std::count(next.begin(), next.end(), true)) < min_samples) {
       stop = ", stopped: a refit would have too few samples";
       break;
     }
     IntrinsicResult refit = fit(subset(data, next));
-    if (!refit.summary.usable()) {
+    if (!refit.estimated || (result.summary.usable() && !refit.summary.usable())) {
       stop = ", stopped: a refit failed (" + refit.summary.reason + ")";
       break;
     }
     result = std::move(refit);
     keep = next;
+    limit_nT = next_limit_nT;
   }
-  result.summary.iterations = 1 + refits;
-  if (rejection.outlier_rounds > 0 && result.summary.usable()) {
-    const auto rejected = std::count(keep.begin(), keep.end(), false);
-    result.summary.reason += "; outlier rejection left out " + std::to_string(rejected) + " of " +
-                             std::to_string(keep.size()) + " samples" + stop;
+  result.summary.iterations += refits;
+  if (!result.summary.usable() && result.advice.empty()) result.advice = advice_without_fit(data.raw_nT);
+  if (rejection.outlier_rounds > 0) {
+    for (std::size_t i = 0; i < keep.size(); ++i)
+      if (!keep[i]) result.rejected.push_back(i);
+    result.rejection_limit_nT = limit_nT;
+    result.summary.reason += "; outlier rejection left out " + std::to_string(result.rejected.size()) + " of " +
+                             std::to_string(keep.size()) + " samples" +
+                             (result.rejected.empty() ? "" : " (residual farther than " + format(limit_nT) +
+                                                                 " nT from the median)") + stop;
   }
   return result;
 }

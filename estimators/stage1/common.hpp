@@ -17,6 +17,7 @@
 #include "estimators/result.hpp"
 #include "estimators/solver/least_squares.hpp"
 #include "estimators/solver/tall_svd.hpp"
+#include "estimators/stage1/verdict.hpp"
 
 namespace mgtcal::stage1 {
 
@@ -48,34 +49,27 @@ bool reference_magnitudes(const IntrinsicData& data, FieldSource source, double 
 // ---------------------------------------------------------------------------------------------
 // Linear algebra
 
+/// Readings centred at their mean and scaled to unit rms radius, where the algebraic fits'
+/// matrices are well scaled (those fits are invariant to this similarity): raw = scale * point + mean.
+struct NormalisedPoints {
+  std::vector<Vec3> points;
+  Vec3 mean = Vec3::Zero();
+  double scale = 1.0;
+  explicit NormalisedPoints(const std::vector<Vec3>& raw_nT);
+};
+
 /// Row of eq. (12): [Bx^2, By^2, Bz^2, Bx By, Bx Bz, By Bz, Bx, By, Bz, 1].
 Eigen::MatrixXd ten_term_design(const std::vector<Vec3>& points);
 /// The symmetric A of the quadratic form x^T A x whose ten-term coefficients (eq. 12 order) are k(0..5).
 Mat3 quadratic_part(const Eigen::VectorXd& k);
 
-/// Thresholds of the conditioning verdict, shared by every stage-1 estimator.
-struct ConditioningLimits {
-  /// Largest condition number kappa accepted. kappa * eps bounds the relative error that
-  /// rounding alone can put into the solution; at 1e12 that is 2e-4, fewer than four digits.
-  double max_condition = 1e12;
-  /// Largest first-order error bound kappa * max(rho, eps) accepted, rho the noise floor (the
-  /// fitted calibration's rms total-field residual over the rms field). A direction that the data
-  /// leave undetermined has a singular value at the noise floor itself (kappa ~ F / noise,
-  /// rho ~ noise / F), so its bound does not fall with the noise: measured 0.57 to 130 for one-
-  /// and two-axis plans at 0.1 to 10 nT. A determined direction gives about kappa * noise / F:
-  /// 8e-5 per nT of noise for the paper's 36-pose plan. 0.1 sits between the two; a large noise
-  /// floor (a model that does not fit) also exceeds it.
-  double max_error_bound = 0.1;
-  std::string validate() const;
-  void read(OptionReader& reader);  ///< keys "max_condition", "max_error_bound"
-};
-
-/// Verdict on a least-squares problem from the singular values (descending) of its column-
-/// equilibrated design or Jacobian with `rows` rows, over its d strongest directions:
-/// Unobservable if sigma_d <= max(rows, columns) * eps * sigma_1 (numerically rank deficient),
-/// IllConditioned if a limit is exceeded, else Converged. Explains in *why.
-Status verdict(const Eigen::VectorXd& singular_values, Eigen::Index rows, int directions, double rho,
-               const ConditioningLimits& limits, std::string* why);
+/// Rank and rounding verdict on a least-squares problem from the singular values (descending)
+/// of its design or Jacobian with `rows` rows, over its d strongest directions: Unobservable if
+/// sigma_d <= max(rows, columns) * eps * sigma_1 (numerically rank deficient), IllConditioned if
+/// sigma_1 / sigma_d > max_condition, else Converged. Explains in *why. Whether the data determine
+/// a fitted calibration well enough is stage1::fit_verdict's (verdict.hpp).
+Status rank_verdict(const Eigen::VectorXd& singular_values, Eigen::Index rows, int directions, double max_condition,
+                    std::string* why);
 /// sigma_1 / sigma_d.
 double condition(const Eigen::VectorXd& singular_values, int directions);
 /// Singular values of J with its columns scaled to unit norm, accurate over its d strongest
@@ -84,16 +78,6 @@ Eigen::VectorXd scaled_singular_values(const Eigen::MatrixXd& J, int directions)
 
 /// The noise floor rho of a fitted calibration: rms(|Q (Bm - h)| - F) / rms(F).
 double noise_floor(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT);
-
-/// How well the poses determine the calibration p, whatever the estimator: the verdict on the
-/// nine strongest directions of the (unscaled) ten-term design of (Bm - h) / rms(F), the
-/// readings about the fitted centre in units of the field (the tenth direction is the quadric
-/// itself in a uniform field), with the fit's noise floor rho. An iterative solve can run off
-/// along an undetermined direction to where its own Jacobian looks well conditioned, and the
-/// normalised readings of an algebraic fit hide how badly a small cap of the sphere fixes the
-/// centre, so this check uses neither. Sets *condition to sigma_1 / sigma_9.
-Status pose_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT,
-                    const ConditioningLimits& limits, std::string* why, double* condition);
 
 /// Linear least squares min |M x - rhs| after scaling each column of M to unit norm (van der
 /// Sluis: within sqrt(n) of the best diagonal scaling), solved by SVD. Condition numbers are of
@@ -202,13 +186,15 @@ std::vector<double> magnitude_residuals(const IntrinsicParams& p, const std::vec
 double rms(const std::vector<double>& values);
 
 /// The answer of an iterative solve of a stage-1 model from x (in units of unit_nT), converted to
-/// nT (parameters, costs, covariance): signs made canonical, the status
-/// of the back-end unless it converged, then pose_verdict and the conditioning verdict on the
-/// column-scaled Jacobian at the answer (whose condition number replaces the back-end's
-/// unscaled one in summary.condition_number).
+/// nT (parameters, costs, covariance): signs made canonical, the status of the back-end unless it
+/// converged (the last iterate is still stored as the estimate), then stage1::judge on the full
+/// `model` (x, covariance: the nine parameters, those the model fixes included).
+/// summary.condition_number: that of the column-scaled Jacobian at the answer (its columns are
+/// the model's own parameters).
 IntrinsicResult finish_refinement(Eigen::VectorXd x, SolveSummary summary, double unit_nT,
                                   const Eigen::MatrixXd& jacobian, const std::vector<Vec3>& raw_nT,
-                                  const std::vector<double>& F_nT, const ConditioningLimits& limits);
+                                  const std::vector<double>& F_nT, const ConditioningLimits& limits,
+                                  ModelOrder model);
 
 /// Minimises a nine-parameter stage-1 model (offsets and residuals in model.unit_nT) from start
 /// through the shared back-end.
@@ -219,18 +205,19 @@ IntrinsicResult refine(const Model& model, const IntrinsicParams& start, const S
   Eigen::VectorXd x = to_vector(start, model.unit_nT);
   SolveSummary summary = minimize(model, solver, &x);
   return finish_refinement(x, std::move(summary), model.unit_nT, linearize(model, x, solver).jacobian, raw_nT, F_nT,
-                           limits);
+                           limits, ModelOrder::Full);
 }
 
 // ---------------------------------------------------------------------------------------------
 // Robust fitting
 
-/// Iterative outlier rejection for the linear fits: after each fit, a sample whose total-field
+/// Iterative outlier rejection for every stage-1 estimator: after each fit, a sample whose total-field
 /// residual |Q (Bm - h)| - F lies farther than `outlier_threshold` robust standard deviations
 /// (1.4826 * median absolute deviation) from the median is left out of the next fit; every
 /// sample is re-tested each round, so one wrongly rejected can return. It stops after
 /// `outlier_rounds` refits, when the set stops changing, or when a refit would have too few
-/// samples. Residuals below sqrt(eps) * F are treated as rounding, never as outliers.
+/// samples. Residuals below sqrt(eps) * F are treated as rounding, never as outliers. A refit
+/// replaces the fit when it is usable or the fit was not (spikes can make the first fit fail).
 struct OutlierRejection {
   int outlier_rounds = 0;          ///< refits; 0 (default) turns rejection off
   /// In robust standard deviations. 3.5: a Gaussian sample exceeds it with probability 4.7e-4,
@@ -242,7 +229,9 @@ struct OutlierRejection {
 
 /// Runs fit on all samples, then refits without the outliers as configured. F_nT: the field
 /// magnitude of every sample of data. min_samples: fewest samples fit accepts. The result's
-/// iterations is the number of fits kept (1 + accepted refits).
+/// iterations is the number of fits kept (1 + accepted refits); its `rejected` lists the samples
+/// the kept fit left out and `rejection_limit_nT` the residual distance from the median beyond
+/// which they were.
 IntrinsicResult fit_rejecting_outliers(const IntrinsicData& data, const std::vector<double>& F_nT,
                                        const OutlierRejection& rejection, std::size_t min_samples,
                                        const std::function<IntrinsicResult(const IntrinsicData&)>& fit);

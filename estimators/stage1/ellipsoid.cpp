@@ -16,23 +16,6 @@ using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Vec10 = Eigen::Matrix<double, 10, 1>;
 using stage1::format;
 
-/// The readings centred at their mean and scaled to unit rms radius, where the fit's matrices
-/// are well scaled (the fit is invariant to this similarity).
-struct NormalisedPoints {
-  std::vector<Vec3> points;
-  Vec3 mean = Vec3::Zero();
-  double scale = 1.0;  ///< raw = scale * point + mean
-
-  explicit NormalisedPoints(const std::vector<Vec3>& raw_nT) {
-    const double n = static_cast<double>(raw_nT.size());
-    for (const Vec3& b : raw_nT) mean += b / n;
-    double radius2 = 0.0;
-    for (const Vec3& b : raw_nT) radius2 += (b - mean).squaredNorm() / n;
-    if (radius2 > 0.0) scale = std::sqrt(radius2);
-    for (const Vec3& b : raw_nT) points.push_back((b - mean) / scale);
-  }
-};
-
 /// v1^T C1 v1 = 4 J - I^2 for v1 = (A11, A22, A33, 2 A12, 2 A13, 2 A23) in the order of eq. (12).
 Mat6 constraint_matrix() {
   Mat6 C = Mat6::Zero();
@@ -83,7 +66,7 @@ IntrinsicResult fit(const IntrinsicData& data, double F, const Options& options)
   IntrinsicResult result;
   SolveSummary& summary = result.summary;
   const Eigen::Index n = static_cast<Eigen::Index>(data.raw_nT.size());
-  const NormalisedPoints normalised(data.raw_nT);
+  const stage1::NormalisedPoints normalised(data.raw_nT);
   const Vec3& mean = normalised.mean;
   const double scale = normalised.scale;
   const Eigen::MatrixXd D = stage1::ten_term_design(normalised.points);
@@ -92,7 +75,7 @@ IntrinsicResult fit(const IntrinsicData& data, double F, const Options& options)
   const Eigen::VectorXd s = stage1::scaled_singular_values(D, 9);
   summary.condition_number = stage1::condition(s, 9);
   std::string why;
-  if (stage1::verdict(s, n, 9, 0.0, options.conditioning, &why) == Status::Unobservable) {
+  if (stage1::rank_verdict(s, n, 9, options.conditioning.max_condition, &why) == Status::Unobservable) {
     summary.status = Status::Unobservable;
     summary.reason = "ellipsoid: ten-term design of the normalised readings " + why;
     return result;
@@ -108,18 +91,18 @@ IntrinsicResult fit(const IntrinsicData& data, double F, const Options& options)
   const Vec3 c = -0.5 * A_y.fullPivLu().solve(Vec3(v.segment<3>(6)));
   const double rho_y = c.dot(A_y * c) - v(9);
   const Mat3 A = A_y * (F * F / (rho_y * scale * scale));
-  if (!stage1::params_from_quadric(A, scale * c + mean, &result.params, &summary)) {
+  IntrinsicParams params;
+  if (!stage1::params_from_quadric(A, scale * c + mean, &params, &summary)) {
     summary.reason = "ellipsoid: " + summary.reason;
     return result;
   }
-  const std::vector<double> F_all(data.raw_nT.size(), F);
-  const double rho = stage1::noise_floor(result.params, data.raw_nT, F_all);
-  summary.status =
-      stage1::pose_verdict(result.params, data.raw_nT, F_all, options.conditioning, &why, &summary.condition_number);
+  summary.iterations = 1;
   summary.initial_cost = cost(D, sphere(mean, scale, F));
   summary.final_cost = cost(D, v);
-  summary.reason = "ellipsoid: ten-term design about the centre, " + why + "; field magnitude " + format(F) +
-                   " nT (" + to_string(options.field_source) + "); rms total-field residual " + format(rho * F) + " nT";
+  summary.reason = "ellipsoid: field magnitude " + format(F) + " nT (" + to_string(options.field_source) + ")";
+  const std::vector<double> F_all(data.raw_nT.size(), F);
+  summary.condition_number =
+      stage1::judge(params, data.raw_nT, F_all, stage1::ModelOrder::Full, options.conditioning, &result).condition;
   return result;
 }
 

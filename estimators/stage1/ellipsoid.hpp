@@ -19,12 +19,12 @@
 //
 // Status: Unobservable if the ten-term design of the normalised readings is rank deficient over
 // its nine strongest directions (the tenth is the fitted quadric); NotPositiveDefinite if no
-// eigenvector meets the constraint or the quadric is not a real ellipsoid; IllConditioned per
-// stage1::pose_verdict (summary.condition_number: sigma_1 / sigma_9 of the ten-term design of
-// the readings about the fitted centre, in units of F).
+// eigenvector meets the constraint or the quadric is not a real ellipsoid; otherwise
+// stage1::judge's verdict (verdict.hpp; summary.condition_number: sigma_1 / sigma_9 of the
+// ten-term design of the readings about the fitted centre, in units of F).
 // Costs: 1/2 |D v|^2 / (4 J - I^2), scale-free, in the normalised coordinates, initial at the
 // sphere of radius F about the origin, final at the fit. Iterations: fits kept (outlier
-// rejection). No covariance.
+// rejection). Covariance: the verdict's (first order, magnitude model).
 #include <string>
 
 #include "estimators/inputs.hpp"
@@ -38,7 +38,7 @@ struct Options {
   /// ScalarMean (default) or Option; Scalar is invalid, the fit has one scale.
   stage1::FieldSource field_source = stage1::FieldSource::ScalarMean;
   double field_magnitude_nT = 0.0;          ///< F when field_source is Option (then required, > 0)
-  stage1::ConditioningLimits conditioning;  ///< max_condition, max_error_bound
+  stage1::ConditioningLimits conditioning;  ///< max_condition, max_parameter_sd, max_misfit
   stage1::OutlierRejection outliers;        ///< outlier_rounds (default 0: off), outlier_threshold
   std::string validate() const;
   void read(OptionReader& reader);          ///< keys: field_source, field_magnitude_nT and the members'

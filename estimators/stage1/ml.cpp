@@ -35,7 +35,8 @@ std::string Options::validate() const {
   if (start == Start::PaperLs && field_source == stage1::FieldSource::Option)
     return "start paper_ls needs the scalar readings, field_source option says there are none";
   if (std::string problem = solver.validate(); !problem.empty()) return problem;
-  return conditioning.validate();
+  if (std::string problem = conditioning.validate(); !problem.empty()) return problem;
+  return outliers.validate();
 }
 
 void Options::read(OptionReader& reader) {
@@ -50,6 +51,7 @@ void Options::read(OptionReader& reader) {
   }
   reader.read(&solver);
   conditioning.read(reader);
+  outliers.read(reader);
 }
 
 namespace {
@@ -74,6 +76,22 @@ bool has_start(const IntrinsicResult& start) {
   return start.summary.status == Status::Converged || start.summary.status == Status::IllConditioned;
 }
 
+/// The start, then the refinement, on data whose field magnitudes are F_nT.
+IntrinsicResult fit(const IntrinsicData& data, const std::vector<double>& F_nT, const Options& options) {
+  const IntrinsicResult start = start_point(data, options);
+  if (!has_start(start)) {
+    IntrinsicResult failed = stage1::failure(start.summary.status, "ml: the start failed: " + start.summary.reason);
+    failed.summary.condition_number = start.summary.condition_number;
+    failed.advice = start.advice;
+    return failed;
+  }
+  const MagnitudeModel model{&data.raw_nT, &F_nT, stage1::rms(F_nT)};
+  IntrinsicResult result = stage1::refine(model, start.params, options.solver, options.conditioning, data.raw_nT, F_nT);
+  result.summary.reason = "ml from " + to_string(options.start) + " (" + to_string(start.summary.status) +
+                          "): " + result.summary.reason;
+  return result;
+}
+
 }  // namespace
 
 IntrinsicResult estimate(const IntrinsicData& data, const Options& options) {
@@ -86,14 +104,13 @@ IntrinsicResult estimate(const IntrinsicData& data, const Options& options) {
              !stage1::reference_magnitudes(data, options.field_source, options.field_magnitude_nT, &F,
                                            &result.summary)) {
     result.summary.reason = "ml: " + result.summary.reason;
-  } else if (const IntrinsicResult start = start_point(data, options); !has_start(start)) {
-    result = stage1::failure(start.summary.status, "ml: the start failed: " + start.summary.reason);
-    result.summary.condition_number = start.summary.condition_number;
   } else {
-    const MagnitudeModel model{&data.raw_nT, &F, stage1::rms(F)};
-    result = stage1::refine(model, start.params, options.solver, options.conditioning, data.raw_nT, F);
-    result.summary.reason = "ml from " + to_string(options.start) + " (" + to_string(start.summary.status) +
-                            "): " + result.summary.reason;
+    result = stage1::fit_rejecting_outliers(data, F, options.outliers, stage1::kParameters, [&](const IntrinsicData& d) {
+      std::vector<double> F_d;
+      SolveSummary unused;
+      stage1::reference_magnitudes(d, options.field_source, options.field_magnitude_nT, &F_d, &unused);
+      return fit(d, F_d, options);
+    });
   }
   result.summary.wall_time_s = clock.seconds();
   return result;

@@ -15,10 +15,11 @@
 // Result: Q with positive diagonal (rows of Q are negated where needed: |Q u| does not see their
 // sign). summary.covariance = sigma^2 (J^T J)^-1, sigma^2 = RSS / (N - 9), in the order of x
 // above (Q dimensionless, h in nT), for the Gaussian model (with a Huber loss it ignores the
-// loss). Status: the back-end's, then stage1::pose_verdict (how well the poses fix the quadric,
-// independent of where the solver went) and the verdict on the column-scaled Jacobian at the
-// answer, whose condition number is summary.condition_number. Costs (nT^2), iterations: the
-// back-end's (NLopt counts cost evaluations).
+// loss). Status: the back-end's, then stage1::judge (verdict.hpp: do the data determine the
+// answer), the verdict every stage-1 estimator shares; summary.condition_number is that of the
+// column-scaled Jacobian at the answer. Costs (nT^2), iterations: the back-end's (NLopt counts
+// cost evaluations) plus one per accepted outlier-rejection refit (start and refinement rerun
+// without the outliers).
 #include <string>
 #include <vector>
 
@@ -62,7 +63,8 @@ struct Options {
   /// limits; an IllConditioned start is still used (ml's own verdicts judge the answer).
   Start start = Start::Ellipsoid;
   SolverOptions solver;                     ///< backend (key "solver"), huber_scale (nT) and friends
-  stage1::ConditioningLimits conditioning;  ///< max_condition, max_error_bound
+  stage1::ConditioningLimits conditioning;  ///< max_condition, max_parameter_sd, max_misfit
+  stage1::OutlierRejection outliers;        ///< outlier_rounds (default 0: off), outlier_threshold
   std::string validate() const;
   void read(OptionReader& reader);          ///< keys: field_source, field_magnitude_nT, start, the members'
 };

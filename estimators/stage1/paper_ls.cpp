@@ -1,6 +1,8 @@
 #include "estimators/stage1/paper_ls.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
+#include <limits>
 
 namespace mgtcal::paper_ls {
 
@@ -34,32 +36,46 @@ struct Design {
       : M(stage1::ten_term_design(data.raw_nT)), H(squared_scalars(data)), ls(M, H) {}
 };
 
-/// The calibration for the ten-term solution k over the design's d strongest directions.
+/// The calibration for the ten-term solution k over the design's d strongest directions, judged
+/// by stage1::judge unless the design is rank deficient or A is not positive definite.
 IntrinsicResult evaluate(const Design& design, int directions, const Eigen::VectorXd& k, const IntrinsicData& data,
                          const Options& options) {
   const stage1::ScaledLeastSquares& ls = design.ls;
   IntrinsicResult result;
   SolveSummary& summary = result.summary;
   summary.condition_number = ls.condition(directions);
-  if (ls.rank_deficient(directions)) {
-    summary.status = stage1::verdict(ls.singular_values(), ls.rows(), directions, 0.0, options.conditioning,
-                                     &summary.reason);
-    return result;
-  }
-  const Mat3 A = stage1::quadratic_part(k);
-  if (!stage1::params_from_quadric(A, centre(A, k), &result.params, &summary)) return result;
-  const double rho = stage1::noise_floor(result.params, data.raw_nT, data.scalar_nT);
+  std::string why;
   summary.status =
-      stage1::verdict(ls.singular_values(), ls.rows(), directions, rho, options.conditioning, &summary.reason);
+      stage1::rank_verdict(ls.singular_values(), ls.rows(), directions, options.conditioning.max_condition, &why);
+  summary.reason = "design " + why;
+  if (summary.status != Status::Converged) return result;
+  const Mat3 A = stage1::quadratic_part(k);
+  IntrinsicParams params;
+  if (!stage1::params_from_quadric(A, centre(A, k), &params, &summary)) return result;
   const Eigen::MatrixXd& M = design.M;
   const Eigen::VectorXd& H = design.H;
   Eigen::VectorXd k_identity = Eigen::VectorXd::Zero(10);
   k_identity.head<3>().setOnes();
+  summary.iterations = 1;
   summary.initial_cost = 0.5 * (M * k_identity - H).squaredNorm();
   summary.final_cost = 0.5 * (M * k - H).squaredNorm();
-  summary.reason += "; k10 - h^T A h = " + format(k10_inconsistency(k) / H.mean()) + " of mean H; rms total-field residual " +
-                    format(rho * stage1::rms(data.scalar_nT)) + " nT";
+  summary.reason += "; k10 - h^T A h = " + format(k10_inconsistency(k) / H.mean()) + " of mean H";
+  stage1::judge(params, data.raw_nT, data.scalar_nT, stage1::ModelOrder::Full, options.conditioning, &result);
   return result;
+}
+
+/// Eq. (14) over all ten directions holds only where the data fix the tenth: its first-order
+/// error bound kappa_10 * max(rho, eps) (rho the fit's noise floor) must stay within
+/// max_error_bound, which a uniform field, whose tenth direction is the quadric itself, exceeds.
+bool ten_directions_hold(const IntrinsicResult& plain, const stage1::ScaledLeastSquares& ls, const IntrinsicData& data,
+                         const Options& options, std::string* why) {
+  if (!plain.summary.usable()) return false;
+  const double rho = stage1::noise_floor(plain.params, data.raw_nT, data.scalar_nT);
+  const double bound = ls.condition(10) * std::max(rho, std::numeric_limits<double>::epsilon());
+  *why = "error bound of the tenth direction " + format(bound);
+  if (bound <= options.max_error_bound) return true;
+  *why += " > max_error_bound " + format(options.max_error_bound) + " (a uniform field leaves it to k10 = h^T A h)";
+  return false;
 }
 
 IntrinsicResult fit(const IntrinsicData& data, const Options& options) {
@@ -69,8 +85,17 @@ IntrinsicResult fit(const IntrinsicData& data, const Options& options) {
                               ", scaled " + format(ls.condition(10)) + "; ";
   IntrinsicResult plain =
       evaluate(design, 10, ls.rank_deficient(10) ? Eigen::VectorXd() : ls.solve(10), data, options);
-  plain.summary.reason = figures + "eq. (14): " + plain.summary.reason;
-  if (plain.summary.usable() || !options.impose_k10) return plain;
+  std::string bound;
+  const bool holds = ten_directions_hold(plain, ls, data, options, &bound);
+  plain.summary.reason = figures + "eq. (14): " + plain.summary.reason + (bound.empty() ? "" : "; " + bound);
+  if (holds) return plain;
+  if (!options.impose_k10) {
+    if (plain.summary.usable()) {
+      plain.summary.status = Status::IllConditioned;
+      plain.advice = "set impose_k10 (the default) to fix the tenth direction from k10 = h^T A h";
+    }
+    return plain;
+  }
   Eigen::VectorXd k;
   IntrinsicResult imposed = ls.rank_deficient(9) || stage1::constrained_solution(ls, k10_inconsistency, &k)
                                 ? evaluate(design, 9, k, data, options)
@@ -83,12 +108,14 @@ IntrinsicResult fit(const IntrinsicData& data, const Options& options) {
 }  // namespace
 
 std::string Options::validate() const {
+  if (!(max_error_bound > 0.0)) return "max_error_bound must be positive";
   if (std::string problem = conditioning.validate(); !problem.empty()) return problem;
   return outliers.validate();
 }
 
 void Options::read(OptionReader& reader) {
   reader.read("impose_k10", &impose_k10);
+  reader.read("max_error_bound", &max_error_bound);
   conditioning.read(reader);
   outliers.read(reader);
 }

@@ -20,11 +20,13 @@
 // from k10 = h^T A h. The reason always states how far the answer is from k10 = h^T A h.
 //
 // Conditioning: summary.condition_number is sigma_1 / sigma_d of the column-equilibrated m_c over
-// the d directions the solve used (10, or 9 when k10 fixed the weakest); the verdict of
-// stage1::ConditioningLimits uses it with the noise floor of the fitted calibration. The raw
-// design's condition number (about 1e25: columns of nT^2 next to a column of ones) is only
-// reported in the reason. Iterations: fits kept (1 + accepted outlier-rejection refits). Costs:
-// 1/2 |m_c k - H|^2 in nT^4, initial at Q = I, h = 0. No covariance.
+// the d directions the solve used (10, or 9 when k10 fixed the weakest). Eq. (14) over ten
+// directions is kept only while its first-order error bound kappa_10 * rho (rho the fit's rms
+// total-field residual over the field) is within max_error_bound; the status of the answer is
+// stage1::judge's (verdict.hpp), the same verdict as every stage-1 estimator's. The raw design's
+// condition number (about 1e25: columns of nT^2 next to a column of ones) is only reported in the
+// reason. Iterations: fits kept (1 + accepted outlier-rejection refits). Costs: 1/2 |m_c k - H|^2
+// in nT^4, initial at Q = I, h = 0. Covariance: the verdict's (first order, magnitude model).
 #include <string>
 
 #include "estimators/inputs.hpp"
@@ -38,10 +40,15 @@ struct Options {
   /// Take an undetermined weakest direction of the design from k10 = h^T A h (true, default);
   /// false is eq. (14) alone, which then fails (Unobservable or IllConditioned) in a uniform field.
   bool impose_k10 = true;
-  stage1::ConditioningLimits conditioning;  ///< max_condition, max_error_bound
+  /// Largest error bound kappa_10 * rho for which eq. (14)'s tenth direction is taken from the
+  /// data. Undetermined, it has a singular value at the noise floor (kappa_10 ~ 1 / rho), so the
+  /// bound stays near one whatever the noise; determined (a field of varying magnitude), it is
+  /// about kappa_10 * noise / F. 0.1 sits between the two.
+  double max_error_bound = 0.1;
+  stage1::ConditioningLimits conditioning;  ///< max_condition, max_parameter_sd, max_misfit
   stage1::OutlierRejection outliers;        ///< outlier_rounds (default 0: off), outlier_threshold
   std::string validate() const;
-  void read(OptionReader& reader);          ///< keys: impose_k10 and those of the members
+  void read(OptionReader& reader);          ///< keys: impose_k10, max_error_bound and the members'
 };
 
 IntrinsicResult estimate(const IntrinsicData& data, const Options& options = {});

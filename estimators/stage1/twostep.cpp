@@ -19,12 +19,14 @@ bool SquaredMagnitudeModel::jacobian(const Point& p, int k, double* r, double* J
 
 std::string Options::validate() const {
   if (std::string problem = solver.validate(); !problem.empty()) return problem;
-  return conditioning.validate();
+  if (std::string problem = conditioning.validate(); !problem.empty()) return problem;
+  return outliers.validate();
 }
 
 void Options::read(OptionReader& reader) {
   reader.read(&solver);
   conditioning.read(reader);
+  outliers.read(reader);
 }
 
 namespace {
@@ -99,7 +101,7 @@ StepOne step_one(const IntrinsicData& data, const stage1::ConditioningLimits& li
                               " (" + format(ls.condition(8)) + " over 8 directions)";
   if (ls.rank_deficient(8)) {
     std::string why;
-    best.status = stage1::verdict(ls.singular_values(), ls.rows(), 8, 0.0, limits, &why);
+    best.status = stage1::rank_verdict(ls.singular_values(), ls.rows(), 8, limits.max_condition, &why);
     best.reason = "step 1: centred design " + why;
     return best;
   }
@@ -123,6 +125,17 @@ StepOne step_one(const IntrinsicData& data, const stage1::ConditioningLimits& li
   return best;
 }
 
+/// Steps 1 and 2 on data with scalar readings.
+IntrinsicResult fit(const IntrinsicData& data, const Options& options) {
+  const StepOne start = step_one(data, options.conditioning);
+  if (start.status != Status::Converged) return stage1::failure(start.status, "twostep: " + start.reason);
+  const SquaredMagnitudeModel model{&data.raw_nT, &data.scalar_nT, stage1::rms(data.scalar_nT)};
+  IntrinsicResult result =
+      stage1::refine(model, start.params, options.solver, options.conditioning, data.raw_nT, data.scalar_nT);
+  result.summary.reason = "twostep: " + start.reason + "; step 2: " + result.summary.reason;
+  return result;
+}
+
 }  // namespace
 
 IntrinsicResult estimate(const IntrinsicData& data, const Options& options) {
@@ -133,12 +146,9 @@ IntrinsicResult estimate(const IntrinsicData& data, const Options& options) {
   } else if (!stage1::check_raw(data, kMinSamples, &result.summary) ||
              !stage1::check_scalars(data, &result.summary)) {
     result.summary.reason = "twostep: " + result.summary.reason;
-  } else if (const StepOne start = step_one(data, options.conditioning); start.status != Status::Converged) {
-    result = stage1::failure(start.status, "twostep: " + start.reason);
   } else {
-    const SquaredMagnitudeModel model{&data.raw_nT, &data.scalar_nT, stage1::rms(data.scalar_nT)};
-    result = stage1::refine(model, start.params, options.solver, options.conditioning, data.raw_nT, data.scalar_nT);
-    result.summary.reason = "twostep: " + start.reason + "; step 2: " + result.summary.reason;
+    result = stage1::fit_rejecting_outliers(data, data.scalar_nT, options.outliers, kMinSamples,
+                                            [&](const IntrinsicData& d) { return fit(d, options); });
   }
   result.summary.wall_time_s = clock.seconds();
   return result;

@@ -32,11 +32,12 @@
 //   fluxgate) is neglected: sigma is not known, and the back-end estimates it from the residuals.
 //
 // Result: as ml (step 2 in units of the field; covariance sigma^2 (J^T J)^-1 of step 2 in the
-// order (q11, q13, q21, q22, q23, q33, hx, hy, hz); status from the back-end, stage1::pose_verdict
-// and the column-scaled step-2 Jacobian, whose condition number is summary.condition_number); the
+// order (q11, q13, q21, q22, q23, q33, hx, hy, hz); status from the back-end and stage1::judge,
+// the column-scaled step-2 Jacobian's condition number in summary.condition_number); the
 // reason also gives step 1's centred-design figures. Step 1 fails with Unobservable when the
 // centred design is rank deficient over 8 directions, NotPositiveDefinite when neither candidate
-// gives a positive definite I + E. Iterations and costs (nT^2): step 2's, from the back-end.
+// gives a positive definite I + E. Iterations and costs (nT^2): step 2's, from the back-end, plus
+// one iteration per accepted outlier-rejection refit (both steps rerun without the outliers).
 #include <string>
 #include <vector>
 
@@ -66,7 +67,8 @@ struct SquaredMagnitudeModel : stage1::ReadingsModel {
 
 struct Options {
   SolverOptions solver;                     ///< step 2's back-end (key "solver") and settings
-  stage1::ConditioningLimits conditioning;  ///< max_condition, max_error_bound (step 2's Jacobian)
+  stage1::ConditioningLimits conditioning;  ///< max_condition, max_parameter_sd, max_misfit
+  stage1::OutlierRejection outliers;        ///< outlier_rounds (default 0: off), outlier_threshold
   std::string validate() const;
   void read(OptionReader& reader);          ///< keys: the members'
 };

@@ -143,6 +143,48 @@ TEST(Cli, CalibrateExitsWithOneWhenAStageFailsAndStillWritesTheJson) {
   EXPECT_NE(calibration.dump().find("Unobservable"), std::string::npos) << calibration.dump().substr(0, 600);
 }
 
+const std::string kPublicRecording = std::string(MGTCAL_TEST_DATA_DIR) + "/../estimators/real/bazhin_mag_out.txt";
+
+// The public recording of raw counts (space separated, no header) with the field in counts: every
+// full-model method accepts it by default and prints what a person checks.
+TEST(Cli, CalibrateAcceptsThePublicRecordingOfCounts) {
+  const fs::path dir = fresh_dir("public");
+  for (const char* method : {"paper_ls", "ellipsoid", "ml", "twostep"}) {
+    const fs::path out = dir / (std::string(method) + ".json");
+    const Outcome outcome = run_mgtcal("calibrate " + kPublicRecording + " --intrinsic " + method +
+                                       " --field-magnitude 170 --out " + out.string());
+    EXPECT_EQ(outcome.exit_code, 0) << method << ": " << outcome.output;
+    EXPECT_NE(outcome.output.find("directions covered"), std::string::npos) << outcome.output;
+    EXPECT_EQ(outcome.output.find("warning"), std::string::npos) << outcome.output;
+    std::ifstream json_file(out);
+    const nlohmann::json calibration = nlohmann::json::parse(json_file);
+    EXPECT_EQ(calibration["stages"]["intrinsic"]["sensors"][0]["status"], "Converged");
+  }
+  // The field in nT next to readings in counts: calibrated all the same, with a warning.
+  const Outcome mixed = run_mgtcal("calibrate " + kPublicRecording + " --intrinsic ml --field-magnitude 50000 --out " +
+                                   (dir / "mixed.json").string());
+  EXPECT_EQ(mixed.exit_code, 0) << mixed.output;
+  EXPECT_NE(mixed.output.find("warning: the field magnitude 50000 differs"), std::string::npos) << mixed.output;
+}
+
+TEST(Cli, CalibratePicksColumnsAndRefusesATimeColumnWithoutThem) {
+  const fs::path dir = fresh_dir("columns");
+  std::ifstream counts(kPublicRecording);
+  std::string csv = "# t in s; x, y, z in counts\nt;x;y;z\n";
+  int k = 0;
+  for (double x, y, z; counts >> x >> y >> z; ++k) csv += std::to_string(0.1 * k) + ";" + std::to_string(x) + ";" +
+                                                        std::to_string(y) + ";+" + std::to_string(z) + "\n";
+  const fs::path input = write(dir / "txyz.csv", csv);
+  const Outcome refused = run_mgtcal("calibrate " + input.string() + " --field-magnitude 170");
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find(input.string() + ":3"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("--columns"), std::string::npos) << refused.output;
+  const Outcome by_name = run_mgtcal("calibrate " + input.string() + " --columns x,y,z --field-magnitude 170");
+  EXPECT_EQ(by_name.exit_code, 0) << by_name.output;
+  const Outcome by_position = run_mgtcal("calibrate " + input.string() + " --columns 2,3,4 --field-magnitude 170");
+  EXPECT_EQ(by_position.exit_code, 0) << by_position.output;
+}
+
 TEST(Cli, CalibrateSucceedsOnSimulatedDataWithZero) {
   const fs::path dir = fresh_dir("simulated");
   ASSERT_EQ(run_mgtcal("simulate --seed 4 --out " + (dir / "data").string()).exit_code, 0);

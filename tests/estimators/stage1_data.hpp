@@ -56,6 +56,18 @@ inline std::vector<Mat3> random_attitudes(int n, std::mt19937_64& rng) {
   return R;
 }
 
+/// Random attitudes whose field direction in the sensor frame, R^T B / |B|, lies within
+/// half_angle_rad of the sensor's z axis: a recording that covers a cap of the sphere only.
+inline std::vector<Mat3> cap_attitudes(int n, double half_angle_rad, std::mt19937_64& rng,
+                                       const Vec3& B_nav_nT = field_nT()) {
+  std::vector<Mat3> R;
+  while (static_cast<int>(R.size()) < n) {
+    const Mat3 candidate = random_attitudes(1, rng).front();
+    if ((candidate.transpose() * B_nav_nT).normalized().z() >= std::cos(half_angle_rad)) R.push_back(candidate);
+  }
+  return R;
+}
+
 struct Noise {
   double fluxgate_nT = 0.0;  ///< per axis, Gaussian
   double scalar_nT = 0.0;

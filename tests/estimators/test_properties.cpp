@@ -86,14 +86,23 @@ Mat3 sensor_to_array(const InterSensorOutcome& r, const IntrinsicParams& upstrea
 
 // ---- stage 1 ----------------------------------------------------------------------------
 
+/// The simulated sensors made ones that the estimator's model describes: the lower-order models
+/// take orthogonal axes (diagonal) and one scale (sphere, here the exact one).
+sim::SimConfig described_by(sim::SimConfig c, const std::string& estimator) {
+  if (estimator == "diagonal" || estimator == "sphere") c.fluxgates.non_orthogonality_deg = sim::Spread::fixed(0.0);
+  if (estimator == "sphere") c.fluxgates.scale_error = sim::Spread::fixed(0.0);
+  return c;
+}
+
 class IntrinsicLaws : public ::testing::TestWithParam<std::string> {
  protected:
   IntrinsicEstimator estimator = make_intrinsic_estimator(GetParam());
+  Dataset trial_for(const sim::SimConfig& config, std::uint64_t k) const { return trial(described_by(config, GetParam()), k); }
 };
 
 TEST_P(IntrinsicLaws, NoiselessDataRecoversTheTruth) {
   for (std::uint64_t k = 0; k < 3; ++k) {
-    const Dataset d = trial(well_conditioned(), k);
+    const Dataset d = trial_for(well_conditioned(), k);
     const Experiment& e = experiment(d, ExperimentKind::Intrinsic);
     for (std::size_t v = 0; v < d.geometry.sensor_count(); ++v) {
       const IntrinsicResult r = estimator.estimate(intrinsic_data(e, v));
@@ -106,7 +115,7 @@ TEST_P(IntrinsicLaws, NoiselessDataRecoversTheTruth) {
 }
 
 TEST_P(IntrinsicLaws, ShuffledSamplesGiveTheSameAnswer) {
-  const Dataset d = trial(well_conditioned(), 4);
+  const Dataset d = trial_for(well_conditioned(), 4);
   const Experiment& e = experiment(d, ExperimentKind::Intrinsic);
   const IntrinsicResult a = estimator.estimate(intrinsic_data(e, 2));
   const IntrinsicResult b = estimator.estimate(intrinsic_data(shuffled(e), 2));
@@ -116,7 +125,7 @@ TEST_P(IntrinsicLaws, ShuffledSamplesGiveTheSameAnswer) {
 }
 
 TEST_P(IntrinsicLaws, CalibratedDataCalibratesToIdentity) {
-  Dataset d = trial(well_conditioned(), 5);
+  Dataset d = trial_for(well_conditioned(), 5);
   Experiment e = experiment(d, ExperimentKind::Intrinsic);
   for (Sample& s : e.samples) s.raw_nT[1] = d.truth->calibration.intrinsic[1].apply(s.raw_nT[1]);
   const IntrinsicResult r = estimator.estimate(intrinsic_data(e, 1));
@@ -126,7 +135,7 @@ TEST_P(IntrinsicLaws, CalibratedDataCalibratesToIdentity) {
 }
 
 TEST_P(IntrinsicLaws, OnThePaperPlanRecoversOrSaysWhyNot) {
-  const Dataset d = trial(paper_plans(), 6);
+  const Dataset d = trial_for(paper_plans(), 6);
   const Experiment& e = experiment(d, ExperimentKind::Intrinsic);
   for (std::size_t v = 0; v < d.geometry.sensor_count(); ++v) {
     const IntrinsicResult r = estimator.estimate(intrinsic_data(e, v));

@@ -53,22 +53,6 @@ TEST(Stage1Common, ScaledLeastSquaresIsBlindToColumnUnits) {
   EXPECT_LT((ls.solve(3) - x).cwiseQuotient(x).cwiseAbs().maxCoeff(), 100 * ls.condition(3) * kEps);
 }
 
-TEST(Stage1Common, VerdictSeparatesRankConditionAndNoise) {
-  const stage1::ConditioningLimits limits;
-  std::string why;
-  const Eigen::Vector3d rank_deficient(1.0, 0.5, 1e-17);
-  EXPECT_EQ(stage1::verdict(rank_deficient, 30, 3, 0.0, limits, &why), Status::Unobservable);
-  EXPECT_NE(why.find("rank deficient"), std::string::npos);
-  const Eigen::Vector2d badly_conditioned(1.0, 1e-13);
-  EXPECT_EQ(stage1::verdict(badly_conditioned, 2, 2, 0.0, limits, &why), Status::IllConditioned);
-  EXPECT_NE(why.find("max_condition"), std::string::npos);
-  const Eigen::Vector2d weak(1.0, 1e-4);
-  EXPECT_EQ(stage1::verdict(weak, 30, 2, 1e-6, limits, &why), Status::Converged);  // bound 0.01
-  EXPECT_EQ(stage1::verdict(weak, 30, 2, 1e-4, limits, &why), Status::IllConditioned);  // bound 1
-  EXPECT_NE(why.find("max_error_bound"), std::string::npos);
-  EXPECT_EQ(stage1::verdict(weak, 30, 1, 1e-4, limits, &why), Status::Converged);  // the weak one left out
-}
-
 TEST(Stage1Common, ConstrainedSolutionFixesTheNullDirection) {
   // Columns 0 and 1 equal: the data fix x0 + x1 = 3 only; the constraint x0 - x1 = 1 fixes the rest.
   std::mt19937_64 rng(62);
@@ -102,24 +86,25 @@ TEST(Stage1Common, NoiseFloorOfAnExactCalibrationIsRounding) {
   EXPECT_GT(stage1::noise_floor(IntrinsicParams{}, data.raw_nT, data.scalar_nT), 1e-3);  // uncalibrated
 }
 
-TEST(Stage1Common, PoseVerdictSeesASingleAxis) {
+TEST(Stage1Common, FitVerdictSeesASingleAxis) {
   std::mt19937_64 rng(64);
   const IntrinsicParams p = to_params(typical_errors());
-  std::string why;
-  double condition = 0.0;
+  const auto full = stage1::ModelOrder::Full;
   const IntrinsicData one_axis = generate(typical_errors(), paper_plan(1, 36, 10.0), {}, rng);
-  EXPECT_EQ(stage1::pose_verdict(p, one_axis.raw_nT, one_axis.scalar_nT, {}, &why, &condition), Status::Unobservable);
-  const IntrinsicData three_axes = generate(typical_errors(), paper_plan(), {}, rng);
-  EXPECT_EQ(stage1::pose_verdict(p, three_axes.raw_nT, three_axes.scalar_nT, {}, &why, &condition), Status::Converged);
-  // At the paper's 0.5 nT the error bound kappa * noise / F stays two orders below the limit.
-  EXPECT_LT(condition * 0.5 / field_nT().norm(), stage1::ConditioningLimits{}.max_error_bound / 100.0) << why;
+  EXPECT_EQ(stage1::fit_verdict(p, one_axis.raw_nT, one_axis.scalar_nT, full, {}).status, Status::Unobservable);
+  const IntrinsicData three_axes = generate(typical_errors(), paper_plan(), {0.5, 0.0}, rng);
+  const stage1::FitVerdict v = stage1::fit_verdict(p, three_axes.raw_nT, three_axes.scalar_nT, full, {});
+  EXPECT_EQ(v.status, Status::Converged) << v.reason;
+  // At the paper's 0.5 nT the parameters' sd is of order noise / (F sqrt(36 / 9)) = 5e-6 times a
+  // geometry factor of a few: two orders below the limit.
+  EXPECT_LT(v.max_relative_sd, stage1::ConditioningLimits{}.max_parameter_sd / 100.0) << v.reason;
 }
 
 // With noise, one sweep's readings lie on an ellipse up to the noise. A solver can run off along
 // the free direction until its centre lies in the ellipse's plane (a 37,000 nT offset error seen
 // in the coverage sweep); about that centre the readings' offset across the plane is noise, which
 // column scaling of the design would blow up to look like a determined direction.
-TEST(Stage1Common, PoseVerdictSeesASingleAxisAboutACentreInItsPlane) {
+TEST(Stage1Common, FitVerdictSeesASingleAxisAboutACentreInItsPlane) {
   std::mt19937_64 rng(65);
   // An ideal sensor: its readings lie on a circle, and a centre at the circle's centre with a
   // uniform scale up to the field fits them to the noise (a small noise floor).
@@ -131,10 +116,9 @@ TEST(Stage1Common, PoseVerdictSeesASingleAxisAboutACentreInItsPlane) {
   for (const Vec3& b : one_axis.raw_nT) radius_nT += (b - p.h_nT).norm() / static_cast<double>(one_axis.raw_nT.size());
   p.Q = Mat3::Identity() * (field_nT().norm() / radius_nT);
   ASSERT_LT(stage1::noise_floor(p, one_axis.raw_nT, one_axis.scalar_nT), 1e-4);
-  std::string why;
-  double condition = 0.0;
-  EXPECT_NE(stage1::pose_verdict(p, one_axis.raw_nT, one_axis.scalar_nT, {}, &why, &condition), Status::Converged)
-      << why;
+  const stage1::FitVerdict v = stage1::fit_verdict(p, one_axis.raw_nT, one_axis.scalar_nT, stage1::ModelOrder::Full, {});
+  EXPECT_NE(v.status, Status::Converged) << v.reason;
+  EXPECT_GT(v.max_relative_sd, 10 * stage1::ConditioningLimits{}.max_parameter_sd) << v.reason;
 }
 
 TEST(Stage1Common, FieldSourceNames) {

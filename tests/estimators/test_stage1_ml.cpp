@@ -161,8 +161,14 @@ TEST(Ml, ValidateNamesTheField) {
   o.solver.huber_scale = -1.0;
   EXPECT_TRUE(contains(o.validate(), "huber_scale"));
   o = {};
-  o.conditioning.max_error_bound = 0.0;
-  EXPECT_TRUE(contains(o.validate(), "max_error_bound"));
+  o.conditioning.max_parameter_sd = 0.0;
+  EXPECT_TRUE(contains(o.validate(), "max_parameter_sd"));
+  o = {};
+  o.conditioning.max_misfit = kNaN;
+  EXPECT_TRUE(contains(o.validate(), "max_misfit"));
+  o = {};
+  o.outliers.outlier_threshold = 0.0;
+  EXPECT_TRUE(contains(o.validate(), "outlier_threshold"));
 }
 
 TEST(Ml, ReadsOptionsByName) {
@@ -171,7 +177,8 @@ TEST(Ml, ReadsOptionsByName) {
                                                  {"solver", "nlopt_lbfgs"},
                                                  {"huber_scale", 1.5},
                                                  {"max_iterations", 50},
-                                                 {"max_condition", 1e10}},
+                                                 {"max_condition", 1e10},
+                                                 {"outlier_rounds", 3}},
                                                 "ml");
   EXPECT_EQ(o.field_source, stage1::FieldSource::ScalarMean);
   EXPECT_EQ(o.start, ml::Start::PaperLs);
@@ -179,6 +186,8 @@ TEST(Ml, ReadsOptionsByName) {
   EXPECT_EQ(o.solver.huber_scale, 1.5);
   EXPECT_EQ(o.solver.max_iterations, 50);
   EXPECT_EQ(o.conditioning.max_condition, 1e10);
+  EXPECT_EQ(o.outliers.outlier_rounds, 3);
+  EXPECT_THROW(options_from_json<ml::Options>({{"max_error_bound", 10}}, "ml"), std::invalid_argument);
   EXPECT_THROW(options_from_json<ml::Options>({{"start", "twostep"}}, "ml"), std::invalid_argument);
   EXPECT_THROW(options_from_json<ml::Options>({{"solver", "gauss"}}, "ml"), std::invalid_argument);
 }

@@ -158,7 +158,7 @@ TEST(PaperLs, ValidateNamesTheField) {
   o.conditioning.max_condition = 0.5;
   EXPECT_TRUE(contains(o.validate(), "max_condition"));
   o = {};
-  o.conditioning.max_error_bound = kNaN;
+  o.max_error_bound = kNaN;
   EXPECT_TRUE(contains(o.validate(), "max_error_bound"));
   o = {};
   o.outliers.outlier_rounds = -1;
@@ -179,7 +179,7 @@ TEST(PaperLs, ReadsOptionsByName) {
       "paper_ls");
   EXPECT_FALSE(o.impose_k10);
   EXPECT_EQ(o.conditioning.max_condition, 1e9);
-  EXPECT_EQ(o.conditioning.max_error_bound, 0.2);
+  EXPECT_EQ(o.max_error_bound, 0.2);
   EXPECT_EQ(o.outliers.outlier_rounds, 2);
   EXPECT_EQ(o.outliers.outlier_threshold, 4.0);
   EXPECT_THROW(options_from_json<paper_ls::Options>({{"impose_k11", true}}, "paper_ls"), std::invalid_argument);

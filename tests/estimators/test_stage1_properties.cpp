@@ -1,4 +1,5 @@
-// Properties every stage-1 estimator must have, run over all four.
+// Properties every stage-1 estimator must have, run over all six: each on a sensor its model
+// describes (the lower-order models take orthogonal axes, the sphere one scale).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -6,9 +7,11 @@
 #include <ostream>
 #include <random>
 
+#include "estimators/stage1/diagonal.hpp"
 #include "estimators/stage1/ellipsoid.hpp"
 #include "estimators/stage1/ml.hpp"
 #include "estimators/stage1/paper_ls.hpp"
+#include "estimators/stage1/sphere.hpp"
 #include "estimators/stage1/twostep.hpp"
 #include "stage1_data.hpp"
 
@@ -17,17 +20,33 @@ namespace {
 
 using namespace stage1_test;
 
+IntrinsicErrors orthogonal_errors() {
+  IntrinsicErrors e = typical_errors();
+  e.alpha_rad = e.beta_rad = e.gamma_rad = 0.0;
+  return e;
+}
+
+IntrinsicErrors one_scale_errors() {
+  IntrinsicErrors e = orthogonal_errors();
+  e.scale.setConstant(e.scale.x());
+  return e;
+}
+
 struct Estimator {
   const char* name;
   std::function<IntrinsicResult(const IntrinsicData&)> estimate;
   bool iterative;  ///< stops when a step is below the back-end's parameter tolerance
+  IntrinsicErrors (*sensor)();  ///< a sensor the estimator's model describes
+  int min_samples;
 };
 
 const Estimator kEstimators[] = {
-    {"paper_ls", [](const IntrinsicData& d) { return paper_ls::estimate(d); }, false},
-    {"ellipsoid", [](const IntrinsicData& d) { return ellipsoid::estimate(d); }, false},
-    {"ml", [](const IntrinsicData& d) { return ml::estimate(d); }, true},
-    {"twostep", [](const IntrinsicData& d) { return twostep::estimate(d); }, true},
+    {"paper_ls", [](const IntrinsicData& d) { return paper_ls::estimate(d); }, false, typical_errors, 10},
+    {"ellipsoid", [](const IntrinsicData& d) { return ellipsoid::estimate(d); }, false, typical_errors, 9},
+    {"ml", [](const IntrinsicData& d) { return ml::estimate(d); }, true, typical_errors, 9},
+    {"twostep", [](const IntrinsicData& d) { return twostep::estimate(d); }, true, typical_errors, 10},
+    {"diagonal", [](const IntrinsicData& d) { return diagonal::estimate(d); }, true, orthogonal_errors, 7},
+    {"sphere", [](const IntrinsicData& d) { return sphere::estimate(d); }, true, one_scale_errors, 5},
 };
 
 void PrintTo(const Estimator& e, std::ostream* os) { *os << e.name; }
@@ -54,7 +73,7 @@ void expect_failed(const IntrinsicResult& r, Status expected) {
 
 TEST_P(Stage1Properties, RecoversTruthFromNoiseFreeData) {
   std::mt19937_64 rng(1);
-  const IntrinsicErrors truth = typical_errors();
+  const IntrinsicErrors truth = GetParam().sensor();
   for (const auto& plan : {paper_plan(), random_attitudes(40, rng)}) {
     const IntrinsicData data = generate(truth, plan, {}, rng);
     const IntrinsicResult r = GetParam().estimate(data);
@@ -80,7 +99,7 @@ TEST_P(Stage1Properties, RecoversTruthFromNoiseFreeData) {
 
 TEST_P(Stage1Properties, ShuffledSamplesGiveTheSameAnswer) {
   std::mt19937_64 rng(2);
-  const IntrinsicData data = generate(typical_errors(), random_attitudes(50, rng), {0.5, 0.2}, rng);
+  const IntrinsicData data = generate(GetParam().sensor(), random_attitudes(50, rng), {0.5, 0.2}, rng);
   std::vector<std::size_t> order(data.raw_nT.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::shuffle(order.begin(), order.end(), rng);
@@ -113,13 +132,13 @@ TEST_P(Stage1Properties, CalibratedDataGiveIdentity) {
 
 TEST_P(Stage1Properties, OneRotationAxisIsUnobservable) {
   std::mt19937_64 rng(4);
-  const IntrinsicData data = generate(typical_errors(), paper_plan(1, 36, 10.0), {}, rng);
+  const IntrinsicData data = generate(GetParam().sensor(), paper_plan(1, 36, 10.0), {}, rng);
   expect_failed(GetParam().estimate(data), Status::Unobservable);
 }
 
 TEST_P(Stage1Properties, OneRotationAxisWithNoiseFails) {
   std::mt19937_64 rng(5);
-  const IntrinsicData data = generate(typical_errors(), paper_plan(1, 36, 10.0), {0.5, 0.2}, rng);
+  const IntrinsicData data = generate(GetParam().sensor(), paper_plan(1, 36, 10.0), {0.5, 0.2}, rng);
   const IntrinsicResult r = GetParam().estimate(data);
   EXPECT_FALSE(r.summary.usable()) << r.summary.reason;
   EXPECT_FALSE(r.summary.reason.empty());
@@ -127,19 +146,19 @@ TEST_P(Stage1Properties, OneRotationAxisWithNoiseFails) {
 
 TEST_P(Stage1Properties, IdenticalPosesAreUnobservable) {
   std::mt19937_64 rng(6);
-  const IntrinsicData data = generate(typical_errors(), std::vector<Mat3>(36, Rx(0.3)), {}, rng);
+  const IntrinsicData data = generate(GetParam().sensor(), std::vector<Mat3>(36, Rx(0.3)), {}, rng);
   expect_failed(GetParam().estimate(data), Status::Unobservable);
 }
 
 TEST_P(Stage1Properties, FewerSamplesThanParameters) {
   std::mt19937_64 rng(7);
-  const IntrinsicData data = generate(typical_errors(), random_attitudes(8, rng), {}, rng);
+  const IntrinsicData data = generate(GetParam().sensor(), random_attitudes(GetParam().min_samples - 1, rng), {}, rng);
   expect_failed(GetParam().estimate(data), Status::TooFewSamples);
 }
 
 TEST_P(Stage1Properties, NaNReadingIsBadInput) {
   std::mt19937_64 rng(8);
-  IntrinsicData data = generate(typical_errors(), paper_plan(), {}, rng);
+  IntrinsicData data = generate(GetParam().sensor(), paper_plan(), {}, rng);
   data.raw_nT[5].y() = kNaN;
   expect_failed(GetParam().estimate(data), Status::BadInput);
 }

@@ -70,9 +70,10 @@ TEST(Twostep, ValidateNamesTheField) {
 }
 
 TEST(Twostep, ReadsOptionsByName) {
-  const auto o = options_from_json<twostep::Options>({{"solver", "ceres_analytic"}, {"max_error_bound", 0.05}}, "twostep");
+  const auto o = options_from_json<twostep::Options>({{"solver", "ceres_analytic"}, {"max_parameter_sd", 0.05}, {"outlier_rounds", 2}}, "twostep");
   EXPECT_EQ(o.solver.backend, Backend::CeresAnalytic);
-  EXPECT_EQ(o.conditioning.max_error_bound, 0.05);
+  EXPECT_EQ(o.conditioning.max_parameter_sd, 0.05);
+  EXPECT_EQ(o.outliers.outlier_rounds, 2);
   EXPECT_THROW(options_from_json<twostep::Options>({{"start", "ellipsoid"}}, "twostep"), std::invalid_argument);
 }
 

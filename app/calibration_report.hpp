@@ -1,0 +1,50 @@
+#pragma once
+// What `calibrate` reports of a stage-1 fit, as JSON and as text, and the whole calibration of one
+// sensor's plain readings: library functions, so that other front ends (the Python binding) give
+// the same report as the command line.
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/plain_csv.hpp"
+#include "estimators/registry.hpp"
+
+namespace mgtcal::app {
+
+using ordered_json = nlohmann::ordered_json;
+
+/// status, reason, iterations, costs, condition number, wall time and, where there is a
+/// covariance, parameter_sd (its diagonal's square roots, in its own order).
+ordered_json summary_json(const SolveSummary& s);
+ordered_json vec_json(const Vec3& v);
+
+/// Names of the nine stage-1 parameters in covariance order ("q11", ..., "hz").
+const std::vector<std::string>& intrinsic_parameter_names();
+
+/// One sensor's stage-1 fit against the magnitudes F: summary_json, the advice when not usable,
+/// the estimate beside the status (null where the method produced none), parameter sd by name,
+/// direction coverage, the total-field spread (sd of |B|) and rms residual |B| - F before
+/// (Q = I, h = 0) and after, and the samples outlier rejection left out (with their file lines
+/// when `lines` gives them).
+ordered_json intrinsic_fit_report(const IntrinsicResult& r, const std::vector<Vec3>& raw, const std::vector<double>& F,
+                                  const std::vector<int>* lines = nullptr);
+/// The same as lines of text for a person.
+std::string intrinsic_fit_text(const ordered_json& report);
+
+/// A message when the field magnitude and the readings' mean magnitude differ by more than a
+/// factor of two (a unit mix-up: counts, uT, gauss, nT all work in the same unit), else "".
+std::string magnitude_warning(const std::vector<Vec3>& raw, double field_magnitude);
+
+struct PlainCalibration {
+  ordered_json json;  ///< "sensors" (Q, h: the estimate, null without one), "usable", "stages", ...
+  bool usable = false;
+  std::vector<std::string> warnings;
+  std::string text;   ///< intrinsic_fit_text of the fit, then the warnings
+};
+
+/// Stage 1 of one sensor's plain readings against the field magnitude (the readings' unit).
+PlainCalibration calibrate_plain_readings(const PlainReadings& input, double field_magnitude,
+                                          const IntrinsicEstimator& estimator);
+
+}  // namespace mgtcal::app

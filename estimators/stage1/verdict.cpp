@@ -1,0 +1,293 @@
+#include "estimators/stage1/verdict.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Dense>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+
+#include "estimators/solver/tall_svd.hpp"
+#include "estimators/stage1/common.hpp"
+
+namespace mgtcal::stage1 {
+
+namespace {
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+/// Directions within this rms distance of a plane (about 6 degrees) trace one circle.
+constexpr double kOneCircleSpread = 0.1;
+
+/// r_i / F and its Jacobian in units of F (ml's magnitude model at p).
+Eigen::MatrixXd magnitude_jacobian(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT,
+                                   const std::vector<double>& F_nT, double unit_nT, Eigen::VectorXd* r) {
+  Eigen::MatrixXd J(static_cast<Eigen::Index>(raw_nT.size()), kParameters);
+  r->resize(J.rows());
+  for (std::size_t i = 0; i < raw_nT.size(); ++i) {
+    const auto row = static_cast<Eigen::Index>(i);
+    const Vec3 u = raw_nT[i] - p.h_nT;
+    const Vec3 v = p.Q * u;
+    const double norm = std::max(v.norm(), kEps * unit_nT);
+    (*r)(row) = (v.norm() - F_nT[i]) / unit_nT;
+    J.row(row) = half_squared_norm_gradient(p.Q, u, v, unit_nT).transpose() / (norm * unit_nT);
+  }
+  return J;
+}
+
+/// First-order covariance sigma^2 T (T^T J^T J T)^-1 T^T in units of F; +inf where J T is singular.
+Eigen::MatrixXd covariance_in_field_units(const Eigen::MatrixXd& J, const Eigen::MatrixXd& T, const Eigen::VectorXd& r) {
+  const TallSvd svd = tall_svd(J * T, true);
+  const Eigen::Index k = T.cols();
+  const double dof = static_cast<double>(std::max<Eigen::Index>(J.rows() - k, 1));
+  const double sigma2 = std::max(r.squaredNorm() / dof, kEps * kEps);
+  Eigen::VectorXd inverse_s2(k);
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const double s = svd.singular_values(j);
+    inverse_s2(j) = s > 0.0 ? 1.0 / (s * s) : HUGE_VAL;
+  }
+  return T * (svd.V * (sigma2 * inverse_s2).asDiagonal() * svd.V.transpose()) * T.transpose();
+}
+
+double max_sd(const Eigen::MatrixXd& covariance) { return std::sqrt(covariance.diagonal().maxCoeff()); }
+
+std::string vector_text(const Vec3& v) {
+  const Vec3 u = v.normalized() * (v.normalized().maxCoeff() < -v.normalized().minCoeff() ? -1.0 : 1.0);
+  return "(" + format(u.x()) + ", " + format(u.y()) + ", " + format(u.z()) + ")";
+}
+
+const char* const kOneAxisAdvice =
+    "rotate the sensor about a second axis as well (the sphere and diagonal models need two axes, the full model "
+    "three or a tumble through all orientations)";
+
+/// The readings' directions about their mean, whatever a fit made of them: one rotation axis
+/// leaves the raw readings on a planar ellipse, and an affine map keeps them planar.
+Coverage raw_coverage(const std::vector<Vec3>& raw_nT) {
+  IntrinsicParams about_mean;
+  for (const Vec3& b : raw_nT) about_mean.h_nT += b / static_cast<double>(raw_nT.size());
+  return direction_coverage(about_mean, raw_nT);
+}
+
+std::string one_axis_finding(const Coverage& coverage) {
+  return "the readings turn about one axis only (directions within " + format(coverage.plane_rms) +
+         " of the plane normal to " + vector_text(coverage.plane_normal) + " in the sensor frame)";
+}
+
+/// The 4 x 4 homogeneous matrix of the quadric w (ten-term order): [A, b / 2; b^T / 2, c].
+Eigen::Matrix4d homogeneous(const Eigen::VectorXd& w) {
+  Eigen::Matrix4d H;
+  H.topLeftCorner<3, 3>() = quadratic_part(w);
+  H.block<3, 1>(0, 3) = H.block<1, 3>(3, 0).transpose() = w.segment<3>(6) / 2;
+  H(3, 3) = w(9);
+  return H;
+}
+
+/// The plane pair in the two weakest directions of the full design, if there is one: readings on
+/// two circles leave the fitted quadric and the pair of their planes. A pair is the member of
+/// that pencil whose homogeneous matrix has rank two, with one positive and one negative
+/// eigenvalue; its quadratic part sym(n1 n2^T) gives the planes' normals.
+bool plane_pair(const Eigen::MatrixXd& design, Vec3* n1, Vec3* n2) {
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(design, Eigen::ComputeThinV);
+  const Eigen::VectorXd w8 = svd.matrixV().col(8), w9 = svd.matrixV().col(9);
+  const Eigen::Matrix4d H8 = homogeneous(w8), H9 = homogeneous(w9);
+  // det(H8 - t H9) = 0: the generalised eigenvalues of the pencil.
+  const Eigen::GeneralizedEigenSolver<Eigen::Matrix4d> pencil(H8, H9);
+  for (int j = 0; j < 4; ++j) {
+    const std::complex<double> t = pencil.alphas()(j) / pencil.betas()(j);
+    const bool infinite = std::abs(pencil.betas()(j)) < 1e-12 * std::abs(pencil.alphas()(j));
+    if (!infinite && (std::abs(t.imag()) > 1e-9 * (1.0 + std::abs(t)) || !std::isfinite(t.real()))) continue;
+    const Eigen::VectorXd w = infinite ? w9 : Eigen::VectorXd(w8 - t.real() * w9);
+    const Eigen::Vector4d h = Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(homogeneous(w)).eigenvalues();
+    const double largest = h.cwiseAbs().maxCoeff();
+    std::vector<double> by_size = {std::abs(h(0)), std::abs(h(1)), std::abs(h(2)), std::abs(h(3))};
+    std::sort(by_size.begin(), by_size.end());
+    if (!(by_size[1] < 0.05 * largest && h(0) < 0.0 && h(3) > 0.0)) continue;
+    const Eigen::SelfAdjointEigenSolver<Mat3> eigen(quadratic_part(w));
+    const Vec3 l = eigen.eigenvalues();  // ascending
+    if (!(l(0) < 0.0 && l(2) > 0.0)) continue;
+    const Vec3 a = std::sqrt(l(2)) * eigen.eigenvectors().col(2), b = std::sqrt(-l(0)) * eigen.eigenvectors().col(0);
+    *n1 = a + b;
+    *n2 = a - b;
+    return true;
+  }
+  return false;
+}
+
+/// What the recording lacks and what to do, for a fit whose parameters it does not determine.
+void explain_missing_motion(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const Eigen::MatrixXd& design,
+                            const Eigen::MatrixXd& J, const Eigen::VectorXd& r, ModelOrder model,
+                            const ConditioningLimits& limits, FitVerdict* out) {
+  const Coverage coverage = direction_coverage(p, raw_nT);
+  const std::string covered = format(100 * coverage.fraction) + " % of the sphere's directions covered";
+  if (const Coverage raw = raw_coverage(raw_nT); raw.plane_rms < kOneCircleSpread) {
+    out->reason += "; " + one_axis_finding(raw);
+    out->advice = kOneAxisAdvice;
+    return;
+  }
+  Vec3 n1, n2;
+  if (model == ModelOrder::Full && plane_pair(design, &n1, &n2)) {
+    out->reason += "; the readings lie on two circles, rotations about two axes only (" + covered +
+                   ", planes normal to " + vector_text(n1) + " and " + vector_text(n2) + ")";
+    out->advice = "add a rotation about the third axis " + vector_text(n1.cross(n2)) +
+                  " or tumble the sensor through all orientations";
+  } else {
+    out->reason += "; " + covered;
+    out->advice = "turn the sensor through more orientations (ideally all of them)";
+  }
+  for (ModelOrder lower : {ModelOrder::Diagonal, ModelOrder::Sphere}) {
+    if (parameter_count(lower) >= parameter_count(model)) continue;
+    const double sd = max_sd(covariance_in_field_units(J, parameter_basis(lower), r));
+    if (sd <= limits.max_parameter_sd) {
+      out->advice += ", or fit fewer parameters: these data determine the " + to_string(lower) +
+                     " model's to an sd of " + format(sd) + " (estimator `" + to_string(lower) + "`)";
+      return;
+    }
+  }
+}
+
+}  // namespace
+
+std::string to_string(ModelOrder model) {
+  return model == ModelOrder::Full ? "full" : model == ModelOrder::Diagonal ? "diagonal" : "sphere";
+}
+
+int parameter_count(ModelOrder model) { return model == ModelOrder::Full ? 9 : model == ModelOrder::Diagonal ? 6 : 4; }
+
+Eigen::MatrixXd design_columns(ModelOrder model) {
+  if (model == ModelOrder::Full) return Eigen::MatrixXd::Identity(10, 10);
+  const int k = parameter_count(model);
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(10, k + 1);
+  if (model == ModelOrder::Diagonal) {
+    for (int j = 0; j < 3; ++j) C(j, j) = 1.0;  // x^2, y^2, z^2
+  } else {
+    C.block<3, 1>(0, 0).setOnes();  // |x|^2
+  }
+  for (int j = 0; j < 4; ++j) C(6 + j, k - 3 + j) = 1.0;  // x, y, z, 1
+  return C;
+}
+
+Eigen::MatrixXd parameter_basis(ModelOrder model) {
+  // Order (q11, q13, q21, q22, q23, q33, hx, hy, hz).
+  if (model == ModelOrder::Full) return Eigen::MatrixXd::Identity(kParameters, kParameters);
+  const int k = parameter_count(model);
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(kParameters, k);
+  const int diagonal[3] = {0, 3, 5};
+  for (int j = 0; j < 3; ++j) T(diagonal[j], model == ModelOrder::Diagonal ? j : 0) = 1.0;
+  for (int j = 0; j < 3; ++j) T(6 + j, k - 3 + j) = 1.0;
+  return T;
+}
+
+std::string ConditioningLimits::validate() const {
+  if (!(max_condition >= 1.0)) return "max_condition must be at least 1";
+  if (!(max_parameter_sd > 0.0)) return "max_parameter_sd must be positive";
+  if (!(max_misfit > 0.0)) return "max_misfit must be positive";
+  return {};
+}
+
+void ConditioningLimits::read(OptionReader& reader) {
+  reader.read("max_condition", &max_condition);
+  reader.read("max_parameter_sd", &max_parameter_sd);
+  reader.read("max_misfit", &max_misfit);
+}
+
+Coverage direction_coverage(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT) {
+  Coverage c;
+  if (raw_nT.empty()) return c;
+  // Cell centres: the Fibonacci lattice, kCoverageCells nearly equal-area points.
+  std::vector<Vec3> centres;
+  const double golden = kPi * (3.0 - std::sqrt(5.0));
+  for (int j = 0; j < kCoverageCells; ++j) {
+    const double z = 1.0 - (2.0 * j + 1.0) / kCoverageCells, radius = std::sqrt(1.0 - z * z);
+    centres.emplace_back(radius * std::cos(golden * j), radius * std::sin(golden * j), z);
+  }
+  std::vector<bool> hit(kCoverageCells, false);
+  Vec3 mean = Vec3::Zero();
+  std::vector<Vec3> directions;
+  for (const Vec3& b : raw_nT) {
+    const Vec3 u = p.apply(b).normalized();
+    if (!u.allFinite()) continue;
+    directions.push_back(u);
+    mean += u;
+    int best = 0;
+    for (int j = 1; j < kCoverageCells; ++j)
+      if (u.dot(centres[j]) > u.dot(centres[best])) best = j;
+    hit[best] = true;
+  }
+  if (directions.empty()) return c;
+  c.fraction = static_cast<double>(std::count(hit.begin(), hit.end(), true)) / kCoverageCells;
+  mean /= static_cast<double>(directions.size());
+  Mat3 scatter = Mat3::Zero();
+  for (const Vec3& u : directions) scatter += (u - mean) * (u - mean).transpose() / static_cast<double>(directions.size());
+  const Eigen::SelfAdjointEigenSolver<Mat3> eigen(scatter);
+  c.plane_rms = std::sqrt(std::max(eigen.eigenvalues()(0), 0.0));
+  c.plane_normal = eigen.eigenvectors().col(0);
+  return c;
+}
+
+FitVerdict fit_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT,
+                       ModelOrder model, const ConditioningLimits& limits) {
+  FitVerdict out;
+  const double F = rms(F_nT);
+  const int k = parameter_count(model);
+  std::vector<Vec3> centred;
+  for (const Vec3& b : raw_nT) centred.push_back((b - p.h_nT) / F);
+  // Not column-scaled: in units of the field every column is of order one for readings that
+  // surround the centre, while a column that the poses leave at the noise level must stay small.
+  const Eigen::MatrixXd design = ten_term_design(centred);
+  const Eigen::VectorXd s = tall_svd(design * design_columns(model), false).singular_values;
+  std::string figures;
+  out.status = rank_verdict(s, static_cast<Eigen::Index>(raw_nT.size()), k, limits.max_condition, &figures);
+  out.condition = condition(s, k);
+  Eigen::VectorXd r;
+  const Eigen::MatrixXd J = magnitude_jacobian(p, raw_nT, F_nT, F, &r);
+  const Eigen::MatrixXd covariance = covariance_in_field_units(J, parameter_basis(model), r);
+  out.max_relative_sd = max_sd(covariance);
+  out.misfit = r.norm() / std::sqrt(static_cast<double>(std::max<Eigen::Index>(r.size(), 1)));
+  ParameterVector to_nT = ParameterVector::Ones();
+  to_nT.tail<3>().setConstant(F);
+  out.covariance = to_nT.asDiagonal() * covariance * to_nT.asDiagonal();
+  out.reason = to_string(model) + "-model verdict: design about the centre " + figures + ", largest parameter sd " +
+               format(out.max_relative_sd) + " of the field, rms total-field residual " + format(out.misfit * F) +
+               " nT (" + format(100 * out.misfit) + " % of the field)";
+  if (out.status == Status::Converged && out.misfit > limits.max_misfit) {
+    out.status = Status::IllConditioned;
+    out.reason += " > max_misfit " + format(limits.max_misfit) + ": the model does not describe the readings";
+    out.advice = "check that the field magnitude is in the readings' unit and that the field was steady (no magnet "
+                 "or vehicle moving nearby), or reject outliers (outlier_rounds)";
+    return out;
+  }
+  if (out.status == Status::Converged && !(out.max_relative_sd <= limits.max_parameter_sd)) {
+    out.status = Status::IllConditioned;
+    out.reason += ": the data do not determine the parameters (sd > max_parameter_sd " +
+                  format(limits.max_parameter_sd) + ")";
+  }
+  if (out.status != Status::Converged) explain_missing_motion(p, raw_nT, design, J, r, model, limits, &out);
+  return out;
+}
+
+std::string advice_without_fit(const std::vector<Vec3>& raw_nT) {
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& b : raw_nT) mean += b / static_cast<double>(raw_nT.size());
+  double spread2 = 0.0;
+  for (const Vec3& b : raw_nT) spread2 += (b - mean).squaredNorm() / static_cast<double>(raw_nT.size());
+  if (!(std::sqrt(spread2) > 1e-6 * mean.norm()))
+    return "the readings do not change: turn the sensor through many orientations";
+  const Coverage coverage = raw_coverage(raw_nT);
+  if (coverage.plane_rms < kOneCircleSpread) return one_axis_finding(coverage) + ": " + kOneAxisAdvice;
+  return "turn the sensor through more orientations (ideally all of them), reject outliers (outlier_rounds) or fit "
+         "fewer parameters (estimator `diagonal` or `sphere`)";
+}
+
+FitVerdict judge(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT,
+                 ModelOrder model, const ConditioningLimits& limits, IntrinsicResult* result) {
+  FitVerdict v = fit_verdict(p, raw_nT, F_nT, model, limits);
+  result->params = p;
+  result->estimated = true;
+  result->summary.status = v.status;
+  result->advice = v.advice;
+  if (!result->summary.covariance) result->summary.covariance = v.covariance;
+  result->summary.reason += (result->summary.reason.empty() ? "" : "; ") + v.reason;
+  return v;
+}
+
+}  // namespace mgtcal::stage1
