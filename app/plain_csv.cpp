@@ -50,8 +50,9 @@ std::optional<double> number(const std::string& text) {
   return value;
 }
 
-bool all_numeric(const std::vector<std::string>& cells) {
-  return std::all_of(cells.begin(), cells.end(), [](const std::string& c) { return number(c).has_value(); });
+/// A header row has names only: a row with any number in it is data (and may be a bad row).
+bool is_header(const std::vector<std::string>& cells) {
+  return std::none_of(cells.begin(), cells.end(), [](const std::string& c) { return number(c).has_value(); });
 }
 
 std::string lowercase(std::string text) {
@@ -105,7 +106,7 @@ PlainReadings read_plain_readings(const std::filesystem::path& file, const std::
     const std::string where = file.string() + ":" + std::to_string(number_of_line);
     if (separator == 0) separator = separator_of(line);
     const std::vector<std::string> cells = cells_of(line, separator);
-    if (width == 0 && header.empty() && !all_numeric(cells)) {
+    if (width == 0 && header.empty() && is_header(cells)) {
       header = cells;  // the header row: names, not numbers
       continue;
     }

@@ -49,7 +49,17 @@ Eigen::MatrixXd covariance_in_field_units(const Eigen::MatrixXd& J, const Eigen:
   return T * (svd.V * (sigma2 * inverse_s2).asDiagonal() * svd.V.transpose()) * T.transpose();
 }
 
-double max_sd(const Eigen::MatrixXd& covariance) { return std::sqrt(covariance.diagonal().maxCoeff()); }
+/// The largest sd of a covariance in units of F, relative: Q's entries over its mean scale s and
+/// h over the readings' radius F / s. Whatever unit the readings are in (counts with F in nT),
+/// this is the sd relative to the field; for readings in F's unit (s about one) it is the plain sd.
+double max_relative_sd(const Eigen::MatrixXd& covariance_in_F, double s) {
+  ParameterVector relative;
+  relative.head<6>().setConstant(1.0 / s);
+  relative.tail<3>().setConstant(s);
+  return std::sqrt((relative.cwiseAbs2().asDiagonal() * covariance_in_F.diagonal()).maxCoeff());
+}
+
+double mean_scale(const IntrinsicParams& p) { return p.Q.norm() / std::sqrt(3.0); }
 
 std::string vector_text(const Vec3& v) {
   const Vec3 u = v.normalized() * (v.normalized().maxCoeff() < -v.normalized().minCoeff() ? -1.0 : 1.0);
@@ -95,7 +105,9 @@ bool plane_pair(const Eigen::MatrixXd& design, Vec3* n1, Vec3* n2) {
   for (int j = 0; j < 4; ++j) {
     const std::complex<double> t = pencil.alphas()(j) / pencil.betas()(j);
     const bool infinite = std::abs(pencil.betas()(j)) < 1e-12 * std::abs(pencil.alphas()(j));
-    if (!infinite && (std::abs(t.imag()) > 1e-9 * (1.0 + std::abs(t)) || !std::isfinite(t.real()))) continue;
+    // A pair of planes has rank two, a double root of the pencil's determinant, which noise splits
+    // into two nearly real ones.
+    if (!infinite && (std::abs(t.imag()) > 1e-2 * (1.0 + std::abs(t)) || !std::isfinite(t.real()))) continue;
     const Eigen::VectorXd w = infinite ? w9 : Eigen::VectorXd(w8 - t.real() * w9);
     const Eigen::Vector4d h = Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(homogeneous(w)).eigenvalues();
     const double largest = h.cwiseAbs().maxCoeff();
@@ -136,7 +148,7 @@ void explain_missing_motion(const IntrinsicParams& p, const std::vector<Vec3>& r
   }
   for (ModelOrder lower : {ModelOrder::Diagonal, ModelOrder::Sphere}) {
     if (parameter_count(lower) >= parameter_count(model)) continue;
-    const double sd = max_sd(covariance_in_field_units(J, parameter_basis(lower), r));
+    const double sd = max_relative_sd(covariance_in_field_units(J, parameter_basis(lower), r), mean_scale(p));
     if (sd <= limits.max_parameter_sd) {
       out->advice += ", or fit fewer parameters: these data determine the " + to_string(lower) +
                      " model's to an sd of " + format(sd) + " (estimator `" + to_string(lower) + "`)";
@@ -229,8 +241,11 @@ FitVerdict fit_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT
   FitVerdict out;
   const double F = rms(F_nT);
   const int k = parameter_count(model);
+  // About the centre in units of the readings' radius F / s, so that the design's columns are of
+  // order one whatever the readings' unit.
+  const double radius = F / mean_scale(p);
   std::vector<Vec3> centred;
-  for (const Vec3& b : raw_nT) centred.push_back((b - p.h_nT) / F);
+  for (const Vec3& b : raw_nT) centred.push_back((b - p.h_nT) / radius);
   // Not column-scaled: in units of the field every column is of order one for readings that
   // surround the centre, while a column that the poses leave at the noise level must stay small.
   const Eigen::MatrixXd design = ten_term_design(centred);
@@ -241,7 +256,7 @@ FitVerdict fit_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT
   Eigen::VectorXd r;
   const Eigen::MatrixXd J = magnitude_jacobian(p, raw_nT, F_nT, F, &r);
   const Eigen::MatrixXd covariance = covariance_in_field_units(J, parameter_basis(model), r);
-  out.max_relative_sd = max_sd(covariance);
+  out.max_relative_sd = max_relative_sd(covariance, mean_scale(p));
   out.misfit = r.norm() / std::sqrt(static_cast<double>(std::max<Eigen::Index>(r.size(), 1)));
   ParameterVector to_nT = ParameterVector::Ones();
   to_nT.tail<3>().setConstant(F);

@@ -12,12 +12,13 @@
 // and is the same on identical data for every estimator that finds the same minimum.
 //
 // Checks, in order: Unobservable if the model's design about the fitted centre (the ten-term
-// row of eq. (12) of (Bm - h) / rms(F), its columns combined to the model's terms) is
+// row of eq. (12) of (Bm - h) over the readings' radius, its columns combined to the model's terms) is
 // numerically rank deficient over the model's directions; IllConditioned if its condition number
 // exceeds max_condition (rounding alone would spoil the answer), if the rms residual exceeds
 // max_misfit of the field (the readings are not on an ellipsoid: a field that moved, a magnet
-// nearby, mixed units) or if a parameter's sd exceeds max_parameter_sd (Q's entries) or
-// max_parameter_sd of the field (h). A failed verdict names what the recording lacks (from the
+// nearby) or if a parameter's sd exceeds max_parameter_sd of its scale: Q's entries over Q's mean
+// scale s = |Q|_F / sqrt(3), h over the readings' radius F / s (so that readings in counts with F
+// in nT are judged as readings in nT). A failed verdict names what the recording lacks (from the
 // calibrated directions' coverage: one rotation axis, two, or a cap of the sphere) and the way
 // out (the motion, or a model of lower order whose parameters the same data do determine).
 #include <string>
@@ -52,7 +53,8 @@ struct ConditioningLimits {
   /// Largest condition number of the design about the centre. kappa * eps bounds the relative
   /// error that rounding alone can put into the solution; at 1e12 that is 2e-4.
   double max_condition = 1e12;
-  /// Largest sd accepted for any parameter: Q's entries (dimensionless) and h over the field.
+  /// Largest sd accepted for any parameter relative to its scale (Q's entries over Q's mean
+  /// scale, h over the readings' radius: see the header comment).
   /// 0.01: a determined parameter of a hand-rotated recording with 2 % noise and 300 samples
   /// has 2e-3; an undetermined one has 0.1 or more (measured by the tests of verdict.cpp on one-
   /// and two-axis recordings from 0.5 nT to 2 % of the field).
@@ -83,7 +85,7 @@ struct FitVerdict {
   std::string advice;   ///< when not usable: what to do next
   double condition = 0.0;               ///< sigma_1 / sigma_k of the model's design about the centre
   Eigen::MatrixXd covariance;           ///< 9 x 9 (ParameterVector order, h in nT), first order
-  double max_relative_sd = 0.0;         ///< largest sd of Q's entries and of h over the field
+  double max_relative_sd = 0.0;         ///< largest sd of Q's entries over Q's scale and of h over the radius
   double misfit = 0.0;                  ///< rms total-field residual over rms F
 };
 

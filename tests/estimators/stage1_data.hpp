@@ -21,15 +21,20 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 /// A field of about 50000 nT (mid-latitude), nav frame.
 inline Vec3 field_nT() { return Vec3(1500.0, 28000.0, -41000.0); }
 
+/// Intrinsic errors from angles in degrees, scale factors and offsets (nT).
+inline IntrinsicErrors errors_of(const Vec3& angles_deg, const Vec3& scale, const Vec3& offset_nT) {
+  IntrinsicErrors e;
+  e.alpha_rad = deg_to_rad(angles_deg.x());
+  e.beta_rad = deg_to_rad(angles_deg.y());
+  e.gamma_rad = deg_to_rad(angles_deg.z());
+  e.scale = scale;
+  e.offset_nT = offset_nT;
+  return e;
+}
+
 /// A fluxgate with errors of the size the paper reports (about 1% scale, 1 degree, 100 nT).
 inline IntrinsicErrors typical_errors() {
-  IntrinsicErrors e;
-  e.alpha_rad = deg_to_rad(0.8);
-  e.beta_rad = deg_to_rad(-1.1);
-  e.gamma_rad = deg_to_rad(0.6);
-  e.scale = Vec3(1.012, 0.987, 1.021);
-  e.offset_nT = Vec3(120.0, -85.0, 47.0);
-  return e;
+  return errors_of(Vec3(0.8, -1.1, 0.6), Vec3(1.012, 0.987, 1.021), Vec3(120.0, -85.0, 47.0));
 }
 
 /// The paper's plan (section 4.1): `steps` rotations of step_deg about each of the first `axes`

@@ -21,13 +21,7 @@ const char* const kFullModels[] = {"paper_ls", "ellipsoid", "ml", "twostep"};
 /// A MEMS magnetometer: offsets of 20 to 30 % of the field, scale errors of 3 %, axes 2 degrees
 /// off orthogonal.
 IntrinsicErrors mems_sensor() {
-  IntrinsicErrors e;
-  e.alpha_rad = deg_to_rad(2.0);
-  e.beta_rad = deg_to_rad(-1.5);
-  e.gamma_rad = deg_to_rad(1.0);
-  e.scale = Vec3(1.03, 0.97, 1.02);
-  e.offset_nT = Vec3(15000.0, -12000.0, 10000.0);
-  return e;
+  return errors_of(Vec3(2.0, -1.5, 1.0), Vec3(1.03, 0.97, 1.02), Vec3(15000.0, -12000.0, 10000.0));
 }
 
 struct Recording {
