@@ -2,6 +2,7 @@
 // writes the calibration as JSON, with each stage's status and a short residual report.
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -9,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/calibrate_inputs.hpp"
+#include "app/calibration_report.hpp"
 #include "app/commands.hpp"
 #include "app/limits.hpp"
 #include "app/outputs.hpp"
@@ -30,31 +32,24 @@ struct CalibrateOptions {
   std::string intrinsic_settings, inter_sensor_settings, ins_settings, joint_settings;  // JSON objects
   bool joint = false;
   app::FieldSource field;
+  std::vector<std::string> columns;  // of a plain file: three names or positions from 1
   std::string out;
 };
 
-json summary_json(const SolveSummary& s) {
-  json j = {{"status", to_string(s.status)}, {"reason", s.reason},       {"iterations", s.iterations},
-            {"initial_cost", s.initial_cost}, {"final_cost", s.final_cost}, {"condition_number", s.condition_number},
-            {"wall_time_s", s.wall_time_s}};
-  if (s.covariance) {
-    json sd = json::array();
-    for (Eigen::Index i = 0; i < s.covariance->rows(); ++i) sd.push_back(std::sqrt((*s.covariance)(i, i)));
-    j["parameter_sd"] = sd;
-  }
-  return j;
-}
+using app::summary_json;
+using app::vec_json;
 
-json vec_json(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
-
-json intrinsic_report(const Experiment* e, const PipelineResult& r, const std::string& name) {
+json intrinsic_report(const Experiment* e, const PipelineResult& r, const KnownField& known, const std::string& name) {
   json sensors = json::array();
   for (std::size_t v = 0; v < r.intrinsic.size(); ++v) {
-    json s = summary_json(r.intrinsic[v].summary);
-    if (e != nullptr) {
-      s["total_field_sd_before_nT"] = app::total_field_sd_nT(*e, IntrinsicParams{}, v);
-      s["total_field_sd_after_nT"] = app::total_field_sd_nT(*e, r.calibration.intrinsic[v], v);
+    if (e == nullptr) {
+      sensors.push_back(summary_json(r.intrinsic[v].summary));
+      continue;
     }
+    const IntrinsicData data = intrinsic_data(*e, v, known);
+    json s = app::intrinsic_fit_report(r.intrinsic[v], data.raw_nT, data.scalar_nT);
+    s["total_field_sd_before_nT"] = app::total_field_sd_nT(*e, IntrinsicParams{}, v);
+    s["total_field_sd_after_nT"] = app::total_field_sd_nT(*e, r.calibration.intrinsic[v], v);
     sensors.push_back(s);
   }
   return {{"estimator", name}, {"experiment", e ? e->name : ""}, {"sensors", sensors}};
@@ -100,7 +95,8 @@ json calibrate_dataset(const CalibrateOptions& o, const KnownField& known, bool*
   Calibration intrinsic_only = Calibration::identity(dataset.geometry.sensor_count());
   intrinsic_only.intrinsic = r.calibration.intrinsic;
   json out = json::parse(to_json(r.calibration).dump());
-  out["stages"] = {{"intrinsic", intrinsic_report(dataset.find(ExperimentKind::Intrinsic), r, o.intrinsic)},
+  out["usable"] = r.usable();
+  out["stages"] = {{"intrinsic", intrinsic_report(dataset.find(ExperimentKind::Intrinsic), r, known, o.intrinsic)},
                    {"inter_sensor", inter_sensor_report(dataset.find(ExperimentKind::InterSensor), r, intrinsic_only,
                                                         o.inter_sensor)},
                    {"ins", ins_report(dataset.find(ExperimentKind::InsAlignment), r, o.ins)}};
@@ -113,20 +109,13 @@ json calibrate_dataset(const CalibrateOptions& o, const KnownField& known, bool*
 json calibrate_plain(const CalibrateOptions& o, const KnownField& known, bool* usable) {
   if (o.joint) throw CommandError{kExitBadInput, "calibrate: --joint needs a dataset folder (every calibration experiment)"};
   const double F = app::plain_readings_magnitude_nT(known);
-  const Experiment e = app::plain_readings_experiment(app::read_plain_xyz(o.input), F);
+  const app::PlainReadings input = app::read_plain_readings(o.input, o.columns);
   const IntrinsicEstimator estimator =
       make_intrinsic_estimator(o.intrinsic, app::estimator_settings(o.intrinsic_settings, "--intrinsic-options"));
-  const IntrinsicResult r = estimator.estimate(intrinsic_data(e, 0));
-  *usable = r.summary.usable();
-  PipelineResult as_pipeline;
-  as_pipeline.intrinsic = {r};
-  as_pipeline.calibration = Calibration::identity(1);
-  if (r.summary.usable()) as_pipeline.calibration.intrinsic[0] = r.params;
-  const IntrinsicParams& p = as_pipeline.calibration.intrinsic[0];
-  json sensor = {{"Q", json::parse(matrix_to_json(p.Q).dump())}, {"h", vec_json(p.h_nT)}};
-  return {{"sensors", json::array({sensor})},
-          {"field_magnitude_nT", F},
-          {"stages", {{"intrinsic", intrinsic_report(&e, as_pipeline, o.intrinsic)}}}};
+  app::PlainCalibration c = app::calibrate_plain_readings(input, F, estimator);
+  std::cerr << c.text;
+  *usable = c.usable;
+  return std::move(c.json);
 }
 
 void run_calibrate(const CalibrateOptions& o) {
@@ -144,7 +133,9 @@ void run_calibrate(const CalibrateOptions& o) {
   } else {
     app::write_file_atomically(o.out, text);
   }
-  if (!usable) throw CommandError{kExitFailure, "calibrate: at least one stage failed; see \"stages\" in the output"};
+  if (!usable)
+    throw CommandError{kExitFailure, "calibrate: at least one stage is not usable; its estimate, reason and advice are "
+                                     "in \"stages\" of the output"};
 }
 
 }  // namespace
@@ -153,10 +144,15 @@ void add_calibrate_command(CLI::App& app) {
   auto o = std::make_shared<CalibrateOptions>();
   CLI::App* cmd = app.add_subcommand(
       "calibrate", "Calibrate a dataset folder (all three stages) or a plain x,y,z CSV of one sensor (stage 1)");
-  cmd->add_option("input", o->input, "Dataset folder, or a CSV of one sensor's raw x,y,z readings (nT)")
+  cmd->add_option("input", o->input, "Dataset folder, or a plain table of one sensor's raw x,y,z readings (any unit, that of --field-magnitude)")
       ->required()
       ->check(CLI::ExistingPath);
-  cmd->add_option("--intrinsic", o->intrinsic, "Stage 1 estimator: paper_ls, ellipsoid, ml, twostep")->capture_default_str();
+  cmd->add_option("--intrinsic", o->intrinsic, "Stage 1 estimator: paper_ls, ellipsoid, ml, twostep, diagonal, sphere")
+      ->capture_default_str();
+  cmd->add_option("--columns", o->columns,
+                  "Plain file: the x, y, z columns by header name or position from 1 (e.g. mx,my,mz or 2,3,4)")
+      ->delimiter(',')
+      ->expected(3);
   cmd->add_option("--inter", o->inter_sensor,
                   "Stage 2 estimator: paper_lm, paper_lm_nlopt_sbplx, paper_lm_nlopt_lbfgs, kabsch, integrated")
       ->capture_default_str();
@@ -169,9 +165,11 @@ void add_calibrate_command(CLI::App& app) {
                               "Refine the staged answer by the joint maximum-likelihood estimate of every parameter at once "
                               "(dataset folders only); the calibration written is the joint one");
   cmd->add_option("--joint-options", o->joint_settings, "Joint estimator options as a JSON object")->needs(joint);
+  // Any unit (a plain file's readings may be counts, uT or gauss): positive and finite.
   auto* magnitude = cmd->add_option("--field-magnitude", o->field.magnitude_nT,
-                                    "Known total field (nT), for missing scalar-reference readings")
-                        ->check(finite_in_range(app::limits::kMinFieldMagnitude_nT, app::limits::kMaxFieldMagnitude_nT));
+                                    "Known total field, in the readings' unit (nT for datasets), for missing "
+                                    "scalar-reference readings")
+                        ->check(finite_in_range(std::numeric_limits<double>::min(), std::numeric_limits<double>::max()));
   auto* lat = cmd->add_option("--lat", o->field.latitude_deg, "Site latitude (deg), for the geomagnetic model")
                   ->check(finite_in_range(-kMaxLatitudeDeg, kMaxLatitudeDeg));
   cmd->add_option("--lon", o->field.longitude_deg, "Site longitude (deg)")
