@@ -81,6 +81,23 @@ json ins_report(const Experiment* e, const PipelineResult& r, const std::string&
   return j;
 }
 
+/// The calibration to write: a part whose stage is not usable is NaN (null in the JSON, which
+/// `apply` refuses) rather than the identity the pipeline hands to the later stages; its estimate,
+/// reason and advice are in that stage's report.
+Calibration written_calibration(const PipelineResult& r) {
+  Calibration c = r.calibration;
+  if (r.joint && r.joint->usable()) return c;
+  const Mat3 unknown = Mat3::Constant(kNaN);
+  for (std::size_t v = 0; v < r.intrinsic.size(); ++v) {
+    if (!r.intrinsic[v].summary.usable()) c.intrinsic[v] = IntrinsicParams{unknown, Vec3::Constant(kNaN)};
+  }
+  for (std::size_t v = 1; v < r.inter_sensor.size(); ++v) {
+    if (!r.inter_sensor[v].summary.usable()) c.R_array_sensor[v] = unknown;
+  }
+  if (!r.ins.summary.usable()) c.R_ins_array = unknown;
+  return c;
+}
+
 /// Calibration JSON ("sensors": Q, h[, R_inter], "R_ins") plus "stages" with the reports.
 json calibrate_dataset(const CalibrateOptions& o, const KnownField& known, bool* usable) {
   const Dataset dataset = read_dataset(o.input);
@@ -94,7 +111,7 @@ json calibrate_dataset(const CalibrateOptions& o, const KnownField& known, bool*
   *usable = r.usable();
   Calibration intrinsic_only = Calibration::identity(dataset.geometry.sensor_count());
   intrinsic_only.intrinsic = r.calibration.intrinsic;
-  json out = json::parse(to_json(r.calibration).dump());
+  json out = json::parse(to_json(written_calibration(r)).dump());
   out["usable"] = r.usable();
   out["stages"] = {{"intrinsic", intrinsic_report(dataset.find(ExperimentKind::Intrinsic), r, known, o.intrinsic)},
                    {"inter_sensor", inter_sensor_report(dataset.find(ExperimentKind::InterSensor), r, intrinsic_only,

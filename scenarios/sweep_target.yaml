@@ -10,7 +10,7 @@
 # Everything else: the paper scenario.
 name: sweep_target
 description: Dipole localisation, heading and nav field 1.5 to 10 m from a target
-trials: 200
+trials: 100
 seed: 108
 anomalies:
   - {position_nav_m: [0, 40, -1], moment_nav_Am2: [0, 20, -40]}
@@ -29,6 +29,9 @@ estimators:
 pipelines:
   - {label: paper, intrinsic: paper_ls, inter_sensor: paper_lm, ins: plane_normal}
   - {label: ml+kabsch+wahba, intrinsic: ml, inter_sensor: kabsch, ins: wahba}
+  # The joint ML estimate from the best staged start, its noise model left at the paper's
+  # (0.5 nT, 0.3/0.3/0.5 deg): at other points its weights are not the true ones.
+  - {label: joint, intrinsic: ml, inter_sensor: kabsch, ins: wahba, joint: {}}
 sweep:
   mode: grid
   axes:

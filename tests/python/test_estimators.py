@@ -1,6 +1,6 @@
 """Every estimator of the registry is reachable from Python and recovers the paper's scenario's
 truth. Tolerances: six times the single-trial RMSE of the paper's scenario over 1000 trials
-(results/README.md: offsets 0.45 nT per axis in stage 1; rotations 0.72 arcsec per axis in
+(results/README.md: offsets 0.45 nT and scales 9 ppm per axis in stage 1; rotations 0.72 arcsec per axis in
 stage 2, with estimated intrinsics, here given the true ones; 403 arcsec per axis in stage 3, the
 worst method), times sqrt(3) for the norm of a rotation error."""
 import numpy as np
@@ -11,6 +11,7 @@ from conftest import experiment
 
 ARCSEC = np.pi / (180 * 3600)
 OFFSET_TOLERANCE_NT = 6 * 0.45
+SCALE_TOLERANCE = 6 * 9e-6  # and 9 ppm in the scales
 STAGE2_TOLERANCE_RAD = 6 * np.sqrt(3) * 0.72 * ARCSEC
 STAGE3_TOLERANCE_RAD = 6 * np.sqrt(3) * 403 * ARCSEC
 NAMES = mgtcal.estimator_names()
@@ -31,14 +32,19 @@ def truth_calibration(trial, rotations=True):
     return {"sensors": [{"Q": s["Q"], "h": s["h"]} for s in c["sensors"]]}
 
 
+FULL_MODELS = ["paper_ls", "ellipsoid", "ml", "twostep"]
+# The lower-order stage-1 models, each with the per-axis scales of a sensor it describes.
+LOWER_ORDER_SCALES = {"diagonal": np.array([1.002, 0.997, 1.001]), "sphere": np.full(3, 1.002)}
+
+
 def test_the_registry_is_complete():
-    assert set(NAMES["intrinsic"]) == {"paper_ls", "ellipsoid", "ml", "twostep"}
+    assert set(NAMES["intrinsic"]) == set(FULL_MODELS) | set(LOWER_ORDER_SCALES)
     assert set(NAMES["inter_sensor"]) == {"paper_lm", "paper_lm_nlopt_sbplx", "paper_lm_nlopt_lbfgs", "kabsch",
                                           "integrated"}
     assert set(NAMES["ins"]) == {"plane_normal", "dot_product", "wahba", "wahba_known_field"}
 
 
-@pytest.mark.parametrize("method", NAMES["intrinsic"])
+@pytest.mark.parametrize("method", FULL_MODELS)
 def test_stage_1(trial, method):
     e = experiment(trial, "intrinsic")
     for v, true in enumerate(trial.truth["calibration"]["sensors"]):
@@ -47,6 +53,19 @@ def test_stage_1(trial, method):
         assert r["status"] == "Converged" and r["usable"], r["reason"]
         assert np.max(np.abs(r["h_nT"] - true["h"])) < OFFSET_TOLERANCE_NT
         assert r["final_cost"] <= r["initial_cost"]
+
+
+@pytest.mark.parametrize("method", sorted(LOWER_ORDER_SCALES))
+def test_stage_1_lower_order(trial, method):
+    """On a sensor the model describes: the exactly calibrated readings of sensor 1 (noise kept)
+    given the model's scales and an offset, raw = B / d + h; the fit must give Q = diag(d) and h."""
+    d, h = LOWER_ORDER_SCALES[method], np.array([50.0, -30.0, 20.0])
+    e = experiment(mgtcal.apply(truth_calibration(trial, rotations=False), trial, frame="array"), "intrinsic")
+    raw = e["raw_nT"][:, 0, :] / d + h
+    r = mgtcal.calibrate_intrinsic(raw, field_magnitude_nT=float(np.mean(e["scalar_nT"])), method=method)
+    assert r["status"] == "Converged" and r["usable"], r["reason"]
+    assert np.max(np.abs(r["h_nT"] - h)) < OFFSET_TOLERANCE_NT
+    assert np.max(np.abs(np.diag(r["Q"]) - d)) < SCALE_TOLERANCE
 
 
 @pytest.mark.parametrize("method", NAMES["inter_sensor"])
