@@ -504,6 +504,7 @@ void read_estimators(MapReader& root, Scenario* s) {
   s->inter_sensor = read_stage(map, "inter_sensor", inter_sensor_estimator_names(), make_inter_sensor_estimator);
   s->ins = read_stage(map, "ins", ins_estimator_names(), make_ins_estimator);
   map.read("ins_reference_field", &s->ins_reference_field);
+  map.read("system_bound", &s->system_bound);
   map.finish();
 }
 

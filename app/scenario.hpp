@@ -49,6 +49,9 @@ struct Scenario {
   /// Hand the geomagnetic model's background field (without anomalies or time variation) to the
   /// stage-3 estimators that can use one. Default true.
   bool ins_reference_field = true;
+  /// Score every pipeline against the whole-system Cramer-Rao bound (app/crlb.hpp) as well:
+  /// the joint model's Fisher information at each trial's truth, a few ms per trial. Default false.
+  bool system_bound = false;
   int trials = 100;                 ///< default 100, at least 1
   std::uint32_t seed = 1;           ///< master seed, default 1
   bool per_trial_csv = false;       ///< also write one row per trial, estimator and metric; default false

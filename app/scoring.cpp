@@ -546,7 +546,7 @@ void score_pipelines(const Trial& t, const Scenario& scenario, const EstimatorSe
   score_pipeline_one(t, sheet->solve("pipeline", kUncalibrated, 0, Status::Converged, 0.0),
                      Calibration::identity(t.sensors), sheet);
   score_pipeline_one(t, sheet->solve("pipeline", kTruth, 0, Status::Converged, 0.0), t.truth, sheet);
-  const PipelineBounds bounds = pipeline_bounds(t);
+  const PipelineBounds bounds = scenario.system_bound ? pipeline_bounds(t) : PipelineBounds{};
   for (std::size_t k = 0; k < scenario.pipelines.size(); ++k) {
     const PipelineSpec& spec = scenario.pipelines[k];
     const PipelineChoice choice{find_estimator(estimators.intrinsic, spec.intrinsic),

@@ -25,6 +25,7 @@ estimators:
   intrinsic: [paper_ls, ml]
   inter_sensor: [paper_lm, kabsch]
   ins: [plane_normal, wahba]
+  system_bound: true
 pipelines:
   - {label: paper, intrinsic: paper_ls, inter_sensor: paper_lm, ins: plane_normal}
   - {label: ml+kabsch+wahba, intrinsic: ml, inter_sensor: kabsch, ins: wahba}

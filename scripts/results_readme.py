@@ -14,7 +14,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from mgtcal_results import ANGLES, COMMON_SD, OFFSETS, REFERENCES, RMSD, Run, fmt  # noqa: E402
+from mgtcal_results import ANGLES, COMMON_SD, OFFSETS, REFERENCES, RMSD, Run, fmt, xyz  # noqa: E402
 from plot_results import PAPER_TABLE1, PAPER_TABLE2, PAPER_TABLE3  # noqa: E402
 
 # Table 2's static row: RMSD between the sensors with the rig at rest, per sensor (x, y, z), nT.
@@ -280,6 +280,70 @@ def user_errors(run):
     return out + [""]
 
 
+SYSTEM_QUANTITIES = [("offsets", OFFSETS, "parameters", None, "nT", 2), ("scales", xyz("scale_error", "ppm"), "parameters", None, "ppm", 1),
+                     ("stage 2 rotations", ["rotation_error_arcsec"], "parameters", "inter", "arcsec", 2),
+                     ("stage 3 rotation", ["rotation_error_arcsec"], "parameters", 0, "arcsec", 1)]
+
+
+def system_bound_quantities(run):
+    """(name, metrics, data, sensor or None, unit, digits) of what the whole-system bound covers."""
+    out = list(SYSTEM_QUANTITIES)
+    for d in run.data_names("pipeline", "tensor_error_rms_nT_per_m"):
+        if d.startswith("validation"):
+            out.append((f"|B| on {d}", ["total_field_error_rms_nT"], d, None, "nT", 2))
+            out.append((f"G on {d}", ["tensor_error_rms_nT_per_m"], d, 0, "nT/m", 2))
+    return out
+
+
+def pooled_pipeline(run, name, metrics, data, sensor):
+    """A pipeline's pooled RMSE and bound; sensor "inter" pools the stage-2 sensors (2 and up)."""
+    if sensor == "inter":
+        rows = [r for r in run.select("pipeline", name, metrics, data) if r["sensor"] >= 2]
+        if not rows:
+            return None
+        rmse = math.sqrt(sum(r["rmse"] ** 2 for r in rows) / len(rows))
+        bound = math.sqrt(sum(r["bound_sd"] ** 2 for r in rows) / len(rows))
+        return {"rmse": rmse, "bound": bound}
+    return run.pooled("pipeline", name, metrics, data, sensor=sensor)
+
+
+def joint_against_bound(run):
+    """For a run with a joint pipeline: every pipeline's RMSE against the whole-system bound, and
+    what the paper's staged chain loses against the joint estimate, computed from the files."""
+    pipelines = [p for p in run.estimators("pipeline", references=False)]
+    if "joint" not in pipelines:
+        return []
+    out = [f"## Staged against joint: the whole-system bound (`{os.path.basename(run.folder)}/`)", "",
+           f"{run.manifest['run']['trials']} trials of `{run.manifest['scenario']['file']}`. The whole-system "
+           "Cramer-Rao bound (`app/crlb.hpp`) is that of the joint model of every parameter and every calibration "
+           "experiment; RMSE / bound in brackets.", "",
+           "| quantity | bound | " + " | ".join(pipelines) + " |", "|---" * (len(pipelines) + 2) + "|"]
+    losses = []
+    for name, metrics, data, sensor, unit, digits in system_bound_quantities(run):
+        cells, ratio = [], {}
+        bound = math.nan
+        for p in pipelines:
+            q = pooled_pipeline(run, p, metrics, data, sensor)
+            if not q:
+                cells.append("-")
+                continue
+            bound = q["bound"]
+            ratio[p] = q["rmse"] / q["bound"] if q["bound"] > 0 else math.nan
+            cells.append(f"{fmt(q['rmse'], digits)} ({fmt(ratio[p], 2)})")
+        out.append(f"| {name} {unit} | {fmt(bound, digits)} | " + " | ".join(cells) + " |")
+        if "paper" in ratio and "joint" in ratio:
+            losses.append((ratio["paper"] / ratio["joint"], name, ratio["paper"], ratio["joint"]))
+    out.append("")
+    losses.sort(reverse=True)
+    if losses:
+        worst = losses[0]
+        out.append(f"The paper's staged chain loses most in the {worst[1]}: {fmt(worst[2], 2)} times the whole-system "
+                   f"bound, where the joint estimate is at {fmt(worst[3], 2)} times it. In every quantity: "
+                   + "; ".join(f"{n} {fmt(pr, 2)} against {fmt(jr, 2)}" for _, n, pr, jr in losses) + ".")
+        out.append("")
+    return out
+
+
 def main(results):
     # Only the folders of mgtcal runs (results/ may hold other material, such as benchmarks).
     runs = [Run(os.path.join(results, d)) for d in sorted(os.listdir(results))
@@ -297,6 +361,8 @@ def main(results):
     paper = [r for r in runs if r.name == "paper"]
     if paper:
         lines += paper_comparison(paper[0])
+    for run in runs:
+        lines += joint_against_bound(run)
     lines += ["## Who wins where", "",
               "Per run and sweep point: the estimators with the smallest error (RMSE, in brackets) in each stage, "
               "ties included (within twice the Monte-Carlo error of a difference of RMSEs, a factor "
