@@ -1,15 +1,16 @@
 # Finding a magnetic target: the errors a user of the calibrated system sees. The paper's
 # calibration experiments (scenarios/paper.yaml) at the site, then a validation sweep held
-# 1.5 to 10 m above a buried dipole (45 A m^2, the paper scenario's anomaly, moved under the
-# validation point), at three fluxgate noise levels, with the paper's INS (0.3 deg roll and
-# pitch noise) and one a hundred times better. Each pose localises the dipole from the
+# 1.5 to 4 m above a buried dipole (45 A m^2, the paper scenario's anomaly, moved under the
+# validation point), at 1.5 to 4 m: with an INS a hundred times better than the paper's at
+# fluxgate noises of 0.1 and 2 nT, and with the paper's INS (0.3 deg roll and pitch noise) at the
+# paper's 0.5 nT. Each pose localises the dipole from the
 # calibrated tensor and field (single-point Euler deconvolution, Nara et al. 2006; the background
 # field removed through the reported attitude), and reports sensor 1's compass heading and the
 # nav-frame field. Question: how far from a target, and with which sensors, does the calibration
 # (and which one) limit localisation, and when is it the INS or the sensor noise instead?
 # Everything else: the paper scenario.
 name: sweep_target
-description: Dipole localisation, heading and nav field 1.5 to 10 m from a target
+description: Dipole localisation, heading and nav field 1.5 to 4 m from a target
 trials: 100
 seed: 108
 anomalies:
@@ -34,15 +35,22 @@ pipelines:
   # (0.5 nT, 0.3/0.3/0.5 deg): at other points its weights are not the true ones.
   - {label: joint, intrinsic: ml, inter_sensor: kabsch, ins: wahba, joint: {}}
 sweep:
-  mode: grid
+  # Zipped (one point per column), not a grid: a grid's summary would be too large to commit.
+  mode: zip
   axes:
     - key: experiments.validation_target.center_nav_m
-      values: [[0, 40, 0.5], [0, 40, 1.5], [0, 40, 3], [0, 40, 5], [0, 40, 9]]
-      labels: ["1.5", "2.5", "4", "6", "10"]
+      values: [[0, 40, 0.5], [0, 40, 1.5], [0, 40, 3], [0, 40, 0.5], [0, 40, 1.5], [0, 40, 3], [0, 40, 0.5], [0, 40, 1.5]]
+      labels: ["1.5", "2.5", "4", "1.5", "2.5", "4", "1.5", "2.5"]
     - key: fluxgates.noise_nT
-      values: [0.1, 0.5, 2]
+      values: [0.1, 0.1, 0.1, 2, 2, 2, 0.5, 0.5]
     - key: ins
       values:
-        - {misalignment_deg: {uniform: [4.5, 6.5]}, roll_noise_deg: 0.3, pitch_noise_deg: 0.3, yaw_noise_deg: 0.5}
         - {misalignment_deg: {uniform: [4.5, 6.5]}, roll_noise_deg: 0.003, pitch_noise_deg: 0.003, yaw_noise_deg: 0.005}
-      labels: [paper INS, 100x better INS]
+        - {misalignment_deg: {uniform: [4.5, 6.5]}, roll_noise_deg: 0.003, pitch_noise_deg: 0.003, yaw_noise_deg: 0.005}
+        - {misalignment_deg: {uniform: [4.5, 6.5]}, roll_noise_deg: 0.003, pitch_noise_deg: 0.003, yaw_noise_deg: 0.005}
+        - {misalignment_deg: {uniform: [4.5, 6.5]}, roll_noise_deg: 0.003, pitch_noise_deg: 0.003, yaw_noise_deg: 0.005}
+        - {misalignment_deg: {uniform: [4.5, 6.5]}, roll_noise_deg: 0.003, pitch_noise_deg: 0.003, yaw_noise_deg: 0.005}
+        - {misalignment_deg: {uniform: [4.5, 6.5]}, roll_noise_deg: 0.003, pitch_noise_deg: 0.003, yaw_noise_deg: 0.005}
+        - {misalignment_deg: {uniform: [4.5, 6.5]}, roll_noise_deg: 0.3, pitch_noise_deg: 0.3, yaw_noise_deg: 0.5}
+        - {misalignment_deg: {uniform: [4.5, 6.5]}, roll_noise_deg: 0.3, pitch_noise_deg: 0.3, yaw_noise_deg: 0.5}
+      labels: [100x better INS, 100x better INS, 100x better INS, 100x better INS, 100x better INS, 100x better INS, paper INS, paper INS]

@@ -121,6 +121,20 @@ class Run:
         }
 
 
+# A run localises a dipole where the exact calibration's median position error is below this at
+# some sweep point: elsewhere (a target tens of metres away) the figure is noise, not a result.
+LOCALISABLE_M = 1.0
+
+
+def localisation_data(run):
+    """The validation experiment on which the run localises a dipole, or None (see LOCALISABLE_M)."""
+    for data in run.data_names("pipeline", "target_error_rms_m"):
+        rows = run.select("pipeline", "truth", "target_error_rms_m", data)
+        if any(r["median"] < LOCALISABLE_M for r in rows):
+            return data
+    return None
+
+
 def xyz(stem, unit, axes="xyz"):
     return [f"{stem}_{a}_{unit}" for a in axes]
 

@@ -23,7 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from mgtcal_results import (ANGLES, COMMON_SD, OFFSETS, REFERENCES, RMSD, SCALES, Run,  # noqa: E402
-                            fmt, xyz)
+                            fmt, localisation_data, xyz)
 
 # The paper's published figures (Tables 1 to 3), for comparison marks on the bars.
 PAPER_TABLE1 = {  # sensor -> (before test 1, before test 2, after test 1, after test 2), nT
@@ -337,10 +337,9 @@ def user_error_figures(run, figures):
     """What users see (target localisation, compass heading) against the first sweep axis: one
     panel column per value of the axes after the second, one line style per value of the second,
     one colour per pipeline (median over trials, the references included)."""
-    validation = run.data_names("pipeline", "target_error_rms_m")
-    if not validation:
+    data = localisation_data(run)
+    if data is None:
         return
-    data = validation[0]
     first = lambda p: run.labels[p][0]  # noqa: E731
     second = lambda p: run.labels[p][1] if len(run.labels[p]) > 1 else ""  # noqa: E731
     rest = lambda p: " / ".join(run.labels[p][2:])  # noqa: E731

@@ -14,7 +14,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from mgtcal_results import ANGLES, COMMON_SD, OFFSETS, REFERENCES, RMSD, Run, fmt, xyz  # noqa: E402
+from mgtcal_results import ANGLES, COMMON_SD, OFFSETS, REFERENCES, RMSD, Run, fmt, localisation_data, xyz  # noqa: E402
 from plot_results import PAPER_TABLE1, PAPER_TABLE2, PAPER_TABLE3  # noqa: E402
 
 # Table 2's static row: RMSD between the sensors with the rig at rest, per sensor (x, y, z), nT.
@@ -256,9 +256,9 @@ USER_METRICS = [("target_error_rms_m", 0, "m", 3, "dipole position"), ("heading_
 
 
 def user_errors(run):
-    """What users see, for the runs that localise a dipole: per point, the median over trials of each
+    """What users see, for the runs that localise a dipole (localisation_data): per point, the median over trials of each
     pipeline's error (the exact calibration is the floor) and the paper's pipeline against it."""
-    data = (run.data_names("pipeline", "target_error_rms_m") or [None])[-1]
+    data = localisation_data(run)
     if data is None or not run.axes:
         return []
     pipelines = [p for p in run.estimators("pipeline") if p != "uncalibrated"]
@@ -290,7 +290,7 @@ def system_bound_quantities(run):
     out = list(SYSTEM_QUANTITIES)
     for d in run.data_names("pipeline", "tensor_error_rms_nT_per_m"):
         if d.startswith("validation"):
-            out.append((f"|B| on {d}", ["total_field_error_rms_nT"], d, None, "nT", 2))
+            out.append((f"\\|B\\| on {d}", ["total_field_error_rms_nT"], d, None, "nT", 2))
             out.append((f"G on {d}", ["tensor_error_rms_nT_per_m"], d, 0, "nT/m", 2))
     return out
 
