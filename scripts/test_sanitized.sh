@@ -20,7 +20,8 @@ for mode in "${modes[@]}"; do
     *) echo "unknown mode '$mode' (asan or tsan)" >&2; exit 2 ;;
   esac
   build="$root/build-$mode"
-  cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMGTCAL_BUILD_BENCH=OFF \
+  # No Python module: /usr/bin/python3 cannot load a sanitizer runtime that is not preloaded.
+  cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMGTCAL_BUILD_BENCH=OFF -DMGTCAL_BUILD_PYTHON=OFF \
     -DCMAKE_CXX_FLAGS="-g $flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" >/dev/null
   nice -n 10 cmake --build "$build" -j"$(nproc)"
   ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
