@@ -1,5 +1,6 @@
 #include "estimators/solver/tall_svd.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <Eigen/SVD>
@@ -31,6 +32,21 @@ bool gram_svd(const Eigen::MatrixXd& M, int directions, bool with_V, TallSvd* ou
   if (!(lambda(0) > 0.0) || !(lambda(directions - 1) >= kMinGramRatio * kMinGramRatio * lambda(0))) return false;
   out->singular_values = lambda.cwiseMax(0.0).cwiseSqrt();
   if (with_V) out->V = eigen.eigenvectors().rowwise().reverse();
+  return true;
+}
+
+template <int N>
+bool gram_inverse_of(const Eigen::MatrixXd& M, Eigen::MatrixXd* inverse) {
+  using Square = Eigen::Matrix<double, N, N>;
+  Square G(M.cols(), M.cols());
+  G.noalias() = M.transpose() * M;
+  const Eigen::SelfAdjointEigenSolver<Square> eigen(G, Eigen::EigenvaluesOnly);
+  if (eigen.info() != Eigen::Success) return false;
+  const auto& lambda = eigen.eigenvalues();  // ascending
+  if (!(lambda(0) > 0.0) || !(lambda(0) >= kMinGramRatio * kMinGramRatio * lambda(lambda.size() - 1))) return false;
+  const Eigen::LLT<Square> cholesky(G);
+  if (cholesky.info() != Eigen::Success) return false;
+  *inverse = cholesky.solve(Square::Identity(M.cols(), M.cols()));
   return true;
 }
 
@@ -86,6 +102,18 @@ TallSvd leading_svd(const Eigen::MatrixXd& M, int directions, bool with_V) {
     }
   }();
   return usable ? out : tall_svd(M, with_V);
+}
+
+bool gram_inverse(const Eigen::MatrixXd& M, Eigen::MatrixXd* inverse) {
+  if (M.rows() < M.cols() || M.cols() == 0 || !M.allFinite()) return false;
+  switch (M.cols()) {
+    case 3: return gram_inverse_of<3>(M, inverse);
+    case 4: return gram_inverse_of<4>(M, inverse);
+    case 6: return gram_inverse_of<6>(M, inverse);
+    case 9: return gram_inverse_of<9>(M, inverse);
+    case 10: return gram_inverse_of<10>(M, inverse);
+    default: return gram_inverse_of<Eigen::Dynamic>(M, inverse);
+  }
 }
 
 }  // namespace mgtcal

@@ -25,6 +25,11 @@ struct TallSvd {
 TallSvd leading_svd(const Eigen::MatrixXd& M, int directions, bool with_V);
 constexpr double kMinGramRatio = 1e-4;
 
+/// (M^T M)^-1 by a Cholesky factorisation of the Gram matrix, when M has full column rank with
+/// every singular value within kMinGramRatio of the largest (then accurate to about
+/// eps / kMinGramRatio^2); false otherwise (use tall_svd).
+bool gram_inverse(const Eigen::MatrixXd& M, Eigen::MatrixXd* inverse);
+
 /// rhs (optional) has M's rows. With fewer rows than columns, JacobiSVD's own min(m, n) values
 /// and vectors (V then n x n, U^T rhs of the thin U).
 TallSvd tall_svd(const Eigen::MatrixXd& M, bool with_V, const Eigen::VectorXd* rhs = nullptr);

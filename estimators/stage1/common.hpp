@@ -104,6 +104,8 @@ class ScaledLeastSquares {
   double scaled_norm(const Eigen::VectorXd& x) const { return column_norm_.cwiseProduct(x).norm(); }
 
  private:
+  Eigen::VectorXd unscaled_singular_values(const Eigen::MatrixXd& M) const;
+
   Eigen::VectorXd column_norm_;
   TallSvd svd_;  ///< of the scaled design, with V and U^T rhs
   double raw_condition_ = 0.0;

@@ -36,11 +36,15 @@ Eigen::MatrixXd magnitude_jacobian(const IntrinsicParams& p, const std::vector<V
 }
 
 /// First-order covariance sigma^2 T (T^T J^T J T)^-1 T^T in units of F; +inf where J T is singular.
+/// From the Gram matrix where J T is well conditioned (gram_inverse), as accurate there as the
+/// covariance's own first-order approximation; else from the SVD of J T.
 Eigen::MatrixXd covariance_in_field_units(const Eigen::MatrixXd& J, const Eigen::MatrixXd& T, const Eigen::VectorXd& r) {
-  const TallSvd svd = tall_svd(J * T, true);
+  const Eigen::MatrixXd JT = J * T;
   const Eigen::Index k = T.cols();
   const double dof = static_cast<double>(std::max<Eigen::Index>(J.rows() - k, 1));
   const double sigma2 = std::max(r.squaredNorm() / dof, kEps * kEps);
+  if (Eigen::MatrixXd inverse; gram_inverse(JT, &inverse)) return T * (sigma2 * inverse) * T.transpose();
+  const TallSvd svd = tall_svd(JT, true);
   Eigen::VectorXd inverse_s2(k);
   for (Eigen::Index j = 0; j < k; ++j) {
     const double s = svd.singular_values(j);
@@ -249,7 +253,8 @@ FitVerdict fit_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT
   // Not column-scaled: in units of the field every column is of order one for readings that
   // surround the centre, while a column that the poses leave at the noise level must stay small.
   const Eigen::MatrixXd design = ten_term_design(centred);
-  const Eigen::VectorXd s = tall_svd(design * design_columns(model), false).singular_values;
+  // The k strongest directions decide the verdict: from the Gram matrix unless they are too weak.
+  const Eigen::VectorXd s = leading_svd(design * design_columns(model), k, false).singular_values;
   std::string figures;
   out.status = rank_verdict(s, static_cast<Eigen::Index>(raw_nT.size()), k, limits.max_condition, &figures);
   out.condition = condition(s, k);
