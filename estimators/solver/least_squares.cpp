@@ -205,11 +205,18 @@ void add_quality(const Linearization& lin, SolveSummary* summary) {
     return;
   }
   const auto m = lin.jacobian.rows(), n = lin.jacobian.cols();
-  const TallSvd svd = leading_svd(lin.jacobian, static_cast<int>(n), true);
+  const double sigma2 = m > n ? lin.residuals.squaredNorm() / static_cast<double>(m - n) : kNaN;
+  // Well conditioned: from the Gram matrix, a fraction of the cost of an SVD.
+  Eigen::MatrixXd inverse;
+  if (Eigen::VectorXd s; m > n && gram_inverse(lin.jacobian, &inverse, &s)) {
+    summary->condition_number = s(0) / s(n - 1);
+    summary->covariance = sigma2 * inverse;
+    return;
+  }
+  const TallSvd svd = tall_svd(lin.jacobian, true);
   const Eigen::VectorXd& s = svd.singular_values;
   summary->condition_number = s.size() == n && s(n - 1) > 0.0 ? s(0) / s(n - 1) : HUGE_VAL;
   if (m <= n || !(s(n - 1) > 0.0)) return;
-  const double sigma2 = lin.residuals.squaredNorm() / static_cast<double>(m - n);
   const Eigen::VectorXd inv_s2 = s.array().square().inverse();
   summary->covariance = sigma2 * svd.V * inv_s2.asDiagonal() * svd.V.transpose();
 }

@@ -36,7 +36,7 @@ bool gram_svd(const Eigen::MatrixXd& M, int directions, bool with_V, TallSvd* ou
 }
 
 template <int N>
-bool gram_inverse_of(const Eigen::MatrixXd& M, Eigen::MatrixXd* inverse) {
+bool gram_inverse_of(const Eigen::MatrixXd& M, Eigen::MatrixXd* inverse, Eigen::VectorXd* singular_values) {
   using Square = Eigen::Matrix<double, N, N>;
   Square G(M.cols(), M.cols());
   G.noalias() = M.transpose() * M;
@@ -47,6 +47,7 @@ bool gram_inverse_of(const Eigen::MatrixXd& M, Eigen::MatrixXd* inverse) {
   const Eigen::LLT<Square> cholesky(G);
   if (cholesky.info() != Eigen::Success) return false;
   *inverse = cholesky.solve(Square::Identity(M.cols(), M.cols()));
+  if (singular_values != nullptr) *singular_values = lambda.reverse().cwiseSqrt();
   return true;
 }
 
@@ -104,15 +105,15 @@ TallSvd leading_svd(const Eigen::MatrixXd& M, int directions, bool with_V) {
   return usable ? out : tall_svd(M, with_V);
 }
 
-bool gram_inverse(const Eigen::MatrixXd& M, Eigen::MatrixXd* inverse) {
+bool gram_inverse(const Eigen::MatrixXd& M, Eigen::MatrixXd* inverse, Eigen::VectorXd* singular_values) {
   if (M.rows() < M.cols() || M.cols() == 0 || !M.allFinite()) return false;
   switch (M.cols()) {
-    case 3: return gram_inverse_of<3>(M, inverse);
-    case 4: return gram_inverse_of<4>(M, inverse);
-    case 6: return gram_inverse_of<6>(M, inverse);
-    case 9: return gram_inverse_of<9>(M, inverse);
-    case 10: return gram_inverse_of<10>(M, inverse);
-    default: return gram_inverse_of<Eigen::Dynamic>(M, inverse);
+    case 3: return gram_inverse_of<3>(M, inverse, singular_values);
+    case 4: return gram_inverse_of<4>(M, inverse, singular_values);
+    case 6: return gram_inverse_of<6>(M, inverse, singular_values);
+    case 9: return gram_inverse_of<9>(M, inverse, singular_values);
+    case 10: return gram_inverse_of<10>(M, inverse, singular_values);
+    default: return gram_inverse_of<Eigen::Dynamic>(M, inverse, singular_values);
   }
 }
 

@@ -27,8 +27,9 @@ constexpr double kMinGramRatio = 1e-4;
 
 /// (M^T M)^-1 by a Cholesky factorisation of the Gram matrix, when M has full column rank with
 /// every singular value within kMinGramRatio of the largest (then accurate to about
-/// eps / kMinGramRatio^2); false otherwise (use tall_svd).
-bool gram_inverse(const Eigen::MatrixXd& M, Eigen::MatrixXd* inverse);
+/// eps / kMinGramRatio^2), with M's singular values (descending) if asked; false otherwise (use
+/// tall_svd).
+bool gram_inverse(const Eigen::MatrixXd& M, Eigen::MatrixXd* inverse, Eigen::VectorXd* singular_values = nullptr);
 
 /// rhs (optional) has M's rows. With fewer rows than columns, JacobiSVD's own min(m, n) values
 /// and vectors (V then n x n, U^T rhs of the thin U).
