@@ -42,7 +42,7 @@ endif()
 add_library(mgtcal_warnings INTERFACE)
 target_compile_options(mgtcal_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
-# Every library includes headers as "core/...", "sim/...", "estimators/...".
+# Every library includes headers as "core/...", "sim/...", "estimators/...", "experiment/...".
 set(MGTCAL_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 # The WMM2025 coefficients ship with the source; sim converts them at load time.
 set(MGTCAL_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/sim/data)
@@ -50,6 +50,7 @@ set(MGTCAL_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/sim/data)
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(estimators)
+add_subdirectory(experiment)
 add_subdirectory(app)
 if(pybind11_FOUND)
   add_subdirectory(python)

@@ -7,10 +7,10 @@
 
 #include "app/apply.hpp"
 #include "app/commands.hpp"
-#include "app/limits.hpp"
-#include "app/outputs.hpp"
 #include "app/plain_csv.hpp"
 #include "core/dataset_io.hpp"
+#include "experiment/limits.hpp"
+#include "experiment/outputs.hpp"
 
 namespace mgtcal::cli {
 namespace {
@@ -40,7 +40,7 @@ void run_apply(const ApplyOptions& o) {
     const Calibration c = app::read_calibration_file(o.calibration_file, o.accept_identity, &notices);
     for (const auto& n : notices) std::cerr << "mgtcal: apply: " << n << "\n";
     if (std::filesystem::is_directory(o.input)) {
-      app::write_dataset_atomically(app::apply_calibration(c, read_dataset(o.input), o.frame, o.input), o.out);
+      experiment::write_dataset_atomically(app::apply_calibration(c, read_dataset(o.input), o.frame, o.input), o.out);
     } else {
       app::check_plain_target(c, o.frame, o.sensor);  // before the file is read, so these are reported first
       app::write_plain_xyz(o.out, app::apply_calibration(c, app::read_plain_xyz(o.input), o.frame, o.sensor));
@@ -67,7 +67,7 @@ void add_apply_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--sensor", o->sensor, "For a plain CSV: which sensor's calibration to apply (1-based)")
       ->capture_default_str()
-      ->check(whole_number_in_range(1, app::limits::kMaxSensors));
+      ->check(whole_number_in_range(1, experiment::limits::kMaxSensors));
   cmd->add_flag("--accept-identity", o->accept_identity,
                 "Apply the identity for a stage that failed or holds nulls (default: refuse such a calibration)");
   cmd->callback([o] { run_apply(*o); });

@@ -12,12 +12,12 @@
 #include "app/calibrate_inputs.hpp"
 #include "app/calibration_report.hpp"
 #include "app/commands.hpp"
-#include "app/limits.hpp"
-#include "app/outputs.hpp"
-#include "app/paper_metrics.hpp"
 #include "app/plain_csv.hpp"
 #include "core/dataset_io.hpp"
 #include "estimators/pipeline.hpp"
+#include "experiment/limits.hpp"
+#include "experiment/outputs.hpp"
+#include "experiment/paper_metrics.hpp"
 
 namespace mgtcal::cli {
 namespace {
@@ -48,8 +48,8 @@ json intrinsic_report(const Experiment* e, const PipelineResult& r, const KnownF
     }
     const IntrinsicData data = intrinsic_data(*e, v, known);
     json s = app::intrinsic_fit_report(r.intrinsic[v], data.raw_nT, data.scalar_nT);
-    s["total_field_sd_before_nT"] = app::total_field_sd_nT(*e, IntrinsicParams{}, v);
-    s["total_field_sd_after_nT"] = app::total_field_sd_nT(*e, r.calibration.intrinsic[v], v);
+    s["total_field_sd_before_nT"] = experiment::total_field_sd_nT(*e, IntrinsicParams{}, v);
+    s["total_field_sd_after_nT"] = experiment::total_field_sd_nT(*e, r.calibration.intrinsic[v], v);
     sensors.push_back(s);
   }
   return {{"estimator", name}, {"experiment", e ? e->name : ""}, {"sensors", sensors}};
@@ -61,8 +61,8 @@ json inter_sensor_report(const Experiment* e, const PipelineResult& r, const Cal
   for (std::size_t v = 1; v < r.inter_sensor.size(); ++v) {
     json s = summary_json(r.inter_sensor[v].summary);
     if (e != nullptr) {
-      s["rmsd_before_nT"] = vec_json(app::rmsd_to_sensor1_nT(*e, intrinsic_only, v));
-      s["rmsd_after_nT"] = vec_json(app::rmsd_to_sensor1_nT(*e, r.calibration, v));
+      s["rmsd_before_nT"] = vec_json(experiment::rmsd_to_sensor1_nT(*e, intrinsic_only, v));
+      s["rmsd_after_nT"] = vec_json(experiment::rmsd_to_sensor1_nT(*e, r.calibration, v));
     }
     sensors.push_back(s);
   }
@@ -75,8 +75,8 @@ json ins_report(const Experiment* e, const PipelineResult& r, const std::string&
   if (e != nullptr) {
     Calibration before = r.calibration;
     before.R_ins_array = Mat3::Identity();
-    j["common_frame_sd_before_nT"] = vec_json(app::common_frame_sd_nT(*e, before));
-    j["common_frame_sd_after_nT"] = vec_json(app::common_frame_sd_nT(*e, r.calibration));
+    j["common_frame_sd_before_nT"] = vec_json(experiment::common_frame_sd_nT(*e, before));
+    j["common_frame_sd_after_nT"] = vec_json(experiment::common_frame_sd_nT(*e, r.calibration));
   }
   return j;
 }
@@ -148,7 +148,7 @@ void run_calibrate(const CalibrateOptions& o) {
   if (o.out.empty()) {
     std::cout << text;
   } else {
-    app::write_file_atomically(o.out, text);
+    experiment::write_file_atomically(o.out, text);
   }
   if (!usable)
     throw CommandError{kExitFailure, "calibrate: at least one stage is not usable; its estimate, reason and advice are "
@@ -192,7 +192,7 @@ void add_calibrate_command(CLI::App& app) {
   cmd->add_option("--lon", o->field.longitude_deg, "Site longitude (deg)")
       ->check(finite_in_range(kMinLongitudeDeg, kMaxLongitudeDeg));
   cmd->add_option("--height", o->field.height_m, "Site height above the WGS-84 ellipsoid (m)")
-      ->check(finite_in_range(-app::limits::kMaxDistance_m, app::limits::kMaxDistance_m));
+      ->check(finite_in_range(-experiment::limits::kMaxDistance_m, experiment::limits::kMaxDistance_m));
   cmd->add_option("--date", o->field.date, "Decimal year or YYYY-MM-DD");
   cmd->add_option("--model", o->field.model, "Geomagnetic model")->capture_default_str();
   magnitude->excludes(lat);

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.hpp"
-#include "app/limits.hpp"
+#include "experiment/limits.hpp"
 #include "sim/geomagnetic.hpp"
 
 namespace mgtcal::cli {
@@ -50,7 +50,7 @@ void add_field_command(CLI::App& app) {
       ->check(finite_in_range(kMinLongitudeDeg, kMaxLongitudeDeg));
   cmd->add_option("--height", options->site.height_m, "Height above the WGS-84 ellipsoid, metres")
       ->required()
-      ->check(finite_in_range(-app::limits::kMaxDistance_m, app::limits::kMaxDistance_m));
+      ->check(finite_in_range(-experiment::limits::kMaxDistance_m, experiment::limits::kMaxDistance_m));
   cmd->add_option("--date", options->date, "Decimal year (2025.5) or YYYY-MM-DD")->required();
   cmd->add_option("--model", options->model,
                   "Geomagnetic model: wmm2025 (built in) or an installed GeographicLib model")

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "app/commands.hpp"
-#include "app/runner.hpp"
+#include "experiment/runner.hpp"
 
 namespace mgtcal::cli {
 
@@ -22,8 +22,8 @@ struct MergeOptions {
 void run_merge(const MergeOptions& o) {
   std::vector<std::filesystem::path> dirs(o.dirs.begin(), o.dirs.end());
   try {
-    app::merge_runs(dirs, o.out, o.force);
-  } catch (const app::RunError& e) {
+    experiment::merge_runs(dirs, o.out, o.force);
+  } catch (const experiment::RunError& e) {
     throw CommandError{kExitBadInput, e.what()};
   } catch (const std::runtime_error& e) {
     throw CommandError{kExitFailure, e.what()};

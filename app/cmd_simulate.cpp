@@ -12,11 +12,11 @@
 #include <string>
 
 #include "app/commands.hpp"
-#include "app/limits.hpp"
-#include "app/outputs.hpp"
-#include "app/scenario_reader.hpp"
-#include "app/trial_source.hpp"
 #include "core/dataset_io.hpp"
+#include "experiment/limits.hpp"
+#include "experiment/outputs.hpp"
+#include "experiment/scenario_reader.hpp"
+#include "experiment/trial_source.hpp"
 #include "sim/generator.hpp"
 
 namespace mgtcal::cli {
@@ -32,10 +32,10 @@ struct SimulateOptions {
 };
 
 /// The trial's simulation and seed; every problem with them is bad input.
-app::TrialSource configuration(const SimulateOptions& options) {
+experiment::TrialSource configuration(const SimulateOptions& options) {
   try {
-    return app::trial_source(options.scenario_file, options.point, options.seed);
-  } catch (const app::ScenarioError& e) {
+    return experiment::trial_source(options.scenario_file, options.point, options.seed);
+  } catch (const experiment::ScenarioError& e) {
     throw CommandError{kExitBadInput, e.what()};
   } catch (const std::invalid_argument& e) {
     throw CommandError{kExitBadInput, e.what()};
@@ -43,12 +43,12 @@ app::TrialSource configuration(const SimulateOptions& options) {
 }
 
 void run_simulate(const SimulateOptions& options) {
-  const app::TrialSource source = configuration(options);
+  const experiment::TrialSource source = configuration(options);
   const sim::TrialGenerator generator{source.sim};
   const Dataset dataset =
       generator.generate(sim::StreamId{source.seed, static_cast<std::uint32_t>(options.point), options.trial});
   try {
-    app::write_dataset_atomically(dataset, options.out);
+    experiment::write_dataset_atomically(dataset, options.out);
   } catch (const DatasetError& e) {
     throw CommandError{kExitBadInput, std::string("simulate: ") + e.what()};
   }
@@ -69,7 +69,7 @@ void add_simulate_command(CLI::App& app) {
                   "Scenario file: write the trial that `mgtcal run`/`sweep` scores (default: the paper's scenario)");
   cmd->add_option("--point", options->point, "Sweep point of the scenario (0-based)")
       ->capture_default_str()
-      ->check(whole_number_in_range(0, app::limits::kMaxSweepPoints - 1));
+      ->check(whole_number_in_range(0, experiment::limits::kMaxSweepPoints - 1));
   cmd->add_option("--seed", options->seed, "Master seed (default: the scenario's, or 1)")
       ->check(whole_number_in_range(0, std::numeric_limits<std::uint32_t>::max()));
   cmd->add_option("--trial", options->trial, "Trial index")

@@ -5,22 +5,22 @@
 #include <vector>
 
 #include "app/commands.hpp"
-#include "app/scenario.hpp"
+#include "experiment/scenario.hpp"
 
 namespace mgtcal::cli {
 
 namespace {
 
-/// Reading a scenario checks it whole, every sweep point included (app/scenario.hpp).
+/// Reading a scenario checks it whole, every sweep point included (experiment/scenario.hpp).
 bool validate_file(const std::string& file) {
   try {
-    const app::Scenario scenario = app::load_scenario(file);
-    const std::size_t points = scenario.sweep.axes.empty() ? 0 : app::point_count(scenario.sweep);
+    const experiment::Scenario scenario = experiment::load_scenario(file);
+    const std::size_t points = scenario.sweep.axes.empty() ? 0 : experiment::point_count(scenario.sweep);
     std::cout << file << ": ok (" << scenario.trials << " trials, " << scenario.intrinsic.size() << " + "
               << scenario.inter_sensor.size() << " + " << scenario.ins.size() << " estimators, "
               << scenario.pipelines.size() << " pipeline(s), " << points << " sweep point(s))\n";
     return true;
-  } catch (const app::ScenarioError& e) {
+  } catch (const experiment::ScenarioError& e) {
     std::cerr << "mgtcal: " << e.what() << "\n";
     return false;
   }

@@ -2,12 +2,12 @@
 #include <iostream>
 
 #include "app/commands.hpp"
-#include "app/process.hpp"
 #include "estimators/solver/least_squares.hpp"
+#include "experiment/process.hpp"
 
 int main(int argc, char** argv) {
   mgtcal::quiet_solver_logging(argv[0]);
-  mgtcal::app::keep_freed_memory();
+  mgtcal::experiment::keep_freed_memory();
   CLI::App app{"mgtcal: Monte-Carlo calibration suite for magnetic gradient tensor systems"};
   app.require_subcommand(1);
   app.set_version_flag("--version", MGTCAL_VERSION);

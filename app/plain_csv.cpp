@@ -9,8 +9,8 @@
 #include <sstream>
 #include <string>
 
-#include "app/outputs.hpp"
 #include "core/dataset_io.hpp"
+#include "experiment/outputs.hpp"
 
 namespace mgtcal::app {
 namespace {
@@ -148,7 +148,7 @@ std::vector<Vec3> read_plain_xyz(const std::filesystem::path& file) { return rea
 void write_plain_xyz(const std::filesystem::path& file, const std::vector<Vec3>& xyz) {
   std::string text = "x_nT,y_nT,z_nT\n";
   for (const Vec3& b : xyz) text += format_double(b.x()) + "," + format_double(b.y()) + "," + format_double(b.z()) + "\n";
-  write_file_atomically(file, text);
+  experiment::write_file_atomically(file, text);
 }
 
 }  // namespace mgtcal::app

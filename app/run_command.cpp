@@ -7,9 +7,9 @@
 #include <utility>
 
 #include "app/commands.hpp"
-#include "app/limits.hpp"
-#include "app/runner.hpp"
-#include "app/summary_table.hpp"
+#include "experiment/limits.hpp"
+#include "experiment/runner.hpp"
+#include "experiment/summary_table.hpp"
 
 namespace mgtcal::cli {
 
@@ -19,16 +19,16 @@ namespace {
 constexpr int kMaxThreads = 1024;
 
 /// "i/n" with 0 <= i < n <= the sweep point limit (more shards than points would be empty).
-void parse_shard(const std::string& text, app::RunOptions* run) {
+void parse_shard(const std::string& text, experiment::RunOptions* run) {
   std::smatch m;
   if (!std::regex_match(text, m, std::regex(R"((\d{1,9})/(\d{1,9}))"))) {
     throw CommandError{kExitBadInput, "--shard must be i/n (0 <= i < n), got '" + text + "'"};
   }
   run->shard = std::stoul(m[1].str());
   run->shards = std::stoul(m[2].str());
-  if (run->shards < 1 || run->shard >= run->shards || run->shards > app::limits::kMaxSweepPoints) {
+  if (run->shards < 1 || run->shard >= run->shards || run->shards > experiment::limits::kMaxSweepPoints) {
     throw CommandError{kExitBadInput, "--shard " + text + ": need 0 <= i < n <= " +
-                                          std::to_string(app::limits::kMaxSweepPoints)};
+                                          std::to_string(experiment::limits::kMaxSweepPoints)};
   }
 }
 
@@ -37,7 +37,7 @@ void parse_shard(const std::string& text, app::RunOptions* run) {
 void add_run_options(CLI::App* cmd, RunCommandOptions* o) {
   cmd->add_option("FILE", o->file, "Scenario file (YAML)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--trials", o->trials, "Trials per point (default: the scenario's)")
-      ->check(whole_number_in_range(1, app::limits::kMaxTrials));
+      ->check(whole_number_in_range(1, experiment::limits::kMaxTrials));
   cmd->add_option("--threads", o->threads, "Worker threads (default 0: every core)")
       ->check(whole_number_in_range(0, kMaxThreads));
   cmd->add_option_function<std::uint32_t>(
@@ -51,8 +51,8 @@ void add_run_options(CLI::App* cmd, RunCommandOptions* o) {
 }
 
 RunSetup run_setup(const RunCommandOptions& o, bool sweep) {
-  app::Scenario scenario = app::load_scenario(o.file);
-  app::RunOptions run;
+  experiment::Scenario scenario = experiment::load_scenario(o.file);
+  experiment::RunOptions run;
   run.per_trial_csv = o.per_trial;
   run.force = o.force;
   run.out_dir = o.out.empty() ? std::filesystem::path("runs") / scenario.name : std::filesystem::path(o.out);
@@ -62,7 +62,7 @@ RunSetup run_setup(const RunCommandOptions& o, bool sweep) {
   run.sweep = sweep;
   run.resume = o.resume;
   run.command = sweep ? "sweep" : "run";
-  run.progress = o.quiet ? app::ProgressStyle::Quiet : app::ProgressStyle::Auto;
+  run.progress = o.quiet ? experiment::ProgressStyle::Quiet : experiment::ProgressStyle::Auto;
   if (!o.shard.empty()) parse_shard(o.shard, &run);
   return {std::move(scenario), std::move(run)};
 }
@@ -70,20 +70,20 @@ RunSetup run_setup(const RunCommandOptions& o, bool sweep) {
 void execute_run(const RunCommandOptions& o, bool sweep) {
   try {
     RunSetup setup = run_setup(o, sweep);
-    const app::Scenario& scenario = setup.scenario;
-    app::RunOptions& run = setup.run;
+    const experiment::Scenario& scenario = setup.scenario;
+    experiment::RunOptions& run = setup.run;
     if (!sweep) {
-      run.on_point = [&](const app::SweepPoint& point, const app::PointAccumulator& acc) {
-        std::cout << "\n" << scenario.name << ": " << app::summary_table(acc, app::point_scenario(scenario, point, run).sim);
+      run.on_point = [&](const experiment::SweepPoint& point, const experiment::PointAccumulator& acc) {
+        std::cout << "\n" << scenario.name << ": " << experiment::summary_table(acc, experiment::point_scenario(scenario, point, run).sim);
       };
     }
-    const app::RunReport report = app::run_scenario(scenario, run);
+    const experiment::RunReport report = experiment::run_scenario(scenario, run);
     std::cout << "\nmgtcal: " << report.points_run << " point(s) run, " << report.points_resumed << " resumed, "
               << report.trials_run << " trials on " << report.threads << " thread(s) in " << std::fixed
               << std::setprecision(1) << report.wall_time_s << " s; results in " << run.out_dir.string() << "\n";
-  } catch (const app::ScenarioError& e) {
+  } catch (const experiment::ScenarioError& e) {
     throw CommandError{kExitBadInput, e.what()};
-  } catch (const app::RunError& e) {
+  } catch (const experiment::RunError& e) {
     throw CommandError{kExitBadInput, e.what()};
   } catch (const std::runtime_error& e) {
     throw CommandError{kExitFailure, e.what()};

@@ -5,7 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "app/runner.hpp"
+#include "experiment/runner.hpp"
 
 namespace mgtcal::cli {
 
@@ -28,8 +28,8 @@ void add_run_options(CLI::App* cmd, RunCommandOptions* options);
 /// A run the command line's options describe: the scenario as read and the runner's options
 /// (no on_point callback). Throws CommandError for a bad --shard, ScenarioError for a bad file.
 struct RunSetup {
-  app::Scenario scenario;
-  app::RunOptions run;
+  experiment::Scenario scenario;
+  experiment::RunOptions run;
 };
 RunSetup run_setup(const RunCommandOptions& options, bool sweep);
 /// Runs the scenario (sweep = false: the scenario alone; true: its sweep). Throws CommandError.

@@ -6,7 +6,7 @@ target_link_libraries(mgtcal_bench_problems PUBLIC mgtcal_estimators mgtcal_sim 
 
 file(GLOB MGTCAL_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 add_executable(mgtcal_bench ${MGTCAL_BENCH_SOURCES})
-target_link_libraries(mgtcal_bench PRIVATE mgtcal_bench_problems mgtcal_app_lib mgtcal_estimators mgtcal_sim
+target_link_libraries(mgtcal_bench PRIVATE mgtcal_bench_problems mgtcal_experiment mgtcal_estimators mgtcal_sim
                                            benchmark::benchmark mgtcal_warnings)
 target_compile_definitions(mgtcal_bench PRIVATE
   MGTCAL_SCENARIO_DIR="${MGTCAL_SOURCE_ROOT}/scenarios"

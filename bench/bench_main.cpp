@@ -6,10 +6,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/process.hpp"
 #include "bench/problems.hpp"
 #include "bench/suites.hpp"
 #include "estimators/solver/least_squares.hpp"
+#include "experiment/process.hpp"
 
 namespace {
 
@@ -25,7 +25,7 @@ std::string per_stage(Value value) {
 
 int main(int argc, char** argv) {
   mgtcal::quiet_solver_logging(argv[0]);
-  mgtcal::app::keep_freed_memory();
+  mgtcal::experiment::keep_freed_memory();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::AddCustomContext("mgtcal_build_type", MGTCAL_BUILD_TYPE);

@@ -15,11 +15,11 @@
 #include <filesystem>
 #include <string>
 
-#include "app/runner.hpp"
-#include "app/scenario.hpp"
 #include "bench/problems.hpp"
 #include "bench/suites.hpp"
 #include "estimators/pipeline.hpp"
+#include "experiment/runner.hpp"
+#include "experiment/scenario.hpp"
 
 namespace mgtcal::bench {
 namespace {
@@ -66,15 +66,15 @@ void time_runner(benchmark::State& state) {
   namespace fs = std::filesystem;
   const fs::path out_root = fs::temp_directory_path() / ("mgtcal_bench_runner_" + std::to_string(::getpid()));
   try {
-    const app::Scenario scenario = app::load_scenario(MGTCAL_SCENARIO_DIR "/paper.yaml");
-    app::RunOptions options;
+    const experiment::Scenario scenario = experiment::load_scenario(MGTCAL_SCENARIO_DIR "/paper.yaml");
+    experiment::RunOptions options;
     options.threads = static_cast<int>(state.range(0));
     options.trials = kRunnerTrials;
-    options.progress = app::ProgressStyle::Quiet;
+    options.progress = experiment::ProgressStyle::Quiet;
     std::size_t run = 0;
     for (auto _ : state) {
       options.out_dir = out_root / std::to_string(run++);
-      benchmark::DoNotOptimize(app::run_scenario(scenario, options));
+      benchmark::DoNotOptimize(experiment::run_scenario(scenario, options));
     }
   } catch (const std::exception& e) {
     state.SkipWithError(e.what());

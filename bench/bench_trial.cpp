@@ -5,7 +5,7 @@
 // Every benchmark runs whole passes over the same 16 seeded trials (the runner's first 16 of the
 // scenario's first point), one pass an iteration, so that every part times the same data however
 // many iterations it gets. The time column is per pass; per_trial is the CPU time per trial.
-// Parts, as app/scoring.cpp does them, each stage's inputs made beforehand with the true
+// Parts, as experiment/scoring.cpp does them, each stage's inputs made beforehand with the true
 // calibration of the earlier stages:
 //   simulate      draw_errors + simulate
 //   intrinsic     every stage-1 estimator of the workload on every sensor
@@ -13,10 +13,10 @@
 //                 the registry's stage-2 estimators take the experiment)
 //   ins           every stage-3 estimator
 //   pipelines     every pipeline of the workload through run_pipeline
-//   bounds        the Cramer-Rao bounds of app/crlb.hpp
+//   bounds        the Cramer-Rao bounds of experiment/crlb.hpp
 //   total         TrialScorer::score
 // The per-sample truth, the stage inputs, the metrics and the result sheet are not reachable from
-// outside app/scoring.cpp: they are total minus the other parts (scripts/plot_bench.py).
+// outside experiment/scoring.cpp: they are total minus the other parts (scripts/plot_bench.py).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -27,11 +27,11 @@
 #include <string>
 #include <vector>
 
-#include "app/crlb.hpp"
-#include "app/scenario.hpp"
-#include "app/scoring.hpp"
 #include "bench/suites.hpp"
 #include "estimators/pipeline.hpp"
+#include "experiment/crlb.hpp"
+#include "experiment/scenario.hpp"
+#include "experiment/scoring.hpp"
 #include "sim/generator.hpp"
 
 namespace mgtcal::bench {
@@ -61,7 +61,7 @@ struct TrialCase {
 };
 
 /// Noise covariance of the mean over sensors of the array-frame readings with the true
-/// calibration, as app/scoring.cpp gives it to ins_bound.
+/// calibration, as experiment/scoring.cpp gives it to ins_bound.
 Mat3 mean_reading_covariance(const Calibration& truth, const std::vector<double>& noise_nT) {
   Mat3 cov = Mat3::Zero();
   for (std::size_t v = 0; v < noise_nT.size(); ++v) {
@@ -71,7 +71,7 @@ Mat3 mean_reading_covariance(const Calibration& truth, const std::vector<double>
   return cov / static_cast<double>(noise_nT.size() * noise_nT.size());
 }
 
-/// The stage inputs of `t.data` (simulated, with its truth) as app/scoring.cpp makes them.
+/// The stage inputs of `t.data` (simulated, with its truth) as experiment/scoring.cpp makes them.
 void make_stage_inputs(const KnownField& known, TrialCase* t) {
   const std::size_t sensors = t->data.geometry.sensor_count();
   const Experiment& intrinsic = experiment(t->data, ExperimentKind::Intrinsic);
@@ -114,9 +114,9 @@ const Estimator& find_by_label(const std::vector<Estimator>& all, const std::str
 /// the scorer refers to the members before it, so a Workload stays where it is made.
 struct Workload {
   explicit Workload(const std::string& file)
-      : scenario(app::load_scenario(file)),
+      : scenario(experiment::load_scenario(file)),
         generator(scenario.sim),
-        estimators(app::make_estimators(scenario)),
+        estimators(experiment::make_estimators(scenario)),
         scorer(scenario, estimators, generator) {
     if (scenario.ins_reference_field) known.B_nav_nT = generator.environment().background().B_nav_nT();
     for (const auto& spec : scenario.pipelines) {
@@ -131,10 +131,10 @@ struct Workload {
   Workload(const Workload&) = delete;
   Workload& operator=(const Workload&) = delete;
 
-  app::Scenario scenario;
+  experiment::Scenario scenario;
   sim::TrialGenerator generator;
-  app::EstimatorSet estimators;
-  app::TrialScorer scorer;
+  experiment::EstimatorSet estimators;
+  experiment::TrialScorer scorer;
   KnownField known;                       ///< the reference field if the scenario hands it to stage 3
   std::vector<PipelineChoice> pipelines;  ///< the scenario's, in order
   std::vector<TrialCase> trials;          ///< the runner's first kTrialsPerPass of the first point
@@ -175,14 +175,14 @@ void compute_bounds(const Workload&, const TrialCase& t) {
   const std::vector<double>& noise = t.errors.fluxgate_noise_nT;
   for (std::size_t v = 0; v < t.intrinsic.size(); ++v) {
     benchmark::DoNotOptimize(
-        app::intrinsic_bound(t.intrinsic[v], t.truth.intrinsic[v], noise[v], t.errors.scalar_noise_nT));
+        experiment::intrinsic_bound(t.intrinsic[v], t.truth.intrinsic[v], noise[v], t.errors.scalar_noise_nT));
   }
   for (std::size_t v = 1; v < t.inter_sensor.size(); ++v) {
-    benchmark::DoNotOptimize(app::inter_sensor_bound(t.inter_sensor[v], t.truth.R_array_sensor[v],
+    benchmark::DoNotOptimize(experiment::inter_sensor_bound(t.inter_sensor[v], t.truth.R_array_sensor[v],
                                                      t.truth.intrinsic[0].Q, t.truth.intrinsic[v].Q, noise[0],
                                                      noise[v]));
   }
-  benchmark::DoNotOptimize(app::ins_bound(t.ins, t.true_deg, t.truth.R_ins_array, t.data.truth->B_nav_background_nT,
+  benchmark::DoNotOptimize(experiment::ins_bound(t.ins, t.true_deg, t.truth.R_ins_array, t.data.truth->B_nav_background_nT,
                                           t.mean_reading_cov_nT2, t.errors.attitude_noise_deg));
 }
 

@@ -1,6 +1,7 @@
-# The `mgtcal` Python package: the extension module _mgtcal (bindings over mgtcal_app_lib) and
-# the pure-Python package around it, laid out in <build>/python/mgtcal so that
-# PYTHONPATH=<build>/python imports it; setup.py copies the same folder into a wheel.
+# The `mgtcal` Python package: the extension module _mgtcal (bindings over mgtcal_app_lib and the
+# mgtcal_experiment it builds on) and the pure-Python package around it, laid out in
+# <build>/python/mgtcal so that PYTHONPATH=<build>/python imports it; setup.py copies the same
+# folder into a wheel.
 set(MGTCAL_PYTHON_PACKAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/mgtcal)
 file(GLOB MGTCAL_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 pybind11_add_module(mgtcal_python MODULE ${MGTCAL_PYTHON_SOURCES})

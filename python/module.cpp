@@ -1,6 +1,6 @@
 // mgtcal._mgtcal: the estimators, the world and the runner of the C++ library for Python, with
 // NumPy arrays and plain dicts (python/convert.hpp). Every function calls the library functions
-// the command line calls (app/calibrate_inputs.hpp, app/apply.hpp, app/trial_source.hpp,
+// the command line calls (app/calibrate_inputs.hpp, app/apply.hpp, experiment/trial_source.hpp,
 // app/run_command.hpp, the registry, the pipeline). What the command line reports as bad input
 // raises ValueError with the command line's message (the text after "mgtcal: " or
 // "mgtcal: error: "); the GIL is released while the C++ code solves, simulates or runs.
@@ -18,11 +18,11 @@
 #include "app/calibrate_inputs.hpp"
 #include "app/commands.hpp"
 #include "app/plain_csv.hpp"
-#include "app/process.hpp"
 #include "app/run_command.hpp"
-#include "app/trial_source.hpp"
 #include "core/dataset_io.hpp"
 #include "estimators/solver/least_squares.hpp"
+#include "experiment/process.hpp"
+#include "experiment/trial_source.hpp"
 #include "python/convert.hpp"
 #include "sim/generator.hpp"
 
@@ -50,9 +50,9 @@ void register_errors() {
       if (p) std::rethrow_exception(p);
     } catch (const DatasetError& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
-    } catch (const app::ScenarioError& e) {
+    } catch (const experiment::ScenarioError& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
-    } catch (const app::RunError& e) {
+    } catch (const experiment::RunError& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
     } catch (const sim::GeomagneticError& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
@@ -243,9 +243,9 @@ py::object apply(const py::object& calibration, const py::object& data, const st
 
 Dataset simulate(const py::object& scenario, std::optional<std::uint32_t> seed, std::size_t point, std::uint64_t trial) {
   const std::string file = scenario.is_none() ? "" : path_of(scenario);
-  app::TrialSource source;
+  experiment::TrialSource source;
   try {
-    source = app::trial_source(file, point, seed);
+    source = experiment::trial_source(file, point, seed);
   } catch (const std::invalid_argument& e) {  // the command line prints these without a prefix
     throw py::value_error(e.what());
   }
@@ -268,10 +268,10 @@ py::dict run(const py::object& scenario, std::optional<int> trials, int threads,
   o.quiet = true;
   o.per_trial = per_trial;
   const cli::RunSetup setup = cli::run_setup(o, sweep);
-  app::RunReport report;
+  experiment::RunReport report;
   {
     py::gil_scoped_release release;
-    report = app::run_scenario(setup.scenario, setup.run);
+    report = experiment::run_scenario(setup.scenario, setup.run);
   }
   return py::dict("out_dir"_a = setup.run.out_dir.string(), "points_total"_a = report.points_total,
                   "points_run"_a = report.points_run, "points_resumed"_a = report.points_resumed,
@@ -307,9 +307,9 @@ void add_dataset_class(py::module_& m) {
 
 void define_module(py::module_& m) {
   quiet_solver_logging("mgtcal");
-  // The program's malloc settings (app/process.hpp), so that a solve costs here what it costs there:
-  // without them ml on 3600 samples took 16 ms instead of 6 (bench/python_overhead.py).
-  app::keep_freed_memory();
+  // The program's malloc settings (experiment/process.hpp), so that a solve costs here what it costs
+  // there: without them ml on 3600 samples took 16 ms instead of 6 (bench/python_overhead.py).
+  experiment::keep_freed_memory();
   register_errors();
   m.doc() = "mgtcal's C++ library for NumPy: estimators, the simulated world, datasets and the runner";
   add_dataset_class(m);

@@ -8,7 +8,7 @@ import json
 import math
 import os
 
-# Columns of summary.csv after the sweep-axis columns (see app/outputs.hpp).
+# Columns of summary.csv after the sweep-axis columns (see experiment/outputs.hpp).
 STAT_COLUMNS = ["trials", "n", "failure_rate", "mean", "sd", "rmse", "median", "p05", "p95",
                 "quantile_error", "bound_sd", "efficiency"]
 REFERENCES = ("uncalibrated", "truth")

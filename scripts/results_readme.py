@@ -315,7 +315,7 @@ def joint_against_bound(run):
         return []
     out = [f"## Staged against joint: the whole-system bound (`{os.path.basename(run.folder)}/`)", "",
            f"{run.manifest['run']['trials']} trials of `{run.manifest['scenario']['file']}`. The whole-system "
-           "Cramer-Rao bound (`app/crlb.hpp`) is that of the joint model of every parameter and every calibration "
+           "Cramer-Rao bound (`experiment/crlb.hpp`) is that of the joint model of every parameter and every calibration "
            "experiment; RMSE / bound in brackets.", "",
            "| quantity | bound | " + " | ".join(pipelines) + " |", "|---" * (len(pipelines) + 2) + "|"]
     losses = []
@@ -357,7 +357,7 @@ def main(results):
              "calibration of the earlier stages (which isolates each estimator's own error); the pipelines are "
              "scored end to end. Errors are against the simulation's truth; RMSE is pooled over sensors and axes. "
              "The Cramer-Rao bound is for unbiased estimators of each stage's measurement model at the true "
-             "parameters (`app/crlb.hpp`); efficiency = RMSE / bound.", ""]
+             "parameters (`experiment/crlb.hpp`); efficiency = RMSE / bound.", ""]
     paper = [r for r in runs if r.name == "paper"]
     if paper:
         lines += paper_comparison(paper[0])

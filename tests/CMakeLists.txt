@@ -16,7 +16,8 @@ endfunction()
 mgtcal_add_test_folder(core mgtcal_core)
 mgtcal_add_test_folder(sim mgtcal_sim)
 mgtcal_add_test_folder(estimators mgtcal_estimators mgtcal_sim)
-mgtcal_add_test_folder(app mgtcal_app_lib mgtcal_estimators mgtcal_sim)
+mgtcal_add_test_folder(experiment mgtcal_experiment mgtcal_estimators mgtcal_sim)
+mgtcal_add_test_folder(app mgtcal_app_lib mgtcal_experiment mgtcal_estimators mgtcal_sim)
 
 # tests/app/test_cli.cpp runs the program itself.
 add_dependencies(test_app mgtcal)
@@ -34,7 +35,7 @@ endif()
 # (tests/fuzz/corpus/<name>/) as ordinary tests in every build; with MGTCAL_FUZZ (clang) each is
 # also a libFuzzer program fuzz_<name> (scripts/fuzz.sh). The dataset and JSON readers need only
 # the core library, so their fuzzers build without the estimators.
-set(MGTCAL_FUZZ_HARNESSES scenario:mgtcal_app_lib plain_csv:mgtcal_app_lib dataset:mgtcal_core json:mgtcal_core)
+set(MGTCAL_FUZZ_HARNESSES scenario:mgtcal_experiment plain_csv:mgtcal_app_lib dataset:mgtcal_core json:mgtcal_core)
 foreach(entry IN LISTS MGTCAL_FUZZ_HARNESSES)
   string(REPLACE ":" ";" parts ${entry})
   list(GET parts 0 harness)

@@ -1,7 +1,7 @@
 #pragma once
 // The paper's three calibration experiments with every noise, drift and anomaly switched off:
 // the field is one vector in nav at every sensor and pose, and every measurement model holds
-// exactly. Shared by the estimator and app tests.
+// exactly. Shared by the estimator and experiment tests.
 #include "sim/config.hpp"
 
 namespace mgtcal::test {

@@ -16,6 +16,7 @@
 namespace {
 
 using namespace mgtcal::app_test;
+using mgtcal::test::kSmallExperiments;
 
 struct BadInput {
   std::string name;                          ///< the test's name

@@ -21,7 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace mgtcal::app_test;
 
-const std::string kSmallScenario = "name: cli_small\ntrials: 3\nseed: 11\n" + mgtcal::app_test::kSmallExperiments + R"(estimators:
+const std::string kSmallScenario = "name: cli_small\ntrials: 3\nseed: 11\n" + mgtcal::test::kSmallExperiments + R"(estimators:
   intrinsic: [paper_ls]
   inter_sensor: [kabsch]
   ins: [wahba]

@@ -1,0 +1,10 @@
+# mgtcal_experiment: the experiment engine: scenario files and their sweeps, the Monte-Carlo
+# runner (scenario -> sim -> estimators -> scoring), the bounds and metrics it scores against,
+# the aggregates and the result files; also the allocator settings of programs that run many
+# solves (process.hpp). It knows nothing of the command line (app/ builds on it, never the reverse).
+file(GLOB MGTCAL_EXPERIMENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(mgtcal_experiment ${MGTCAL_EXPERIMENT_SOURCES})
+target_link_libraries(mgtcal_experiment
+  PUBLIC mgtcal_estimators mgtcal_sim yaml-cpp TBB::tbb
+  PRIVATE mgtcal_warnings)
+target_compile_definitions(mgtcal_experiment PUBLIC MGTCAL_VERSION="${PROJECT_VERSION}")

@@ -1,0 +1,277 @@
+#include "experiment/outputs.hpp"
+
+#include <algorithm>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include "core/dataset_io.hpp"
+
+namespace mgtcal::experiment {
+
+AtomicFile::AtomicFile(fs::path path) : path_(std::move(path)) {
+  temp_ = path_;
+  temp_ += ".tmp-" + std::to_string(::getpid());
+  out_.open(temp_, std::ios::binary | std::ios::trunc);
+  if (!out_) throw std::runtime_error("cannot write " + temp_.string());
+}
+
+AtomicFile::~AtomicFile() {
+  if (committed_) return;
+  out_.close();
+  std::error_code ignored;
+  fs::remove(temp_, ignored);
+}
+
+namespace {
+
+/// fsync of a file or a folder.
+void sync_to_disk(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error("cannot open " + path.string() + " to flush it");
+  const int result = ::fsync(fd);
+  ::close(fd);
+  if (result != 0) throw std::runtime_error("cannot flush " + path.string() + " to disk");
+}
+
+}  // namespace
+
+void AtomicFile::commit() {
+  out_.flush();
+  out_.close();
+  if (!out_) throw std::runtime_error("cannot write " + temp_.string());
+  sync_to_disk(temp_);
+  std::error_code error;
+  fs::rename(temp_, path_, error);
+  if (error) throw std::runtime_error("cannot rename " + temp_.string() + " to " + path_.string() + ": " + error.message());
+  committed_ = true;
+  const fs::path folder = path_.has_parent_path() ? path_.parent_path() : fs::path(".");
+  sync_to_disk(folder);
+}
+
+namespace {
+
+/// Removes the .tmp-<pid> and .old-<pid> siblings of `folder` that killed writes left.
+void remove_leftover_siblings(const fs::path& folder) {
+  const fs::path parent = folder.has_parent_path() ? folder.parent_path() : fs::path(".");
+  const std::string name = folder.filename().string();
+  for (const auto& entry : fs::directory_iterator(parent)) {
+    const std::string other = entry.path().filename().string();
+    for (const std::string suffix : {".tmp-", ".old-"}) {
+      if (other.compare(0, name.size() + suffix.size(), name + suffix) == 0) fs::remove_all(entry.path());
+    }
+  }
+}
+
+}  // namespace
+
+void write_dataset_atomically(const Dataset& dataset, const fs::path& target) {
+  const fs::path folder = target.filename().empty() ? target.parent_path() : target;  // "out/" names "out"
+  if (fs::exists(folder) && !fs::exists(folder / "dataset.yaml"))
+    throw DatasetError(folder.string() + ": exists and is not a dataset folder (no dataset.yaml); not replacing it");
+  remove_leftover_siblings(folder);
+  const std::string pid = std::to_string(::getpid());
+  fs::path temp = folder;
+  temp += ".tmp-" + pid;
+  write_dataset(dataset, temp);
+  for (const auto& entry : fs::directory_iterator(temp)) sync_to_disk(entry.path());
+  sync_to_disk(temp);
+  fs::path old = folder;
+  old += ".old-" + pid;
+  const bool replacing = fs::exists(folder);
+  if (replacing) fs::rename(folder, old);
+  fs::rename(temp, folder);
+  sync_to_disk(folder.has_parent_path() ? folder.parent_path() : fs::path("."));
+  if (replacing) fs::remove_all(old);
+}
+
+FolderLock::FolderLock(const fs::path& path) {
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error("cannot create the lock file " + path.string());
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd_);
+    throw FolderLockBusy(path.string() + " is locked");
+  }
+}
+
+FolderLock::FolderLock(FolderLock&& other) noexcept : fd_(other.fd_) { other.fd_ = -1; }
+
+FolderLock::~FolderLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void write_file_atomically(const fs::path& path, const std::string& text) {
+  AtomicFile file(path);
+  file.stream() << text;
+  file.commit();
+}
+
+namespace {
+/// Appends the rest of `in` to `out` (streaming an empty buffer would set failbit on `out`).
+void append_rest(std::istream& in, std::ostream& out) {
+  if (in.peek() != std::char_traits<char>::eof()) out << in.rdbuf();
+}
+}  // namespace
+
+void copy_file_atomically(const fs::path& from, const fs::path& to) {
+  std::ifstream in(from, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + from.string());
+  AtomicFile file(to);
+  append_rest(in, file.stream());
+  file.commit();
+}
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path.string());
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+fs::path point_file(const fs::path& out, std::size_t point, const std::string& suffix) {
+  std::ostringstream name;
+  name << "point_" << std::setw(6) << std::setfill('0') << point << suffix;
+  return out / "points" / name.str();
+}
+
+namespace {
+
+/// RFC 4180: quoted when it holds a comma, a quote or a line break.
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) {
+    if (c == '"') quoted += '"';
+    quoted += c;
+  }
+  return quoted + "\"";
+}
+
+std::string join(const std::vector<std::string>& fields) {
+  std::string line;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    if (i > 0) line += ',';
+    line += csv_field(fields[i]);
+  }
+  return line + "\n";
+}
+
+std::vector<std::string> header(const std::vector<std::string>& axis_keys, std::vector<std::string> tail) {
+  std::vector<std::string> fields{"point"};
+  fields.insert(fields.end(), axis_keys.begin(), axis_keys.end());
+  fields.insert(fields.end(), tail.begin(), tail.end());
+  return fields;
+}
+
+std::vector<std::string> lead(const SweepPoint& point, const EstimatorKey& key, int sensor) {
+  std::vector<std::string> fields{std::to_string(point.index)};
+  fields.insert(fields.end(), point.labels.begin(), point.labels.end());
+  fields.push_back(key.stage);
+  fields.push_back(key.estimator);
+  fields.push_back(std::to_string(sensor));
+  return fields;
+}
+
+void append(std::vector<std::string>* fields, std::initializer_list<std::string> more) {
+  fields->insert(fields->end(), more.begin(), more.end());
+}
+
+std::string number(double x) { return format_double(x); }
+std::string count(std::size_t n) { return std::to_string(n); }
+
+}  // namespace
+
+std::string summary_csv(const std::vector<std::string>& axis_keys, const SweepPoint& point, const PointAccumulator& acc) {
+  std::string text = join(header(axis_keys, {"stage", "estimator", "sensor", "metric", "data", "trials", "n",
+                                             "failure_rate", "mean", "sd", "rmse", "median", "p05", "p95",
+                                             "quantile_error", "bound_sd", "efficiency"}));
+  for (std::size_t i = 0; i < acc.keys().size(); ++i) {
+    const MetricKey& key = acc.keys()[i];
+    const SolveAccumulator& solve = acc.solves()[key.solve];
+    const MetricAccumulator& m = acc.metrics()[i];
+    const StreamingSummary& v = m.values;
+    const double quantile_error = std::max({v.quantile_error_bound(0.05), v.quantile_error_bound(0.5),
+                                            v.quantile_error_bound(0.95)});
+    const double failure_rate = static_cast<double>(solve.failure_count()) / static_cast<double>(solve.trials);
+    std::vector<std::string> row = lead(point, solve.key, key.sensor);
+    append(&row, {key.metric, key.data, count(acc.trials()), count(v.count()), number(failure_rate), number(v.mean()),
+                  number(v.sd()), number(v.rms()), number(v.quantile(0.5)), number(v.quantile(0.05)),
+                  number(v.quantile(0.95)), number(quantile_error), number(m.bound_sd()),
+                  number(v.rms() / m.bound_sd())});
+    text += join(row);
+  }
+  return text;
+}
+
+std::string failures_csv(const std::vector<std::string>& axis_keys, const SweepPoint& point, const PointAccumulator& acc) {
+  std::string text = join(header(axis_keys, {"stage", "estimator", "sensor", "status", "count", "trials", "rate"}));
+  for (const SolveAccumulator& s : acc.solves()) {
+    for (const auto& [status, n] : s.failures) {
+      std::vector<std::string> row = lead(point, s.key, s.key.sensor);
+      append(&row, {to_string(status), count(n), count(s.trials),
+                    number(static_cast<double>(n) / static_cast<double>(s.trials))});
+      text += join(row);
+    }
+  }
+  return text;
+}
+
+std::string timing_csv(const std::vector<std::string>& axis_keys, const SweepPoint& point, const PointAccumulator& acc) {
+  std::string text = join(header(axis_keys, {"stage", "estimator", "sensor", "calls", "mean_s", "median_s", "p95_s"}));
+  for (const SolveAccumulator& s : acc.solves()) {
+    std::vector<std::string> row = lead(point, s.key, s.key.sensor);
+    const StreamingSummary& t = s.wall_time_s;
+    append(&row, {count(t.count()), number(t.mean()), number(t.quantile(0.5)), number(t.quantile(0.95))});
+    text += join(row);
+  }
+  return text;
+}
+
+std::string trials_csv_header() {
+  return join({"point", "trial", "stage", "estimator", "sensor", "metric", "data", "value"});
+}
+
+std::string trials_csv_rows(std::size_t point, std::size_t trial, const TrialResult& result) {
+  std::string text;
+  for (std::size_t i = 0; i < result.keys.size(); ++i) {
+    const MetricKey& key = result.keys[i];
+    const EstimatorKey& e = result.solves[key.solve].key;
+    text += join({count(point), count(trial), e.stage, e.estimator, std::to_string(key.sensor), key.metric, key.data,
+                  number(result.values[i])});
+  }
+  return text;
+}
+
+void combine_point_files(const fs::path& out, const std::vector<std::size_t>& points, const std::string& suffix,
+                         const fs::path& target) {
+  AtomicFile file(target);
+  bool first = true;
+  for (std::size_t p : points) {
+    std::ifstream in(point_file(out, p, suffix), std::ios::binary);
+    if (!in) throw std::runtime_error("missing " + point_file(out, p, suffix).string());
+    std::string line;
+    std::getline(in, line);
+    if (first) file.stream() << line << '\n';
+    first = false;
+    append_rest(in, file.stream());
+  }
+  file.commit();
+}
+
+std::string text_hash(const std::string& text) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  std::ostringstream out;
+  out << std::hex << std::setw(16) << std::setfill('0') << h;
+  return out.str();
+}
+
+}  // namespace mgtcal::experiment

@@ -1,0 +1,693 @@
+#include "experiment/scenario.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "core/dataset_io.hpp"
+#include "experiment/limits.hpp"
+#include "sim/generator.hpp"
+
+namespace mgtcal::experiment {
+
+namespace {
+
+using sim::SensorSpread;
+using sim::Spread;
+
+// ---------------------------------------------------------------------------------------------
+// Values
+
+/// Three numbers, each passing `check`.
+Vec3 read_vec3(const ScenarioNode& node, const Check& check = {}) {
+  const auto items = node.items();
+  if (items.size() != 3) node.fail("must be a list of three numbers");
+  return Vec3(checked(items[0], check), checked(items[1], check), checked(items[2], check));
+}
+
+void read_vec3(MapReader& map, const std::string& key, Vec3* field, const Check& check = {}) {
+  if (const auto value = map.get(key)) *field = read_vec3(*value, check);
+}
+
+/// A position in metres, each component within the distance limit.
+Vec3 read_position(const ScenarioNode& node) {
+  return read_vec3(node, in_range(-limits::kMaxDistance_m, limits::kMaxDistance_m));
+}
+
+/// A list of at most `limit` items, else an error naming what is counted.
+std::vector<ScenarioNode> bounded_items(const ScenarioNode& node, std::size_t limit, const std::string& what) {
+  if (node.is_sequence() && node.yaml().size() > limit)
+    node.fail("has " + std::to_string(node.yaml().size()) + " " + what + "; at most " + std::to_string(limit));
+  return node.items();
+}
+
+/// A number (fixed), or {fixed: v}, {uniform: [lo, hi]}, {normal: [mean, sd]}.
+Spread read_spread(const ScenarioNode& node) {
+  const Check bounded = in_range(-limits::kMaxSpreadValue, limits::kMaxSpreadValue);
+  if (node.is_scalar()) return Spread::fixed(checked(node, bounded));
+  if (!node.is_map() || node.yaml().size() != 1)
+    node.fail("must be a number or one of {fixed: v}, {uniform: [lo, hi]}, {normal: [mean, sd]}");
+  MapReader map(node);
+  Spread spread;
+  const auto pair = [&](const ScenarioNode& value) {
+    const auto items = value.items();
+    if (items.size() != 2) value.fail("must be a list of two numbers");
+    return std::make_pair(checked(items[0], bounded), checked(items[1], bounded));
+  };
+  if (const auto fixed = map.get("fixed")) {
+    spread = Spread::fixed(checked(*fixed, bounded));
+  } else if (const auto uniform = map.get("uniform")) {
+    const auto [lo, hi] = pair(*uniform);
+    spread = Spread::uniform(lo, hi);
+  } else if (const auto normal = map.get("normal")) {
+    const auto [mean, sd] = pair(*normal);
+    spread = Spread::normal(mean, sd);
+  }
+  map.finish();
+  if (const std::string problem = spread.validate(); !problem.empty()) node.fail(problem);
+  return spread;
+}
+
+void read_spread(MapReader& map, const std::string& key, Spread* field) {
+  if (const auto value = map.get(key)) *field = read_spread(*value);
+}
+
+/// A spread shared by every sensor, or a list with one per sensor.
+void read_sensor_spread(MapReader& map, const std::string& key, std::size_t sensors, SensorSpread* field) {
+  const auto value = map.get(key);
+  if (!value) return;
+  if (!value->is_sequence()) {
+    *field = SensorSpread(read_spread(*value));
+    return;
+  }
+  std::vector<Spread> per_sensor;
+  for (const auto& item : bounded_items(*value, limits::kMaxSensors, "entries")) per_sensor.push_back(read_spread(item));
+  SensorSpread spread(std::move(per_sensor));
+  if (const std::string problem = spread.validate(key, sensors); !problem.empty()) value->fail(problem);
+  *field = spread;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The simulation
+
+void read_site(MapReader& root, sim::SimConfig* c) {
+  const auto node = root.get("site");
+  if (!node) return;
+  MapReader map(*node);
+  map.read("latitude_deg", &c->site.latitude_deg, in_range(-90.0, 90.0));
+  map.read("longitude_deg", &c->site.longitude_deg, in_range(-180.0, 360.0));
+  map.read("height_m", &c->site.height_m, in_range(-limits::kMaxDistance_m, limits::kMaxDistance_m));
+  map.finish();
+}
+
+void read_date(MapReader& root, sim::SimConfig* c) {
+  const auto node = root.get("date");
+  if (!node) return;
+  try {
+    c->decimal_year = sim::parse_decimal_year(node->as_string());
+  } catch (const std::invalid_argument& e) {
+    node->fail(e.what());
+  }
+}
+
+void read_field(MapReader& root, sim::SimConfig* c) {
+  const auto node = root.get("field");
+  if (!node) return;
+  MapReader map(*node);
+  map.read("model", &c->model);
+  if (const auto B = map.get("B_nav_nT")) {
+    c->explicit_B_nav_nT = read_vec3(*B);
+    const double F_nT = c->explicit_B_nav_nT->norm();
+    if (!(F_nT >= limits::kMinFieldMagnitude_nT && F_nT <= limits::kMaxFieldMagnitude_nT)) {
+      std::ostringstream problem;
+      problem << "the field's magnitude must be in [" << limits::kMinFieldMagnitude_nT << ", "
+              << limits::kMaxFieldMagnitude_nT << "] nT (got " << F_nT << ")";
+      B->fail(problem.str());
+    }
+  }
+  sim::TimeVariation& t = c->time_variation;
+  const Check rate = in_range(-limits::kMaxFieldRate_nT_per_h, limits::kMaxFieldRate_nT_per_h);
+  read_vec3(map, "drift_nT_per_h", &t.drift_nT_per_h, rate);
+  read_vec3(map, "diurnal_amplitude_nT", &t.diurnal_amplitude_nT, rate);
+  read_vec3(map, "diurnal_phase_deg", &t.diurnal_phase_deg, in_range(-limits::kMaxSpreadValue, limits::kMaxSpreadValue));
+  map.read("diurnal_period_h", &t.diurnal_period_h, in_range(1e-6, limits::kMaxDiurnalPeriod_h));
+  map.finish();
+}
+
+void read_array(MapReader& root, sim::SimConfig* c) {
+  const auto node = root.get("array");
+  if (!node) return;
+  MapReader map(*node);
+  const auto baseline = map.get("baseline_m");
+  const auto positions = map.get("positions_m");
+  if (baseline && positions) positions->fail("give either baseline_m (the paper's cross) or positions_m, not both");
+  if (baseline) c->geometry = ArrayGeometry::cross(checked(*baseline, in_range(1e-9, limits::kMaxDistance_m)));
+  if (positions) {
+    ArrayGeometry g;
+    for (const auto& p : bounded_items(*positions, limits::kMaxSensors, "sensors"))
+      g.position_array_m.push_back(read_position(p));
+    if (g.sensor_count() < 2) positions->fail("needs at least two sensors");
+    for (std::size_t a = 0; a < g.sensor_count(); ++a) {
+      for (std::size_t b = 0; b < a; ++b) {
+        if (g.position_array_m[a] == g.position_array_m[b])
+          positions->fail("sensors " + std::to_string(b + 1) + " and " + std::to_string(a + 1) + " are at one place");
+      }
+    }
+    c->geometry = g;
+  }
+  map.finish();
+}
+
+void read_anomalies(MapReader& root, sim::SimConfig* c) {
+  const auto node = root.get("anomalies");
+  if (!node) return;
+  c->dipoles.clear();
+  for (const auto& item : bounded_items(*node, limits::kMaxAnomalies, "anomalies")) {
+    MapReader map(item);
+    const Vec3 moment =
+        read_vec3(map.require("moment_nav_Am2"), in_range(-limits::kMaxDipoleMoment_Am2, limits::kMaxDipoleMoment_Am2));
+    const auto position = map.get("position_nav_m");
+    const auto latitude = map.get("latitude_deg");
+    if (position && latitude) latitude->fail("give either position_nav_m or latitude_deg/longitude_deg/height_m");
+    if (position) {
+      c->dipoles.push_back(sim::Dipole{read_position(*position), moment});
+    } else if (latitude) {
+      const double lat = checked(*latitude, in_range(-90.0, 90.0));
+      const double lon = checked(map.require("longitude_deg"), in_range(-180.0, 360.0));
+      const double height =
+          checked(map.require("height_m"), in_range(-limits::kMaxDistance_m, limits::kMaxDistance_m));
+      c->dipoles.push_back(sim::dipole_at_geodetic(c->site, lat, lon, height, moment));
+    } else {
+      item.fail("needs position_nav_m or latitude_deg/longitude_deg/height_m");
+    }
+    map.finish();
+  }
+}
+
+void read_fluxgates(MapReader& root, sim::SimConfig* c) {
+  const auto node = root.get("fluxgates");
+  if (!node) return;
+  MapReader map(*node);
+  const std::size_t n = c->geometry.sensor_count();
+  sim::FluxgateErrorSpec& f = c->fluxgates;
+  read_sensor_spread(map, "non_orthogonality_deg", n, &f.non_orthogonality_deg);
+  read_sensor_spread(map, "scale_error", n, &f.scale_error);
+  read_sensor_spread(map, "offset_nT", n, &f.offset_nT);
+  read_sensor_spread(map, "noise_nT", n, &f.noise_nT);
+  read_sensor_spread(map, "misalignment_deg", n, &f.misalignment_deg);
+  map.read("outlier_probability", &f.outlier_probability, in_range(0.0, 1.0));
+  read_spread(map, "outlier_nT", &f.outlier_nT);
+  map.finish();
+}
+
+void read_ins(MapReader& root, sim::SimConfig* c) {
+  const auto node = root.get("ins");
+  if (!node) return;
+  MapReader map(*node);
+  read_spread(map, "misalignment_deg", &c->ins.misalignment_deg);
+  read_spread(map, "roll_noise_deg", &c->ins.roll_noise_deg);
+  read_spread(map, "pitch_noise_deg", &c->ins.pitch_noise_deg);
+  read_spread(map, "yaw_noise_deg", &c->ins.yaw_noise_deg);
+  map.finish();
+}
+
+void read_scalar(MapReader& root, sim::SimConfig* c) {
+  const auto node = root.get("scalar");
+  if (!node) return;
+  MapReader map(*node);
+  map.read("enabled", &c->scalar.enabled);
+  if (const auto position = map.get("position_nav_m")) c->scalar.position_nav_m = read_position(*position);
+  read_spread(map, "noise_nT", &c->scalar.noise_nT);
+  map.finish();
+}
+
+sim::ArrayAxis axis_from(const ScenarioNode& node) {
+  const std::string text = node.as_string();
+  if (text == "x") return sim::ArrayAxis::X;
+  if (text == "y") return sim::ArrayAxis::Y;
+  if (text == "z") return sim::ArrayAxis::Z;
+  node.fail("'" + text + "' is not an array axis (x, y or z)");
+}
+
+/// {random: N}, {attitudes_deg: [[roll, pitch, yaw], ...]} or a sweep {axes, step_deg,
+/// mounting_tilt_deg, table_angle_error_deg}, the sweep's unset fields from `defaults`.
+sim::PoseSource read_poses(const ScenarioNode& node, const sim::PoseSource& defaults) {
+  MapReader map(node);
+  sim::PoseSource poses;
+  if (const auto random = map.get("random")) {
+    sim::RandomAttitudePlan plan;
+    plan.count = static_cast<std::size_t>(whole_number(*random, 1, limits::kMaxPosesPerExperiment));
+    poses = plan;
+  } else if (const auto list = map.get("attitudes_deg")) {
+    sim::AttitudeListPlan plan;
+    for (const auto& a : bounded_items(*list, limits::kMaxPosesPerExperiment, "attitudes")) {
+      const Vec3 rpy = read_vec3(a);
+      plan.true_deg.push_back(InsAttitudeDeg{rpy.x(), rpy.y(), rpy.z()});
+    }
+    if (plan.true_deg.empty()) list->fail("is empty: an experiment needs poses");
+    poses = plan;
+  } else {
+    const auto* default_sweep = std::get_if<sim::SweepPlan>(&defaults);
+    sim::SweepPlan plan = default_sweep != nullptr ? *default_sweep : sim::SweepPlan{};
+    if (const auto axes = map.get("axes")) {
+      plan.axes.clear();
+      for (const auto& a : bounded_items(*axes, limits::kMaxPosesPerExperiment, "axes")) plan.axes.push_back(axis_from(a));
+      if (plan.axes.empty()) axes->fail("is empty: an experiment needs poses");
+    }
+    if (const auto step = map.get("step_deg")) {
+      plan.step_deg = checked(*step, in_range(1e-6, 360.0));
+      if (plan.poses_per_sweep() == 0 ||
+          std::abs(static_cast<double>(plan.poses_per_sweep()) * plan.step_deg - 360.0) > 1e-9 * 360.0)
+        step->fail("must divide 360");
+    }
+    if (plan.axes.size() * plan.poses_per_sweep() > limits::kMaxPosesPerExperiment)
+      node.fail(std::to_string(plan.axes.size() * plan.poses_per_sweep()) + " poses; at most " +
+                std::to_string(limits::kMaxPosesPerExperiment) + " per experiment");
+    read_spread(map, "mounting_tilt_deg", &plan.mounting_tilt_deg);
+    read_spread(map, "table_angle_error_deg", &plan.table_angle_error_deg);
+    poses = plan;
+  }
+  map.finish();
+  return poses;
+}
+
+const std::vector<std::string> kExperimentKinds = {"intrinsic", "inter_sensor", "ins_alignment", "validation"};
+
+/// The experiments, keyed by name in file order. Given, they replace the defaults; each
+/// entry's unset fields come from the default experiment of the same name, if there is one.
+/// Absent from the file, they are the defaults (which overrides below `experiments` can change).
+void read_experiments(MapReader& root, sim::SimConfig* c) {
+  const auto node = root.get("experiments");
+  if (!node) return;
+  if (!node->is_map()) node->fail("must be a mapping of experiment names to experiments");
+  const std::vector<sim::ExperimentPlan> defaults = sim::SimConfig::paper_experiments();
+  std::vector<std::string> names;
+  if (node->yaml().Mark().is_null()) {
+    for (const auto& d : defaults) names.push_back(d.name);
+  } else {
+    for (const auto& kv : node->yaml()) names.push_back(kv.first.Scalar());
+  }
+  if (names.size() > limits::kMaxExperiments)
+    node->fail("has " + std::to_string(names.size()) + " experiments; at most " + std::to_string(limits::kMaxExperiments));
+  MapReader experiments(*node);
+  std::vector<sim::ExperimentPlan> plans;
+  for (const auto& name : names) {
+    const auto known = std::find_if(defaults.begin(), defaults.end(), [&](const auto& p) { return p.name == name; });
+    sim::ExperimentPlan plan = known != defaults.end() ? *known : sim::ExperimentPlan{};
+    plan.name = name;
+    const auto entry = experiments.get(name);
+    if (!entry) {
+      plans.push_back(plan);
+      continue;
+    }
+    MapReader map(*entry);
+    std::string kind = to_string(plan.kind);
+    if (known == defaults.end()) map.require("kind");
+    map.read_choice("kind", &kind, kExperimentKinds);
+    plan.kind = experiment_kind_from_string(kind);
+    if (const auto poses = map.get("poses")) plan.poses = read_poses(*poses, plan.poses);
+    if (const auto center = map.get("center_nav_m")) plan.center_nav_m = read_position(*center);
+    map.read("seconds_per_pose", &plan.seconds_per_pose, in_range(0.0, limits::kMaxDurationSeconds));
+    map.finish();
+    plans.push_back(plan);
+  }
+  if (plans.empty()) node->fail("is empty: a scenario needs experiments");
+  c->experiments = plans;
+}
+
+/// Where SimConfig::validate()'s field names live in a scenario file.
+std::string scenario_path_of(std::string sim_name) {
+  static const std::vector<std::pair<std::string, std::string>> renames = {
+      {"dipoles", "anomalies"}, {"explicit_B_nav_nT", "field.B_nav_nT"}, {"time_variation", "field"},
+      {"decimal_year", "date"},  {"geometry", "array"},                 {"model", "field.model"}};
+  sim_name = std::regex_replace(sim_name, std::regex(R"(\[(\d+)\])"), ".$1");
+  for (const auto& [from, to] : renames) {
+    if (sim_name.compare(0, from.size(), from) == 0) return to + sim_name.substr(from.size());
+  }
+  return sim_name;
+}
+
+/// SimConfig::validate() checks what the reader does not (ranges of the error spreads, dipoles
+/// near the sensors, duplicate names); its message starts with the field's name, which leads
+/// back to the value in the file.
+void check_simulation(const sim::SimConfig& c, const ScenarioNode& root) {
+  const std::string problem = c.validate();
+  if (problem.empty()) return;
+  static const std::regex named(R"(^([A-Za-z_][A-Za-z_0-9]*(?:\.[A-Za-z_][A-Za-z_0-9]*|\[\d+\])*)(?::)?\s*(.*)$)");
+  static const std::regex experiment(R"(^experiment '([^']*)': ([A-Za-z_]+)?(.*)$)");
+  const auto& locations = root.context()->locations;
+  std::smatch m;
+  std::string path;
+  if (std::regex_match(problem, m, experiment)) {
+    path = "experiments." + m[1].str();
+    for (const std::string& candidate : {path + ".poses." + m[2].str(), path + "." + m[2].str()}) {
+      if (locations.count(candidate) != 0) path = candidate;
+    }
+  } else if (std::regex_match(problem, m, named)) {
+    path = scenario_path_of(m[1].str());
+  }
+  // The longest key path that was read and leads to the named field.
+  while (!path.empty() && locations.count(path) == 0) {
+    const auto dot = path.rfind('.');
+    path = dot == std::string::npos ? std::string() : path.substr(0, dot);
+  }
+  const SourceLocation where = path.empty() ? root.where() : locations.at(path);
+  throw ScenarioError(where, path, problem);
+}
+
+/// The geomagnetic model is loaded when a generator is made: an unknown model, or a date or
+/// height outside its validity, is found only then.
+void check_model(const sim::SimConfig& c, const ScenarioNode& root) {
+  try {
+    const sim::TrialGenerator generator(c);
+  } catch (const std::exception& e) {
+    const std::string message = e.what();
+    const auto& locations = root.context()->locations;
+    std::string path = "field.model";
+    if (message.find("height") != std::string::npos) path = "site.height_m";
+    if (message.find("date") != std::string::npos || message.find("year") != std::string::npos) path = "date";
+    if (locations.count(path) == 0) path = locations.count("field") != 0 ? "field" : "";
+    throw ScenarioError(path.empty() ? root.where() : locations.at(path), path, message);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Estimators and pipelines
+
+template <class Make>
+std::vector<EstimatorSpec> read_stage(MapReader& estimators, const std::string& stage,
+                                      const std::vector<std::string>& names, const Make& make) {
+  std::vector<EstimatorSpec> specs;
+  const auto node = estimators.get(stage);
+  if (!node) {
+    for (const auto& name : names) specs.push_back(EstimatorSpec{name, name, nullptr});
+    return specs;
+  }
+  for (const auto& item : bounded_items(*node, limits::kMaxEstimatorsPerStage, "estimators")) {
+    EstimatorSpec spec;
+    ScenarioNode name_node = item;
+    if (item.is_scalar()) {
+      spec.name = item.as_string();
+    } else {
+      MapReader map(item);
+      name_node = map.require("name");
+      spec.name = name_node.as_string();
+      map.read("label", &spec.label);
+      if (const auto options = map.get("options")) {
+        if (!options->is_map() && !options->is_null()) options->fail("must be a mapping of option names to values");
+        spec.options = options->as_json();
+      }
+      map.finish();
+    }
+    if (std::find(names.begin(), names.end(), spec.name) == names.end()) {
+      std::string message = "'" + spec.name + "' is not a " + stage + " estimator (known:";
+      for (const auto& n : names) message += " " + n;
+      message += ")";
+      if (const auto near = nearest_word(spec.name, names)) message += "; did you mean '" + *near + "'?";
+      name_node.fail(message);
+    }
+    if (spec.label.empty()) spec.label = spec.name;
+    for (const auto& other : specs) {
+      if (other.label == spec.label) item.fail("label '" + spec.label + "' is used twice in " + stage);
+    }
+    try {
+      make(spec.name, spec.options);
+    } catch (const std::invalid_argument& e) {
+      item.fail(e.what());
+    }
+    specs.push_back(spec);
+  }
+  return specs;
+}
+
+/// The scenario's name names its output folder runs/<name>: one plain path component.
+std::string read_name(const ScenarioNode& node) {
+  const std::string name = node.as_string();
+  static const std::regex plain(R"([A-Za-z0-9_][A-Za-z0-9_.+-]{0,99})");
+  if (!std::regex_match(name, plain) || name.find("..") != std::string::npos)
+    node.fail("'" + name + "' is not a plain folder name (letters, digits, _ . + -, at most 100, no '..')");
+  return name;
+}
+
+std::string pipeline_label(const PipelineSpec& p) { return p.intrinsic + "+" + p.inter_sensor + "+" + p.ins; }
+
+std::string read_stage_label(MapReader& map, const std::string& stage, const std::vector<EstimatorSpec>& specs) {
+  const ScenarioNode node = map.require(stage);
+  const std::string label = node.as_string();
+  std::vector<std::string> labels;
+  for (const auto& s : specs) labels.push_back(s.label);
+  if (std::find(labels.begin(), labels.end(), label) != labels.end()) return label;
+  std::string message = "'" + label + "' is not one of the scenario's " + stage + " estimators";
+  if (const auto near = nearest_word(label, labels)) message += "; did you mean '" + *near + "'?";
+  node.fail(message);
+}
+
+void read_pipelines(MapReader& root, Scenario* s) {
+  const bool every_stage = !s->intrinsic.empty() && !s->inter_sensor.empty() && !s->ins.empty();
+  const auto node = root.get("pipelines");
+  if (!node) {
+    if (every_stage) {
+      PipelineSpec p{"", s->intrinsic.front().label, s->inter_sensor.front().label, s->ins.front().label, std::nullopt};
+      p.label = pipeline_label(p);
+      s->pipelines.push_back(p);
+    }
+    return;
+  }
+  if (node->is_scalar()) {
+    if (node->as_string() != "all") node->fail("must be 'all' or a list of pipelines");
+    if (!every_stage) node->fail("needs at least one estimator in every stage");
+    const std::size_t combinations = s->intrinsic.size() * s->inter_sensor.size() * s->ins.size();
+    if (combinations > limits::kMaxPipelines)
+      node->fail("makes " + std::to_string(combinations) + " pipelines; at most " + std::to_string(limits::kMaxPipelines));
+    for (const auto& a : s->intrinsic)
+      for (const auto& b : s->inter_sensor)
+        for (const auto& c : s->ins) {
+          PipelineSpec p{"", a.label, b.label, c.label, std::nullopt};
+          p.label = pipeline_label(p);
+          s->pipelines.push_back(p);
+        }
+    return;
+  }
+  for (const auto& item : bounded_items(*node, limits::kMaxPipelines, "pipelines")) {
+    MapReader map(item);
+    PipelineSpec p;
+    p.intrinsic = read_stage_label(map, "intrinsic", s->intrinsic);
+    p.inter_sensor = read_stage_label(map, "inter_sensor", s->inter_sensor);
+    p.ins = read_stage_label(map, "ins", s->ins);
+    p.label = pipeline_label(p);
+    map.read("label", &p.label);
+    if (const auto joint = map.get("joint")) {
+      if (!joint->is_map() && !joint->is_null()) joint->fail("must be a mapping of the joint estimator's options ({} for its defaults)");
+      p.joint = joint->as_json();
+      try {
+        make_joint_estimator("joint", *p.joint);
+      } catch (const std::invalid_argument& e) {
+        joint->fail(e.what());
+      }
+    }
+    for (const auto& other : s->pipelines) {
+      if (other.label == p.label) item.fail("pipeline label '" + p.label + "' is used twice");
+    }
+    map.finish();
+    s->pipelines.push_back(p);
+  }
+}
+
+void read_estimators(MapReader& root, Scenario* s) {
+  const auto node = root.get("estimators");
+  YAML::Node empty(YAML::NodeType::Map);
+  const ScenarioNode section = node ? *node : root.node().child(empty, "estimators");
+  MapReader map(section);
+  s->intrinsic = read_stage(map, "intrinsic", intrinsic_estimator_names(), make_intrinsic_estimator);
+  s->inter_sensor = read_stage(map, "inter_sensor", inter_sensor_estimator_names(), make_inter_sensor_estimator);
+  s->ins = read_stage(map, "ins", ins_estimator_names(), make_ins_estimator);
+  map.read("ins_reference_field", &s->ins_reference_field);
+  map.read("system_bound", &s->system_bound);
+  map.finish();
+}
+
+// ---------------------------------------------------------------------------------------------
+// The sweep
+
+std::string label_of(const YAML::Node& value) {
+  if (value.IsScalar()) return value.Scalar();
+  YAML::Emitter out;
+  out << YAML::Flow << value;
+  return out.c_str();
+}
+
+SweepAxis read_axis(const ScenarioNode& node) {
+  MapReader map(node);
+  SweepAxis axis;
+  axis.where = node.where();
+  const ScenarioNode key = map.require("key");
+  axis.key = key.as_string();
+  if (axis.key.empty() || axis.key.compare(0, 5, "sweep") == 0) key.fail("must name a scenario setting outside sweep");
+  const auto values = map.get("values");
+  const auto range = map.get("range");
+  if (values && range) range->fail("give either values or range, not both");
+  if (values) {
+    for (const auto& v : bounded_items(*values, limits::kMaxSweepPoints, "values")) {
+      axis.values.push_back(Override{v.yaml(), v.where()});
+      axis.labels.push_back(label_of(v.yaml()));
+    }
+  } else if (range) {
+    MapReader r(*range);
+    const Check bounded = in_range(-limits::kMaxSpreadValue, limits::kMaxSpreadValue);
+    const double from = checked(r.require("from"), bounded);
+    const double to = checked(r.require("to"), bounded);
+    std::vector<double> numbers;
+    const auto step = r.get("step");
+    const auto count = r.get("count");
+    std::string scale = "linear";
+    r.read_choice("scale", &scale, {"linear", "log"});
+    if (step && count) count->fail("give either step or count, not both");
+    if (step) {
+      const double h = step->as_double();
+      if (h == 0.0 || (to - from) / h < 0) step->fail("must be non-zero and lead from 'from' to 'to'");
+      if (scale == "log") step->fail("a log scale takes count, not step");
+      if ((to - from) / h >= static_cast<double>(limits::kMaxSweepPoints))
+        step->fail("makes more than " + std::to_string(limits::kMaxSweepPoints) + " values");
+      numbers = range_by_step(from, to, h);
+    } else if (count) {
+      const int n = static_cast<int>(whole_number(*count, 1, limits::kMaxSweepPoints));
+      if (scale == "log" && !(from > 0 && to > 0)) range->fail("a log scale needs positive from and to");
+      numbers = range_by_count(from, to, n, scale == "log");
+    } else {
+      range->fail("needs step or count");
+    }
+    r.finish();
+    for (double x : numbers) {
+      axis.values.push_back(Override{YAML::Node(format_double(x)), range->where()});
+      axis.labels.push_back(format_double(x));
+    }
+  } else {
+    node.fail("needs values or range");
+  }
+  if (axis.values.empty()) node.fail("has no values");
+  if (const auto labels = map.get("labels")) {
+    const auto items = labels->items();
+    if (items.size() != axis.values.size()) labels->fail("must have one label per value");
+    axis.labels.clear();
+    for (const auto& l : items) axis.labels.push_back(l.as_string());
+  }
+  map.finish();
+  return axis;
+}
+
+void read_sweep(MapReader& root, Scenario* s) {
+  const auto node = root.get("sweep");
+  if (!node) return;
+  MapReader map(*node);
+  std::string mode = "grid";
+  map.read_choice("mode", &mode, {"grid", "zip"});
+  s->sweep.mode = mode == "zip" ? SweepSpec::Mode::Zip : SweepSpec::Mode::Grid;
+  const ScenarioNode axes = map.require("axes");
+  std::size_t points = 1;
+  for (const auto& item : bounded_items(axes, limits::kMaxSweepPoints, "axes")) {
+    SweepAxis axis = read_axis(item);
+    for (const auto& other : s->sweep.axes) {
+      if (other.key == axis.key) item.fail("key '" + axis.key + "' is swept twice");
+    }
+    if (s->sweep.mode == SweepSpec::Mode::Zip && !s->sweep.axes.empty() &&
+        axis.values.size() != s->sweep.axes.front().values.size()) {
+      item.fail("a zipped sweep needs the same number of values on every axis (" +
+                std::to_string(s->sweep.axes.front().values.size()) + " on the first)");
+    }
+    points = s->sweep.mode == SweepSpec::Mode::Zip ? axis.values.size() : points * axis.values.size();
+    if (points > limits::kMaxSweepPoints)
+      item.fail("makes more than " + std::to_string(limits::kMaxSweepPoints) + " sweep points");
+    s->sweep.axes.push_back(axis);
+  }
+  if (s->sweep.axes.empty()) axes.fail("is empty");
+  map.finish();
+}
+
+Scenario parse_root(const ScenarioNode& root, const std::string& file, const std::string& text) {
+  if (!root.is_map() && !root.is_null()) root.fail("a scenario file must be a mapping of keys to values");
+  Scenario s;
+  s.file = file;
+  s.source_text = text;
+  s.name = std::filesystem::path(file).stem().string();
+  MapReader map(root);
+  if (const auto name = map.get("name")) s.name = read_name(*name);
+  map.read("description", &s.description);
+  map.read("trials", &s.trials, in_range(1, static_cast<double>(limits::kMaxTrials)));
+  map.read("seed", &s.seed);
+  // The array first: per-sensor lists are checked against its sensor count.
+  read_array(map, &s.sim);
+  read_site(map, &s.sim);
+  read_date(map, &s.sim);
+  read_field(map, &s.sim);
+  read_anomalies(map, &s.sim);
+  read_fluxgates(map, &s.sim);
+  read_ins(map, &s.sim);
+  read_scalar(map, &s.sim);
+  read_experiments(map, &s.sim);
+  map.read("seconds_between_experiments", &s.sim.seconds_between_experiments,
+           in_range(0.0, limits::kMaxDurationSeconds));
+  read_estimators(map, &s);
+  read_pipelines(map, &s);
+  const auto outputs = map.get("outputs");
+  if (outputs) {
+    MapReader out(*outputs);
+    out.read("per_trial_csv", &s.per_trial_csv);
+    out.finish();
+  }
+  read_sweep(map, &s);
+  if (s.per_trial_csv) {
+    const std::string problem = limits::per_trial_problem(s.trials, point_count(s.sweep));
+    if (!problem.empty()) outputs->fail(problem);
+  }
+  map.finish();
+  check_overrides_used(*root.context());
+  check_simulation(s.sim, root);
+  check_model(s.sim, root);
+  return s;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& text, const std::string& file_name, const Overrides& overrides) {
+  Scenario s = parse_root(parse_document(text, file_name, overrides), file_name, text);
+  // The file itself (no overrides): every sweep point must read too, so that a bad sweep key
+  // or value is found before anything runs.
+  if (overrides.empty() && !s.sweep.axes.empty()) {
+    for (std::size_t p = 0; p < point_count(s.sweep); ++p) {
+      parse_root(parse_document(text, file_name, sweep_point(s.sweep, p).overrides), file_name, text);
+    }
+  }
+  return s;
+}
+
+Scenario load_scenario(const std::string& file, const Overrides& overrides) {
+  std::ifstream in(file);
+  if (!in) throw ScenarioError({file, 0, 0}, "", "cannot open the file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_scenario(text.str(), file, overrides);
+}
+
+EstimatorSet make_estimators(const Scenario& scenario) {
+  EstimatorSet set;
+  for (const auto& s : scenario.intrinsic) {
+    set.intrinsic.push_back(make_intrinsic_estimator(s.name, s.options));
+    set.intrinsic.back().name = s.label;
+  }
+  for (const auto& s : scenario.inter_sensor) {
+    set.inter_sensor.push_back(make_inter_sensor_estimator(s.name, s.options));
+    set.inter_sensor.back().name = s.label;
+  }
+  for (const auto& s : scenario.ins) {
+    set.ins.push_back(make_ins_estimator(s.name, s.options));
+    set.ins.back().name = s.label;
+  }
+  for (const auto& p : scenario.pipelines) {
+    set.joint.push_back(p.joint ? std::optional<JointEstimator>(make_joint_estimator("joint", *p.joint)) : std::nullopt);
+  }
+  return set;
+}
+
+}  // namespace mgtcal::experiment

@@ -1,0 +1,80 @@
+#pragma once
+// Scenario files: what to simulate, which estimators to compare, how many trials, and the sweep.
+// The format is documented in scenarios/README.md; every key mirrors a field of sim::SimConfig
+// or of Scenario below, with units in the key names. Reading is an edge: every problem throws a
+// ScenarioError naming the file, line, column and key (experiment/scenario_reader.hpp).
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "estimators/registry.hpp"
+#include "experiment/scenario_reader.hpp"
+#include "experiment/sweep.hpp"
+#include "sim/config.hpp"
+
+namespace mgtcal::experiment {
+
+/// One estimator of one stage as the scenario configures it.
+struct EstimatorSpec {
+  std::string name;        ///< registry name
+  std::string label;       ///< unique within its stage; default: the name
+  nlohmann::json options;  ///< the estimator's option settings; null: its defaults
+};
+
+/// One end-to-end calibration: a stage-1, a stage-2 and a stage-3 estimator, by label.
+struct PipelineSpec {
+  std::string label;  ///< default "<intrinsic>+<inter_sensor>+<ins>"
+  std::string intrinsic;
+  std::string inter_sensor;
+  std::string ins;
+  /// Set: the joint estimator's option settings (null or a mapping): the staged answer of the
+  /// three estimators above is the start of a joint estimate, which is the pipeline's answer.
+  /// Default unset: the staged pipeline.
+  std::optional<nlohmann::json> joint;
+};
+
+/// A parsed scenario: the simulation and everything the runner needs.
+struct Scenario {
+  std::string file;                 ///< the file it was read from
+  std::string name;                 ///< default: the file's stem
+  std::string description;          ///< default empty
+  sim::SimConfig sim;               ///< defaults: the paper's scenario (sim/config.hpp)
+  std::vector<EstimatorSpec> intrinsic;     ///< default: every registered stage-1 estimator
+  std::vector<EstimatorSpec> inter_sensor;  ///< default: every registered stage-2 estimator
+  std::vector<EstimatorSpec> ins;           ///< default: every registered stage-3 estimator
+  std::vector<PipelineSpec> pipelines;      ///< default: one, the first estimator of each stage
+  /// Hand the geomagnetic model's background field (without anomalies or time variation) to the
+  /// stage-3 estimators that can use one. Default true.
+  bool ins_reference_field = true;
+  /// Score every pipeline against the whole-system Cramer-Rao bound (experiment/crlb.hpp) as well:
+  /// the joint model's Fisher information at each trial's truth, a few ms per trial. Default false.
+  bool system_bound = false;
+  int trials = 100;                 ///< default 100, at least 1
+  std::uint32_t seed = 1;           ///< master seed, default 1
+  bool per_trial_csv = false;       ///< also write one row per trial, estimator and metric; default false
+  SweepSpec sweep;                  ///< default: no sweep
+  std::string source_text;          ///< the file's text as read, copied into the manifest
+};
+
+/// The stage estimators made from a scenario's specs (each labelled).
+struct EstimatorSet {
+  std::vector<IntrinsicEstimator> intrinsic;
+  std::vector<InterSensorEstimator> inter_sensor;
+  std::vector<InsEstimator> ins;
+  std::vector<std::optional<JointEstimator>> joint;  ///< per pipeline of the scenario, in order
+};
+
+/// Reads and checks a scenario. `overrides` replace values by key path (a sweep point). Throws
+/// ScenarioError; also checks that each estimator can be made with its options.
+Scenario load_scenario(const std::string& file, const Overrides& overrides = {});
+/// The same from text already in memory (`file_name` is used in messages).
+Scenario parse_scenario(const std::string& text, const std::string& file_name, const Overrides& overrides = {});
+
+/// Makes the scenario's estimators through the registry. Throws std::invalid_argument (the
+/// scenario reader has already checked them, so this fails only on a changed registry).
+EstimatorSet make_estimators(const Scenario& scenario);
+
+}  // namespace mgtcal::experiment

@@ -1,0 +1,598 @@
+#include "experiment/scoring.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <cmath>
+#include <exception>
+#include <optional>
+
+#include <Eigen/LU>
+
+#include "core/tensor.hpp"
+#include "estimators/pipeline.hpp"
+#include "experiment/crlb.hpp"
+#include "experiment/paper_metrics.hpp"
+
+namespace mgtcal::experiment {
+
+namespace {
+
+constexpr const char* kUncalibrated = "uncalibrated";
+constexpr const char* kTruth = "truth";
+constexpr const char* kParameters = "parameters";
+constexpr double kPpm = 1e6;
+// Q from to_params() or an estimator keeps the pattern to rounding; `integrated`'s general map does not.
+constexpr double kPatternTolerance = 1e-12;
+
+// ---------------------------------------------------------------------------------------------
+// The truth of every sample, for the metrics that compare with it
+
+/// Per sample: the true field at each sensor in the array frame, the tensor at the origin, the
+/// true array attitude and the background field at the sample's time (what a base station
+/// records); and the dipole nearest to the experiment's centre, the target to localise.
+struct ExperimentTruth {
+  std::vector<std::vector<Vec3>> B_array_nT;
+  std::vector<Mat3> G_array_nT_per_m;
+  std::vector<Mat3> C_nav_array;
+  std::vector<Vec3> B_background_nav_nT;
+  Vec3 center_nav_m = Vec3::Zero();
+  std::optional<Vec3> target_nav_m;
+};
+
+std::optional<Vec3> nearest_dipole_nav_m(const sim::MagneticEnvironment& environment, const Vec3& point_nav_m) {
+  std::optional<Vec3> nearest;
+  for (const sim::Dipole& d : environment.dipoles()) {
+    if (!nearest || (d.position_nav_m - point_nav_m).norm() < (*nearest - point_nav_m).norm()) nearest = d.position_nav_m;
+  }
+  return nearest;
+}
+
+ExperimentTruth experiment_truth(const Experiment& experiment, const sim::ExperimentPlan& plan,
+                                 const sim::TrialErrors& errors, const ArrayGeometry& geometry,
+                                 const sim::MagneticEnvironment& environment) {
+  ExperimentTruth truth;
+  truth.center_nav_m = plan.center_nav_m;
+  truth.target_nav_m = nearest_dipole_nav_m(environment, plan.center_nav_m);
+  // The array's origin stays at the center: one tensor in nav, turned into each pose's array frame.
+  const Mat3 G_nav = environment.gradient_nav_nT_per_m(plan.center_nav_m);
+  for (const Sample& s : experiment.samples) {
+    // The generator always records the true attitude (sim/generator.hpp).
+    const Mat3 C_nav_array = C_nav_ins_from_attitude(s.true_deg.value_or(s.ins_deg)) * errors.R_ins_array;
+    std::vector<Vec3> B(geometry.sensor_count());
+    for (std::size_t v = 0; v < B.size(); ++v) {
+      const Vec3 p_nav_m = plan.center_nav_m + C_nav_array * geometry.position_array_m[v];
+      B[v] = C_nav_array.transpose() * environment.field_nav_nT(p_nav_m, s.time_s);
+    }
+    truth.B_array_nT.push_back(std::move(B));
+    truth.G_array_nT_per_m.push_back(C_nav_array.transpose() * G_nav * C_nav_array);
+    truth.C_nav_array.push_back(C_nav_array);
+    truth.B_background_nav_nT.push_back(environment.background().at(s.time_s));
+  }
+  return truth;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Metrics of calibrated readings
+
+double rms(double sum_of_squares, std::size_t n) {
+  return n == 0 ? kNaN : std::sqrt(sum_of_squares / static_cast<double>(n));
+}
+
+/// From sensor v's Q (raw - h) at every sample (intrinsic_readings).
+double total_field_error_rms(const std::vector<Vec3>& intrinsic_nT, std::size_t v, const ExperimentTruth& t) {
+  double ss = 0.0;
+  for (std::size_t i = 0; i < intrinsic_nT.size(); ++i) {
+    ss += std::pow(intrinsic_nT[i].norm() - t.B_array_nT[i][v].norm(), 2);
+  }
+  return rms(ss, intrinsic_nT.size());
+}
+
+/// From sensor v's array-frame readings.
+double vector_error_rms(const std::vector<Vec3>& array_nT, std::size_t v, const ExperimentTruth& t) {
+  double ss = 0.0;
+  for (std::size_t i = 0; i < array_nT.size(); ++i) ss += (array_nT[i] - t.B_array_nT[i][v]).squaredNorm();
+  return rms(ss, array_nT.size());
+}
+
+double tensor_error_rms(const CalibratedReadings& r, const ArrayGeometry& g, const ExperimentTruth& t) {
+  const std::size_t samples = t.G_array_nT_per_m.size(), sensors = r.array_nT.size();
+  std::vector<Vec3> B_array_nT(sensors);
+  double ss = 0.0;
+  for (std::size_t i = 0; i < samples; ++i) {
+    for (std::size_t v = 0; v < sensors; ++v) B_array_nT[v] = r.array_nT[v][i];
+    ss += (gradient_tensor_nT_per_m(B_array_nT, g) - t.G_array_nT_per_m[i]).squaredNorm();
+  }
+  return rms(ss, samples);
+}
+
+/// What a user of the calibrated system sees on one experiment, RMS over its samples:
+///   target_m     the dipole's position from the calibrated tensor and field at the array's
+///                centre (dipole_offset_m, core/tensor.hpp) after removing the background field
+///                turned into the array frame by the reported attitude and R_ins_array, against the
+///                true position, metres in nav;
+///   heading_deg  sensor 1's tilt-compensated magnetic heading (magnetic_heading_rad, from its
+///                ins-frame reading and the reported roll and pitch) against the heading the
+///                true field and attitude give;
+///   nav_field_nT the field at the centre turned into nav by the reported attitude against the
+///                true one, per ENU axis (what geomagnetic matching navigation consumes).
+/// The field at the centre is the mean of the sensors' array-frame readings (the cross's
+/// centroid is the origin).
+struct UserErrors {
+  double target_m = kNaN;
+  double heading_deg = kNaN;
+  Vec3 nav_field_nT = Vec3::Constant(kNaN);
+};
+
+UserErrors user_errors(const Experiment& x, const CalibratedReadings& r, const Calibration& c,
+                       const std::vector<Mat3>& C_nav_ins_reported, const Calibration& truth_calibration,
+                       const ArrayGeometry& geometry, const ExperimentTruth& t) {
+  const std::size_t samples = x.samples.size(), sensors = r.array_nT.size();
+  double target_ss = 0.0, heading_ss = 0.0;
+  Vec3 nav_ss = Vec3::Zero();
+  std::vector<Vec3> B_array_nT(sensors);
+  for (std::size_t i = 0; i < samples; ++i) {
+    Vec3 B_center_nT = Vec3::Zero(), B_center_true_nT = Vec3::Zero();
+    for (std::size_t v = 0; v < sensors; ++v) {
+      B_array_nT[v] = r.array_nT[v][i];
+      B_center_nT += B_array_nT[v] / static_cast<double>(sensors);
+      B_center_true_nT += t.B_array_nT[i][v] / static_cast<double>(sensors);
+    }
+    const Mat3 C_nav_array = C_nav_ins_reported[i] * c.R_ins_array;
+    nav_ss += (C_nav_array * B_center_nT - t.C_nav_array[i] * B_center_true_nT).cwiseAbs2();
+    const Vec3 B_anomaly_nT = B_center_nT - C_nav_array.transpose() * t.B_background_nav_nT[i];
+    const Vec3 offset_m = dipole_offset_m(gradient_tensor_nT_per_m(B_array_nT, geometry), B_anomaly_nT);
+    if (t.target_nav_m) target_ss += (t.center_nav_m + C_nav_array * offset_m - *t.target_nav_m).squaredNorm();
+    const Sample& s = x.samples[i];
+    const double heading = magnetic_heading_rad(c.R_ins_array * r.array_nT[0][i], s.ins_deg);
+    const double true_heading = magnetic_heading_rad(truth_calibration.R_ins_array * t.B_array_nT[i][0],
+                                                     s.true_deg.value_or(s.ins_deg));
+    heading_ss += std::pow(std::remainder(heading - true_heading, 2.0 * kPi), 2);
+  }
+  UserErrors e;
+  if (t.target_nav_m) e.target_m = rms(target_ss, samples);
+  e.heading_deg = rad_to_deg(rms(heading_ss, samples));
+  for (int k = 0; k < 3; ++k) e.nav_field_nT(k) = rms(nav_ss(k), samples);
+  return e;
+}
+
+/// Angle of the rotation nearest to M_est M_true^-1: of R_est R_true^T when the Q parts agree.
+double rotation_error_arcsec(const Mat3& M_est, const Mat3& M_true) {
+  return rotation_angle_rad(nearest_rotation(M_est * M_true.inverse())) * kArcsecPerRad;
+}
+
+Mat3 sensor_to_array(const Calibration& c, std::size_t v) { return c.R_array_sensor[v] * c.intrinsic[v].Q; }
+
+// ---------------------------------------------------------------------------------------------
+// The result sheet of one trial
+
+class Sheet {
+ public:
+  explicit Sheet(TrialResult* result) : result_(result) {}
+
+  std::size_t solve(const std::string& stage, const std::string& estimator, int sensor, Status status,
+                    double wall_time_s) {
+    result_->solves.push_back(SolveRecord{EstimatorKey{stage, estimator, sensor}, status, wall_time_s});
+    return result_->solves.size() - 1;
+  }
+  /// A failed solve's values are NaN; its bounds are kept (they do not depend on the estimate).
+  void put(std::size_t solve, int sensor, const std::string& metric, const std::string& data, double value,
+           double bound_variance = kNaN) {
+    const bool usable = result_->solves[solve].status == Status::Converged;
+    result_->keys.push_back(MetricKey{solve, sensor, metric, data});
+    result_->values.push_back(usable ? value : kNaN);
+    result_->bound_variance.push_back(bound_variance);
+  }
+  void put_xyz(std::size_t solve, int sensor, const std::string& stem, const std::string& unit,
+               const std::string& data, const Vec3& value, const Vec3& bound_variance = Vec3::Constant(kNaN),
+               const char* axes = "xyz") {
+    for (int k = 0; k < 3; ++k) {
+      put(solve, sensor, stem + "_" + axes[k] + "_" + unit, data, value(k), bound_variance(k));
+    }
+  }
+
+ private:
+  TrialResult* result_;
+};
+
+/// Runs an estimator, timing it; an exception (which estimators should not throw) is a BadInput.
+template <class Call, class Result>
+double timed(const Call& call, Result* result) {
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    *result = call();
+  } catch (const std::exception& e) {
+    result->summary = SolveSummary{};
+    result->summary.reason = std::string("the estimator threw: ") + e.what();
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+template <class Estimator>
+const Estimator& find_estimator(const std::vector<Estimator>& all, const std::string& label) {
+  for (const auto& e : all) {
+    if (e.name == label) return e;
+  }
+  return all.front();  // the scenario reader has checked every pipeline's labels
+}
+
+/// What every scoring step of one trial reads.
+struct Trial {
+  const Dataset& data;
+  const sim::TrialErrors& errors;
+  Calibration truth;
+  std::vector<ExperimentTruth> truths;  ///< per experiment, in dataset order
+  std::vector<std::vector<Mat3>> reported_C_nav_ins;  ///< per experiment, reported_attitudes
+  std::optional<Vec3> reference_field;
+  std::size_t sensors = 0;
+
+  std::size_t index_of(const Experiment& e) const { return static_cast<std::size_t>(&e - data.experiments.data()); }
+  const ExperimentTruth& truth_of(const Experiment& e) const { return truths[index_of(e)]; }
+  const std::vector<Mat3>& reported_C_nav_ins_of(const Experiment& e) const { return reported_C_nav_ins[index_of(e)]; }
+  /// `own` first, then every validation experiment.
+  std::vector<const Experiment*> scored_on(const Experiment& own) const {
+    std::vector<const Experiment*> out{&own};
+    for (const Experiment* v : data.all(ExperimentKind::Validation)) out.push_back(v);
+    return out;
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Stage 1
+
+/// Stage 1's parameter errors of sensor v.
+void score_intrinsic_parameters(const Trial& t, std::size_t v, std::size_t solve, const IntrinsicParams& p,
+                                const std::optional<IntrinsicBound>& bound, Sheet* sheet) {
+  const IntrinsicErrors e = to_errors(p);
+  const IntrinsicErrors& truth = t.errors.intrinsic[v];
+  const int sensor = static_cast<int>(v + 1);
+  const Vec3 no_bound = Vec3::Constant(kNaN);
+  sheet->put_xyz(solve, sensor, "offset_error", "nT", kParameters, e.offset_nT - truth.offset_nT,
+                 bound ? bound->offset_var_nT2 : no_bound);
+  sheet->put_xyz(solve, sensor, "scale_error", "ppm", kParameters, (e.scale - truth.scale) * kPpm,
+                 bound ? Vec3(bound->scale_var * kPpm * kPpm) : no_bound);
+  const Vec3 angle_error(e.alpha_rad - truth.alpha_rad, e.beta_rad - truth.beta_rad, e.gamma_rad - truth.gamma_rad);
+  const Vec3 angle_bound = bound ? Vec3(bound->angle_var_rad2 * kArcsecPerRad * kArcsecPerRad) : no_bound;
+  const char* names[] = {"alpha", "beta", "gamma"};
+  for (int k = 0; k < 3; ++k) {
+    sheet->put(solve, sensor, std::string(names[k]) + "_error_arcsec", kParameters, angle_error(k) * kArcsecPerRad,
+               angle_bound(k));
+  }
+}
+
+void score_intrinsic_one(const Trial& t, const Experiment& own, std::size_t v, std::size_t solve,
+                         const IntrinsicParams& p, const std::optional<IntrinsicBound>& bound, Sheet* sheet) {
+  const int sensor = static_cast<int>(v + 1);
+  score_intrinsic_parameters(t, v, solve, p, bound, sheet);
+  for (const Experiment* x : t.scored_on(own)) {
+    const std::vector<Vec3> readings = intrinsic_readings(*x, p, v);
+    sheet->put(solve, sensor, "total_field_sd_nT", x->name, total_field_sd_nT(readings));
+    sheet->put(solve, sensor, "total_field_error_rms_nT", x->name, total_field_error_rms(readings, v, t.truth_of(*x)));
+  }
+}
+
+/// Each stage-1 estimator's results of the trial per sensor, and their time, for the pipelines
+/// that run the same estimator on the same data (an estimator is a pure function of its data).
+struct StageOneRuns {
+  std::map<std::string, std::vector<IntrinsicResult>> results;
+  std::map<std::string, double> time_s;
+  /// The pipelines' data are these: no scalar reading is missing, so none is filled in from the
+  /// known field (pipeline.hpp).
+  bool same_data = true;
+};
+
+void score_intrinsic(const Trial& t, const EstimatorSet& estimators, Sheet* sheet, StageOneRuns* runs) {
+  const Experiment* own = t.data.find(ExperimentKind::Intrinsic);
+  if (own == nullptr) return;
+  for (std::size_t v = 0; v < t.sensors; ++v) {
+    const int sensor = static_cast<int>(v + 1);
+    const IntrinsicData data = intrinsic_data(*own, v);
+    runs->same_data = runs->same_data && std::none_of(data.scalar_nT.begin(), data.scalar_nT.end(),
+                                                      [](double s) { return std::isnan(s); });
+    const auto bound = intrinsic_bound(data, t.truth.intrinsic[v], t.errors.fluxgate_noise_nT[v], t.errors.scalar_noise_nT);
+    score_intrinsic_one(t, *own, v, sheet->solve("intrinsic", kUncalibrated, sensor, Status::Converged, 0.0),
+                        IntrinsicParams{}, std::nullopt, sheet);
+    score_intrinsic_one(t, *own, v, sheet->solve("intrinsic", kTruth, sensor, Status::Converged, 0.0),
+                        t.truth.intrinsic[v], std::nullopt, sheet);
+    for (const auto& estimator : estimators.intrinsic) {
+      IntrinsicResult r;
+      const double time_s = timed([&] { return estimator.estimate(data); }, &r);
+      const std::size_t solve = sheet->solve("intrinsic", estimator.name, sensor, r.summary.status, time_s);
+      score_intrinsic_one(t, *own, v, solve, r.params, bound, sheet);
+      runs->results[estimator.name].push_back(std::move(r));
+      runs->time_s[estimator.name] += time_s;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Stage 2
+
+void score_inter_sensor_one(const Trial& t, const Experiment& own, std::size_t v, std::size_t solve,
+                            const Calibration& c, double bound, Sheet* sheet) {
+  const int sensor = static_cast<int>(v + 1);
+  sheet->put(solve, sensor, "rotation_error_arcsec", kParameters,
+             rotation_error_arcsec(sensor_to_array(c, v), sensor_to_array(t.truth, v)),
+             bound * kArcsecPerRad * kArcsecPerRad);
+  for (const Experiment* x : t.scored_on(own)) sheet->put_xyz(solve, sensor, "rmsd", "nT", x->name, rmsd_to_sensor1_nT(*x, c, v));
+}
+
+void score_inter_sensor(const Trial& t, const EstimatorSet& estimators, Sheet* sheet) {
+  const Experiment* own = t.data.find(ExperimentKind::InterSensor);
+  if (own == nullptr) return;
+  Calibration intrinsic_only = Calibration::identity(t.sensors);
+  intrinsic_only.intrinsic = t.truth.intrinsic;
+  for (std::size_t v = 1; v < t.sensors; ++v) {
+    const int sensor = static_cast<int>(v + 1);
+    const double bound = inter_sensor_bound(inter_sensor_data(*own, intrinsic_only, v), t.truth.R_array_sensor[v],
+                                            t.truth.intrinsic[0].Q, t.truth.intrinsic[v].Q,
+                                            t.errors.fluxgate_noise_nT[0], t.errors.fluxgate_noise_nT[v]);
+    score_inter_sensor_one(t, *own, v, sheet->solve("inter_sensor", kUncalibrated, sensor, Status::Converged, 0.0),
+                           intrinsic_only, kNaN, sheet);
+    Calibration exact = intrinsic_only;
+    exact.R_array_sensor[v] = t.truth.R_array_sensor[v];
+    score_inter_sensor_one(t, *own, v, sheet->solve("inter_sensor", kTruth, sensor, Status::Converged, 0.0), exact,
+                           kNaN, sheet);
+    for (const auto& estimator : estimators.inter_sensor) {
+      InterSensorOutcome r;
+      const double time_s = timed([&] { return estimator.estimate(*own, intrinsic_only, v); }, &r);
+      Calibration c = intrinsic_only;
+      c.R_array_sensor[v] = r.R_array_sensor;
+      if (r.replaces_intrinsic) c.intrinsic[v] = *r.replaces_intrinsic;
+      score_inter_sensor_one(t, *own, v, sheet->solve("inter_sensor", estimator.name, sensor, r.summary.status, time_s),
+                             c, bound, sheet);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Stage 3
+
+/// Every stage-3 solve is scored with the true stages 1 and 2: the experiments' calibrated
+/// readings (readings[k] for t.scored_on(own)[k]) are the same for all, only R_ins_array differs.
+void score_ins_one(const Trial& t, const Experiment& own, const std::vector<CalibratedReadings>& readings,
+                   std::size_t solve, const Mat3& R_ins_array, double bound, Sheet* sheet) {
+  sheet->put(solve, 0, "rotation_error_arcsec", kParameters,
+             rotation_angle_rad(R_ins_array * t.truth.R_ins_array.transpose()) * kArcsecPerRad,
+             bound * kArcsecPerRad * kArcsecPerRad);
+  const std::vector<const Experiment*> scored = t.scored_on(own);
+  for (std::size_t k = 0; k < scored.size(); ++k) {
+    const Vec3 sd = common_frame_sd_nT(readings[k], t.reported_C_nav_ins_of(*scored[k]), R_ins_array);
+    sheet->put_xyz(solve, 0, "common_sd", "nT", scored[k]->name, sd, Vec3::Constant(kNaN), "enu");
+  }
+}
+
+/// Noise covariance of the mean over sensors of the array-frame readings (true calibration).
+Mat3 mean_reading_covariance(const Trial& t) {
+  Mat3 cov = Mat3::Zero();
+  for (std::size_t v = 0; v < t.sensors; ++v) {
+    const Mat3 M = sensor_to_array(t.truth, v);
+    cov += std::pow(t.errors.fluxgate_noise_nT[v], 2) * M * M.transpose();
+  }
+  return cov / static_cast<double>(t.sensors * t.sensors);
+}
+
+void score_ins(const Trial& t, const EstimatorSet& estimators, Sheet* sheet) {
+  const Experiment* own = t.data.find(ExperimentKind::InsAlignment);
+  if (own == nullptr) return;
+  Calibration stages_1_2 = t.truth;
+  stages_1_2.R_ins_array = Mat3::Identity();
+  InsData data = ins_data(*own, stages_1_2);
+  data.B_nav_nT = t.reference_field;
+  std::vector<InsAttitudeDeg> true_deg;
+  for (const Sample& s : own->samples) true_deg.push_back(s.true_deg.value_or(s.ins_deg));
+  const double bound = ins_bound(data, true_deg, t.truth.R_ins_array, t.data.truth->B_nav_background_nT,
+                                 mean_reading_covariance(t), t.errors.attitude_noise_deg);
+  std::vector<CalibratedReadings> readings;
+  for (const Experiment* x : t.scored_on(*own)) readings.push_back(calibrated_readings(*x, stages_1_2));
+  score_ins_one(t, *own, readings, sheet->solve("ins", kUncalibrated, 0, Status::Converged, 0.0), Mat3::Identity(),
+                kNaN, sheet);
+  score_ins_one(t, *own, readings, sheet->solve("ins", kTruth, 0, Status::Converged, 0.0), t.truth.R_ins_array, kNaN,
+                sheet);
+  for (const auto& estimator : estimators.ins) {
+    RotationResult r;
+    const double time_s = timed([&] { return estimator.estimate(data); }, &r);
+    score_ins_one(t, *own, readings, sheet->solve("ins", estimator.name, 0, r.summary.status, time_s), r.R, bound,
+                  sheet);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Pipelines
+
+// The whole-system bound (experiment/crlb.hpp) of the pipelines' metrics
+
+/// Bound variances of one validation experiment's pipeline metrics: the truth's own squared
+/// error (the readings' noise and the finite baseline, which no calibration removes and which are
+/// independent of the calibration data) plus the calibration's part, trace(J P J^T) per sample.
+struct ValidationBound {
+  std::vector<double> total_field_nT2;  ///< per sensor
+  std::vector<double> vector_nT2;       ///< per sensor
+  double tensor_nT2_per_m2 = kNaN;
+};
+
+struct PipelineBounds {
+  std::optional<SystemBound> system;
+  std::vector<std::size_t> validation_experiment;  ///< dataset index of each validation experiment
+  std::vector<ValidationBound> validation;
+};
+
+ValidationBound validation_bound(const Trial& t, const Experiment& x, const SystemBound& bound) {
+  const std::size_t samples = x.samples.size(), n = t.sensors, stride = 9 + 4 * n;
+  // Per sample: G (9 entries), then per sensor the array-frame reading (3) and |Q (raw - h)|.
+  const auto quantities = [&](const Calibration& c) {
+    const CalibratedReadings r = calibrated_readings(x, c);
+    Eigen::VectorXd out(static_cast<Eigen::Index>(samples * stride));
+    std::vector<Vec3> B(n);
+    for (std::size_t i = 0; i < samples; ++i) {
+      for (std::size_t v = 0; v < n; ++v) B[v] = r.array_nT[v][i];
+      const Mat3 G = gradient_tensor_nT_per_m(B, t.data.geometry);
+      double* o = out.data() + i * stride;
+      std::copy(G.data(), G.data() + 9, o);
+      for (std::size_t v = 0; v < n; ++v) {
+        std::copy(B[v].data(), B[v].data() + 3, o + 9 + 3 * v);
+        o[9 + 3 * n + v] = r.intrinsic_nT[v][i].norm();
+      }
+    }
+    return out;
+  };
+  const Eigen::VectorXd var = bound.variances(quantities);
+  const ExperimentTruth& truth = t.truth_of(x);
+  const CalibratedReadings exact = calibrated_readings(x, t.truth);
+  const auto mean_over_samples = [&](std::size_t offset, std::size_t count) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < samples; ++i) sum += var.segment(static_cast<Eigen::Index>(i * stride + offset), static_cast<Eigen::Index>(count)).sum();
+    return sum / static_cast<double>(samples);
+  };
+  ValidationBound out;
+  out.tensor_nT2_per_m2 = std::pow(tensor_error_rms(exact, t.data.geometry, truth), 2) + mean_over_samples(0, 9);
+  for (std::size_t v = 0; v < n; ++v) {
+    out.vector_nT2.push_back(std::pow(vector_error_rms(exact.array_nT[v], v, truth), 2) + mean_over_samples(9 + 3 * v, 3));
+    out.total_field_nT2.push_back(std::pow(total_field_error_rms(exact.intrinsic_nT[v], v, truth), 2) +
+                                  mean_over_samples(9 + 3 * n + v, 1));
+  }
+  return out;
+}
+
+/// At the trial's truth and noise levels, from every calibration experiment.
+PipelineBounds pipeline_bounds(const Trial& t) {
+  PipelineBounds b;
+  std::vector<const Experiment*> calibration;
+  for (const Experiment& e : t.data.experiments) {
+    if (e.kind != ExperimentKind::Validation) calibration.push_back(&e);
+  }
+  const InsAttitudeDeg& a = t.errors.attitude_noise_deg;
+  const joint::Noise noise{t.errors.fluxgate_noise_nT, t.errors.scalar_noise_nT,
+                           Vec3(deg_to_rad(a.roll_deg), deg_to_rad(a.pitch_deg), deg_to_rad(a.yaw_deg))};
+  b.system = system_bound(calibration, t.truth, t.data.truth->B_nav_background_nT, noise);
+  if (!b.system) return b;
+  for (const Experiment* x : t.data.all(ExperimentKind::Validation)) {
+    b.validation_experiment.push_back(t.index_of(*x));
+    b.validation.push_back(validation_bound(t, *x, *b.system));
+  }
+  return b;
+}
+
+const ValidationBound* validation_bound_of(const PipelineBounds* b, const Trial& t, const Experiment& x) {
+  if (b == nullptr) return nullptr;
+  for (std::size_t k = 0; k < b->validation.size(); ++k) {
+    if (b->validation_experiment[k] == t.index_of(x)) return &b->validation[k];
+  }
+  return nullptr;
+}
+
+/// `bounds`: the whole-system bound of an estimated calibration's metrics; null for the references.
+void score_pipeline_one(const Trial& t, std::size_t solve, const Calibration& c, Sheet* sheet,
+                        const PipelineBounds* bounds = nullptr) {
+  const SystemBound* system = bounds != nullptr && bounds->system ? &*bounds->system : nullptr;
+  const double arcsec2 = kArcsecPerRad * kArcsecPerRad;
+  for (std::size_t v = 0; v < t.sensors; ++v) {
+    // A general linear map (`integrated` in stage 2) has no stage-1 parameters.
+    IntrinsicParams p = c.intrinsic[v];
+    if (!(pattern_violation(p.Q) <= kPatternTolerance)) p.Q = Mat3::Constant(kNaN);
+    score_intrinsic_parameters(t, v, solve, p, system ? std::optional(system->intrinsic(v)) : std::nullopt, sheet);
+  }
+  for (std::size_t v = 1; v < t.sensors; ++v) {
+    sheet->put(solve, static_cast<int>(v + 1), "rotation_error_arcsec", kParameters,
+               rotation_error_arcsec(sensor_to_array(c, v), sensor_to_array(t.truth, v)),
+               system ? system->inter_sensor(v) * arcsec2 : kNaN);
+  }
+  sheet->put(solve, 0, "rotation_error_arcsec", kParameters,
+             rotation_angle_rad(c.R_ins_array * t.truth.R_ins_array.transpose()) * kArcsecPerRad,
+             system ? system->ins() * arcsec2 : kNaN);
+  for (const Experiment& x : t.data.experiments) {
+    const ExperimentTruth& truth = t.truth_of(x);
+    const CalibratedReadings r = calibrated_readings(x, c);
+    const ValidationBound* vb = validation_bound_of(bounds, t, x);
+    for (std::size_t v = 0; v < t.sensors; ++v) {
+      const int sensor = static_cast<int>(v + 1);
+      sheet->put(solve, sensor, "total_field_sd_nT", x.name, total_field_sd_nT(r.intrinsic_nT[v]));
+      sheet->put(solve, sensor, "total_field_error_rms_nT", x.name, total_field_error_rms(r.intrinsic_nT[v], v, truth),
+                 vb ? vb->total_field_nT2[v] : kNaN);
+      sheet->put(solve, sensor, "vector_error_rms_nT", x.name, vector_error_rms(r.array_nT[v], v, truth),
+                 vb ? vb->vector_nT2[v] : kNaN);
+      if (v > 0) sheet->put_xyz(solve, sensor, "rmsd", "nT", x.name, rmsd_to_sensor1_nT(r.array_nT[v], r.array_nT[0]));
+    }
+    sheet->put_xyz(solve, 0, "common_sd", "nT", x.name,
+                   common_frame_sd_nT(r, t.reported_C_nav_ins_of(x), c.R_ins_array), Vec3::Constant(kNaN),
+                   "enu");
+    sheet->put(solve, 0, "tensor_error_rms_nT_per_m", x.name, tensor_error_rms(r, t.data.geometry, truth),
+               vb ? vb->tensor_nT2_per_m2 : kNaN);
+    if (x.kind != ExperimentKind::Validation) continue;
+    const UserErrors user = user_errors(x, r, c, t.reported_C_nav_ins_of(x), t.truth, t.data.geometry, truth);
+    if (truth.target_nav_m) sheet->put(solve, 0, "target_error_rms_m", x.name, user.target_m);
+    sheet->put(solve, 1, "heading_error_rms_deg", x.name, user.heading_deg);
+    sheet->put_xyz(solve, 0, "nav_field_error_rms", "nT", x.name, user.nav_field_nT, Vec3::Constant(kNaN), "enu");
+  }
+}
+
+/// The first unusable status of a pipeline's solves, or Converged.
+Status pipeline_status(const PipelineResult& r) {
+  if (r.joint) return r.joint->status;  // the joint answer replaces the staged one
+  for (const auto& s : r.intrinsic) {
+    if (!s.summary.usable()) return s.summary.status;
+  }
+  for (const auto& s : r.inter_sensor) {
+    if (!s.summary.usable()) return s.summary.status;
+  }
+  return r.ins.summary.status;
+}
+
+/// A pipeline whose stage-1 estimator was scored on the same data starts from its results; its
+/// time then includes theirs.
+void score_pipelines(const Trial& t, const Scenario& scenario, const EstimatorSet& estimators,
+                     const StageOneRuns& stage1, Sheet* sheet) {
+  if (scenario.pipelines.empty()) return;
+  score_pipeline_one(t, sheet->solve("pipeline", kUncalibrated, 0, Status::Converged, 0.0),
+                     Calibration::identity(t.sensors), sheet);
+  score_pipeline_one(t, sheet->solve("pipeline", kTruth, 0, Status::Converged, 0.0), t.truth, sheet);
+  const PipelineBounds bounds = scenario.system_bound ? pipeline_bounds(t) : PipelineBounds{};
+  for (std::size_t k = 0; k < scenario.pipelines.size(); ++k) {
+    const PipelineSpec& spec = scenario.pipelines[k];
+    const PipelineChoice choice{find_estimator(estimators.intrinsic, spec.intrinsic),
+                                find_estimator(estimators.inter_sensor, spec.inter_sensor),
+                                find_estimator(estimators.ins, spec.ins),
+                                k < estimators.joint.size() ? estimators.joint[k] : std::nullopt};
+    const auto done = stage1.results.find(spec.intrinsic);
+    const bool reuse = stage1.same_data && done != stage1.results.end();
+    PipelineResult r;
+    Status status = Status::BadInput;
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      r = run_pipeline(t.data, choice, KnownField{t.reference_field, std::nullopt}, reuse ? &done->second : nullptr);
+      status = pipeline_status(r);
+    } catch (const std::exception&) {
+      r.calibration = Calibration::identity(t.sensors);
+    }
+    const double time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() +
+                          (reuse ? stage1.time_s.at(spec.intrinsic) : 0.0);
+    score_pipeline_one(t, sheet->solve("pipeline", spec.label, 0, status, time_s), r.calibration, sheet, &bounds);
+  }
+}
+
+}  // namespace
+
+TrialScorer::TrialScorer(const Scenario& scenario, const EstimatorSet& estimators, const sim::TrialGenerator& generator)
+    : scenario_(scenario), estimators_(estimators), generator_(generator) {}
+
+TrialResult TrialScorer::score(const sim::StreamId& id) const {
+  const sim::TrialErrors errors = generator_.draw_errors(id);
+  const Dataset data = generator_.simulate(errors, id);
+  Trial t{data, errors, errors.calibration(), {}, {}, std::nullopt, data.geometry.sensor_count()};
+  const auto& plans = generator_.config().experiments;
+  for (std::size_t i = 0; i < data.experiments.size(); ++i) {
+    t.truths.push_back(experiment_truth(data.experiments[i], plans[i], errors, data.geometry, generator_.environment()));
+    t.reported_C_nav_ins.push_back(reported_attitudes(data.experiments[i]));
+  }
+  if (scenario_.ins_reference_field) t.reference_field = generator_.environment().background().B_nav_nT();
+  TrialResult result;
+  Sheet sheet(&result);
+  StageOneRuns stage1;
+  score_intrinsic(t, estimators_, &sheet, &stage1);
+  score_inter_sensor(t, estimators_, &sheet);
+  score_ins(t, estimators_, &sheet);
+  score_pipelines(t, scenario_, estimators_, stage1, &sheet);
+  return result;
+}
+
+}  // namespace mgtcal::experiment

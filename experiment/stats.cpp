@@ -1,0 +1,109 @@
+#include "experiment/stats.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace mgtcal::experiment {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Type-7 quantile of sorted values.
+double sorted_quantile(const std::vector<double>& sorted, double p) {
+  const double r = p * static_cast<double>(sorted.size() - 1);
+  const auto i = static_cast<std::size_t>(std::floor(r));
+  const std::size_t j = std::min(i + 1, sorted.size() - 1);
+  return sorted[i] + (r - static_cast<double>(i)) * (sorted[j] - sorted[i]);
+}
+}  // namespace
+
+void StreamingSummary::add(double value) {
+  if (!std::isfinite(value)) return;
+  ++count_;
+  const double delta = value - mean_;
+  mean_ += delta / static_cast<double>(count_);
+  m2_ += delta * (value - mean_);
+  min_ = count_ == 1 ? value : std::min(min_, value);
+  max_ = count_ == 1 ? value : std::max(max_, value);
+  if (approximate()) {
+    bin(value);
+    return;
+  }
+  exact_.push_back(value);
+  if (exact_.size() == kExactCount) start_histogram();
+}
+
+void StreamingSummary::start_histogram() {
+  std::vector<double> sorted = exact_;
+  std::sort(sorted.begin(), sorted.end());
+  const double q_lo = sorted_quantile(sorted, 0.005), q_hi = sorted_quantile(sorted, 0.995);
+  // A constant metric still needs a non-empty range; relative to its magnitude, or absolute at 0.
+  const double span = std::max(q_hi - q_lo, 1e-9 * std::max(1.0, std::abs(q_lo)));
+  lo_ = q_lo - span;
+  hi_ = q_hi + span;
+  bins_.assign(kBins, 0);
+  for (double v : exact_) bin(v);
+  std::vector<double>().swap(exact_);
+}
+
+void StreamingSummary::bin(double value) {
+  if (value < lo_) {
+    ++below_;
+  } else if (value >= hi_) {
+    ++above_;
+  } else {
+    const auto k = static_cast<std::size_t>((value - lo_) / bin_width());
+    ++bins_[std::min(k, kBins - 1)];
+  }
+}
+
+double StreamingSummary::mean() const { return count_ == 0 ? kNaN : mean_; }
+double StreamingSummary::sd() const { return count_ < 2 ? kNaN : std::sqrt(m2_ / static_cast<double>(count_ - 1)); }
+double StreamingSummary::rms() const {
+  return count_ == 0 ? kNaN : std::sqrt(mean_ * mean_ + m2_ / static_cast<double>(count_));
+}
+double StreamingSummary::min() const { return count_ == 0 ? kNaN : min_; }
+double StreamingSummary::max() const { return count_ == 0 ? kNaN : max_; }
+
+double StreamingSummary::rank(double p) const { return std::clamp(p, 0.0, 1.0) * static_cast<double>(count_ - 1); }
+
+double StreamingSummary::quantile(double p) const {
+  if (count_ == 0) return kNaN;
+  if (!approximate()) {
+    std::vector<double> sorted = exact_;
+    std::sort(sorted.begin(), sorted.end());
+    return sorted_quantile(sorted, std::clamp(p, 0.0, 1.0));
+  }
+  // The value of integer rank j: the edge outside the histogram, or its place inside its bin.
+  const auto value_of_rank = [this](std::size_t j) {
+    if (j < below_) return lo_;
+    std::size_t first = below_;
+    for (std::size_t k = 0; k < kBins; ++k) {
+      if (j < first + bins_[k]) {
+        const double within = (static_cast<double>(j - first) + 0.5) / static_cast<double>(bins_[k]);
+        return lo_ + bin_width() * (static_cast<double>(k) + within);
+      }
+      first += bins_[k];
+    }
+    return hi_;
+  };
+  const double r = rank(p);
+  const auto i = static_cast<std::size_t>(std::floor(r));
+  const std::size_t j = std::min(i + 1, count_ - 1);
+  const double a = value_of_rank(i), b = value_of_rank(j);
+  return std::clamp(a + (r - static_cast<double>(i)) * (b - a), min_, max_);
+}
+
+double StreamingSummary::quantile_error_bound(double p) const {
+  if (count_ == 0) return kNaN;
+  if (!approximate()) return 0.0;
+  const double r = rank(p);
+  const auto i = static_cast<std::size_t>(std::floor(r));
+  const std::size_t j = std::min(i + 1, count_ - 1);
+  if (i < below_ || j >= count_ - above_) return kInf;
+  return bin_width();
+}
+
+}  // namespace mgtcal::experiment

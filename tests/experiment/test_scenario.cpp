@@ -1,0 +1,257 @@
+// Scenario files: every documented error (scenarios/README.md, "Errors") from a bad file, with
+// its file, line, column and key; and the values a good file sets.
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "experiment/runner.hpp"
+#include "experiment/scenario.hpp"
+
+namespace mgtcal::experiment {
+namespace {
+
+constexpr const char* kFile = "bad.yaml";
+
+/// The ScenarioError that parsing `text` throws (fails the test if none).
+ScenarioError error_of(const std::string& text, const Overrides& overrides = {}) {
+  try {
+    parse_scenario(text, kFile, overrides);
+  } catch (const ScenarioError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no error for:\n" << text;
+  return ScenarioError({}, "", "");
+}
+
+void expect_error(const std::string& text, int line, int column, const std::string& key, const std::string& fragment) {
+  const ScenarioError e = error_of(text);
+  EXPECT_EQ(e.where().file, kFile) << e.what();
+  EXPECT_EQ(e.where().line, line) << e.what();
+  EXPECT_EQ(e.where().column, column) << e.what();
+  EXPECT_EQ(e.key(), key) << e.what();
+  EXPECT_NE(e.problem().find(fragment), std::string::npos) << "'" << fragment << "' not in: " << e.what();
+  const std::string where = std::string(kFile) + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + key;
+  EXPECT_EQ(std::string(e.what()).rfind(where, 0), 0u) << e.what();
+}
+
+TEST(ScenarioErrors, YamlSyntaxErrorHasTheParsersPlace) {
+  const ScenarioError e = error_of("trials: 5\nsite: [1, 2\n");
+  EXPECT_EQ(e.where().file, kFile);
+  EXPECT_GE(e.where().line, 2);
+  EXPECT_NE(e.problem().find("YAML syntax error"), std::string::npos);
+}
+
+TEST(ScenarioErrors, UnknownKeySuggestsTheNearMiss) {
+  expect_error("trials: 5\nfluxgates:\n  noise_nt: 0.5\n", 3, 3, "fluxgates.noise_nt", "did you mean 'noise_nT'?");
+  expect_error("trails: 5\n", 1, 1, "trails", "did you mean 'trials'?");
+}
+
+TEST(ScenarioErrors, UnknownKeyWithoutNearMissHasNoSuggestion) {
+  const ScenarioError e = error_of("completely_different: 1\n");
+  EXPECT_NE(e.problem().find("unknown key"), std::string::npos);
+  EXPECT_EQ(e.problem().find("did you mean"), std::string::npos) << e.what();
+}
+
+TEST(ScenarioErrors, KeyGivenTwice) { expect_error("trials: 5\ntrials: 6\n", 2, 1, "trials", "given twice"); }
+
+TEST(ScenarioErrors, WrongTypes) {
+  expect_error("trials: many\n", 1, 9, "trials", "must be an integer");
+  expect_error("site:\n  latitude_deg: north\n", 2, 17, "site.latitude_deg", "must be a number");
+  expect_error("scalar:\n  position_nav_m: [1, 2]\n", 2, 19, "scalar.position_nav_m", "three numbers");
+  expect_error("fluxgates: 3\n", 1, 12, "fluxgates", "must be a mapping");
+  expect_error("scalar:\n  enabled: perhaps\n", 2, 12, "scalar.enabled", "true or false");
+}
+
+TEST(ScenarioErrors, OutOfRangeValues) {
+  expect_error("fluxgates:\n  noise_nT: -1\n", 2, 13, "fluxgates.noise_nT", "outside");
+  expect_error("array:\n  baseline_m: 0\n", 2, 15, "array.baseline_m", "must be in [1e-09, 1e+07]");
+  expect_error("trials: 0\n", 1, 9, "trials", "must be in [1, 1e+07]");
+  expect_error("site:\n  latitude_deg: 91\n", 2, 17, "site.latitude_deg", "must be in [-90, 90]");
+  expect_error("ins:\n  roll_noise_deg: {normal: [0.1, -1]}\n", 2, 19, "ins.roll_noise_deg", "negative standard deviation");
+  expect_error("fluxgates:\n  offset_nT: {uniform: [5, -5]}\n", 2, 14, "fluxgates.offset_nT", "lower bound above upper");
+}
+
+TEST(ScenarioErrors, EmptyOrImpossiblePlans) {
+  expect_error("experiments:\n  intrinsic:\n    poses: {axes: []}\n", 3, 19, "experiments.intrinsic.poses.axes", "is empty");
+  expect_error("experiments:\n  intrinsic:\n    poses: {step_deg: 7}\n", 3, 23, "experiments.intrinsic.poses.step_deg",
+               "must divide 360");
+  expect_error("experiments: {}\n", 1, 14, "experiments", "is empty");
+  expect_error("experiments:\n  intrinsic:\n    poses: {random: 0}\n", 3, 21, "experiments.intrinsic.poses.random",
+               "must be in [1, 100000]");
+  expect_error("experiments:\n  mine:\n    poses: {random: 5}\n", 3, 5, "experiments.mine.kind", "missing key");
+  expect_error("experiments:\n  mine:\n    kind: intrinsik\n", 3, 11, "experiments.mine.kind", "did you mean 'intrinsic'?");
+  expect_error("experiments:\n  intrinsic:\n    poses: {axes: [w]}\n", 3, 20, "experiments.intrinsic.poses.axes.0",
+               "not an array axis");
+}
+
+TEST(ScenarioErrors, PerSensorListOfTheWrongLength) {
+  expect_error("fluxgates:\n  noise_nT: [1, 2]\n", 2, 13, "fluxgates.noise_nT", "expected 1 (shared) or 4");
+}
+
+TEST(ScenarioErrors, AnomalyTooCloseToTheSensors) {
+  expect_error("anomalies:\n  - {position_nav_m: [0, 0, 0.1], moment_nav_Am2: [0, 0, 1]}\n", 2, 5, "anomalies.0",
+               "within reach");
+}
+
+TEST(ScenarioErrors, MissingRequiredKey) {
+  expect_error("anomalies:\n  - {position_nav_m: [10, 0, 0]}\n", 2, 5, "anomalies.0.moment_nav_Am2", "missing key");
+}
+
+TEST(ScenarioErrors, EstimatorsAndPipelines) {
+  expect_error("estimators:\n  intrinsic: [paper_lss]\n", 2, 15, "estimators.intrinsic.0", "did you mean 'paper_ls'?");
+  expect_error("estimators:\n  intrinsic:\n    - {name: paper_ls, options: {no_such_option: 1}}\n", 3, 7,
+               "estimators.intrinsic.0", "no_such_option");
+  expect_error("estimators:\n  intrinsic: [paper_ls, paper_ls]\n", 2, 25, "estimators.intrinsic.1", "used twice");
+  expect_error("pipelines:\n  - {intrinsic: paper_ls, inter_sensor: paper_lm, ins: plane_normall}\n", 2, 56,
+               "pipelines.0.ins", "did you mean 'plane_normal'?");
+  expect_error("pipelines: some\n", 1, 12, "pipelines", "'all' or a list");
+}
+
+TEST(ScenarioErrors, Sweeps) {
+  expect_error("sweep:\n  axes:\n    - {key: fluxgates.noise_nt, values: [1, 2]}\n", 3, 42, "fluxgates.noise_nt",
+               "did you mean 'fluxgates.noise_nT'?");
+  expect_error("sweep:\n  axes:\n    - {key: fluxgates.noise_nT, values: [1, -2]}\n", 3, 45, "fluxgates.noise_nT",
+               "outside");
+  expect_error("sweep:\n  mode: zip\n  axes:\n    - {key: trials, values: [1, 2]}\n    - {key: seed, values: [1]}\n", 5,
+               7, "sweep.axes.1", "same number of values");
+  expect_error("sweep:\n  axes:\n    - {key: trials, range: {from: 1, to: 5, step: -1}}\n", 3, 51,
+               "sweep.axes.0.range.step", "non-zero");
+  expect_error("sweep:\n  mode: diagonal\n  axes: [{key: trials, values: [1]}]\n", 2, 9, "sweep.mode",
+               "is not one of grid zip");
+  expect_error("sweep:\n  axes:\n    - {key: sweep.mode, values: [grid]}\n", 3, 13, "sweep.axes.0.key", "outside sweep");
+}
+
+TEST(ScenarioErrors, SweepValueErrorsPointAtTheValue) {
+  // Reading the file reads every sweep point: the zero baseline of the second is found at once.
+  expect_error("sweep:\n  axes:\n    - key: array.baseline_m\n      values: [0.5, 0]\n", 4, 21, "array.baseline_m",
+               "must be in [1e-09, 1e+07]");
+  // A value computed from a range has no place of its own: the range is reported.
+  expect_error("sweep:\n  axes:\n    - key: array.baseline_m\n      range: {from: 0.5, to: 0, count: 2}\n", 4, 14,
+               "array.baseline_m", "must be in [1e-09, 1e+07]");
+}
+
+TEST(ScenarioErrors, GeomagneticModelProblems) {
+  expect_error("field:\n  model: no_such_model\n", 2, 10, "field.model", "unknown geomagnetic model");
+  expect_error("date: 2040.0\n", 1, 7, "date", "outside the validity");
+  expect_error("date: 2025-13-01\n", 1, 7, "date", "month 13");
+}
+
+TEST(Scenario, DefaultsAreThePapersScenarioWithEveryEstimator) {
+  const Scenario s = parse_scenario("", "empty.yaml");
+  EXPECT_EQ(s.name, "empty");
+  EXPECT_EQ(s.sim.experiments.size(), sim::SimConfig{}.experiments.size());
+  EXPECT_EQ(s.intrinsic.size(), intrinsic_estimator_names().size());
+  EXPECT_EQ(s.inter_sensor.size(), inter_sensor_estimator_names().size());
+  EXPECT_EQ(s.ins.size(), ins_estimator_names().size());
+  ASSERT_EQ(s.pipelines.size(), 1u);
+  EXPECT_TRUE(s.sweep.axes.empty());
+}
+
+TEST(Scenario, ReadsValuesSpreadsAndExperiments) {
+  const Scenario s = parse_scenario(R"(
+name: test
+trials: 7
+seed: 42
+array: {baseline_m: 0.5}
+fluxgates:
+  noise_nT: [0.1, 0.2, 0.3, 0.4]
+  offset_nT: {normal: [0, 50]}
+ins: {yaw_noise_deg: {uniform: [0.1, 0.2]}}
+experiments:
+  intrinsic: {poses: {axes: [z], step_deg: 45}}
+  held_out: {kind: validation, poses: {random: 5}, center_nav_m: [1, 2, 3]}
+estimators:
+  intrinsic: [paper_ls, {name: paper_ls, label: ls_robust, options: {outlier_rounds: 2}}]
+  inter_sensor: [kabsch]
+  ins: [plane_normal]
+pipelines: all
+)",
+                                    "test.yaml");
+  EXPECT_EQ(s.name, "test");
+  EXPECT_EQ(s.trials, 7);
+  EXPECT_EQ(s.seed, 42u);
+  EXPECT_DOUBLE_EQ(s.sim.geometry.cross_baseline_m(), 0.5);
+  ASSERT_EQ(s.sim.fluxgates.noise_nT.spreads.size(), 4u);
+  EXPECT_DOUBLE_EQ(s.sim.fluxgates.noise_nT[2].a, 0.3);
+  EXPECT_EQ(s.sim.fluxgates.offset_nT[0].kind, sim::Spread::Kind::Normal);
+  EXPECT_EQ(s.sim.ins.yaw_noise_deg.kind, sim::Spread::Kind::Uniform);
+  ASSERT_EQ(s.sim.experiments.size(), 2u);
+  EXPECT_EQ(s.sim.experiments[0].pose_count(), 8u);
+  EXPECT_EQ(s.sim.experiments[1].kind, ExperimentKind::Validation);
+  EXPECT_EQ(s.sim.experiments[1].pose_count(), 5u);
+  EXPECT_EQ(s.sim.experiments[1].center_nav_m, Vec3(1, 2, 3));
+  ASSERT_EQ(s.intrinsic.size(), 2u);
+  EXPECT_EQ(s.intrinsic[1].label, "ls_robust");
+  EXPECT_EQ(s.pipelines.size(), 2u);
+}
+
+TEST(Scenario, SweepGridAndZipPoints) {
+  const Scenario grid = parse_scenario(R"(
+sweep:
+  axes:
+    - {key: fluxgates.noise_nT, values: [0.1, 1]}
+    - {key: experiments.intrinsic.poses.step_deg, range: {from: 30, to: 90, step: 30}}
+)",
+                                       "grid.yaml");
+  ASSERT_EQ(point_count(grid.sweep), 6u);
+  const SweepPoint p = sweep_point(grid.sweep, 4);  // second noise, second step
+  EXPECT_EQ(p.labels, (std::vector<std::string>{"1", "60"}));
+  const Scenario s4 = point_scenario(grid, p, RunOptions{});
+  EXPECT_DOUBLE_EQ(s4.sim.fluxgates.noise_nT[0].a, 1.0);
+  EXPECT_EQ(s4.sim.experiments[0].pose_count(), 3u * 6u);
+
+  const Scenario zip = parse_scenario(R"(
+sweep:
+  mode: zip
+  axes:
+    - {key: ins.roll_noise_deg, values: [0.1, 0.2, 0.4]}
+    - {key: ins.pitch_noise_deg, values: [0.1, 0.2, 0.4], labels: [low, mid, high]}
+)",
+                                      "zip.yaml");
+  ASSERT_EQ(point_count(zip.sweep), 3u);
+  EXPECT_EQ(sweep_point(zip.sweep, 2).labels, (std::vector<std::string>{"0.4", "high"}));
+  EXPECT_DOUBLE_EQ(point_scenario(zip, sweep_point(zip.sweep, 1), RunOptions{}).sim.ins.pitch_noise_deg.a, 0.2);
+}
+
+TEST(Scenario, RangesIncludeTheirEnds) {
+  EXPECT_EQ(range_by_step(0.1, 0.5, 0.1).size(), 5u);
+  EXPECT_DOUBLE_EQ(range_by_step(0.1, 0.5, 0.1).back(), 0.5);
+  const auto log = range_by_count(1.0, 100.0, 3, true);
+  ASSERT_EQ(log.size(), 3u);
+  EXPECT_NEAR(log[1], 10.0, 1e-12);
+  EXPECT_EQ(log[2], 100.0);
+}
+
+TEST(Scenario, ShardsCoverEveryPointOnce) {
+  std::vector<int> seen(11, 0);
+  for (std::size_t shard = 0; shard < 3; ++shard) {
+    for (std::size_t p : shard_points(11, shard, 3)) ++seen[p];
+  }
+  for (int n : seen) EXPECT_EQ(n, 1);
+}
+
+TEST(Scenario, EditDistanceAndSuggestions) {
+  EXPECT_EQ(edit_distance("kitten", "sitting"), 3u);
+  EXPECT_EQ(edit_distance("", "abc"), 3u);
+  EXPECT_EQ(nearest_word("noise_nt", {"noise_nT", "offset_nT"}), std::optional<std::string>("noise_nT"));
+  EXPECT_EQ(nearest_word("zzzzzz", {"noise_nT", "offset_nT"}), std::nullopt);
+}
+
+TEST(ShippedScenarios, EveryOneValidatesWithEverySweepPoint) {
+  const std::filesystem::path folder = std::filesystem::path(MGTCAL_TEST_DATA_DIR) / ".." / ".." / "scenarios";
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++files;
+    SCOPED_TRACE(entry.path().string());
+    const Scenario s = load_scenario(entry.path().string());
+    for (std::size_t p = 0; p < point_count(s.sweep) && !s.sweep.axes.empty(); ++p) {
+      EXPECT_NO_THROW(point_scenario(s, sweep_point(s.sweep, p), RunOptions{}));
+    }
+  }
+  EXPECT_GT(files, 0);
+}
+
+}  // namespace
+}  // namespace mgtcal::experiment
