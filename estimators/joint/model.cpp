@@ -157,18 +157,37 @@ Eigen::MatrixXd information(const Problem& problem, const Point& point) {
   return F;
 }
 
-std::optional<Eigen::MatrixXd> invert_information(const Eigen::MatrixXd& F, double max_condition, double* condition) {
+namespace {
+
+/// invert_information in N x N storage (the per-stage bounds' 3 and 9 parameters): the same
+/// steps without a heap allocation.
+template <int N>
+std::optional<Eigen::MatrixXd> invert_information_of(const Eigen::MatrixXd& F_in, double max_condition,
+                                                     double* condition) {
+  using Square = Eigen::Matrix<double, N, N>;
+  using Vector = Eigen::Matrix<double, N, 1>;
   if (condition != nullptr) *condition = kNaN;
-  const Eigen::VectorXd d = F.diagonal().cwiseMax(0.0).cwiseSqrt();
+  const Square F = F_in;
+  const Vector d = F.diagonal().cwiseMax(0.0).cwiseSqrt();
   if (!(d.array() > 0.0).all() || !F.allFinite()) return std::nullopt;
-  const Eigen::MatrixXd scaled = d.cwiseInverse().asDiagonal() * F * d.cwiseInverse().asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled);
-  const Eigen::VectorXd& lambda = eig.eigenvalues();
+  const Square scaled = d.cwiseInverse().asDiagonal() * F * d.cwiseInverse().asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Square> eig(scaled);
+  const Vector& lambda = eig.eigenvalues();
   const double cond = lambda(lambda.size() - 1) / lambda(0);
   if (condition != nullptr) *condition = lambda(0) > 0.0 ? cond : kNaN;
   if (!(lambda(0) > 0.0) || cond > max_condition) return std::nullopt;
-  const Eigen::MatrixXd inverse_scaled = eig.eigenvectors() * lambda.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  const Square inverse_scaled = eig.eigenvectors() * lambda.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
   return Eigen::MatrixXd(d.cwiseInverse().asDiagonal() * inverse_scaled * d.cwiseInverse().asDiagonal());
+}
+
+}  // namespace
+
+std::optional<Eigen::MatrixXd> invert_information(const Eigen::MatrixXd& F, double max_condition, double* condition) {
+  switch (F.rows() == F.cols() ? F.rows() : 0) {
+    case 3: return invert_information_of<3>(F, max_condition, condition);
+    case 9: return invert_information_of<9>(F, max_condition, condition);
+    default: return invert_information_of<Eigen::Dynamic>(F, max_condition, condition);
+  }
 }
 
 }  // namespace mgtcal::joint
