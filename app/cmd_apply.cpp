@@ -24,13 +24,10 @@ struct ApplyOptions {
   bool accept_identity = false;  ///< use the identity for failed or null stages instead of refusing
 };
 
-/// Writing over the input would destroy what is being read.
+/// Writing over an input would destroy what is being read.
 void check_output_is_not_input(const ApplyOptions& o) {
-  std::error_code error;
-  for (const std::string& input : {o.input, o.calibration_file}) {
-    if (std::filesystem::equivalent(o.out, input, error))
-      throw CommandError{kExitBadInput, "apply: --out " + o.out + " is an input; write somewhere else"};
-  }
+  refuse_output_over_input("apply", o.out, o.input, std::filesystem::is_directory(o.input) ? "input dataset" : "input file");
+  refuse_output_over_input("apply", o.out, o.calibration_file, "calibration file");
 }
 
 void run_apply(const ApplyOptions& o) {
@@ -40,7 +37,9 @@ void run_apply(const ApplyOptions& o) {
     const Calibration c = app::read_calibration_file(o.calibration_file, o.accept_identity, &notices);
     for (const auto& n : notices) std::cerr << "mgtcal: apply: " << n << "\n";
     if (std::filesystem::is_directory(o.input)) {
-      app::write_dataset_atomically(app::apply_calibration(c, read_dataset(o.input), o.frame, o.input), o.out);
+      const Dataset dataset = read_dataset(o.input);
+      for (const std::string& file : dataset_input_files(o.input)) refuse_output_over_input("apply", o.out, file, "input dataset file");
+      app::write_dataset_atomically(app::apply_calibration(c, dataset, o.frame, o.input), o.out);
     } else {
       app::check_plain_target(c, o.frame, o.sensor);  // before the file is read, so these are reported first
       app::write_plain_xyz(o.out, app::apply_calibration(c, app::read_plain_xyz(o.input), o.frame, o.sensor));

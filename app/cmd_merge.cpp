@@ -20,6 +20,7 @@ struct MergeOptions {
 };
 
 void run_merge(const MergeOptions& o) {
+  for (const std::string& dir : o.dirs) refuse_output_over_input("merge", o.out, dir, "shard folder");
   std::vector<std::filesystem::path> dirs(o.dirs.begin(), o.dirs.end());
   try {
     app::merge_runs(dirs, o.out, o.force);

@@ -43,6 +43,7 @@ app::TrialSource configuration(const SimulateOptions& options) {
 }
 
 void run_simulate(const SimulateOptions& options) {
+  refuse_output_over_input("simulate", options.out.string(), options.scenario_file, "scenario file");
   const app::TrialSource source = configuration(options);
   const sim::TrialGenerator generator{source.sim};
   const Dataset dataset =

@@ -3,6 +3,8 @@
 // Exit codes (documented in README.md):
 //   0 success, 1 runtime failure (an estimator or run failed), 2 bad usage or bad input file.
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -23,6 +25,16 @@ struct CommandError {
 CLI::Validator finite_in_range(double lo, double hi);
 /// Accepts a whole number in [lo, hi] written in plain decimal digits.
 CLI::Validator whole_number_in_range(std::uint64_t lo, std::uint64_t hi);
+/// Refuses (exit 2, naming both) an --out that would overwrite or remove an input: the same
+/// file or folder, compared resolved (absolute, symbolic links and "."/".." resolved, no trailing
+/// separator), or, unless `allow_inside`, a folder holding the input (replacing or clearing it
+/// would remove the input). `role` names the input in the message ("input dataset", ...).
+/// Empty paths are not checked. (app/cli_paths.cpp)
+void refuse_output_over_input(const std::string& command, const std::string& out, const std::string& input,
+                              const std::string& role, bool allow_inside = false);
+/// The files that reading the dataset folder reads: dataset.yaml, truth.json and each
+/// experiment's file as dataset.yaml names it. Call it on a folder read_dataset has accepted.
+std::vector<std::string> dataset_input_files(const std::string& folder);
 /// The site options' ranges, shared by `field` and `calibrate`.
 constexpr double kMaxLatitudeDeg = 90.0;
 constexpr double kMinLongitudeDeg = -180.0;

@@ -64,6 +64,9 @@ RunSetup run_setup(const RunCommandOptions& o, bool sweep) {
   run.command = sweep ? "sweep" : "run";
   run.progress = o.quiet ? app::ProgressStyle::Quiet : app::ProgressStyle::Auto;
   if (!o.shard.empty()) parse_shard(o.shard, &run);
+  // A resume rewrites only the run's own copy scenario.yaml, with the same text (run.json's hash),
+  // so it may read the scenario from inside --out; --force would remove it.
+  refuse_output_over_input(run.command, run.out_dir.string(), o.file, "scenario file", o.resume);
   return {std::move(scenario), std::move(run)};
 }
 

@@ -132,8 +132,35 @@ std::vector<BadInput> catalogue() {
       {"MergeCorruptMarker", {{"s.yaml", kSmall}}, {"run --quiet {d}/s.yaml --out {d}/a"},
        "merge {d}/a --out {d}/m", 2, {"point_000000.json is not a JSON object"},
        {{"a/points/point_000000.json", "{\"point\": 0, \"tri"}}},
-      {"MergeIntoShard", {{"s.yaml", kSmall}}, {"run --quiet {d}/s.yaml --out {d}/a"}, "merge {d}/a --out {d}/a", 2,
-       {"cannot be one of the shards"}},
+      // An output equal to an input (compared resolved: "{d}/./a" is "{d}/a"), or a folder holding one.
+      {"MergeIntoShard", {{"s.yaml", kSmall}}, {"run --quiet {d}/s.yaml --out {d}/a"}, "merge {d}/a --out {d}/./a", 2,
+       {"merge: --out " + std::string("{d}/./a"), "is the shard folder {d}/a"}},
+      {"MergeOutHoldsShard", {{"s.yaml", kSmall}}, {"run --quiet {d}/s.yaml --out {d}/m/a"},
+       "merge {d}/m/a --force --out {d}/m", 2, {"--out {d}/m holds the shard folder {d}/m/a"}},
+      {"RunOutIsScenario", {{"s.yaml", kSmall}}, {}, "run --quiet {d}/s.yaml --out {d}/s.yaml", 2,
+       {"run: --out {d}/s.yaml is the scenario file {d}/s.yaml"}, {}, "s.yaml"},
+      {"SweepForceOutHoldsScenario", {{"s.yaml", kSmallSweep}}, {"sweep --quiet {d}/s.yaml --out {d}/o"},
+       "sweep --quiet --force {d}/o/scenario.yaml --out {d}/o/", 2,
+       {"sweep: --out {d}/o/ holds the scenario file {d}/o/scenario.yaml"}},
+      {"SweepResumeFromItsOwnCopy", {{"s.yaml", kSmallSweep}}, {"sweep --quiet {d}/s.yaml --out {d}/o"},
+       "sweep --quiet --resume {d}/o/scenario.yaml --out {d}/o", 0, {"0 point(s) run, 2 resumed"}},
+      {"SimulateOutIsScenario", {{"s.yaml", kSmall}}, {}, "simulate --scenario {d}/s.yaml --out {d}/s.yaml", 2,
+       {"simulate: --out {d}/s.yaml is the scenario file {d}/s.yaml"}, {}, "s.yaml"},
+      {"SimulateOutHoldsScenario", {{"s.yaml", kSmall}}, {"simulate --out {d}/ds"},
+       "simulate --scenario {d}/ds/s.yaml --out {d}/ds", 2, {"--out {d}/ds holds the scenario file {d}/ds/s.yaml"},
+       {{"ds/s.yaml", kSmall}}},
+      {"CalibrateOutIsInputFile", {{"r.csv", "1,2,3\n"}}, {}, "calibrate {d}/r.csv --field-magnitude 5e4 --out {d}/r.csv", 2,
+       {"calibrate: --out {d}/r.csv is the input file {d}/r.csv"}, {}, "r.csv"},
+      {"CalibrateOutIsInputDataset", {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv}}, {},
+       "calibrate {d}/ds --out {d}/ds/", 2, {"--out {d}/ds/ is the input dataset {d}/ds"}},
+      {"CalibrateOutIsDatasetFile", {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv}}, {},
+       "calibrate {d}/ds --out {d}/ds/intrinsic.csv", 2,
+       {"--out {d}/ds/intrinsic.csv is the input dataset file {d}/ds/intrinsic.csv"}, {}, "ds/intrinsic.csv"},
+      {"CalibrateOutIsDatasetHeader", {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv}}, {},
+       "calibrate {d}/ds --out {d}/ds/dataset.yaml", 2, {"is the input dataset file {d}/ds/dataset.yaml"}, {},
+       "ds/dataset.yaml"},
+      {"CalibrateOutHoldsInput", {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv}}, {},
+       "calibrate {d}/ds --out {d}", 2, {"--out {d} holds the input dataset {d}/ds"}},
       // Command-line numbers.
       {"ThreadsNegative", {{"s.yaml", kSmall}}, {}, "run --threads -1 {d}/s.yaml --out {d}/o", 2, {"--threads"}},
       {"ThreadsOverflow", {{"s.yaml", kSmall}}, {}, "run --threads 99999999999 {d}/s.yaml --out {d}/o", 2,
@@ -200,7 +227,16 @@ std::vector<BadInput> catalogue() {
        {}, "apply {d}/c.json {d}/ds --out {d}/o", 2, {"calibration has 2 sensors, the dataset 1"}},
       {"ApplyOutIsInput",
        {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv}, {"c.json", kOneSensorCalibration + "}"}},
-       {}, "apply {d}/c.json {d}/ds --out {d}/ds", 2, {"is an input"}},
+       {}, "apply {d}/c.json {d}/ds --out {d}/ds/.", 2, {"apply: --out {d}/ds/. is the input dataset {d}/ds"}},
+      {"ApplyOutHoldsInput",
+       {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv}, {"c.json", kOneSensorCalibration + "}"}},
+       {}, "apply {d}/c.json {d}/ds --out {d}", 2, {"--out {d} holds the input dataset {d}/ds"}},
+      {"ApplyOutIsInputFile", {{"r.csv", "1,2,3\n"}, {"c.json", kOneSensorCalibration + "}"}}, {},
+       "apply {d}/c.json {d}/r.csv --out {d}/r.csv", 2, {"apply: --out {d}/r.csv is the input file {d}/r.csv"}, {},
+       "r.csv"},
+      {"ApplyOutIsCalibration", {{"r.csv", "1,2,3\n"}, {"c.json", kOneSensorCalibration + "}"}}, {},
+       "apply {d}/c.json {d}/r.csv --out {d}/c.json", 2, {"apply: --out {d}/c.json is the calibration file {d}/c.json"},
+       {}, "c.json"},
       {"ApplyCorruptCalibration", {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv},
                                    {"c.json", "{\"sensors\": [{\"Q\""}},
        {}, "apply {d}/c.json {d}/ds --out {d}/o", 2, {"c.json", "not a calibration (not valid JSON"}},
@@ -240,7 +276,8 @@ TEST_P(BadInputs, ExitCodeAndMessage) {
   const Outcome outcome = run_mgtcal(substitute(c.command, dir.string()));
   EXPECT_EQ(outcome.exit_code, c.exit_code) << outcome.output;
   for (const auto& fragment : c.fragments) {
-    EXPECT_NE(outcome.output.find(fragment), std::string::npos) << "'" << fragment << "' not in:\n" << outcome.output;
+    const std::string text = substitute(fragment, dir.string());
+    EXPECT_NE(outcome.output.find(text), std::string::npos) << "'" << text << "' not in:\n" << outcome.output;
   }
   if (!c.kept.empty()) {
     EXPECT_EQ(read_text(dir / c.kept), c.files.at(c.kept));

@@ -1,0 +1,77 @@
+// The commands' check that an output does not land on an input (app/commands.hpp).
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "app/commands.hpp"
+
+namespace mgtcal::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+/// The absolute path with symbolic links of its existing part resolved, "." and ".." removed
+/// and no trailing separator, so that two spellings of one file compare equal.
+fs::path resolved(const fs::path& path) {
+  std::error_code error;
+  fs::path p = fs::weakly_canonical(fs::absolute(path, error), error);
+  if (error) p = fs::absolute(path).lexically_normal();
+  while (p.has_relative_path() && p.filename().empty()) p = p.parent_path();
+  return p;
+}
+
+/// Whether `inner` is `outer` or lies inside it (both resolved).
+bool is_within(const fs::path& inner, const fs::path& outer) {
+  auto o = outer.begin();
+  auto i = inner.begin();
+  for (; o != outer.end(); ++o, ++i) {
+    if (i == inner.end() || *i != *o) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void refuse_output_over_input(const std::string& command, const std::string& out, const std::string& input,
+                              const std::string& role, bool allow_inside) {
+  if (out.empty() || input.empty()) return;
+  const fs::path o = resolved(out);
+  const fs::path i = resolved(input);
+  if (o == i) {
+    throw CommandError{kExitBadInput, command + ": --out " + out + " is the " + role + " " + input +
+                                          "; an output cannot be an input, write it somewhere else"};
+  }
+  if (!allow_inside && is_within(i, o)) {
+    throw CommandError{kExitBadInput, command + ": --out " + out + " holds the " + role + " " + input +
+                                          " (writing the output would replace it); write it somewhere else"};
+  }
+}
+
+std::vector<std::string> dataset_input_files(const std::string& folder) {
+  const fs::path dir(folder);
+  std::vector<std::string> files{(dir / "dataset.yaml").string(), (dir / "truth.json").string()};
+  try {
+    // As core/dataset_io.cpp reads it: each experiment's "file", or its name and ".csv". A
+    // header that does not read is refused by the dataset reader, so nothing more is known here.
+    const YAML::Node header = YAML::LoadFile((dir / "dataset.yaml").string());
+    const YAML::Node experiments = header["experiments"];
+    if (experiments && experiments.IsSequence()) {
+      for (const YAML::Node& e : experiments) {
+        if (!e.IsMap()) continue;
+        if (e["file"] && e["file"].IsScalar()) {
+          files.push_back((dir / e["file"].Scalar()).string());
+        } else if (e["name"] && e["name"].IsScalar()) {
+          files.push_back((dir / (e["name"].Scalar() + ".csv")).string());
+        }
+      }
+    }
+  } catch (const YAML::Exception&) {
+  }
+  return files;
+}
+
+}  // namespace mgtcal::cli
