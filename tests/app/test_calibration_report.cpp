@@ -19,9 +19,13 @@ PlainReadings issue_readings(int samples = 300, bool one_axis = false) {
   std::normal_distribution<double> normal;
   PlainReadings r;
   for (int i = 0; i < samples; ++i) {
-    Vec3 u(normal(rng), normal(rng), normal(rng));
+    // Drawn last component first, as GCC evaluated the constructor's arguments when the tests were
+    // written: C++ leaves that order unspecified (clang goes left to right), so it is spelled out.
+    const double uz = normal(rng), uy = normal(rng), ux = normal(rng);
+    Vec3 u(ux, uy, uz);
     if (one_axis) u = Vec3(0.3, std::cos(0.1 * i), std::sin(0.1 * i));  // a turn about x
-    const Vec3 noise(normal(rng), normal(rng), normal(rng));
+    const double nz = normal(rng), ny = normal(rng), nx = normal(rng);
+    const Vec3 noise(nx, ny, nz);
     r.xyz.push_back(u.normalized().cwiseProduct(Vec3(1.01, 0.99, 1.0)) * 5e4 + Vec3(300, -200, 150) + 1000 * noise);
     r.line.push_back(i + 2);
   }

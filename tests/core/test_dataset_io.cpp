@@ -154,7 +154,12 @@ Dataset make_dataset() {
       s.time_s = 0.1 * i;
       s.sweep = i / 8;
       s.ins_deg = {angle(rng), angle(rng) / 2, angle(rng)};
-      for (int v = 0; v < 4; ++v) s.raw_nT.push_back(Vec3(field(rng), field(rng), small(rng)));
+      // Drawn last component first, as GCC evaluated the constructor's arguments when the tests were
+      // written: C++ leaves that order unspecified (clang goes left to right), so it is spelled out.
+      for (int v = 0; v < 4; ++v) {
+        const double z = small(rng), y = field(rng), x = field(rng);
+        s.raw_nT.push_back(Vec3(x, y, z));
+      }
       s.scalar_nT = (i % 3 == 0) ? kNaN : field(rng);
       if (kind == ExperimentKind::Validation && i % 2 == 0) s.true_deg = InsAttitudeDeg{angle(rng), small(rng), -0.0};
       e.samples.push_back(s);
@@ -173,14 +178,19 @@ Dataset make_dataset() {
     e.alpha_rad = small(rng) * 50;
     e.beta_rad = small(rng) * 50;
     e.gamma_rad = small(rng) * 50;
-    e.scale = Vec3(1 + small(rng), 1 + small(rng), 1 + small(rng));
-    e.offset_nT = Vec3(field(rng), field(rng), field(rng)) * 1e-2;
+    // Drawn last component first, as GCC evaluated the constructor's arguments when the tests were
+    // written: C++ leaves that order unspecified (clang goes left to right), so it is spelled out.
+    const double kz = 1 + small(rng), ky = 1 + small(rng), kx = 1 + small(rng);
+    e.scale = Vec3(kx, ky, kz);
+    const double hz = field(rng), hy = field(rng), hx = field(rng);
+    e.offset_nT = Vec3(hx, hy, hz) * 1e-2;
     t.intrinsic_errors.push_back(e);
     t.calibration.intrinsic.push_back(to_params(e));
     t.calibration.R_array_sensor.push_back(euler_zyx_matrix(EulerZYX{small(rng), small(rng), small(rng)}));
   }
   t.calibration.R_ins_array = euler_zyx_matrix(EulerZYX{small(rng), small(rng), 0.5});
-  t.B_nav_background_nT = Vec3(field(rng), field(rng), field(rng));
+  const double bz = field(rng), by = field(rng), bx = field(rng);
+  t.B_nav_background_nT = Vec3(bx, by, bz);
   t.description = "Wuhan, 2025-06-01, WMM2025 \"quoted\"";
   d.truth = t;
   return d;

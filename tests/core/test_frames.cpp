@@ -146,7 +146,10 @@ TEST(Frames, So3LogInvertsExp) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-1.5, 1.5);
   for (int i = 0; i < 20; ++i) {
-    const Vec3 w(u(rng), u(rng), u(rng));
+    // Drawn last component first, as GCC evaluated the constructor's arguments when the tests were
+    // written: C++ leaves that order unspecified (clang goes left to right), so it is spelled out.
+    const double wz = u(rng), wy = u(rng), wx = u(rng);
+    const Vec3 w(wx, wy, wz);
     EXPECT_LT((so3_log(so3_exp(w)) - w).norm(), 64 * kEps * w.norm());
   }
   EXPECT_TRUE(so3_exp(Vec3::Zero()).isIdentity(0.0));

@@ -20,8 +20,12 @@ IntrinsicErrors random_errors(std::mt19937_64& rng) {
   e.alpha_rad = angle(rng);
   e.beta_rad = angle(rng);
   e.gamma_rad = angle(rng);
-  e.scale = Vec3(scale(rng), scale(rng), scale(rng));
-  e.offset_nT = Vec3(offset(rng), offset(rng), offset(rng));
+  // Drawn last component first, as GCC evaluated the constructor's arguments when the tests were
+  // written: C++ leaves that order unspecified (clang goes left to right), so it is spelled out.
+  const double kz = scale(rng), ky = scale(rng), kx = scale(rng);
+  e.scale = Vec3(kx, ky, kz);
+  const double hz = offset(rng), hy = offset(rng), hx = offset(rng);
+  e.offset_nT = Vec3(hx, hy, hz);
   return e;
 }
 
