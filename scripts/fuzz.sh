@@ -4,12 +4,18 @@
 # tests/fuzz/corpus/<name>; the inputs it finds go to build-fuzz/corpus/<name>, crashes to
 # build-fuzz/findings/. Prints the executions and findings per harness; exits 1 if any.
 # Usage: scripts/fuzz.sh [SECONDS [HARNESS...]]   harnesses: dataset json plain_csv scenario
+# MGTCAL_FUZZ_RUNS=N runs each harness for N executions instead (no time limit), as the 10^6
+# goal of issue 11 asks: MGTCAL_FUZZ_RUNS=1000000 scripts/fuzz.sh 0 scenario.
+# MGTCAL_FUZZ_MAX_LEN sets libFuzzer's -max_len (default 8192 bytes).
 # The dataset and JSON harnesses need only the core library; plain_csv and scenario build the
 # estimators too (a long clang build on 2 cores the first time).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${MGTCAL_FUZZ_BUILD_DIR:-$root/build-fuzz}
 seconds=${1:-60}
+runs=${MGTCAL_FUZZ_RUNS:-}
+max_len=${MGTCAL_FUZZ_MAX_LEN:-8192}
+if [[ -n "$runs" ]]; then limit=(-runs="$runs"); else limit=(-max_total_time="$seconds"); fi
 shift || true
 harnesses=("$@")
 ((${#harnesses[@]})) || harnesses=(dataset json plain_csv scenario)
@@ -21,21 +27,25 @@ sanitizers="address,undefined"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++-14 \
   -DCMAKE_CXX_FLAGS="-g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,$sanitizers -fno-sanitize-recover=undefined" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=$sanitizers" -DMGTCAL_FUZZ=ON -DMGTCAL_BUILD_BENCH=OFF >/dev/null
-mkdir -p "$build/findings" "$build/tmp"
+# The harnesses' scratch folders (the dataset and plain CSV readers take paths, so every input is
+# written to files first): in memory where /dev/shm is, which makes those harnesses faster.
+scratch="$build/tmp"
+[[ -d /dev/shm && -w /dev/shm ]] && scratch="/dev/shm/mgtcal_fuzz_$$"
+mkdir -p "$build/findings" "$scratch"
 status=0
 summary=""
 for h in "${harnesses[@]}"; do
   nice -n 10 cmake --build "$build" --target "fuzz_$h" -j"$(nproc)"
   mkdir -p "$build/corpus/$h"
   log="$build/fuzz_$h.log"
-  # TMPDIR: the harnesses' scratch folders stay inside the build folder.
-  TMPDIR="$build/tmp" nice -n 10 "$build/tests/fuzz_$h" -max_total_time="$seconds" -max_len=8192 -timeout=20 \
+  TMPDIR="$scratch" nice -n 10 "$build/tests/fuzz_$h" "${limit[@]}" -max_len="$max_len" -timeout=20 \
     -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$build/findings/$h-" \
     "$build/corpus/$h" "$root/tests/fuzz/corpus/$h" >"$log" 2>&1 || status=1
-  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
+  executed=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
+  seconds_taken=$(grep -o 'Done [0-9]* runs in [0-9]* second' "$log" | grep -o 'in [0-9]*' | grep -o '[0-9]*' || echo "?")
   findings=$(find "$build/findings" -name "$h-*" | wc -l)
-  summary+="$h: $runs executions in ${seconds} s, $findings finding(s) (log: $log)"$'\n'
+  summary+="$h: $executed executions in ${seconds_taken} s, $findings finding(s) (log: $log)"$'\n'
 done
-rm -rf "$build/tmp"
+rm -rf "$scratch"
 printf '%s' "$summary"
 exit "$status"
