@@ -29,8 +29,9 @@ constexpr double kPatternTolerance = 1e-12;
 // The truth of every sample, for the metrics that compare with it
 
 /// Per sample: the true field at each sensor in the array frame, the tensor at the origin, the
-/// true array attitude and the background field at the sample's time (what a base station
-/// records); and the dipole nearest to the experiment's centre, the target to localise.
+/// true array attitude and, on validation data (what users see is scored there only), the
+/// background field at the sample's time (what a base station records); and there the dipole
+/// nearest to the experiment's centre, the target to localise.
 struct ExperimentTruth {
   std::vector<std::vector<Vec3>> B_array_nT;
   std::vector<Mat3> G_array_nT_per_m;
@@ -53,7 +54,8 @@ ExperimentTruth experiment_truth(const Experiment& experiment, const sim::Experi
                                  const sim::MagneticEnvironment& environment) {
   ExperimentTruth truth;
   truth.center_nav_m = plan.center_nav_m;
-  truth.target_nav_m = nearest_dipole_nav_m(environment, plan.center_nav_m);
+  const bool validation = experiment.kind == ExperimentKind::Validation;
+  if (validation) truth.target_nav_m = nearest_dipole_nav_m(environment, plan.center_nav_m);
   // The array's origin stays at the center: one tensor in nav, turned into each pose's array frame.
   const Mat3 G_nav = environment.gradient_nav_nT_per_m(plan.center_nav_m);
   for (const Sample& s : experiment.samples) {
@@ -67,7 +69,7 @@ ExperimentTruth experiment_truth(const Experiment& experiment, const sim::Experi
     truth.B_array_nT.push_back(std::move(B));
     truth.G_array_nT_per_m.push_back(C_nav_array.transpose() * G_nav * C_nav_array);
     truth.C_nav_array.push_back(C_nav_array);
-    truth.B_background_nav_nT.push_back(environment.background().at(s.time_s));
+    if (validation) truth.B_background_nav_nT.push_back(environment.background().at(s.time_s));
   }
   return truth;
 }
