@@ -35,16 +35,11 @@ double plain_readings_magnitude_nT(const KnownField& known) {
   return *F;
 }
 
-Experiment plain_readings_experiment(const std::vector<Vec3>& raw_nT, double field_magnitude_nT) {
-  Experiment e{ExperimentKind::Intrinsic, "readings", {}};
-  e.samples.reserve(raw_nT.size());
-  for (const Vec3& xyz : raw_nT) {
-    Sample s;
-    s.raw_nT = {xyz};
-    s.scalar_nT = field_magnitude_nT;
-    e.samples.push_back(s);
-  }
-  return e;
+IntrinsicData plain_intrinsic_data(const std::vector<Vec3>& raw_nT, double field_magnitude_nT) {
+  IntrinsicData data;
+  data.raw_nT = raw_nT;
+  data.scalar_nT.assign(raw_nT.size(), field_magnitude_nT);
+  return data;
 }
 
 }  // namespace mgtcal::app

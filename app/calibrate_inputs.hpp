@@ -30,8 +30,7 @@ nlohmann::json estimator_settings(const std::string& text, const std::string& fl
 
 /// The field magnitude that stands in for the scalar reference of plain readings, which have none.
 double plain_readings_magnitude_nT(const KnownField& known);
-/// One sensor's plain readings as the stage-1 experiment "readings", each sample's scalar
-/// reading `field_magnitude_nT`.
-Experiment plain_readings_experiment(const std::vector<Vec3>& raw_nT, double field_magnitude_nT);
+/// One sensor's plain readings as stage-1 data, each sample's scalar reading `field_magnitude_nT`.
+IntrinsicData plain_intrinsic_data(const std::vector<Vec3>& raw_nT, double field_magnitude_nT);
 
 }  // namespace mgtcal::app

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <numeric>
 
+#include "app/calibrate_inputs.hpp"
 #include "core/dataset_io.hpp"
 #include "estimators/stage1/common.hpp"
 
@@ -138,9 +139,7 @@ std::string magnitude_warning(const std::vector<Vec3>& raw, double field_magnitu
 
 PlainCalibration calibrate_plain_readings(const PlainReadings& input, double field_magnitude,
                                           const IntrinsicEstimator& estimator) {
-  IntrinsicData data;
-  data.raw_nT = input.xyz;
-  data.scalar_nT.assign(input.xyz.size(), field_magnitude);
+  const IntrinsicData data = plain_intrinsic_data(input.xyz, field_magnitude);
   const IntrinsicResult r = estimator.estimate(data);
   PlainCalibration out;
   out.usable = r.summary.usable();

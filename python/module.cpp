@@ -113,13 +113,13 @@ py::dict calibrate_intrinsic(const py::object& raw_nT, std::optional<double> fie
   const std::string settings = settings_of(options);
   return as_command("calibrate", [&] {
     const double F = app::plain_readings_magnitude_nT(app::known_field(source));
-    const Experiment experiment = app::plain_readings_experiment(raw, F);
+    const IntrinsicData data = app::plain_intrinsic_data(raw, F);
     const IntrinsicEstimator estimator =
         make_intrinsic_estimator(method, app::estimator_settings(settings, "--intrinsic-options"));
     IntrinsicResult result;
     {
       py::gil_scoped_release release;
-      result = estimator.estimate(intrinsic_data(experiment, 0));
+      result = estimator.estimate(data);
     }
     return to_dict(result);
   });
