@@ -13,6 +13,7 @@ option(MGTCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MGTCAL_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(MGTCAL_BUILD_PYTHON "Build the Python module (python/) when pybind11 is found" ON)
 option(MGTCAL_FUZZ "Also build the libFuzzer harnesses (clang; scripts/fuzz.sh)" OFF)
+option(MGTCAL_WITH_MPI "Let mpirun spread a run over processes (mpi/) when an MPI is found" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
@@ -24,6 +25,12 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+# Debian's libopenmpi-dev (scripts/setup.sh). Without it mgtcal builds without mpirun support.
+# The C interface from C++ (MPI_CXX_SKIP_MPICXX: without Open MPI's deprecated C++ bindings).
+if(MGTCAL_WITH_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI COMPONENTS CXX)
+endif()
 
 # The Python module (python/) is built with the system's interpreter (a pyenv shim may come
 # first on PATH) when Debian's pybind11-dev is installed. Its shared library links the static
@@ -51,6 +58,9 @@ add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(estimators)
 add_subdirectory(app)
+if(MPI_CXX_FOUND)
+  add_subdirectory(mpi)
+endif()
 if(pybind11_FOUND)
   add_subdirectory(python)
 endif()

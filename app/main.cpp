@@ -1,13 +1,17 @@
+#include <cstring>
 #include <exception>
 #include <iostream>
 
 #include "app/commands.hpp"
 #include "app/process.hpp"
 #include "estimators/solver/least_squares.hpp"
+#ifdef MGTCAL_WITH_MPI
+#include "mpi/session.hpp"
+#endif
 
-int main(int argc, char** argv) {
-  mgtcal::quiet_solver_logging(argv[0]);
-  mgtcal::app::keep_freed_memory();
+namespace {
+
+int run_commands(int argc, char** argv) {
   CLI::App app{"mgtcal: Monte-Carlo calibration suite for magnetic gradient tensor systems"};
   app.require_subcommand(1);
   app.set_version_flag("--version", MGTCAL_VERSION);
@@ -31,4 +35,28 @@ int main(int argc, char** argv) {
     return mgtcal::cli::kExitBadInput;
   }
   return mgtcal::cli::kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  mgtcal::quiet_solver_logging(argv[0]);
+  mgtcal::app::keep_freed_memory();
+#ifdef MGTCAL_WITH_MPI
+  // Under mpirun: run and sweep spread their units over the processes (app/runner.hpp); any
+  // other command runs on process 0 alone. A failure on any process ends them all.
+  mgtcal::mpi::Session mpi(&argc, &argv);
+  if (mpi.active()) {
+    const bool distributed = argc > 1 && (std::strcmp(argv[1], "run") == 0 || std::strcmp(argv[1], "sweep") == 0);
+    if (!distributed && mpi.rank() > 0) return mgtcal::cli::kExitOk;
+    mgtcal::app::process_transport() = distributed ? mpi.transport() : nullptr;
+    const int code = run_commands(argc, argv);
+    if (code != mgtcal::cli::kExitOk && distributed) {
+      std::cerr << "mgtcal: process " << mpi.rank() << " of " << mpi.size() << " failed; stopping the others\n";
+      mpi.abort(code);
+    }
+    return code;
+  }
+#endif
+  return run_commands(argc, argv);
 }

@@ -8,6 +8,9 @@
 //   scenario.yaml       the scenario as read
 //   points/point_NNNNNN.{summary,failures,timing,trials}.csv and point_NNNNNN.json: each sweep
 //                       point's results; the .json is written last and marks the point finished
+//   units/point_NNNNNN.trials_FFFFFFFFFF.unit: per-trial results of a block of trials (app/units.hpp),
+//                       written by shards (their only results) and by mpirun runs until the point
+//                       is folded
 //   summary.csv         tidy statistics, one row per point, estimator and metric
 //   failures.csv        failures per point, estimator and status
 //   timing.csv          estimate() wall times (not reproducible, so kept apart)

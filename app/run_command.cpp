@@ -48,6 +48,16 @@ void add_run_options(CLI::App* cmd, RunCommandOptions* o) {
   cmd->add_flag("--quiet", o->quiet, "No progress output");
   cmd->add_flag("--per-trial", o->per_trial, "Also write trials.csv, one row per trial, estimator and metric");
   cmd->add_flag("--force", o->force, "Replace the mgtcal run that --out holds (default: refuse a folder that is not empty)");
+  cmd->add_flag("--resume", o->resume,
+                "Continue an interrupted run in --out: skip its finished points, and the units (blocks of trials) "
+                "that a shard or an mpirun run wrote");
+  cmd->add_option("--shard", o->shard,
+                  "Run slice i of n (0 <= i < n): units i, i+n, ... of the run's (point, block of trials) units; "
+                  "combine the slices with mgtcal merge");
+  cmd->add_option("--unit-trials", o->unit_trials,
+                  "Trials per unit of work for --shard and mpirun (default " + std::to_string(app::kDefaultUnitTrials) +
+                      "; the results do not depend on it, but every shard of a run must use the same)")
+      ->check(whole_number_in_range(1, app::kMaxUnitTrials));
 }
 
 RunSetup run_setup(const RunCommandOptions& o, bool sweep) {
@@ -61,6 +71,8 @@ RunSetup run_setup(const RunCommandOptions& o, bool sweep) {
   if (o.seed_given) run.seed = o.seed;
   run.sweep = sweep;
   run.resume = o.resume;
+  run.unit_trials = o.unit_trials;
+  run.transport = app::process_transport();
   run.command = sweep ? "sweep" : "run";
   run.progress = o.quiet ? app::ProgressStyle::Quiet : app::ProgressStyle::Auto;
   if (!o.shard.empty()) parse_shard(o.shard, &run);
@@ -78,9 +90,22 @@ void execute_run(const RunCommandOptions& o, bool sweep) {
       };
     }
     const app::RunReport report = app::run_scenario(scenario, run);
+    if (report.worker) return;  // a distributed run's process 1.. : process 0 reports
+    if (run.shards > 1) {
+      std::cout << "\nmgtcal: shard " << run.shard << "/" << run.shards << ": " << report.units_run << " unit(s) run, "
+                << report.units_resumed << " resumed, " << report.trials_run << " trials on " << report.threads
+                << " thread(s) in " << std::fixed << std::setprecision(1) << report.wall_time_s << " s; units in "
+                << run.out_dir.string() << " (combine the shards with mgtcal merge)\n";
+      return;
+    }
     std::cout << "\nmgtcal: " << report.points_run << " point(s) run, " << report.points_resumed << " resumed, "
               << report.trials_run << " trials on " << report.threads << " thread(s) in " << std::fixed
-              << std::setprecision(1) << report.wall_time_s << " s; results in " << run.out_dir.string() << "\n";
+              << std::setprecision(1) << report.wall_time_s << " s";
+    if (run.transport != nullptr) {
+      std::cout << " (" << run.transport->size() << " process(es); " << report.units_run << " unit(s) run, "
+                << report.units_resumed << " resumed)";
+    }
+    std::cout << "; results in " << run.out_dir.string() << "\n";
   } catch (const app::ScenarioError& e) {
     throw CommandError{kExitBadInput, e.what()};
   } catch (const app::RunError& e) {

@@ -19,11 +19,13 @@ struct RunCommandOptions {
   bool quiet = false;
   bool per_trial = false;           ///< also write trials.csv
   bool force = false;               ///< replace the run that `out` holds
-  bool resume = false;              ///< sweep only
-  std::string shard;                ///< sweep only: "i/n", 0 <= i < n
+  bool resume = false;              ///< continue the run in `out`
+  std::string shard;                ///< "i/n", 0 <= i < n: every n-th unit of the run
+  std::size_t unit_trials = app::kDefaultUnitTrials;  ///< trials per unit (shards, mpirun)
 };
 
-/// Adds FILE, --trials, --threads, --seed, --out, --quiet, --per-trial and --force to `cmd`.
+/// Adds FILE, --trials, --threads, --seed, --out, --quiet, --per-trial, --force, --resume,
+/// --shard and --unit-trials to `cmd`.
 void add_run_options(CLI::App* cmd, RunCommandOptions* options);
 /// A run the command line's options describe: the scenario as read and the runner's options
 /// (no on_point callback). Throws CommandError for a bad --shard, ScenarioError for a bad file.

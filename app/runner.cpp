@@ -1,7 +1,15 @@
 #include "app/runner.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <deque>
+#include <exception>
+#include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
 #include <cstdio>
 #include <ctime>
 #include <iomanip>
@@ -151,6 +159,13 @@ json run_identity(const Scenario& s, const RunOptions& o) {
           {"shards", o.shards}};
 }
 
+/// A shard's identity also has the unit size: its units must tile the run with the others'.
+json shard_identity(const Scenario& s, const RunOptions& o) {
+  json identity = run_identity(s, o);
+  if (o.shards > 1) identity["unit_trials"] = o.unit_trials;
+  return identity;
+}
+
 std::string json_text(const json& j) { return j.dump(2) + "\n"; }
 
 /// A JSON file of an output folder; a missing or corrupt one is a RunError naming it.
@@ -290,29 +305,31 @@ void write_combined(const fs::path& out, const Scenario& s, const std::vector<st
 }
 
 // ---------------------------------------------------------------------------------------------
-// One point
+// Trials, units and points
 
-PointAccumulator run_point(const Scenario& s, const SweepPoint& point, const std::vector<std::string>& keys,
-                           const fs::path& out, tbb::task_arena& arena, Progress* progress) {
-  const auto start = Clock::now();
-  const sim::TrialGenerator generator(s.sim);
-  const EstimatorSet estimators = make_estimators(s);
-  const TrialScorer scorer(s, estimators, generator);
-  PointAccumulator acc;
-  std::optional<AtomicFile> trials_file;
-  if (s.per_trial_csv) {
-    trials_file.emplace(point_file(out, point.index, kTrialsCombined.first));
-    trials_file->stream() << trials_csv_header();
-  }
-  const auto trials = static_cast<std::size_t>(s.trials);
-  std::size_t next = 0;
-  const sim::StreamId base{s.seed, static_cast<std::uint32_t>(point.index), 0};
+/// What scores the trials of one point (the scorer holds references to the others).
+struct PointEngine {
+  explicit PointEngine(const Scenario& s) : generator(s.sim), estimators(make_estimators(s)), scorer(s, estimators, generator) {}
+  sim::TrialGenerator generator;
+  EstimatorSet estimators;
+  TrialScorer scorer;
+};
+
+/// Scores trials [first, first + count) of point `point` on the arena's threads and hands each
+/// result to `sink` in trial order: indices are issued in order, scored in parallel and passed on
+/// by a serial in-order stage, with a few trials per thread in flight.
+template <class Sink>
+void score_trials(const Scenario& s, const TrialScorer& scorer, std::size_t point, std::size_t first,
+                  std::size_t count, tbb::task_arena& arena, Sink&& sink) {
+  std::size_t next = first;
+  const std::size_t end = first + count;
+  const sim::StreamId base{s.seed, static_cast<std::uint32_t>(point), 0};
   arena.execute([&] {
     tbb::parallel_pipeline(
         static_cast<std::size_t>(4 * arena.max_concurrency()),
         tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
                                             [&](tbb::flow_control& control) -> std::size_t {
-                                              if (next == trials) control.stop();
+                                              if (next == end) control.stop();
                                               return next++;
                                             }) &
             tbb::make_filter<std::size_t, std::pair<std::size_t, TrialResult>>(
@@ -323,26 +340,247 @@ PointAccumulator run_point(const Scenario& s, const SweepPoint& point, const std
                   return std::make_pair(trial, scorer.score(id));
                 }) &
             tbb::make_filter<std::pair<std::size_t, TrialResult>, void>(
-                tbb::filter_mode::serial_in_order, [&](const std::pair<std::size_t, TrialResult>& r) {
-                  acc.add(r.second);
-                  if (trials_file) trials_file->stream() << trials_csv_rows(point.index, r.first, r.second);
-                  progress->trial_done();
-                }));
+                tbb::filter_mode::serial_in_order,
+                [&](const std::pair<std::size_t, TrialResult>& r) { sink(r.first, r.second); }));
   });
-  write_file_atomically(point_file(out, point.index, ".summary.csv"), summary_csv(keys, point, acc));
-  write_file_atomically(point_file(out, point.index, ".failures.csv"), failures_csv(keys, point, acc));
-  write_file_atomically(point_file(out, point.index, ".timing.csv"), timing_csv(keys, point, acc));
-  if (trials_file) trials_file->commit();
-  const double wall_s = seconds_since(start);
-  const json marker = {{"point", point.index},        {"labels", point.labels},
-                       {"trials", acc.trials()},      {"wall_time_s", wall_s},
-                       {"threads", arena.max_concurrency()}, {"finished_utc", utc_now()}};
-  write_file_atomically(point_file(out, point.index, ".json"), json_text(marker));
-  progress->point_done(wall_s, acc.trials());
-  return acc;
+}
+
+/// One unit's results, encoded (app/units.hpp).
+std::string compute_unit(const Scenario& s, const PointEngine& engine, const Unit& unit, tbb::task_arena& arena,
+                         Progress* progress) {
+  const auto start = Clock::now();
+  UnitEncoder encoder(unit);
+  score_trials(s, engine.scorer, unit.point, unit.first, unit.count, arena, [&](std::size_t trial, const TrialResult& r) {
+    encoder.add(trial, r);
+    if (progress != nullptr) progress->trial_done();
+  });
+  encoder.set_timing(seconds_since(start), arena.max_concurrency());
+  return encoder.bytes();
+}
+
+/// Folds a point's trials in trial order and writes its files; the .json marker last.
+class PointFolder {
+ public:
+  PointFolder(const fs::path& out, const SweepPoint& point, const std::vector<std::string>& keys, bool per_trial)
+      : out_(out), point_(point), keys_(keys), start_(Clock::now()) {
+    if (per_trial) {
+      trials_file_.emplace(point_file(out, point.index, kTrialsCombined.first));
+      trials_file_->stream() << trials_csv_header();
+    }
+  }
+
+  void add(std::size_t trial, const TrialResult& r) {
+    acc_.add(r);
+    if (trials_file_) trials_file_->stream() << trials_csv_rows(point_.index, trial, r);
+  }
+
+  /// Folds an encoded unit, which must hold the point's next trials. Throws UnitError.
+  void add_unit(const std::string& bytes, const std::string& where, Progress* progress) {
+    UnitDecoder decoder(bytes, where);
+    if (decoder.unit().point != point_.index || decoder.unit().first != acc_.trials()) {
+      throw UnitError(where + ": not the unit that follows trial " + std::to_string(acc_.trials()) + " of point " +
+                      std::to_string(point_.index));
+    }
+    std::size_t trial = 0;
+    TrialResult r;
+    while (decoder.next(&trial, &r)) {
+      add(trial, r);
+      if (progress != nullptr) progress->trial_done();
+    }
+    unit_wall_s_ += decoder.unit().wall_time_s;
+    threads_ = std::max(threads_, decoder.unit().threads);
+  }
+
+  std::size_t trials() const { return acc_.trials(); }
+  const PointAccumulator& accumulator() const { return acc_; }
+
+  /// Writes the point's files. `threads` <= 0: the largest thread count of the units added, and
+  /// their summed wall time as the point's.
+  double finish(int threads) {
+    write_file_atomically(point_file(out_, point_.index, ".summary.csv"), summary_csv(keys_, point_, acc_));
+    write_file_atomically(point_file(out_, point_.index, ".failures.csv"), failures_csv(keys_, point_, acc_));
+    write_file_atomically(point_file(out_, point_.index, ".timing.csv"), timing_csv(keys_, point_, acc_));
+    if (trials_file_) trials_file_->commit();
+    const double wall_s = threads > 0 ? seconds_since(start_) : unit_wall_s_;
+    const json marker = {{"point", point_.index},   {"labels", point_.labels},
+                         {"trials", acc_.trials()}, {"wall_time_s", wall_s},
+                         {"threads", threads > 0 ? threads : threads_}, {"finished_utc", utc_now()}};
+    write_file_atomically(point_file(out_, point_.index, ".json"), json_text(marker));
+    return wall_s;
+  }
+
+ private:
+  fs::path out_;
+  SweepPoint point_;
+  std::vector<std::string> keys_;
+  Clock::time_point start_;
+  PointAccumulator acc_;
+  std::optional<AtomicFile> trials_file_;
+  double unit_wall_s_ = 0.0;
+  int threads_ = 0;
+};
+
+/// Removes a point's unit files (once its results are written).
+void remove_units(const fs::path& out, std::size_t point) {
+  for (const fs::path& f : point_unit_files(out, point)) fs::remove(f);
+}
+
+/// One point on this process's threads. Units of the point that an interrupted distributed run
+/// wrote (trials 0 .. k in order) are folded first, and only the trials after them are scored.
+PointAccumulator run_point(const Scenario& s, const SweepPoint& point, const std::vector<std::string>& keys,
+                           const fs::path& out, tbb::task_arena& arena, Progress* progress) {
+  const PointEngine engine(s);
+  PointFolder folder(out, point, keys, s.per_trial_csv);
+  const auto trials = static_cast<std::size_t>(s.trials);
+  for (const fs::path& f : point_unit_files(out, point.index)) {
+    const Unit u = read_unit_file_header(f);
+    if (u.first != folder.trials() || u.point_trials != trials) break;
+    folder.add_unit(read_file(f), f.string(), progress);
+  }
+  score_trials(s, engine.scorer, point.index, folder.trials(), trials - folder.trials(), arena,
+               [&](std::size_t trial, const TrialResult& r) {
+                 folder.add(trial, r);
+                 progress->trial_done();
+               });
+  const double wall_s = folder.finish(arena.max_concurrency());
+  remove_units(out, point.index);
+  progress->point_done(wall_s, folder.trials());
+  return folder.accumulator();
+}
+
+/// Creates the units folder and removes temporary files that an interrupted run left there.
+void prepare_units_folder(const fs::path& out) {
+  std::error_code error;
+  fs::create_directories(units_folder(out), error);
+  if (error) throw RunError("cannot create " + units_folder(out).string() + ": " + error.message());
+  for (const auto& entry : fs::directory_iterator(units_folder(out))) {
+    if (is_temporary(entry.path())) fs::remove(entry.path());
+  }
+}
+
+/// True if `file` is the finished unit `unit` (a unit file of another unit size does not count).
+bool unit_written(const fs::path& out, const Unit& unit) {
+  const fs::path f = unit_file(out, unit);
+  if (!fs::exists(f)) return false;
+  const Unit found = read_unit_file_header(f);
+  return found == unit;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The distributed run's coordinator (process 0)
+
+/// Units handed out in plan order, to the processes and the local thread alike.
+class Dispenser {
+ public:
+  explicit Dispenser(std::vector<std::size_t> order) : order_(std::move(order)) {}
+  std::optional<std::size_t> next() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (next_ == order_.size()) return std::nullopt;
+    return order_[next_++];
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::size_t> order_;
+  std::size_t next_ = 0;
+};
+
+/// Computes units on this process's threads while the coordinator's thread talks to the others.
+class LocalWorker {
+ public:
+  LocalWorker(const std::vector<Unit>& plan, const std::vector<const Scenario*>& scenarios, Dispenser& dispenser,
+              int threads)
+      : plan_(plan), scenarios_(scenarios), dispenser_(dispenser), arena_(threads) {
+    thread_ = std::thread([this] { work(); });
+  }
+  ~LocalWorker() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  LocalWorker(const LocalWorker&) = delete;
+  LocalWorker& operator=(const LocalWorker&) = delete;
+
+  /// A finished unit's bytes, if one is ready; rethrows the thread's exception.
+  std::optional<std::string> take() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (error_) std::rethrow_exception(error_);
+    if (done_.empty()) return std::nullopt;
+    std::string bytes = std::move(done_.front());
+    done_.pop_front();
+    return bytes;
+  }
+
+ private:
+  void work() {
+    try {
+      std::size_t point = std::numeric_limits<std::size_t>::max();
+      std::unique_ptr<PointEngine> engine;
+      while (!stop_) {
+        const std::optional<std::size_t> index = dispenser_.next();
+        if (!index) break;
+        const Unit& unit = plan_[*index];
+        if (unit.point != point) {
+          engine = std::make_unique<PointEngine>(*scenarios_[*index]);
+          point = unit.point;
+        }
+        std::string bytes = compute_unit(*scenarios_[*index], *engine, unit, arena_, nullptr);
+        std::lock_guard<std::mutex> lock(mutex_);
+        done_.push_back(std::move(bytes));
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      error_ = std::current_exception();
+    }
+  }
+
+  const std::vector<Unit>& plan_;
+  const std::vector<const Scenario*>& scenarios_;
+  Dispenser& dispenser_;
+  tbb::task_arena arena_;
+  std::atomic<bool> stop_{false};
+  std::mutex mutex_;
+  std::deque<std::string> done_;
+  std::exception_ptr error_;
+  std::thread thread_;
+};
+
+/// Threads per process of a distributed run: the option, or 1 (a process per core is the usual
+/// layout; several processes on one machine would otherwise each take every core).
+int distributed_threads(const RunOptions& o) { return o.threads > 0 ? o.threads : 1; }
+
+/// Worker: computes the units it is given until told there are no more.
+RunReport run_worker(UnitTransport& transport, const Scenario& file_scenario, const RunOptions& options,
+                     const SweepSpec& sweep) {
+  RunReport report;
+  report.worker = true;
+  tbb::task_arena arena(distributed_threads(options));
+  report.threads = arena.max_concurrency();
+  std::map<std::size_t, std::pair<Scenario, std::unique_ptr<PointEngine>>> engines;  // the last point's
+  while (const std::optional<Unit> unit = transport.receive_unit()) {
+    auto it = engines.find(unit->point);
+    if (it == engines.end()) {
+      engines.clear();
+      if (unit->point >= point_count(sweep)) throw RunError("a unit of a point the sweep does not have");
+      Scenario s = point_scenario(file_scenario, sweep_point(sweep, unit->point), options);
+      it = engines.emplace(unit->point, std::make_pair(std::move(s), nullptr)).first;
+      it->second.second = std::make_unique<PointEngine>(it->second.first);
+    }
+    if (static_cast<std::size_t>(it->second.first.trials) != unit->point_trials) {
+      throw RunError("a unit of another trial count than this process's scenario (different files on the ranks?)");
+    }
+    transport.send_result(compute_unit(it->second.first, *it->second.second, *unit, arena, nullptr));
+    ++report.units_run;
+    report.trials_run += unit->count;
+  }
+  return report;
 }
 
 }  // namespace
+
+UnitTransport*& process_transport() {
+  static UnitTransport* transport = nullptr;
+  return transport;
+}
 
 std::string RunOptions::validate() const {
   if (out_dir.empty()) return "out_dir is empty";
@@ -350,6 +588,8 @@ std::string RunOptions::validate() const {
   if (trials && *trials < 1) return "trials must be at least 1";
   if (shards < 1) return "shards must be at least 1";
   if (shard >= shards) return "shard must be below shards";
+  if (unit_trials < 1 || unit_trials > kMaxUnitTrials) return "unit_trials must be in 1 .. " + std::to_string(kMaxUnitTrials);
+  if (transport != nullptr && shards > 1) return "a distributed run is not sharded";
   return {};
 }
 
@@ -374,42 +614,204 @@ RunReport run_scenario(const Scenario& file_scenario, const RunOptions& options)
     const std::string problem = limits::per_trial_problem(scenario.trials, point_count(sweep));
     if (!problem.empty()) throw RunError(problem);
   }
+  const bool distributed = options.transport != nullptr;
+  if (distributed && options.transport->rank() > 0) return run_worker(*options.transport, file_scenario, options, sweep);
+
+  const bool by_units = options.shards > 1;
   const std::vector<std::string> keys = axis_keys(scenario, options.sweep);
-  const json identity = run_identity(scenario, options);
-  const std::vector<std::size_t> mine = shard_points(point_count(sweep), options.shard, options.shards);
+  const json identity = shard_identity(scenario, options);
+  // A shard takes every n-th unit of the whole run; otherwise every point is this run's.
+  const std::vector<std::size_t> all_points = shard_points(point_count(sweep), 0, 1);
+  const std::vector<std::size_t> mine = by_units ? all_points : shard_points(point_count(sweep), options.shard, options.shards);
 
   // Every point reads before anything runs, so a bad sweep value stops the run at once.
   std::vector<Scenario> scenarios;
   for (std::size_t p : mine) scenarios.push_back(point_scenario(file_scenario, sweep_point(sweep, p), options));
+  std::vector<std::size_t> point_trials;
+  for (const Scenario& s : scenarios) point_trials.push_back(static_cast<std::size_t>(s.trials));
 
   const FolderLock lock = lock_folder(out);
   prepare_folder(out, identity, scenario, options.resume, options.force);
-  const std::vector<std::size_t> done = options.resume ? finished_points(out, mine) : std::vector<std::size_t>{};
-  std::size_t total_trials = 0;
-  for (std::size_t i = 0; i < mine.size(); ++i) {
-    if (std::find(done.begin(), done.end(), mine[i]) == done.end()) total_trials += static_cast<std::size_t>(scenarios[i].trials);
-  }
   RunReport report;
   report.points_total = point_count(sweep);
+  Progress* progress_ptr = nullptr;
+  const auto finish = [&](const std::vector<std::size_t>& points_in_folder, const json& threads) {
+    if (!by_units) write_combined(out, scenario, points_in_folder);
+    report.wall_time_s = seconds_since(start);
+    const Invocation invocation{options.command, started_utc, report.wall_time_s, threads, report.points_run,
+                                report.points_resumed};
+    json m = manifest(scenario, identity, points_in_folder, out, invocation);
+    if (by_units) {
+      m["outputs"] = {kRunFile, kScenarioCopy, "units/"};
+      m["units_in_folder"] = all_unit_files(out).size();
+      m["units_run_now"] = report.units_run;
+      m["units_resumed"] = report.units_resumed;
+    }
+    write_file_atomically(out / kManifestFile, json_text(m));
+  };
+
+  if (by_units) {
+    // A shard: its units, each written as it finishes; the merge folds them.
+    prepare_units_folder(out);
+    const std::vector<Unit> units =
+        shard_units(plan_units(mine, point_trials, options.unit_trials), options.shard, options.shards);
+    std::vector<Unit> todo;
+    std::size_t total_trials = 0;
+    for (const Unit& u : units) {
+      if (options.resume && unit_written(out, u)) {
+        ++report.units_resumed;
+      } else {
+        todo.push_back(u);
+        total_trials += u.count;
+      }
+    }
+    tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::info::default_concurrency());
+    arena.initialize();
+    report.threads = arena.max_concurrency();
+    Progress progress(options.progress, options.log != nullptr ? options.log : &std::cerr, total_trials);
+    progress_ptr = &progress;
+    std::unique_ptr<PointEngine> engine;
+    std::size_t engine_point = std::numeric_limits<std::size_t>::max();
+    for (const Unit& u : todo) {
+      if (u.point != engine_point) engine = std::make_unique<PointEngine>(scenarios[u.point]), engine_point = u.point;
+      write_file_atomically(unit_file(out, u), compute_unit(scenarios[u.point], *engine, u, arena, progress_ptr));
+      ++report.units_run;
+      report.trials_run += u.count;
+    }
+    finish({}, report.threads);
+    return report;
+  }
+
+  const std::vector<std::size_t> done = options.resume ? finished_points(out, mine) : std::vector<std::size_t>{};
+  const auto is_done = [&](std::size_t p) { return std::find(done.begin(), done.end(), p) != done.end(); };
   report.points_resumed = done.size();
+
+  if (distributed) {
+    // Process 0 of a distributed run: every unit of the unfinished points, those written to
+    // units/ by an interrupted run excepted, handed out; the results folded in trial order.
+    UnitTransport& transport = *options.transport;
+    prepare_units_folder(out);
+    std::vector<std::size_t> pending_points, pending_trials;
+    std::vector<const Scenario*> unit_scenarios;
+    for (std::size_t i = 0; i < mine.size(); ++i) {
+      if (!is_done(mine[i])) pending_points.push_back(mine[i]), pending_trials.push_back(point_trials[i]);
+    }
+    const std::vector<Unit> plan = plan_units(pending_points, pending_trials, options.unit_trials);
+    std::map<std::pair<std::size_t, std::size_t>, std::size_t> index_of;
+    std::vector<bool> arrived(plan.size(), false);
+    std::vector<std::size_t> order;
+    std::size_t total_trials = 0;
+    for (std::size_t k = 0; k < plan.size(); ++k) {
+      index_of[{plan[k].point, plan[k].first}] = k;
+      unit_scenarios.push_back(&scenarios[plan[k].point]);  // not sharded: mine[i] == i
+      total_trials += plan[k].count;
+      if (options.resume && unit_written(out, plan[k])) {
+        arrived[k] = true;
+        ++report.units_resumed;
+      } else {
+        order.push_back(k);
+      }
+    }
+    report.threads = transport.size() * distributed_threads(options);
+    Progress progress(options.progress, options.log != nullptr ? options.log : &std::cerr, total_trials);
+    Dispenser dispenser(order);
+    // Two units in flight per worker, so that it need not wait for the next.
+    const int workers = transport.size() - 1;
+    std::vector<int> in_flight(static_cast<std::size_t>(transport.size()), 0);
+    std::vector<bool> stopped(static_cast<std::size_t>(transport.size()), false);
+    const auto hand_out = [&](int worker) {
+      if (const std::optional<std::size_t> k = dispenser.next()) {
+        transport.send_unit(worker, plan[*k]);
+        ++in_flight[worker];
+      } else if (in_flight[worker] == 0 && !stopped[worker]) {
+        transport.send_unit(worker, std::nullopt);
+        stopped[worker] = true;
+      }
+    };
+    for (int w = 1; w <= workers; ++w) hand_out(w), hand_out(w);
+    LocalWorker local(plan, unit_scenarios, dispenser, distributed_threads(options));
+
+    std::size_t cursor = 0;  // the next unit to fold
+    std::optional<PointFolder> folder;
+    std::size_t ordinal = 0;
+    const auto fold_ready = [&](const std::string* bytes_in_hand, std::size_t index_in_hand) {
+      while (cursor < plan.size() && arrived[cursor]) {
+        const Unit& u = plan[cursor];
+        const SweepPoint point = sweep_point(sweep, u.point);
+        if (u.first == 0) {
+          progress.start_point(point, ordinal++, pending_points.size());
+          folder.emplace(out, point, keys, unit_scenarios[cursor]->per_trial_csv);
+        }
+        const fs::path file = unit_file(out, u);
+        if (bytes_in_hand != nullptr && index_in_hand == cursor) {
+          folder->add_unit(*bytes_in_hand, file.string(), &progress);
+        } else {
+          folder->add_unit(read_file(file), file.string(), &progress);
+        }
+        if (u.first + u.count == u.point_trials) {
+          const double wall_s = folder->finish(0);
+          remove_units(out, u.point);
+          ++report.points_run;
+          report.trials_run += folder->trials();
+          progress.point_done(wall_s, folder->trials());
+          if (options.on_point) options.on_point(point, folder->accumulator());
+          folder.reset();
+        }
+        ++cursor;
+      }
+    };
+    const auto receive = [&](const std::string& bytes) {
+      const Unit u = UnitDecoder(bytes, "a unit received").unit();
+      const auto it = index_of.find({u.point, u.first});
+      if (it == index_of.end() || !(plan[it->second] == u) || arrived[it->second]) {
+        throw RunError("received a unit that was not handed out (point " + std::to_string(u.point) + ", trial " +
+                       std::to_string(u.first) + ")");
+      }
+      write_file_atomically(unit_file(out, u), bytes);
+      arrived[it->second] = true;
+      ++report.units_run;
+      fold_ready(&bytes, it->second);
+    };
+    fold_ready(nullptr, 0);  // units an interrupted run left
+    while (cursor < plan.size() || std::count(stopped.begin() + 1, stopped.end(), false) > 0) {
+      bool busy = false;
+      while (std::optional<std::pair<int, std::string>> r = transport.poll_result()) {
+        --in_flight[r->first];
+        receive(r->second);
+        hand_out(r->first);
+        busy = true;
+      }
+      while (std::optional<std::string> bytes = local.take()) {
+        receive(*bytes);
+        busy = true;
+      }
+      for (int w = 1; w <= workers; ++w) {
+        if (!stopped[w] && in_flight[w] == 0) hand_out(w);
+      }
+      if (!busy) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    finish(mine, json{{"processes", transport.size()}, {"threads_per_process", distributed_threads(options)}});
+    return report;
+  }
+
+  std::size_t total_trials = 0;
+  for (std::size_t i = 0; i < mine.size(); ++i) {
+    if (!is_done(mine[i])) total_trials += point_trials[i];
+  }
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::info::default_concurrency());
   arena.initialize();
   report.threads = arena.max_concurrency();
   Progress progress(options.progress, options.log != nullptr ? options.log : &std::cerr, total_trials);
   for (std::size_t i = 0; i < mine.size(); ++i) {
     const SweepPoint point = sweep_point(sweep, mine[i]);
-    if (std::find(done.begin(), done.end(), mine[i]) != done.end()) continue;
+    if (is_done(mine[i])) continue;
     progress.start_point(point, i, mine.size());
     const PointAccumulator acc = run_point(scenarios[i], point, keys, out, arena, &progress);
     ++report.points_run;
     report.trials_run += acc.trials();
     if (options.on_point) options.on_point(point, acc);
   }
-  write_combined(out, scenario, mine);
-  report.wall_time_s = seconds_since(start);
-  const Invocation invocation{options.command, started_utc, report.wall_time_s, report.threads, report.points_run,
-                              report.points_resumed};
-  write_file_atomically(out / kManifestFile, json_text(manifest(scenario, identity, mine, out, invocation)));
+  finish(mine, report.threads);
   return report;
 }
 
@@ -420,19 +822,21 @@ void merge_runs(const std::vector<fs::path>& shard_dirs, const fs::path& out, bo
   for (const fs::path& dir : shard_dirs) {
     if (fs::exists(out) && fs::equivalent(dir, out)) throw RunError("the merged output cannot be one of the shards");
   }
+  const auto whole_run = [](json identity) {
+    identity["shard"] = 0;
+    identity["shards"] = 1;
+    identity.erase("unit_trials");
+    return identity;
+  };
   const fs::path first_run_file = shard_dirs.front() / kRunFile;
-  json identity = read_json(first_run_file);
-  identity["shard"] = 0;
-  identity["shards"] = 1;
+  const json identity = whole_run(read_json(first_run_file));
   const auto points = json_value<std::size_t>(identity, "points", first_run_file);
   if (points > limits::kMaxSweepPoints) throw RunError(first_run_file.string() + ": points: too many");
   std::vector<fs::path> owner(points);
+  std::vector<std::vector<fs::path>> units(points);
   json threads = json::array();
   for (const fs::path& dir : shard_dirs) {
-    json shard = read_json(dir / kRunFile);
-    shard["shard"] = 0;
-    shard["shards"] = 1;
-    if (shard != identity) {
+    if (whole_run(read_json(dir / kRunFile)) != identity) {
       throw RunError(dir.string() + " is a shard of another run than " + shard_dirs.front().string() +
                      " (scenario, trials, seed or sweep differ)");
     }
@@ -444,19 +848,69 @@ void merge_runs(const std::vector<fs::path>& shard_dirs, const fs::path& out, bo
       }
       owner[p] = dir;
     }
+    for (const fs::path& f : all_unit_files(dir)) {
+      std::size_t p = 0;
+      try {
+        p = unit_file_point(f);
+      } catch (const UnitError& e) {
+        throw RunError(e.what());
+      }
+      if (p >= points) throw RunError(f.string() + ": a unit of sweep point " + std::to_string(p) + ", which the run does not have");
+      units[p].push_back(f);
+    }
   }
+  // Each point once: as a finished point, or as units that cover its trials exactly.
   for (std::size_t p = 0; p < points; ++p) {
-    if (owner[p].empty()) throw RunError("sweep point " + std::to_string(p) + " is in none of the folders");
+    if (!owner[p].empty() && !units[p].empty()) {
+      throw RunError("sweep point " + std::to_string(p) + " is finished in " + owner[p].string() + " and has units in " +
+                     units[p].front().parent_path().parent_path().string());
+    }
+    if (owner[p].empty() && units[p].empty()) throw RunError("sweep point " + std::to_string(p) + " is in none of the folders");
+    if (units[p].empty()) continue;
+    std::sort(units[p].begin(), units[p].end(),
+              [](const fs::path& a, const fs::path& b) { return a.filename() < b.filename(); });
+    std::size_t next = 0, total = 0;
+    for (const fs::path& f : units[p]) {
+      Unit u;
+      try {
+        u = read_unit_file_header(f);
+      } catch (const UnitError& e) {
+        throw RunError(e.what());
+      }
+      if (next == 0) total = u.point_trials;
+      if (u.point != p || u.point_trials != total) throw RunError(f.string() + ": a unit of another point or trial count");
+      if (u.first < next) throw RunError("trials " + std::to_string(u.first) + ".. of sweep point " + std::to_string(p) +
+                                         " are in more than one unit (" + f.string() + ")");
+      if (u.first > next) throw RunError("trials " + std::to_string(next) + ".." + std::to_string(u.first - 1) +
+                                         " of sweep point " + std::to_string(p) + " are in none of the folders");
+      next = u.first + u.count;
+    }
+    if (next != total) throw RunError("trials " + std::to_string(next) + ".." + std::to_string(total - 1) +
+                                      " of sweep point " + std::to_string(p) + " are in none of the folders");
   }
   const fs::path first_manifest_file = shard_dirs.front() / kManifestFile;
   const json first_scenario = json_value<json>(read_json(first_manifest_file), "scenario", first_manifest_file);
-  const Scenario scenario = parse_scenario(read_file(shard_dirs.front() / kScenarioCopy),
-                                           json_value<std::string>(first_scenario, "file", first_manifest_file));
+  Scenario scenario = parse_scenario(read_file(shard_dirs.front() / kScenarioCopy),
+                                     json_value<std::string>(first_scenario, "file", first_manifest_file));
+  scenario.per_trial_csv = json_value<bool>(identity, "per_trial_csv", first_run_file);
+  const bool swept = json_value<bool>(identity, "sweep", first_run_file);
+  const SweepSpec sweep = effective_sweep(scenario, swept);
+  const std::vector<std::string> keys = axis_keys(scenario, swept);
   const FolderLock lock = lock_folder(out);
   prepare_folder(out, identity, scenario, false, force);
   std::vector<std::size_t> all(points);
   for (std::size_t p = 0; p < points; ++p) {
     all[p] = p;
+    if (!units[p].empty()) {
+      PointFolder folder(out, sweep_point(sweep, p), keys, scenario.per_trial_csv);
+      try {
+        for (const fs::path& f : units[p]) folder.add_unit(read_file(f), f.string(), nullptr);
+      } catch (const UnitError& e) {
+        throw RunError(e.what());
+      }
+      folder.finish(0);
+      continue;
+    }
     const std::string prefix = point_file("", p, ".").filename().string();
     for (const auto& entry : fs::directory_iterator(owner[p] / "points")) {
       const std::string name = entry.path().filename().string();

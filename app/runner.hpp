@@ -9,8 +9,17 @@
 // at most a few trials per thread are in flight, so memory does not grow with the trial count.
 //
 // Each finished point is written at once (app/outputs.hpp), its .json marker last; --resume
-// skips the points that have one. A shard i/n runs points i, i + n, ...; merge_runs() combines
-// shard folders into what one run would have written.
+// skips the points that have one.
+//
+// Beyond one process, a run's work is its list of units (app/units.hpp): each point's trials
+// cut into blocks. A shard i/n (n > 1) computes units i, i + n, ... and writes each unit's
+// per-trial results to units/ (resumable unit by unit); merge_runs() folds every point's units
+// in trial order into what one run would have written. Under mpirun (a UnitTransport, mpi/),
+// process 0 hands units out one or two at a time to whichever process asks, computes units
+// itself on a second thread, writes each result it receives to units/ (so that --resume
+// continues from them), folds them in trial order and writes the folder a local run would write.
+// Every path folds the same TrialResults in the same order through PointAccumulator::add, so the
+// statistics files are the same bytes.
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -18,10 +27,12 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "app/aggregate.hpp"
 #include "app/scenario.hpp"
+#include "app/units.hpp"
 
 namespace mgtcal::app {
 
@@ -38,6 +49,26 @@ enum class ProgressStyle {
   Quiet,  ///< nothing
 };
 
+/// How the units of a distributed run travel between its processes (mpi/ implements it with MPI;
+/// the runner does not depend on MPI). Process 0 coordinates; processes 1 .. size-1 are workers.
+class UnitTransport {
+ public:
+  virtual ~UnitTransport() = default;
+  virtual int rank() const = 0;
+  virtual int size() const = 0;
+  /// Coordinator: gives `worker` a unit to compute, or (nullopt) tells it there are no more.
+  virtual void send_unit(int worker, const std::optional<Unit>& unit) = 0;
+  /// Coordinator: a computed unit that has arrived (its sender and bytes), or nullopt at once.
+  virtual std::optional<std::pair<int, std::string>> poll_result() = 0;
+  /// Worker: the next unit, waiting for it; nullopt when there are no more.
+  virtual std::optional<Unit> receive_unit() = 0;
+  /// Worker: a computed unit's bytes (app/units.hpp).
+  virtual void send_result(const std::string& bytes) = 0;
+};
+
+/// The transport of this process when it was started by mpirun (set by main), else null.
+UnitTransport*& process_transport();
+
 struct RunOptions {
   std::filesystem::path out_dir;         ///< required
   int threads = 0;                       ///< 0 (default): every core
@@ -51,6 +82,11 @@ struct RunOptions {
   bool per_trial_csv = false;            ///< also write trials.csv at every point; default false: the scenario's
   std::size_t shard = 0;                 ///< this shard, 0-based; default 0
   std::size_t shards = 1;                ///< number of shards; default 1
+  /// Trials per unit of work for shards and distributed runs; default kDefaultUnitTrials. Does
+  /// not change the results.
+  std::size_t unit_trials = kDefaultUnitTrials;
+  /// Non-null: a distributed run over the transport's processes; default null: this process.
+  UnitTransport* transport = nullptr;
   ProgressStyle progress = ProgressStyle::Auto;
   std::ostream* log = nullptr;           ///< progress goes here; default null: std::cerr
   std::string command = "run";           ///< recorded in the manifest
@@ -65,8 +101,11 @@ struct RunReport {
   std::size_t points_run = 0;      ///< run by this call
   std::size_t points_resumed = 0;  ///< found finished and skipped
   std::size_t trials_run = 0;
+  std::size_t units_run = 0;       ///< units computed by this process (shards, distributed runs)
+  std::size_t units_resumed = 0;   ///< units found written and not computed again
   int threads = 0;
   double wall_time_s = 0.0;
+  bool worker = false;             ///< a distributed run's worker: it wrote nothing
 };
 
 /// Runs `scenario` (read by load_scenario) into options.out_dir. Throws ScenarioError for a
@@ -74,9 +113,10 @@ struct RunReport {
 /// std::runtime_error for I/O failures.
 RunReport run_scenario(const Scenario& scenario, const RunOptions& options);
 
-/// Combines shard folders (all shards of one sweep, each point exactly once) into `out`, which
-/// then holds what a single run would have written (the timing and manifest aside). `out` must
-/// be new or empty unless `force`. Throws RunError.
+/// Combines shard folders (all shards of one run; each point's trials exactly once, as a finished
+/// point or as units) into `out`, which then holds what a single run would have written (the
+/// timing and manifest aside). `out` must be new or empty unless `force`. Memory does not grow
+/// with the trial count: units are read one at a time. Throws RunError.
 void merge_runs(const std::vector<std::filesystem::path>& shard_dirs, const std::filesystem::path& out,
                 bool force = false);
 

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the Debian packages mgtcal needs (as root, idempotent). Nothing else.
+# Installs the Debian packages mgtcal needs (as root, idempotent). Nothing else: no daemon is
+# enabled or started (scripts/slurm/local_cluster.sh starts Slurm's and munge's by hand).
 # Usage: scripts/setup.sh [PACKAGE...]: also the packages named (a tool's own, such as fuzz.sh's).
 set -euo pipefail
 packages=("$@"
@@ -9,6 +10,8 @@ packages=("$@"
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev librandom123-dev libtbb-dev
   python3 python3-matplotlib
   pybind11-dev python3-dev python3-numpy python3-pytest python3-setuptools python3-pip
+  libopenmpi-dev openmpi-bin
+  slurm-wlm munge
 )
 missing=()
 for p in "${packages[@]}"; do

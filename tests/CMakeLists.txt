@@ -50,3 +50,12 @@ foreach(entry IN LISTS MGTCAL_FUZZ_HARNESSES)
     target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)
   endif()
 endforeach()
+
+# tests/mpi: mpirun against one process (when mgtcal is built with MPI and mpirun is there).
+find_program(MGTCAL_MPIRUN mpirun)
+if(TARGET mgtcal_mpi AND MGTCAL_MPIRUN)
+  foreach(case same_bytes dying_rank)
+    add_test(NAME mpi.${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_mpirun.sh $<TARGET_FILE:mgtcal> ${case})
+    set_tests_properties(mpi.${case} PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  endforeach()
+endif()

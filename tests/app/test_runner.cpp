@@ -108,13 +108,115 @@ TEST_F(RunnerTest, MergedShardsEqualOneRun) {
     RunOptions o = options(shards.back(), 1, true);
     o.shard = i;
     o.shards = 2;
-    EXPECT_EQ(run_scenario(*scenario_, o).points_run, i == 0 ? 2u : 1u);
+    EXPECT_EQ(run_scenario(*scenario_, o).units_run, i == 0 ? 2u : 1u);  // a unit per point (4 trials)
   }
   const fs::path merged = fresh_dir("merged");
   merge_runs(shards, merged);
   expect_same_outputs(merged, *reference_, 3);
   // A shard alone is not the whole sweep.
   EXPECT_THROW(merge_runs({shards[0]}, fresh_dir("merged_half")), RunError);
+}
+
+// Shards of trials: one point's trials cut into units of 3, spread over 2 .. 7 shards (7 is more
+// than the 4 units: some shards are empty); the merge writes what one run writes.
+TEST_F(RunnerTest, TrialShardsOfOnePointMergeIntoOneRun) {
+  const fs::path single = fresh_dir("one_point");
+  RunOptions local = options(single, 2, false);
+  local.trials = 10;
+  run_scenario(*scenario_, local);
+  for (std::size_t n : {2u, 3u, 4u, 7u}) {
+    std::vector<fs::path> shards;
+    std::size_t units = 0, trials = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      shards.push_back(fresh_dir("trial_shard" + std::to_string(n) + "_" + std::to_string(i)));
+      RunOptions o = options(shards.back(), 1, false);
+      o.trials = 10;
+      o.unit_trials = 3;
+      o.shard = i;
+      o.shards = n;
+      const RunReport report = run_scenario(*scenario_, o);
+      units += report.units_run;
+      trials += report.trials_run;
+      EXPECT_EQ(report.units_run, i < 4 ? (4 - i + n - 1) / n : 0u) << n << " " << i;
+    }
+    EXPECT_EQ(units, 4u);
+    EXPECT_EQ(trials, 10u);
+    const fs::path merged = fresh_dir("trial_merged" + std::to_string(n));
+    merge_runs(shards, merged);
+    expect_same_outputs(merged, single, 1);
+    // Without the shard that holds trials 0..2, or with a shard twice, the merge refuses.
+    std::vector<fs::path> missing(shards.begin() + 1, shards.end());
+    EXPECT_THROW(merge_runs(missing, fresh_dir("trial_missing")), RunError);
+    std::vector<fs::path> twice = shards;
+    twice.push_back(shards.front());
+    EXPECT_THROW(merge_runs(twice, fresh_dir("trial_twice")), RunError);
+  }
+}
+
+TEST_F(RunnerTest, AShardResumesUnitByUnitAndRefusesAnotherUnitSize) {
+  const fs::path dir = fresh_dir("shard_resume");
+  RunOptions o = options(dir, 1, true);
+  o.unit_trials = 2;
+  o.shard = 1;
+  o.shards = 2;
+  EXPECT_EQ(run_scenario(*scenario_, o).units_run, 3u);  // units 1, 3, 5 of 6
+  o.resume = true;
+  const RunReport again = run_scenario(*scenario_, o);
+  EXPECT_EQ(again.units_run, 0u);
+  EXPECT_EQ(again.units_resumed, 3u);
+  o.unit_trials = 3;
+  EXPECT_THROW(run_scenario(*scenario_, o), RunError);
+}
+
+// A transport of one process: run_scenario's distributed path with only process 0's own thread,
+// as `mpirun -n 1` runs it (tests/mpi runs it with more processes).
+class OneProcess : public UnitTransport {
+ public:
+  int rank() const override { return 0; }
+  int size() const override { return 1; }
+  void send_unit(int, const std::optional<Unit>&) override { ADD_FAILURE() << "no workers"; }
+  std::optional<std::pair<int, std::string>> poll_result() override { return std::nullopt; }
+  std::optional<Unit> receive_unit() override { return std::nullopt; }
+  void send_result(const std::string&) override { ADD_FAILURE() << "not a worker"; }
+};
+
+TEST_F(RunnerTest, DistributedRunEqualsOneRunAndResumesFromItsUnits) {
+  OneProcess transport;
+  const fs::path dir = fresh_dir("distributed");
+  RunOptions o = options(dir, 1, true);
+  o.transport = &transport;
+  o.unit_trials = 1;
+  run_scenario(*scenario_, o);
+  expect_same_outputs(dir, *reference_, 3);
+  EXPECT_TRUE(fs::is_empty(dir / "units"));  // folded units are removed
+
+  // Units as a shard of the same run writes them (units 0, 2, 4, ..., one trial each).
+  const fs::path shard = fresh_dir("distributed_shard");
+  RunOptions shard_options = options(shard, 1, true);
+  shard_options.unit_trials = 1;
+  shard_options.shards = 2;
+  run_scenario(*scenario_, shard_options);
+
+  // Interrupted after the first point, then resumed: from the units it wrote, by another
+  // distributed run or by a local one.
+  for (const bool distributed_resume : {true, false}) {
+    const fs::path cut = fresh_dir(distributed_resume ? "distributed_cut" : "distributed_cut_local");
+    RunOptions first = o;
+    first.out_dir = cut;
+    first.on_point = [](const SweepPoint&, const PointAccumulator&) { throw std::runtime_error("interrupted"); };
+    EXPECT_THROW(run_scenario(*scenario_, first), std::runtime_error);
+    // Units of points 1 and 2 that had arrived stay; two more stand for units that arrived out of
+    // order (point 2's trial 2 without its trial 0, which only a distributed resume uses).
+    for (const char* name : {"point_000001.trials_0000000000.unit", "point_000002.trials_0000000002.unit"}) {
+      fs::copy_file(shard / "units" / name, cut / "units" / name, fs::copy_options::overwrite_existing);
+    }
+    RunOptions resume = distributed_resume ? o : options(cut, 2, true);
+    resume.out_dir = cut;
+    resume.resume = true;
+    const RunReport report = run_scenario(*scenario_, resume);
+    EXPECT_EQ(report.points_resumed, 1u);
+    expect_same_outputs(cut, *reference_, 3);
+  }
 }
 
 TEST_F(RunnerTest, ResumeOfADifferentRunIsRefused) {

@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# mpirun against one process, byte for byte (CTest: mpi.*). Usage: test_mpirun.sh MGTCAL CASE
+#   same_bytes  `mpirun -n N mgtcal sweep` for N = 1, 2, 3, 8 (oversubscribed) and `mpirun -n 3
+#               mgtcal run` write what `mgtcal sweep` / `mgtcal run` write (timing aside)
+#   dying_rank  a process killed mid-run fails the run with a message; --resume under mpirun
+#               then finishes it from the units written, with the same bytes
+set -euo pipefail
+mgtcal=${1:?usage: test_mpirun.sh MGTCAL CASE}
+case_name=${2:?usage: test_mpirun.sh MGTCAL CASE}
+here=$(cd "$(dirname "$0")" && pwd)
+work=$(mktemp -d "${TMPDIR:-/tmp}/mgtcal_mpi.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+# Root may start ranks only when it says so; oversubscribe: more ranks than cores.
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+export OMPI_MCA_rmaps_base_oversubscribe=1
+# One machine, loopback and shared memory only (no network interfaces probed).
+export OMPI_MCA_btl=self,vader OMPI_MCA_btl_vader_single_copy_mechanism=none
+mpirun=(mpirun --oversubscribe)
+
+# The reproducible files of two output folders are the same bytes (timing aside).
+same() { "$here/../../scripts/compare_runs.sh" "$1" "$2"; }
+
+case $case_name in
+  same_bytes)
+    "$mgtcal" sweep "$here/small.yaml" --trials 6 --out "$work/local" --quiet --threads 2 >/dev/null
+    for n in 1 2 3 8; do
+      "${mpirun[@]}" -n "$n" "$mgtcal" sweep "$here/small.yaml" --trials 6 --unit-trials 2 --out "$work/mpi$n" \
+        --quiet >"$work/mpi$n.log" 2>&1 || { cat "$work/mpi$n.log"; exit 1; }
+      same "$work/mpi$n" "$work/local"
+      # No units are left behind once the points are written.
+      [[ -z $(ls "$work/mpi$n/units") ]]
+      echo "mpirun -n $n sweep: same bytes"
+    done
+    "$mgtcal" run "$here/small.yaml" --trials 9 --out "$work/local_run" --quiet >"$work/local_run.txt"
+    "${mpirun[@]}" -n 3 "$mgtcal" run "$here/small.yaml" --trials 9 --unit-trials 2 --out "$work/mpi_run" \
+      --quiet >"$work/mpi_run.txt" 2>&1
+    same "$work/mpi_run" "$work/local_run"
+    # The summary table is printed once (by process 0), the same as a local run's.
+    [[ $(grep -c '^small_mpi:' "$work/mpi_run.txt") == 1 ]]
+    diff <(sed -n '/^small_mpi:/,/^mgtcal:/p' "$work/local_run.txt" | head -n -1) \
+         <(sed -n '/^small_mpi:/,/^mgtcal:/p' "$work/mpi_run.txt" | head -n -1)
+    echo "mpirun -n 3 run: same bytes and the same table"
+    ;;
+  dying_rank)
+    trials=150  # long enough (some seconds) that process 2 is killed mid-run
+    "$mgtcal" sweep "$here/small.yaml" --trials $trials --out "$work/local" --quiet >/dev/null
+    "${mpirun[@]}" -n 3 "$mgtcal" sweep "$here/small.yaml" --trials $trials --unit-trials 3 --out "$work/cut" \
+      >"$work/cut.log" 2>&1 &
+    launcher=$!
+    # Once units are written, kill process 2 (found by its rank in its environment).
+    for _ in $(seq 600); do
+      compgen -G "$work/cut/units/*.unit" >/dev/null && break
+      sleep 0.05
+    done
+    victim=
+    for pid in $(pgrep -P "$launcher" || true); do
+      if tr '\0' '\n' <"/proc/$pid/environ" 2>/dev/null | grep -qx 'OMPI_COMM_WORLD_RANK=2'; then victim=$pid; fi
+    done
+    [[ -n $victim ]] || { echo "no process 2 found"; cat "$work/cut.log"; exit 1; }
+    kill -9 "$victim"
+    if wait "$launcher"; then echo "the run with a killed process succeeded"; cat "$work/cut.log"; exit 1; fi
+    grep -Ei 'signal 9|killed' "$work/cut.log" >/dev/null || { echo "no message names the killed process:"; cat "$work/cut.log"; exit 1; }
+    [[ ! -f $work/cut/manifest.json ]]  # not a finished run
+    echo "killed process 2: the run failed with:"
+    grep -Ei 'signal 9|killed' "$work/cut.log" | head -3
+    written=$(ls "$work/cut/points" | grep -c '\.json$' || true)
+    units=$(ls "$work/cut/units" | grep -c '\.unit$' || true)
+    echo "left: $written finished point(s), $units unit(s)"
+    "${mpirun[@]}" -n 2 "$mgtcal" sweep "$here/small.yaml" --trials $trials --unit-trials 3 --out "$work/cut" \
+      --resume >"$work/resume.log" 2>&1 || { cat "$work/resume.log"; exit 1; }
+    same "$work/cut" "$work/local"
+    grep -E 'resumed' "$work/resume.log" | tail -1
+    echo "resumed under mpirun: same bytes"
+    ;;
+  *) echo "unknown case $case_name" >&2; exit 2 ;;
+esac
