@@ -542,6 +542,11 @@ def readme(results, path):
             "each with a gradient)." % (results.accuracy["problems"], results.accuracy["problems"] - 1,
                                         results.accuracy["off_minimum_threshold"]), ""]
     out += accuracy_table(results) + [""]
+    # scripts/bench_cluster.sh writes its own section (MPI ranks, units), kept when this reruns.
+    cluster = os.path.join(os.path.dirname(path), "cluster.md")
+    if os.path.exists(cluster):
+        with open(cluster) as f:
+            out += [f.read().rstrip("\n"), ""]
     with open(path, "w") as f:
         f.write("\n".join(out))
 
