@@ -760,7 +760,9 @@ RunReport run_scenario(const Scenario& file_scenario, const RunOptions& options)
         ++cursor;
       }
     };
-    const auto receive = [&](const std::string& bytes) {
+    std::vector<std::size_t> units_by_process(static_cast<std::size_t>(transport.size()), 0);
+    const auto receive = [&](const std::string& bytes, int from) {
+      ++units_by_process[static_cast<std::size_t>(from)];
       const Unit u = UnitDecoder(bytes, "a unit received").unit();
       const auto it = index_of.find({u.point, u.first});
       if (it == index_of.end() || !(plan[it->second] == u) || arrived[it->second]) {
@@ -777,12 +779,12 @@ RunReport run_scenario(const Scenario& file_scenario, const RunOptions& options)
       bool busy = false;
       while (std::optional<std::pair<int, std::string>> r = transport.poll_result()) {
         --in_flight[r->first];
-        receive(r->second);
+        receive(r->second, r->first);
         hand_out(r->first);
         busy = true;
       }
       while (std::optional<std::string> bytes = local.take()) {
-        receive(*bytes);
+        receive(*bytes, 0);
         busy = true;
       }
       for (int w = 1; w <= workers; ++w) {
@@ -790,7 +792,10 @@ RunReport run_scenario(const Scenario& file_scenario, const RunOptions& options)
       }
       if (!busy) std::this_thread::sleep_for(std::chrono::microseconds(200));
     }
-    finish(mine, json{{"processes", transport.size()}, {"threads_per_process", distributed_threads(options)}});
+    // How many units each process computed (process 0's second thread included), for the record.
+    finish(mine, json{{"processes", transport.size()},
+                      {"threads_per_process", distributed_threads(options)},
+                      {"units_by_process", units_by_process}});
     return report;
   }
 
