@@ -775,6 +775,7 @@ RunReport run_scenario(const Scenario& file_scenario, const RunOptions& options)
       fold_ready(&bytes, it->second);
     };
     fold_ready(nullptr, 0);  // units an interrupted run left
+    auto idle_wait = std::chrono::microseconds(50);
     while (cursor < plan.size() || std::count(stopped.begin() + 1, stopped.end(), false) > 0) {
       bool busy = false;
       while (std::optional<std::pair<int, std::string>> r = transport.poll_result()) {
@@ -790,7 +791,10 @@ RunReport run_scenario(const Scenario& file_scenario, const RunOptions& options)
       for (int w = 1; w <= workers; ++w) {
         if (!stopped[w] && in_flight[w] == 0) hand_out(w);
       }
-      if (!busy) std::this_thread::sleep_for(std::chrono::microseconds(200));
+      // Idle: wait a little longer each time (up to 2 ms), so that polling costs no CPU to speak
+      // of; the workers do not wait for it, having their next unit already.
+      idle_wait = busy ? std::chrono::microseconds(50) : std::min(2 * idle_wait, std::chrono::microseconds(2000));
+      if (!busy) std::this_thread::sleep_for(idle_wait);
     }
     // How many units each process computed (process 0's second thread included), for the record.
     finish(mine, json{{"processes", transport.size()},

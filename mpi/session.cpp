@@ -1,5 +1,6 @@
 #include "mpi/session.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <climits>
 #include <cstdint>
@@ -14,9 +15,20 @@ namespace {
 
 constexpr int kTagUnit = 1;    ///< process 0 -> worker: a unit, or none (stop)
 constexpr int kTagResult = 2;  ///< worker -> process 0: an encoded unit
-/// Pause between polls: the processes wait without spinning a core, which on a machine shared
-/// by several processes would slow the ones working.
-constexpr auto kPoll = std::chrono::microseconds(100);
+/// Pauses between polls, growing from the first to the last while nothing arrives: the processes
+/// wait without spinning a core, which on a machine shared by several would slow the ones working.
+constexpr auto kFirstPoll = std::chrono::microseconds(50);
+constexpr auto kLastPoll = std::chrono::microseconds(2000);
+
+/// Polls `done` until it is true, pausing longer each time.
+template <class Done>
+void wait_until(Done&& done) {
+  auto pause = kFirstPoll;
+  while (!done()) {
+    std::this_thread::sleep_for(pause);
+    pause = std::min(2 * pause, kLastPoll);
+  }
+}
 
 void check(int code, const char* what) {
   if (code != MPI_SUCCESS) throw std::runtime_error(std::string("MPI: ") + what + " failed");
@@ -50,12 +62,11 @@ class MpiTransport : public app::UnitTransport {
   }
 
   std::optional<app::Unit> receive_unit() override {
-    int flag = 0;
-    while (true) {
+    wait_until([] {
+      int flag = 0;
       check(MPI_Iprobe(0, kTagUnit, MPI_COMM_WORLD, &flag, MPI_STATUS_IGNORE), "probe");
-      if (flag) break;
-      std::this_thread::sleep_for(kPoll);
-    }
+      return flag != 0;
+    });
     std::uint64_t message[5];
     check(MPI_Recv(message, 5, MPI_UINT64_T, 0, kTagUnit, MPI_COMM_WORLD, MPI_STATUS_IGNORE), "receive of a unit");
     if (message[0] == 0) return std::nullopt;
@@ -73,12 +84,11 @@ class MpiTransport : public app::UnitTransport {
     MPI_Request request;
     check(MPI_Isend(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, 0, kTagResult, MPI_COMM_WORLD, &request),
           "send of a result");
-    int done = 0;
-    while (true) {
+    wait_until([&request] {
+      int done = 0;
       check(MPI_Test(&request, &done, MPI_STATUS_IGNORE), "send of a result");
-      if (done) break;
-      std::this_thread::sleep_for(kPoll);
-    }
+      return done != 0;
+    });
   }
 
  private:
@@ -109,8 +119,10 @@ Session::~Session() {
   if (!active_) return;
   MPI_Request request;
   if (MPI_Ibarrier(MPI_COMM_WORLD, &request) == MPI_SUCCESS) {
-    int done = 0;
-    while (MPI_Test(&request, &done, MPI_STATUS_IGNORE) == MPI_SUCCESS && !done) std::this_thread::sleep_for(kPoll);
+    wait_until([&request] {
+      int done = 0;
+      return MPI_Test(&request, &done, MPI_STATUS_IGNORE) != MPI_SUCCESS || done != 0;
+    });
   }
   MPI_Finalize();
 }
