@@ -3,8 +3,8 @@
 #include <iostream>
 
 #include "app/commands.hpp"
-#include "app/process.hpp"
 #include "estimators/solver/least_squares.hpp"
+#include "experiment/process.hpp"
 #ifdef MGTCAL_WITH_MPI
 #include "mpi/session.hpp"
 #endif
@@ -41,7 +41,7 @@ int run_commands(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   mgtcal::quiet_solver_logging(argv[0]);
-  mgtcal::app::keep_freed_memory();
+  mgtcal::experiment::keep_freed_memory();
 #ifdef MGTCAL_WITH_MPI
   // Under mpirun: run and sweep spread their units over the processes (app/runner.hpp); any
   // other command runs on process 0 alone. A failure on any process ends them all.
@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   if (mpi.active()) {
     const bool distributed = argc > 1 && (std::strcmp(argv[1], "run") == 0 || std::strcmp(argv[1], "sweep") == 0);
     if (!distributed && mpi.rank() > 0) return mgtcal::cli::kExitOk;
-    mgtcal::app::process_transport() = distributed ? mpi.transport() : nullptr;
+    mgtcal::experiment::process_transport() = distributed ? mpi.transport() : nullptr;
     const int code = run_commands(argc, argv);
     if (code != mgtcal::cli::kExitOk && distributed) {
       std::cerr << "mgtcal: process " << mpi.rank() << " of " << mpi.size() << " failed; stopping the others\n";

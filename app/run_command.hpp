@@ -5,7 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "app/runner.hpp"
+#include "experiment/runner.hpp"
 
 namespace mgtcal::cli {
 
@@ -21,7 +21,7 @@ struct RunCommandOptions {
   bool force = false;               ///< replace the run that `out` holds
   bool resume = false;              ///< continue the run in `out`
   std::string shard;                ///< "i/n", 0 <= i < n: every n-th unit of the run
-  std::size_t unit_trials = app::kDefaultUnitTrials;  ///< trials per unit (shards, mpirun)
+  std::size_t unit_trials = experiment::kDefaultUnitTrials;  ///< trials per unit (shards, mpirun)
 };
 
 /// Adds FILE, --trials, --threads, --seed, --out, --quiet, --per-trial, --force, --resume,
@@ -30,8 +30,8 @@ void add_run_options(CLI::App* cmd, RunCommandOptions* options);
 /// A run the command line's options describe: the scenario as read and the runner's options
 /// (no on_point callback). Throws CommandError for a bad --shard, ScenarioError for a bad file.
 struct RunSetup {
-  app::Scenario scenario;
-  app::RunOptions run;
+  experiment::Scenario scenario;
+  experiment::RunOptions run;
 };
 RunSetup run_setup(const RunCommandOptions& options, bool sweep);
 /// Runs the scenario (sweep = false: the scenario alone; true: its sweep). Throws CommandError.

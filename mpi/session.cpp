@@ -34,13 +34,13 @@ void check(int code, const char* what) {
   if (code != MPI_SUCCESS) throw std::runtime_error(std::string("MPI: ") + what + " failed");
 }
 
-class MpiTransport : public app::UnitTransport {
+class MpiTransport : public experiment::UnitTransport {
  public:
   MpiTransport(int rank, int size) : rank_(rank), size_(size) {}
   int rank() const override { return rank_; }
   int size() const override { return size_; }
 
-  void send_unit(int worker, const std::optional<app::Unit>& unit) override {
+  void send_unit(int worker, const std::optional<experiment::Unit>& unit) override {
     std::uint64_t message[5] = {unit ? 1u : 0u, 0, 0, 0, 0};
     if (unit) {
       message[1] = unit->point, message[2] = unit->first, message[3] = unit->count, message[4] = unit->point_trials;
@@ -61,7 +61,7 @@ class MpiTransport : public app::UnitTransport {
     return std::make_pair(status.MPI_SOURCE, std::move(data));
   }
 
-  std::optional<app::Unit> receive_unit() override {
+  std::optional<experiment::Unit> receive_unit() override {
     wait_until([] {
       int flag = 0;
       check(MPI_Iprobe(0, kTagUnit, MPI_COMM_WORLD, &flag, MPI_STATUS_IGNORE), "probe");
@@ -70,14 +70,14 @@ class MpiTransport : public app::UnitTransport {
     std::uint64_t message[5];
     check(MPI_Recv(message, 5, MPI_UINT64_T, 0, kTagUnit, MPI_COMM_WORLD, MPI_STATUS_IGNORE), "receive of a unit");
     if (message[0] == 0) return std::nullopt;
-    app::Unit unit;
+    experiment::Unit unit;
     unit.point = message[1], unit.first = message[2], unit.count = message[3], unit.point_trials = message[4];
     return unit;
   }
 
   void send_result(const std::string& bytes) override {
     if (bytes.size() > static_cast<std::size_t>(INT_MAX)) {
-      throw app::RunError("a unit of " + std::to_string(bytes.size()) + " bytes is too large for one MPI message; "
+      throw experiment::RunError("a unit of " + std::to_string(bytes.size()) + " bytes is too large for one MPI message; "
                           "use a smaller --unit-trials");
     }
     // Non-blocking, then polled, so that waiting for process 0 to take it does not spin.

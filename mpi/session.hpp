@@ -1,10 +1,10 @@
 #pragma once
 // MPI for the mgtcal program: initialised only when mpirun (or an MPI launcher such as srun with
 // PMI) started the process, so a plain `mgtcal run` never touches MPI. Process 0 of a run or a
-// sweep coordinates (app/runner.hpp); the other commands run on process 0 alone.
+// sweep coordinates (experiment/runner.hpp); the other commands run on process 0 alone.
 #include <memory>
 
-#include "app/runner.hpp"
+#include "experiment/runner.hpp"
 
 namespace mgtcal::mpi {
 
@@ -22,7 +22,7 @@ class Session {
   int rank() const { return rank_; }
   int size() const { return size_; }
   /// The transport of run_scenario (null when not active).
-  app::UnitTransport* transport() { return transport_.get(); }
+  experiment::UnitTransport* transport() { return transport_.get(); }
   /// Ends every process of the job with `code` (a failure on any process fails the run).
   [[noreturn]] void abort(int code);
 
@@ -30,7 +30,7 @@ class Session {
   bool active_ = false;
   int rank_ = 0;
   int size_ = 1;
-  std::unique_ptr<app::UnitTransport> transport_;
+  std::unique_ptr<experiment::UnitTransport> transport_;
 };
 
 /// True if an MPI launcher started this process (its environment variables are set).

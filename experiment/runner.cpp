@@ -1,0 +1,936 @@
+#include "experiment/runner.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <deque>
+#include <exception>
+#include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <cstdio>
+#include <ctime>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include <tbb/info.h>
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
+#include <unistd.h>
+
+#include "experiment/limits.hpp"
+#include "experiment/outputs.hpp"
+#include "experiment/scoring.hpp"
+#include "sim/generator.hpp"
+
+namespace mgtcal::experiment {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using nlohmann::json;
+
+constexpr const char* kRunFile = "run.json";
+constexpr const char* kManifestFile = "manifest.json";
+constexpr const char* kScenarioCopy = "scenario.yaml";
+constexpr const char* kLockFile = ".lock";
+// Files that combine the points' files of the same suffix.
+const std::vector<std::pair<std::string, std::string>> kCombined = {
+    {".summary.csv", "summary.csv"}, {".failures.csv", "failures.csv"}, {".timing.csv", "timing.csv"}};
+const std::pair<std::string, std::string> kTrialsCombined = {".trials.csv", "trials.csv"};
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+std::string utc_now() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  std::ostringstream out;
+  out << std::put_time(&tm, "%Y-%m-%dT%H:%M:%SZ");
+  return out.str();
+}
+
+std::string clock_text(double seconds) {
+  const long s = std::lround(std::max(0.0, seconds));
+  std::ostringstream out;
+  out << s / 3600 << ':' << std::setw(2) << std::setfill('0') << (s / 60) % 60 << ':' << std::setw(2) << s % 60;
+  return out.str();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Progress
+
+class Progress {
+ public:
+  Progress(ProgressStyle style, std::ostream* out, std::size_t total_trials)
+      : style_(style), out_(out), total_(total_trials), start_(Clock::now()), last_(start_) {
+    if (style_ == ProgressStyle::Auto) {
+      style_ = out_ == &std::cerr && ::isatty(::fileno(stderr)) ? ProgressStyle::Bar : ProgressStyle::Lines;
+    }
+  }
+
+  void start_point(const SweepPoint& point, std::size_t ordinal, std::size_t count) {
+    point_text_ = "point " + std::to_string(ordinal + 1) + "/" + std::to_string(count);
+    if (style_ == ProgressStyle::Lines && count > 1) {
+      std::string labels;
+      for (const auto& l : point.labels) labels += (labels.empty() ? "" : ", ") + l;
+      *out_ << "mgtcal: " << point_text_ << " (sweep point " << point.index << ": " << labels << ")\n" << std::flush;
+    }
+  }
+
+  void trial_done() {
+    ++done_;
+    const double since_last = seconds_since(last_);
+    const bool due = (style_ == ProgressStyle::Bar && since_last > 0.1) || (style_ == ProgressStyle::Lines && since_last > 10.0);
+    if (due || (style_ == ProgressStyle::Bar && done_ == total_)) {
+      last_ = Clock::now();
+      print();
+    }
+  }
+
+  void point_done(double wall_s, std::size_t trials) {
+    if (style_ == ProgressStyle::Quiet) return;
+    if (style_ == ProgressStyle::Bar) *out_ << "\n";
+    *out_ << "mgtcal: " << point_text_ << " done: " << trials << " trials in " << std::fixed << std::setprecision(1)
+          << wall_s << " s\n"
+          << std::defaultfloat << std::flush;
+  }
+
+ private:
+  void print() {
+    const double elapsed = seconds_since(start_);
+    const double rate = elapsed > 0 ? static_cast<double>(done_) / elapsed : 0.0;
+    const double left = rate > 0 ? static_cast<double>(total_ - done_) / rate : 0.0;
+    const double fraction = total_ == 0 ? 1.0 : static_cast<double>(done_) / static_cast<double>(total_);
+    std::ostringstream line;
+    line << std::fixed << std::setprecision(1) << 100.0 * fraction << "%  " << done_ << "/" << total_ << " trials  "
+         << rate << " trials/s  " << clock_text(left) << " left  " << point_text_;
+    if (style_ == ProgressStyle::Bar) {
+      constexpr int kWidth = 30;
+      const int filled = static_cast<int>(fraction * kWidth);
+      *out_ << "\r[" << std::string(filled, '#') << std::string(kWidth - filled, '.') << "] " << line.str() << std::flush;
+    } else {
+      *out_ << "mgtcal: " << line.str() << "\n" << std::flush;
+    }
+  }
+
+  ProgressStyle style_;
+  std::ostream* out_;
+  std::size_t total_;
+  std::size_t done_ = 0;
+  Clock::time_point start_;
+  Clock::time_point last_;
+  std::string point_text_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Output folder
+
+std::vector<std::string> axis_keys(const Scenario& s, bool sweep) {
+  std::vector<std::string> keys;
+  if (sweep) {
+    for (const auto& a : s.sweep.axes) keys.push_back(a.key);
+  }
+  return keys;
+}
+
+SweepSpec effective_sweep(const Scenario& s, bool sweep) { return sweep ? s.sweep : SweepSpec{}; }
+
+/// What identifies a run: a resume must match it exactly, shards of one sweep but for the shard.
+json run_identity(const Scenario& s, const RunOptions& o) {
+  const SweepSpec sweep = effective_sweep(s, o.sweep);
+  json axes = json::array();
+  for (const auto& a : sweep.axes) axes.push_back({{"key", a.key}, {"labels", a.labels}});
+  return {{"program", "mgtcal"},
+          {"version", MGTCAL_VERSION},
+          {"scenario_name", s.name},
+          {"scenario_hash", text_hash(s.source_text)},
+          {"trials", o.trials.value_or(s.trials)},
+          {"seed", o.seed.value_or(s.seed)},
+          {"sweep", o.sweep},
+          {"mode", sweep.mode == SweepSpec::Mode::Zip ? "zip" : "grid"},
+          {"axes", axes},
+          {"points", point_count(sweep)},
+          {"per_trial_csv", s.per_trial_csv},
+          {"shard", o.shard},
+          {"shards", o.shards}};
+}
+
+/// A shard's identity also has the unit size: its units must tile the run with the others'.
+json shard_identity(const Scenario& s, const RunOptions& o) {
+  json identity = run_identity(s, o);
+  if (o.shards > 1) identity["unit_trials"] = o.unit_trials;
+  return identity;
+}
+
+std::string json_text(const json& j) { return j.dump(2) + "\n"; }
+
+/// A JSON file of an output folder; a missing or corrupt one is a RunError naming it.
+json read_json(const fs::path& file) {
+  if (!fs::exists(file)) throw RunError(file.string() + " is missing: not a finished mgtcal run");
+  const json j = json::parse(read_file(file), nullptr, false);
+  if (!j.is_object()) throw RunError(file.string() + " is not a JSON object (an interrupted or damaged run?)");
+  return j;
+}
+
+/// `key` of a JSON file's object, as T; a missing or mistyped value is a RunError naming the file.
+template <class T>
+T json_value(const json& j, const char* key, const fs::path& file) {
+  try {
+    return j.at(key).get<T>();
+  } catch (const json::exception& e) {
+    throw RunError(file.string() + ": " + key + ": " + e.what());
+  }
+}
+
+bool is_temporary(const fs::path& p) { return p.filename().string().find(".tmp-") != std::string::npos; }
+
+/// The folder's entries but the lock.
+std::vector<fs::path> folder_entries(const fs::path& out) {
+  std::vector<fs::path> entries;
+  for (const auto& entry : fs::directory_iterator(out)) {
+    if (entry.path().filename() != kLockFile) entries.push_back(entry.path());
+  }
+  return entries;
+}
+
+/// Readies `out` (locked by the caller) for a run with `identity`. A resume needs the same run
+/// there; otherwise the folder must be empty, or hold an mgtcal run and `force` be given, and
+/// then its contents go first, so that the folder never mixes two runs' files. The manifest is
+/// removed before anything else is written: a folder with a manifest is a finished run.
+void prepare_folder(const fs::path& out, const json& identity, const Scenario& s, bool resume, bool force) {
+  const fs::path run_file = out / kRunFile;
+  if (resume) {
+    if (!fs::exists(run_file)) throw RunError(out.string() + " holds no run to resume (no " + kRunFile + ")");
+    if (read_json(run_file) != identity) {
+      throw RunError(out.string() + " holds a different run (scenario, trials, seed, sweep or shard differ); "
+                     "resume it with the same settings or use another --out");
+    }
+  } else if (!folder_entries(out).empty()) {
+    if (!force) {
+      throw RunError(out.string() + " is not empty; use --resume to continue the run it holds, --force to replace "
+                     "it, or another --out");
+    }
+    if (!fs::exists(run_file)) throw RunError(out.string() + " holds files that are not an mgtcal run; not replacing them");
+    for (const fs::path& entry : folder_entries(out)) fs::remove_all(entry);
+  }
+  fs::remove(out / kManifestFile);
+  std::error_code error;
+  fs::create_directories(out / "points", error);
+  if (error) throw RunError("cannot create " + (out / "points").string() + ": " + error.message());
+  // Leftovers of an interrupted run of this process or another: temporary files.
+  for (const fs::path& folder : {out, out / "points"}) {
+    for (const auto& entry : fs::directory_iterator(folder)) {
+      if (is_temporary(entry.path())) fs::remove(entry.path());
+    }
+  }
+  write_file_atomically(run_file, json_text(identity));
+  write_file_atomically(out / kScenarioCopy, s.source_text);
+}
+
+/// Creates `out` and takes its lock for the rest of the run.
+FolderLock lock_folder(const fs::path& out) {
+  std::error_code error;
+  fs::create_directories(out, error);
+  if (error) throw RunError("cannot create " + out.string() + ": " + error.message());
+  try {
+    return FolderLock(out / kLockFile);
+  } catch (const FolderLockBusy& e) {
+    throw RunError(std::string(e.what()) + ": another mgtcal is writing into " + out.string());
+  }
+}
+
+std::vector<std::size_t> finished_points(const fs::path& out, const std::vector<std::size_t>& points) {
+  std::vector<std::size_t> done;
+  for (std::size_t p : points) {
+    if (fs::exists(point_file(out, p, ".json"))) done.push_back(p);
+  }
+  return done;
+}
+
+/// What the manifest records about one invocation.
+struct Invocation {
+  std::string command;
+  std::string started_utc;
+  double wall_time_s = 0.0;
+  json threads;  ///< a count, or for a merge the shards' counts
+  std::size_t points_run = 0;
+  std::size_t points_resumed = 0;
+};
+
+json manifest(const Scenario& s, const json& identity, const std::vector<std::size_t>& points, const fs::path& out,
+              const Invocation& invocation) {
+  double point_seconds = 0.0;
+  std::size_t trials = 0;
+  for (std::size_t p : points) {
+    const fs::path file = point_file(out, p, ".json");
+    const json marker = read_json(file);
+    point_seconds += json_value<double>(marker, "wall_time_s", file);
+    trials += json_value<std::size_t>(marker, "trials", file);
+  }
+  std::vector<std::string> outputs{kRunFile, kScenarioCopy, "points/"};
+  for (const auto& [suffix, name] : kCombined) outputs.push_back(name);
+  if (s.per_trial_csv) outputs.push_back(kTrialsCombined.second);
+  return {{"program", "mgtcal"},
+          {"version", MGTCAL_VERSION},
+          {"command", invocation.command},
+          {"scenario", {{"file", s.file}, {"name", s.name}, {"description", s.description}, {"text", s.source_text}}},
+          {"run", identity},
+          {"threads", invocation.threads},
+          {"started_utc", invocation.started_utc},
+          {"wall_time_s", invocation.wall_time_s},
+          {"points_in_folder", points},
+          {"points_run_now", invocation.points_run},
+          {"points_resumed", invocation.points_resumed},
+          {"trials_in_folder", trials},
+          {"point_wall_time_s_total", point_seconds},
+          {"trials_per_s", point_seconds > 0 ? static_cast<double>(trials) / point_seconds : 0.0},
+          {"outputs", outputs},
+          {"statistics",
+           {{"sample", "over trials where the estimator converged and the value is finite"},
+            {"quantiles", "exact up to 1024 values, then a 2048-bin histogram over the first 1024 values' "
+                          "0.5-99.5% span widened by that span each side; error at most one bin (quantile_error)"},
+            {"scoring", "each stage's estimators on the same data with the true calibration of the earlier stages; "
+                        "pipelines end to end"},
+            {"bound", "Cramer-Rao lower bound at the true parameters; bound_sd = sqrt(mean over trials of the "
+                      "bound variance); efficiency = rmse / bound_sd"}}}};
+}
+
+void write_combined(const fs::path& out, const Scenario& s, const std::vector<std::size_t>& points) {
+  for (const auto& [suffix, name] : kCombined) combine_point_files(out, points, suffix, out / name);
+  if (s.per_trial_csv) combine_point_files(out, points, kTrialsCombined.first, out / kTrialsCombined.second);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Trials, units and points
+
+/// What scores the trials of one point (the scorer holds references to the others).
+struct PointEngine {
+  explicit PointEngine(const Scenario& s) : generator(s.sim), estimators(make_estimators(s)), scorer(s, estimators, generator) {}
+  sim::TrialGenerator generator;
+  EstimatorSet estimators;
+  TrialScorer scorer;
+};
+
+/// Scores trials [first, first + count) of point `point` on the arena's threads and hands each
+/// result to `sink` in trial order: indices are issued in order, scored in parallel and passed on
+/// by a serial in-order stage, with a few trials per thread in flight.
+template <class Sink>
+void score_trials(const Scenario& s, const TrialScorer& scorer, std::size_t point, std::size_t first,
+                  std::size_t count, tbb::task_arena& arena, Sink&& sink) {
+  std::size_t next = first;
+  const std::size_t end = first + count;
+  const sim::StreamId base{s.seed, static_cast<std::uint32_t>(point), 0};
+  arena.execute([&] {
+    tbb::parallel_pipeline(
+        static_cast<std::size_t>(4 * arena.max_concurrency()),
+        tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
+                                            [&](tbb::flow_control& control) -> std::size_t {
+                                              if (next == end) control.stop();
+                                              return next++;
+                                            }) &
+            tbb::make_filter<std::size_t, std::pair<std::size_t, TrialResult>>(
+                tbb::filter_mode::parallel,
+                [&](std::size_t trial) {
+                  sim::StreamId id = base;
+                  id.trial = trial;
+                  return std::make_pair(trial, scorer.score(id));
+                }) &
+            tbb::make_filter<std::pair<std::size_t, TrialResult>, void>(
+                tbb::filter_mode::serial_in_order,
+                [&](const std::pair<std::size_t, TrialResult>& r) { sink(r.first, r.second); }));
+  });
+}
+
+/// One unit's results, encoded (app/units.hpp).
+std::string compute_unit(const Scenario& s, const PointEngine& engine, const Unit& unit, tbb::task_arena& arena,
+                         Progress* progress) {
+  const auto start = Clock::now();
+  UnitEncoder encoder(unit);
+  score_trials(s, engine.scorer, unit.point, unit.first, unit.count, arena, [&](std::size_t trial, const TrialResult& r) {
+    encoder.add(trial, r);
+    if (progress != nullptr) progress->trial_done();
+  });
+  encoder.set_timing(seconds_since(start), arena.max_concurrency());
+  return encoder.bytes();
+}
+
+/// Folds a point's trials in trial order and writes its files; the .json marker last.
+class PointFolder {
+ public:
+  PointFolder(const fs::path& out, const SweepPoint& point, const std::vector<std::string>& keys, bool per_trial)
+      : out_(out), point_(point), keys_(keys), start_(Clock::now()) {
+    if (per_trial) {
+      trials_file_.emplace(point_file(out, point.index, kTrialsCombined.first));
+      trials_file_->stream() << trials_csv_header();
+    }
+  }
+
+  void add(std::size_t trial, const TrialResult& r) {
+    acc_.add(r);
+    if (trials_file_) trials_file_->stream() << trials_csv_rows(point_.index, trial, r);
+  }
+
+  /// Folds an encoded unit, which must hold the point's next trials. Throws UnitError.
+  void add_unit(const std::string& bytes, const std::string& where, Progress* progress) {
+    UnitDecoder decoder(bytes, where);
+    if (decoder.unit().point != point_.index || decoder.unit().first != acc_.trials()) {
+      throw UnitError(where + ": not the unit that follows trial " + std::to_string(acc_.trials()) + " of point " +
+                      std::to_string(point_.index));
+    }
+    std::size_t trial = 0;
+    TrialResult r;
+    while (decoder.next(&trial, &r)) {
+      add(trial, r);
+      if (progress != nullptr) progress->trial_done();
+    }
+    unit_wall_s_ += decoder.unit().wall_time_s;
+    threads_ = std::max(threads_, decoder.unit().threads);
+  }
+
+  std::size_t trials() const { return acc_.trials(); }
+  const PointAccumulator& accumulator() const { return acc_; }
+
+  /// Writes the point's files. `threads` <= 0: the largest thread count of the units added, and
+  /// their summed wall time as the point's.
+  double finish(int threads) {
+    write_file_atomically(point_file(out_, point_.index, ".summary.csv"), summary_csv(keys_, point_, acc_));
+    write_file_atomically(point_file(out_, point_.index, ".failures.csv"), failures_csv(keys_, point_, acc_));
+    write_file_atomically(point_file(out_, point_.index, ".timing.csv"), timing_csv(keys_, point_, acc_));
+    if (trials_file_) trials_file_->commit();
+    const double wall_s = threads > 0 ? seconds_since(start_) : unit_wall_s_;
+    const json marker = {{"point", point_.index},   {"labels", point_.labels},
+                         {"trials", acc_.trials()}, {"wall_time_s", wall_s},
+                         {"threads", threads > 0 ? threads : threads_}, {"finished_utc", utc_now()}};
+    write_file_atomically(point_file(out_, point_.index, ".json"), json_text(marker));
+    return wall_s;
+  }
+
+ private:
+  fs::path out_;
+  SweepPoint point_;
+  std::vector<std::string> keys_;
+  Clock::time_point start_;
+  PointAccumulator acc_;
+  std::optional<AtomicFile> trials_file_;
+  double unit_wall_s_ = 0.0;
+  int threads_ = 0;
+};
+
+/// Removes a point's unit files (once its results are written).
+void remove_units(const fs::path& out, std::size_t point) {
+  for (const fs::path& f : point_unit_files(out, point)) fs::remove(f);
+}
+
+/// One point on this process's threads. Units of the point that an interrupted distributed run
+/// wrote (trials 0 .. k in order) are folded first, and only the trials after them are scored.
+PointAccumulator run_point(const Scenario& s, const SweepPoint& point, const std::vector<std::string>& keys,
+                           const fs::path& out, tbb::task_arena& arena, Progress* progress) {
+  const PointEngine engine(s);
+  PointFolder folder(out, point, keys, s.per_trial_csv);
+  const auto trials = static_cast<std::size_t>(s.trials);
+  for (const fs::path& f : point_unit_files(out, point.index)) {
+    const Unit u = read_unit_file_header(f);
+    if (u.first != folder.trials() || u.point_trials != trials) break;
+    folder.add_unit(read_file(f), f.string(), progress);
+  }
+  score_trials(s, engine.scorer, point.index, folder.trials(), trials - folder.trials(), arena,
+               [&](std::size_t trial, const TrialResult& r) {
+                 folder.add(trial, r);
+                 progress->trial_done();
+               });
+  const double wall_s = folder.finish(arena.max_concurrency());
+  remove_units(out, point.index);
+  progress->point_done(wall_s, folder.trials());
+  return folder.accumulator();
+}
+
+/// Creates the units folder and removes temporary files that an interrupted run left there.
+void prepare_units_folder(const fs::path& out) {
+  std::error_code error;
+  fs::create_directories(units_folder(out), error);
+  if (error) throw RunError("cannot create " + units_folder(out).string() + ": " + error.message());
+  for (const auto& entry : fs::directory_iterator(units_folder(out))) {
+    if (is_temporary(entry.path())) fs::remove(entry.path());
+  }
+}
+
+/// True if `file` is the finished unit `unit` (a unit file of another unit size does not count).
+bool unit_written(const fs::path& out, const Unit& unit) {
+  const fs::path f = unit_file(out, unit);
+  if (!fs::exists(f)) return false;
+  const Unit found = read_unit_file_header(f);
+  return found == unit;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The distributed run's coordinator (process 0)
+
+/// Units handed out in plan order, to the processes and the local thread alike.
+class Dispenser {
+ public:
+  explicit Dispenser(std::vector<std::size_t> order) : order_(std::move(order)) {}
+  std::optional<std::size_t> next() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (next_ == order_.size()) return std::nullopt;
+    return order_[next_++];
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::size_t> order_;
+  std::size_t next_ = 0;
+};
+
+/// Computes units on this process's threads while the coordinator's thread talks to the others.
+class LocalWorker {
+ public:
+  LocalWorker(const std::vector<Unit>& plan, const std::vector<const Scenario*>& scenarios, Dispenser& dispenser,
+              int threads)
+      : plan_(plan), scenarios_(scenarios), dispenser_(dispenser), arena_(threads) {
+    thread_ = std::thread([this] { work(); });
+  }
+  ~LocalWorker() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  LocalWorker(const LocalWorker&) = delete;
+  LocalWorker& operator=(const LocalWorker&) = delete;
+
+  /// A finished unit's bytes, if one is ready; rethrows the thread's exception.
+  std::optional<std::string> take() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (error_) std::rethrow_exception(error_);
+    if (done_.empty()) return std::nullopt;
+    std::string bytes = std::move(done_.front());
+    done_.pop_front();
+    return bytes;
+  }
+
+ private:
+  void work() {
+    try {
+      std::size_t point = std::numeric_limits<std::size_t>::max();
+      std::unique_ptr<PointEngine> engine;
+      while (!stop_) {
+        const std::optional<std::size_t> index = dispenser_.next();
+        if (!index) break;
+        const Unit& unit = plan_[*index];
+        if (unit.point != point) {
+          engine = std::make_unique<PointEngine>(*scenarios_[*index]);
+          point = unit.point;
+        }
+        std::string bytes = compute_unit(*scenarios_[*index], *engine, unit, arena_, nullptr);
+        std::lock_guard<std::mutex> lock(mutex_);
+        done_.push_back(std::move(bytes));
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      error_ = std::current_exception();
+    }
+  }
+
+  const std::vector<Unit>& plan_;
+  const std::vector<const Scenario*>& scenarios_;
+  Dispenser& dispenser_;
+  tbb::task_arena arena_;
+  std::atomic<bool> stop_{false};
+  std::mutex mutex_;
+  std::deque<std::string> done_;
+  std::exception_ptr error_;
+  std::thread thread_;
+};
+
+/// Threads per process of a distributed run: the option, or 1 (a process per core is the usual
+/// layout; several processes on one machine would otherwise each take every core).
+int distributed_threads(const RunOptions& o) { return o.threads > 0 ? o.threads : 1; }
+
+/// Worker: computes the units it is given until told there are no more.
+RunReport run_worker(UnitTransport& transport, const Scenario& file_scenario, const RunOptions& options,
+                     const SweepSpec& sweep) {
+  RunReport report;
+  report.worker = true;
+  tbb::task_arena arena(distributed_threads(options));
+  report.threads = arena.max_concurrency();
+  std::map<std::size_t, std::pair<Scenario, std::unique_ptr<PointEngine>>> engines;  // the last point's
+  while (const std::optional<Unit> unit = transport.receive_unit()) {
+    auto it = engines.find(unit->point);
+    if (it == engines.end()) {
+      engines.clear();
+      if (unit->point >= point_count(sweep)) throw RunError("a unit of a point the sweep does not have");
+      Scenario s = point_scenario(file_scenario, sweep_point(sweep, unit->point), options);
+      it = engines.emplace(unit->point, std::make_pair(std::move(s), nullptr)).first;
+      it->second.second = std::make_unique<PointEngine>(it->second.first);
+    }
+    if (static_cast<std::size_t>(it->second.first.trials) != unit->point_trials) {
+      throw RunError("a unit of another trial count than this process's scenario (different files on the ranks?)");
+    }
+    transport.send_result(compute_unit(it->second.first, *it->second.second, *unit, arena, nullptr));
+    ++report.units_run;
+    report.trials_run += unit->count;
+  }
+  return report;
+}
+
+}  // namespace
+
+UnitTransport*& process_transport() {
+  static UnitTransport* transport = nullptr;
+  return transport;
+}
+
+std::string RunOptions::validate() const {
+  if (out_dir.empty()) return "out_dir is empty";
+  if (threads < 0) return "threads must not be negative";
+  if (trials && *trials < 1) return "trials must be at least 1";
+  if (shards < 1) return "shards must be at least 1";
+  if (shard >= shards) return "shard must be below shards";
+  if (unit_trials < 1 || unit_trials > kMaxUnitTrials) return "unit_trials must be in 1 .. " + std::to_string(kMaxUnitTrials);
+  if (transport != nullptr && shards > 1) return "a distributed run is not sharded";
+  return {};
+}
+
+Scenario point_scenario(const Scenario& scenario, const SweepPoint& point, const RunOptions& options) {
+  Scenario s = point.overrides.empty() ? scenario : parse_scenario(scenario.source_text, scenario.file, point.overrides);
+  if (options.trials) s.trials = *options.trials;
+  if (options.seed) s.seed = *options.seed;
+  if (options.per_trial_csv) s.per_trial_csv = true;
+  return s;
+}
+
+RunReport run_scenario(const Scenario& file_scenario, const RunOptions& options) {
+  if (const std::string problem = options.validate(); !problem.empty()) throw RunError("run options: " + problem);
+  if (options.sweep && file_scenario.sweep.axes.empty()) throw RunError(file_scenario.file + " has no sweep section");
+  const auto start = Clock::now();
+  const std::string started_utc = utc_now();
+  const fs::path& out = options.out_dir;
+  // The scenario with the options' overrides, as every point gets them.
+  const Scenario scenario = point_scenario(file_scenario, SweepPoint{}, options);
+  const SweepSpec sweep = effective_sweep(scenario, options.sweep);
+  if (scenario.per_trial_csv) {
+    const std::string problem = limits::per_trial_problem(scenario.trials, point_count(sweep));
+    if (!problem.empty()) throw RunError(problem);
+  }
+  const bool distributed = options.transport != nullptr;
+  if (distributed && options.transport->rank() > 0) return run_worker(*options.transport, file_scenario, options, sweep);
+
+  const bool by_units = options.shards > 1;
+  const std::vector<std::string> keys = axis_keys(scenario, options.sweep);
+  const json identity = shard_identity(scenario, options);
+  // A shard takes every n-th unit of the whole run; otherwise every point is this run's.
+  const std::vector<std::size_t> all_points = shard_points(point_count(sweep), 0, 1);
+  const std::vector<std::size_t> mine = by_units ? all_points : shard_points(point_count(sweep), options.shard, options.shards);
+
+  // Every point reads before anything runs, so a bad sweep value stops the run at once.
+  std::vector<Scenario> scenarios;
+  for (std::size_t p : mine) scenarios.push_back(point_scenario(file_scenario, sweep_point(sweep, p), options));
+  std::vector<std::size_t> point_trials;
+  for (const Scenario& s : scenarios) point_trials.push_back(static_cast<std::size_t>(s.trials));
+
+  const FolderLock lock = lock_folder(out);
+  prepare_folder(out, identity, scenario, options.resume, options.force);
+  RunReport report;
+  report.points_total = point_count(sweep);
+  Progress* progress_ptr = nullptr;
+  const auto finish = [&](const std::vector<std::size_t>& points_in_folder, const json& threads) {
+    if (!by_units) write_combined(out, scenario, points_in_folder);
+    report.wall_time_s = seconds_since(start);
+    const Invocation invocation{options.command, started_utc, report.wall_time_s, threads, report.points_run,
+                                report.points_resumed};
+    json m = manifest(scenario, identity, points_in_folder, out, invocation);
+    if (by_units) {
+      m["outputs"] = {kRunFile, kScenarioCopy, "units/"};
+      m["units_in_folder"] = all_unit_files(out).size();
+      m["units_run_now"] = report.units_run;
+      m["units_resumed"] = report.units_resumed;
+    }
+    write_file_atomically(out / kManifestFile, json_text(m));
+  };
+
+  if (by_units) {
+    // A shard: its units, each written as it finishes; the merge folds them.
+    prepare_units_folder(out);
+    const std::vector<Unit> units =
+        shard_units(plan_units(mine, point_trials, options.unit_trials), options.shard, options.shards);
+    std::vector<Unit> todo;
+    std::size_t total_trials = 0;
+    for (const Unit& u : units) {
+      if (options.resume && unit_written(out, u)) {
+        ++report.units_resumed;
+      } else {
+        todo.push_back(u);
+        total_trials += u.count;
+      }
+    }
+    tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::info::default_concurrency());
+    arena.initialize();
+    report.threads = arena.max_concurrency();
+    Progress progress(options.progress, options.log != nullptr ? options.log : &std::cerr, total_trials);
+    progress_ptr = &progress;
+    std::unique_ptr<PointEngine> engine;
+    std::size_t engine_point = std::numeric_limits<std::size_t>::max();
+    for (const Unit& u : todo) {
+      if (u.point != engine_point) engine = std::make_unique<PointEngine>(scenarios[u.point]), engine_point = u.point;
+      write_file_atomically(unit_file(out, u), compute_unit(scenarios[u.point], *engine, u, arena, progress_ptr));
+      ++report.units_run;
+      report.trials_run += u.count;
+    }
+    finish({}, report.threads);
+    return report;
+  }
+
+  const std::vector<std::size_t> done = options.resume ? finished_points(out, mine) : std::vector<std::size_t>{};
+  const auto is_done = [&](std::size_t p) { return std::find(done.begin(), done.end(), p) != done.end(); };
+  report.points_resumed = done.size();
+
+  if (distributed) {
+    // Process 0 of a distributed run: every unit of the unfinished points, those written to
+    // units/ by an interrupted run excepted, handed out; the results folded in trial order.
+    UnitTransport& transport = *options.transport;
+    prepare_units_folder(out);
+    std::vector<std::size_t> pending_points, pending_trials;
+    std::vector<const Scenario*> unit_scenarios;
+    for (std::size_t i = 0; i < mine.size(); ++i) {
+      if (!is_done(mine[i])) pending_points.push_back(mine[i]), pending_trials.push_back(point_trials[i]);
+    }
+    const std::vector<Unit> plan = plan_units(pending_points, pending_trials, options.unit_trials);
+    std::map<std::pair<std::size_t, std::size_t>, std::size_t> index_of;
+    std::vector<bool> arrived(plan.size(), false);
+    std::vector<std::size_t> order;
+    std::size_t total_trials = 0;
+    for (std::size_t k = 0; k < plan.size(); ++k) {
+      index_of[{plan[k].point, plan[k].first}] = k;
+      unit_scenarios.push_back(&scenarios[plan[k].point]);  // not sharded: mine[i] == i
+      total_trials += plan[k].count;
+      if (options.resume && unit_written(out, plan[k])) {
+        arrived[k] = true;
+        ++report.units_resumed;
+      } else {
+        order.push_back(k);
+      }
+    }
+    report.threads = transport.size() * distributed_threads(options);
+    Progress progress(options.progress, options.log != nullptr ? options.log : &std::cerr, total_trials);
+    Dispenser dispenser(order);
+    // Two units in flight per worker, so that it need not wait for the next.
+    const int workers = transport.size() - 1;
+    std::vector<int> in_flight(static_cast<std::size_t>(transport.size()), 0);
+    std::vector<bool> stopped(static_cast<std::size_t>(transport.size()), false);
+    const auto hand_out = [&](int worker) {
+      if (const std::optional<std::size_t> k = dispenser.next()) {
+        transport.send_unit(worker, plan[*k]);
+        ++in_flight[worker];
+      } else if (in_flight[worker] == 0 && !stopped[worker]) {
+        transport.send_unit(worker, std::nullopt);
+        stopped[worker] = true;
+      }
+    };
+    for (int w = 1; w <= workers; ++w) hand_out(w), hand_out(w);
+    LocalWorker local(plan, unit_scenarios, dispenser, distributed_threads(options));
+
+    std::size_t cursor = 0;  // the next unit to fold
+    std::optional<PointFolder> folder;
+    std::size_t ordinal = 0;
+    const auto fold_ready = [&](const std::string* bytes_in_hand, std::size_t index_in_hand) {
+      while (cursor < plan.size() && arrived[cursor]) {
+        const Unit& u = plan[cursor];
+        const SweepPoint point = sweep_point(sweep, u.point);
+        if (u.first == 0) {
+          progress.start_point(point, ordinal++, pending_points.size());
+          folder.emplace(out, point, keys, unit_scenarios[cursor]->per_trial_csv);
+        }
+        const fs::path file = unit_file(out, u);
+        if (bytes_in_hand != nullptr && index_in_hand == cursor) {
+          folder->add_unit(*bytes_in_hand, file.string(), &progress);
+        } else {
+          folder->add_unit(read_file(file), file.string(), &progress);
+        }
+        if (u.first + u.count == u.point_trials) {
+          const double wall_s = folder->finish(0);
+          remove_units(out, u.point);
+          ++report.points_run;
+          report.trials_run += folder->trials();
+          progress.point_done(wall_s, folder->trials());
+          if (options.on_point) options.on_point(point, folder->accumulator());
+          folder.reset();
+        }
+        ++cursor;
+      }
+    };
+    std::vector<std::size_t> units_by_process(static_cast<std::size_t>(transport.size()), 0);
+    const auto receive = [&](const std::string& bytes, int from) {
+      ++units_by_process[static_cast<std::size_t>(from)];
+      const Unit u = UnitDecoder(bytes, "a unit received").unit();
+      const auto it = index_of.find({u.point, u.first});
+      if (it == index_of.end() || !(plan[it->second] == u) || arrived[it->second]) {
+        throw RunError("received a unit that was not handed out (point " + std::to_string(u.point) + ", trial " +
+                       std::to_string(u.first) + ")");
+      }
+      write_file_atomically(unit_file(out, u), bytes);
+      arrived[it->second] = true;
+      ++report.units_run;
+      fold_ready(&bytes, it->second);
+    };
+    fold_ready(nullptr, 0);  // units an interrupted run left
+    auto idle_wait = std::chrono::microseconds(50);
+    while (cursor < plan.size() || std::count(stopped.begin() + 1, stopped.end(), false) > 0) {
+      bool busy = false;
+      while (std::optional<std::pair<int, std::string>> r = transport.poll_result()) {
+        --in_flight[r->first];
+        receive(r->second, r->first);
+        hand_out(r->first);
+        busy = true;
+      }
+      while (std::optional<std::string> bytes = local.take()) {
+        receive(*bytes, 0);
+        busy = true;
+      }
+      for (int w = 1; w <= workers; ++w) {
+        if (!stopped[w] && in_flight[w] == 0) hand_out(w);
+      }
+      // Idle: wait a little longer each time (up to 2 ms), so that polling costs no CPU to speak
+      // of; the workers do not wait for it, having their next unit already.
+      idle_wait = busy ? std::chrono::microseconds(50) : std::min(2 * idle_wait, std::chrono::microseconds(2000));
+      if (!busy) std::this_thread::sleep_for(idle_wait);
+    }
+    // How many units each process computed (process 0's second thread included), for the record.
+    finish(mine, json{{"processes", transport.size()},
+                      {"threads_per_process", distributed_threads(options)},
+                      {"units_by_process", units_by_process}});
+    return report;
+  }
+
+  std::size_t total_trials = 0;
+  for (std::size_t i = 0; i < mine.size(); ++i) {
+    if (!is_done(mine[i])) total_trials += point_trials[i];
+  }
+  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::info::default_concurrency());
+  arena.initialize();
+  report.threads = arena.max_concurrency();
+  Progress progress(options.progress, options.log != nullptr ? options.log : &std::cerr, total_trials);
+  for (std::size_t i = 0; i < mine.size(); ++i) {
+    const SweepPoint point = sweep_point(sweep, mine[i]);
+    if (is_done(mine[i])) continue;
+    progress.start_point(point, i, mine.size());
+    const PointAccumulator acc = run_point(scenarios[i], point, keys, out, arena, &progress);
+    ++report.points_run;
+    report.trials_run += acc.trials();
+    if (options.on_point) options.on_point(point, acc);
+  }
+  finish(mine, report.threads);
+  return report;
+}
+
+void merge_runs(const std::vector<fs::path>& shard_dirs, const fs::path& out, bool force) {
+  const auto start = Clock::now();
+  const std::string started_utc = utc_now();
+  if (shard_dirs.empty()) throw RunError("merge needs at least one folder");
+  for (const fs::path& dir : shard_dirs) {
+    if (fs::exists(out) && fs::equivalent(dir, out)) throw RunError("the merged output cannot be one of the shards");
+  }
+  const auto whole_run = [](json identity) {
+    identity["shard"] = 0;
+    identity["shards"] = 1;
+    identity.erase("unit_trials");
+    return identity;
+  };
+  const fs::path first_run_file = shard_dirs.front() / kRunFile;
+  const json identity = whole_run(read_json(first_run_file));
+  const auto points = json_value<std::size_t>(identity, "points", first_run_file);
+  if (points > limits::kMaxSweepPoints) throw RunError(first_run_file.string() + ": points: too many");
+  std::vector<fs::path> owner(points);
+  std::vector<std::vector<fs::path>> units(points);
+  json threads = json::array();
+  for (const fs::path& dir : shard_dirs) {
+    if (whole_run(read_json(dir / kRunFile)) != identity) {
+      throw RunError(dir.string() + " is a shard of another run than " + shard_dirs.front().string() +
+                     " (scenario, trials, seed or sweep differ)");
+    }
+    threads.push_back(json_value<json>(read_json(dir / kManifestFile), "threads", dir / kManifestFile));
+    for (std::size_t p = 0; p < points; ++p) {
+      if (!fs::exists(point_file(dir, p, ".json"))) continue;
+      if (!owner[p].empty()) {
+        throw RunError("sweep point " + std::to_string(p) + " is in both " + owner[p].string() + " and " + dir.string());
+      }
+      owner[p] = dir;
+    }
+    for (const fs::path& f : all_unit_files(dir)) {
+      std::size_t p = 0;
+      try {
+        p = unit_file_point(f);
+      } catch (const UnitError& e) {
+        throw RunError(e.what());
+      }
+      if (p >= points) throw RunError(f.string() + ": a unit of sweep point " + std::to_string(p) + ", which the run does not have");
+      units[p].push_back(f);
+    }
+  }
+  // Each point once: as a finished point, or as units that cover its trials exactly.
+  for (std::size_t p = 0; p < points; ++p) {
+    if (!owner[p].empty() && !units[p].empty()) {
+      throw RunError("sweep point " + std::to_string(p) + " is finished in " + owner[p].string() + " and has units in " +
+                     units[p].front().parent_path().parent_path().string());
+    }
+    if (owner[p].empty() && units[p].empty()) throw RunError("sweep point " + std::to_string(p) + " is in none of the folders");
+    if (units[p].empty()) continue;
+    std::sort(units[p].begin(), units[p].end(),
+              [](const fs::path& a, const fs::path& b) { return a.filename() < b.filename(); });
+    std::size_t next = 0, total = 0;
+    for (const fs::path& f : units[p]) {
+      Unit u;
+      try {
+        u = read_unit_file_header(f);
+      } catch (const UnitError& e) {
+        throw RunError(e.what());
+      }
+      if (next == 0) total = u.point_trials;
+      if (u.point != p || u.point_trials != total) throw RunError(f.string() + ": a unit of another point or trial count");
+      if (u.first < next) throw RunError("trials " + std::to_string(u.first) + ".. of sweep point " + std::to_string(p) +
+                                         " are in more than one unit (" + f.string() + ")");
+      if (u.first > next) throw RunError("trials " + std::to_string(next) + ".." + std::to_string(u.first - 1) +
+                                         " of sweep point " + std::to_string(p) + " are in none of the folders");
+      next = u.first + u.count;
+    }
+    if (next != total) throw RunError("trials " + std::to_string(next) + ".." + std::to_string(total - 1) +
+                                      " of sweep point " + std::to_string(p) + " are in none of the folders");
+  }
+  const fs::path first_manifest_file = shard_dirs.front() / kManifestFile;
+  const json first_scenario = json_value<json>(read_json(first_manifest_file), "scenario", first_manifest_file);
+  Scenario scenario = parse_scenario(read_file(shard_dirs.front() / kScenarioCopy),
+                                     json_value<std::string>(first_scenario, "file", first_manifest_file));
+  scenario.per_trial_csv = json_value<bool>(identity, "per_trial_csv", first_run_file);
+  const bool swept = json_value<bool>(identity, "sweep", first_run_file);
+  const SweepSpec sweep = effective_sweep(scenario, swept);
+  const std::vector<std::string> keys = axis_keys(scenario, swept);
+  const FolderLock lock = lock_folder(out);
+  prepare_folder(out, identity, scenario, false, force);
+  std::vector<std::size_t> all(points);
+  for (std::size_t p = 0; p < points; ++p) {
+    all[p] = p;
+    if (!units[p].empty()) {
+      PointFolder folder(out, sweep_point(sweep, p), keys, scenario.per_trial_csv);
+      try {
+        for (const fs::path& f : units[p]) folder.add_unit(read_file(f), f.string(), nullptr);
+      } catch (const UnitError& e) {
+        throw RunError(e.what());
+      }
+      folder.finish(0);
+      continue;
+    }
+    const std::string prefix = point_file("", p, ".").filename().string();
+    for (const auto& entry : fs::directory_iterator(owner[p] / "points")) {
+      const std::string name = entry.path().filename().string();
+      if (name.compare(0, prefix.size(), prefix) == 0 && name.find(".tmp-") == std::string::npos) {
+        copy_file_atomically(entry.path(), out / "points" / name);
+      }
+    }
+  }
+  write_combined(out, scenario, all);
+  const Invocation invocation{"merge", started_utc, seconds_since(start), threads, 0, 0};
+  write_file_atomically(out / kManifestFile, json_text(manifest(scenario, identity, all, out, invocation)));
+}
+
+}  // namespace mgtcal::experiment

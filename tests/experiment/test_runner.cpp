@@ -1,0 +1,302 @@
+// The runner's guarantees: outputs identical for any thread count; an interrupted and resumed
+// sweep, and merged shards, equal one uninterrupted run; and the scores' basic properties.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "experiment/outputs.hpp"
+#include "experiment/runner.hpp"
+#include "small_scenario.hpp"
+
+namespace mgtcal::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Small: few poses, one or two estimators per stage, three sweep points, a handful of trials.
+const std::string kScenario = "name: small\ntrials: 4\nseed: 3\n" + test::kSmallExperiments + R"(estimators:
+  intrinsic: [paper_ls]
+  inter_sensor: [kabsch, paper_lm]
+  ins: [plane_normal]
+outputs: {per_trial_csv: true}
+sweep:
+  axes:
+    - {key: fluxgates.noise_nT, values: [0.2, 1, 3]}
+)";
+
+// CTest runs each test in its own process, several at once: the process id keeps their folders apart.
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::path(testing::TempDir()) / ("mgtcal_runner_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+RunOptions options(const fs::path& out, int threads, bool sweep) {
+  RunOptions o;
+  o.out_dir = out;
+  o.threads = threads;
+  o.sweep = sweep;
+  o.progress = ProgressStyle::Quiet;
+  return o;
+}
+
+const std::vector<std::string> kReproducible = {"summary.csv", "failures.csv", "trials.csv", "run.json"};
+
+void expect_same_outputs(const fs::path& a, const fs::path& b, std::size_t points) {
+  for (const auto& name : kReproducible) {
+    EXPECT_EQ(read_file(a / name), read_file(b / name)) << name;
+  }
+  for (std::size_t p = 0; p < points; ++p) {
+    for (const std::string suffix : {".summary.csv", ".failures.csv", ".trials.csv"}) {
+      EXPECT_EQ(read_file(point_file(a, p, suffix)), read_file(point_file(b, p, suffix))) << p << suffix;
+    }
+  }
+}
+
+class RunnerTest : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scenario_ = new Scenario(parse_scenario(kScenario, "small.yaml"));
+    reference_ = new fs::path(fresh_dir("reference"));
+    run_scenario(*scenario_, options(*reference_, 2, true));
+  }
+  static void TearDownTestSuite() {
+    delete scenario_;
+    delete reference_;
+  }
+  static Scenario* scenario_;
+  static fs::path* reference_;  ///< one uninterrupted sweep on two threads
+};
+Scenario* RunnerTest::scenario_ = nullptr;
+fs::path* RunnerTest::reference_ = nullptr;
+
+TEST_F(RunnerTest, OneAndTwoThreadsGiveIdenticalOutputs) {
+  const fs::path one = fresh_dir("one_thread");
+  const RunReport report = run_scenario(*scenario_, options(one, 1, true));
+  EXPECT_EQ(report.threads, 1);
+  EXPECT_EQ(report.points_run, 3u);
+  expect_same_outputs(one, *reference_, 3);
+}
+
+TEST_F(RunnerTest, InterruptedAndResumedSweepEqualsOneRun) {
+  const fs::path dir = fresh_dir("resumed");
+  RunOptions first = options(dir, 2, true);
+  first.on_point = [](const SweepPoint&, const PointAccumulator&) { throw std::runtime_error("interrupted"); };
+  EXPECT_THROW(run_scenario(*scenario_, first), std::runtime_error);
+  EXPECT_TRUE(fs::exists(point_file(dir, 0, ".json")));
+  EXPECT_FALSE(fs::exists(point_file(dir, 1, ".json")));
+  const std::string finished_marker = read_file(point_file(dir, 0, ".json"));
+
+  RunOptions resume = options(dir, 1, true);
+  resume.resume = true;
+  const RunReport report = run_scenario(*scenario_, resume);
+  EXPECT_EQ(report.points_resumed, 1u);
+  EXPECT_EQ(report.points_run, 2u);
+  EXPECT_EQ(read_file(point_file(dir, 0, ".json")), finished_marker);  // not redone
+  expect_same_outputs(dir, *reference_, 3);
+}
+
+TEST_F(RunnerTest, MergedShardsEqualOneRun) {
+  std::vector<fs::path> shards;
+  for (std::size_t i = 0; i < 2; ++i) {
+    shards.push_back(fresh_dir("shard" + std::to_string(i)));
+    RunOptions o = options(shards.back(), 1, true);
+    o.shard = i;
+    o.shards = 2;
+    EXPECT_EQ(run_scenario(*scenario_, o).units_run, i == 0 ? 2u : 1u);  // a unit per point (4 trials)
+  }
+  const fs::path merged = fresh_dir("merged");
+  merge_runs(shards, merged);
+  expect_same_outputs(merged, *reference_, 3);
+  // A shard alone is not the whole sweep.
+  EXPECT_THROW(merge_runs({shards[0]}, fresh_dir("merged_half")), RunError);
+}
+
+// Shards of trials: one point's trials cut into units of 3, spread over 2 .. 7 shards (7 is more
+// than the 4 units: some shards are empty); the merge writes what one run writes.
+TEST_F(RunnerTest, TrialShardsOfOnePointMergeIntoOneRun) {
+  const fs::path single = fresh_dir("one_point");
+  RunOptions local = options(single, 2, false);
+  local.trials = 10;
+  run_scenario(*scenario_, local);
+  for (std::size_t n : {2u, 3u, 4u, 7u}) {
+    std::vector<fs::path> shards;
+    std::size_t units = 0, trials = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      shards.push_back(fresh_dir("trial_shard" + std::to_string(n) + "_" + std::to_string(i)));
+      RunOptions o = options(shards.back(), 1, false);
+      o.trials = 10;
+      o.unit_trials = 3;
+      o.shard = i;
+      o.shards = n;
+      const RunReport report = run_scenario(*scenario_, o);
+      units += report.units_run;
+      trials += report.trials_run;
+      EXPECT_EQ(report.units_run, i < 4 ? (4 - i + n - 1) / n : 0u) << n << " " << i;
+    }
+    EXPECT_EQ(units, 4u);
+    EXPECT_EQ(trials, 10u);
+    const fs::path merged = fresh_dir("trial_merged" + std::to_string(n));
+    merge_runs(shards, merged);
+    expect_same_outputs(merged, single, 1);
+    // Without the shard that holds trials 0..2, or with a shard twice, the merge refuses.
+    std::vector<fs::path> missing(shards.begin() + 1, shards.end());
+    EXPECT_THROW(merge_runs(missing, fresh_dir("trial_missing")), RunError);
+    std::vector<fs::path> twice = shards;
+    twice.push_back(shards.front());
+    EXPECT_THROW(merge_runs(twice, fresh_dir("trial_twice")), RunError);
+  }
+}
+
+TEST_F(RunnerTest, AShardResumesUnitByUnitAndRefusesAnotherUnitSize) {
+  const fs::path dir = fresh_dir("shard_resume");
+  RunOptions o = options(dir, 1, true);
+  o.unit_trials = 2;
+  o.shard = 1;
+  o.shards = 2;
+  EXPECT_EQ(run_scenario(*scenario_, o).units_run, 3u);  // units 1, 3, 5 of 6
+  o.resume = true;
+  const RunReport again = run_scenario(*scenario_, o);
+  EXPECT_EQ(again.units_run, 0u);
+  EXPECT_EQ(again.units_resumed, 3u);
+  o.unit_trials = 3;
+  EXPECT_THROW(run_scenario(*scenario_, o), RunError);
+}
+
+// A transport of one process: run_scenario's distributed path with only process 0's own thread,
+// as `mpirun -n 1` runs it (tests/mpi runs it with more processes).
+class OneProcess : public UnitTransport {
+ public:
+  int rank() const override { return 0; }
+  int size() const override { return 1; }
+  void send_unit(int, const std::optional<Unit>&) override { ADD_FAILURE() << "no workers"; }
+  std::optional<std::pair<int, std::string>> poll_result() override { return std::nullopt; }
+  std::optional<Unit> receive_unit() override { return std::nullopt; }
+  void send_result(const std::string&) override { ADD_FAILURE() << "not a worker"; }
+};
+
+TEST_F(RunnerTest, DistributedRunEqualsOneRunAndResumesFromItsUnits) {
+  OneProcess transport;
+  const fs::path dir = fresh_dir("distributed");
+  RunOptions o = options(dir, 1, true);
+  o.transport = &transport;
+  o.unit_trials = 1;
+  run_scenario(*scenario_, o);
+  expect_same_outputs(dir, *reference_, 3);
+  EXPECT_TRUE(fs::is_empty(dir / "units"));  // folded units are removed
+
+  // Units as a shard of the same run writes them (units 0, 2, 4, ..., one trial each).
+  const fs::path shard = fresh_dir("distributed_shard");
+  RunOptions shard_options = options(shard, 1, true);
+  shard_options.unit_trials = 1;
+  shard_options.shards = 2;
+  run_scenario(*scenario_, shard_options);
+
+  // Interrupted after the first point, then resumed: from the units it wrote, by another
+  // distributed run or by a local one.
+  for (const bool distributed_resume : {true, false}) {
+    const fs::path cut = fresh_dir(distributed_resume ? "distributed_cut" : "distributed_cut_local");
+    RunOptions first = o;
+    first.out_dir = cut;
+    first.on_point = [](const SweepPoint&, const PointAccumulator&) { throw std::runtime_error("interrupted"); };
+    EXPECT_THROW(run_scenario(*scenario_, first), std::runtime_error);
+    // Units of points 1 and 2 that had arrived stay; two more stand for units that arrived out of
+    // order (point 2's trial 2 without its trial 0, which only a distributed resume uses).
+    for (const char* name : {"point_000001.trials_0000000000.unit", "point_000002.trials_0000000002.unit"}) {
+      fs::copy_file(shard / "units" / name, cut / "units" / name, fs::copy_options::overwrite_existing);
+    }
+    RunOptions resume = distributed_resume ? o : options(cut, 2, true);
+    resume.out_dir = cut;
+    resume.resume = true;
+    const RunReport report = run_scenario(*scenario_, resume);
+    EXPECT_EQ(report.points_resumed, 1u);
+    expect_same_outputs(cut, *reference_, 3);
+  }
+}
+
+TEST_F(RunnerTest, ResumeOfADifferentRunIsRefused) {
+  const fs::path dir = fresh_dir("different");
+  run_scenario(*scenario_, options(dir, 2, false));
+  RunOptions other = options(dir, 2, false);
+  other.seed = 99;
+  other.resume = true;
+  EXPECT_THROW(run_scenario(*scenario_, other), RunError);
+}
+
+// A second run into a folder that a run is writing is refused while the first holds its lock
+// (the lock goes with the process, so a killed run leaves none behind).
+TEST_F(RunnerTest, ASecondRunIntoALockedFolderIsRefused) {
+  const fs::path dir = fresh_dir("locked");
+  fs::create_directories(dir);
+  {
+    const FolderLock first(dir / ".lock");
+    try {
+      run_scenario(*scenario_, options(dir, 1, false));
+      ADD_FAILURE() << "the locked folder was written";
+    } catch (const RunError& e) {
+      EXPECT_NE(std::string(e.what()).find("another mgtcal is writing into"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(dir / "run.json"));
+  }
+  EXPECT_NO_THROW(run_scenario(*scenario_, options(dir, 1, false)));
+}
+
+// A resume clears the temporary files that a killed run left in the folder and in points/.
+TEST_F(RunnerTest, ResumeRemovesTemporaryFilesOfAKilledRun) {
+  const fs::path dir = fresh_dir("leftovers");
+  run_scenario(*scenario_, options(dir, 1, false));
+  std::ofstream(dir / "summary.csv.tmp-12345") << "half";
+  std::ofstream(dir / "points" / "point_000000.summary.csv.tmp-12345") << "half";
+  RunOptions resume = options(dir, 1, false);
+  resume.resume = true;
+  run_scenario(*scenario_, resume);
+  EXPECT_FALSE(fs::exists(dir / "summary.csv.tmp-12345"));
+  EXPECT_FALSE(fs::exists(dir / "points" / "point_000000.summary.csv.tmp-12345"));
+}
+
+/// summary.csv rows of one estimator and metric, as field lists.
+std::vector<std::vector<std::string>> rows(const fs::path& dir, const std::string& stage, const std::string& estimator,
+                                           const std::string& metric) {
+  std::vector<std::vector<std::string>> out;
+  std::istringstream in(read_file(dir / "summary.csv"));
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream cells(line);
+    std::string c;
+    while (std::getline(cells, c, ',')) f.push_back(c);
+    // point, noise, stage, estimator, sensor, metric, data, trials, n, failure_rate, mean, sd, rmse, median,
+    // p05, p95, quantile_error, bound_sd, efficiency
+    if (f[2] == stage && f[3] == estimator && f[5] == metric) out.push_back(f);
+  }
+  return out;
+}
+
+TEST_F(RunnerTest, ScoresHaveTheirBasicProperties) {
+  // The exact calibration has no parameter error, and no rotation error.
+  for (const auto& r : rows(*reference_, "intrinsic", "truth", "offset_error_x_nT")) EXPECT_EQ(std::stod(r[12]), 0.0);
+  for (const auto& r : rows(*reference_, "inter_sensor", "truth", "rotation_error_arcsec")) EXPECT_LT(std::stod(r[12]), 1e-6);
+  // Uncalibrated, the rotation error is the injected misalignment: uniform(0.7, 1.4) deg by default.
+  for (const auto& r : rows(*reference_, "inter_sensor", "uncalibrated", "rotation_error_arcsec")) {
+    EXPECT_GE(std::stod(r[10]), 0.7 * 3600);
+    EXPECT_LE(std::stod(r[10]), 1.4 * 3600);
+  }
+  // Estimators get a bound, and every trial counts where nothing failed.
+  const auto kabsch = rows(*reference_, "inter_sensor", "kabsch", "rotation_error_arcsec");
+  ASSERT_EQ(kabsch.size(), 9u);  // 3 points x sensors 2..4
+  for (const auto& r : kabsch) {
+    EXPECT_GT(std::stod(r[17]), 0.0);  // bound_sd
+    EXPECT_EQ(r[7], "4");              // trials
+  }
+  // Three times the noise, about three times the bound.
+  EXPECT_NEAR(std::stod(kabsch[6][17]) / std::stod(kabsch[0][17]), 15.0, 1.5);
+}
+
+}  // namespace
+}  // namespace mgtcal::experiment
