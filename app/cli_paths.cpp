@@ -1,10 +1,6 @@
 // The commands' check that an output does not land on an input (app/commands.hpp).
-#include <algorithm>
 #include <filesystem>
 #include <string>
-#include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 #include "app/commands.hpp"
 
@@ -49,29 +45,6 @@ void refuse_output_over_input(const std::string& command, const std::string& out
     throw CommandError{kExitBadInput, command + ": --out " + out + " holds the " + role + " " + input +
                                           " (writing the output would replace it); write it somewhere else"};
   }
-}
-
-std::vector<std::string> dataset_input_files(const std::string& folder) {
-  const fs::path dir(folder);
-  std::vector<std::string> files{(dir / "dataset.yaml").string(), (dir / "truth.json").string()};
-  try {
-    // As core/dataset_io.cpp reads it: each experiment's "file", or its name and ".csv". A
-    // header that does not read is refused by the dataset reader, so nothing more is known here.
-    const YAML::Node header = YAML::LoadFile((dir / "dataset.yaml").string());
-    const YAML::Node experiments = header["experiments"];
-    if (experiments && experiments.IsSequence()) {
-      for (const YAML::Node& e : experiments) {
-        if (!e.IsMap()) continue;
-        if (e["file"] && e["file"].IsScalar()) {
-          files.push_back((dir / e["file"].Scalar()).string());
-        } else if (e["name"] && e["name"].IsScalar()) {
-          files.push_back((dir / (e["name"].Scalar() + ".csv")).string());
-        }
-      }
-    }
-  } catch (const YAML::Exception&) {
-  }
-  return files;
 }
 
 }  // namespace mgtcal::cli

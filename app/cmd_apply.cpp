@@ -38,7 +38,7 @@ void run_apply(const ApplyOptions& o) {
     for (const auto& n : notices) std::cerr << "mgtcal: apply: " << n << "\n";
     if (std::filesystem::is_directory(o.input)) {
       const Dataset dataset = read_dataset(o.input);
-      for (const std::string& file : dataset_input_files(o.input)) refuse_output_over_input("apply", o.out, file, "input dataset file");
+      for (const auto& file : dataset_files(o.input)) refuse_output_over_input("apply", o.out, file.string(), "input dataset file");
       experiment::write_dataset_atomically(app::apply_calibration(c, dataset, o.frame, o.input), o.out);
     } else {
       app::check_plain_target(c, o.frame, o.sensor);  // before the file is read, so these are reported first

@@ -101,7 +101,7 @@ Calibration written_calibration(const PipelineResult& r) {
 /// Calibration JSON ("sensors": Q, h[, R_inter], "R_ins") plus "stages" with the reports.
 json calibrate_dataset(const CalibrateOptions& o, const KnownField& known, bool* usable) {
   const Dataset dataset = read_dataset(o.input);
-  for (const std::string& file : dataset_input_files(o.input)) refuse_output_over_input("calibrate", o.out, file, "input dataset file");
+  for (const auto& file : dataset_files(o.input)) refuse_output_over_input("calibrate", o.out, file.string(), "input dataset file");
   const PipelineChoice choice{
       make_intrinsic_estimator(o.intrinsic, app::estimator_settings(o.intrinsic_settings, "--intrinsic-options")),
       make_inter_sensor_estimator(o.inter_sensor, app::estimator_settings(o.inter_sensor_settings, "--inter-options")),

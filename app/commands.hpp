@@ -32,9 +32,6 @@ CLI::Validator whole_number_in_range(std::uint64_t lo, std::uint64_t hi);
 /// Empty paths are not checked. (app/cli_paths.cpp)
 void refuse_output_over_input(const std::string& command, const std::string& out, const std::string& input,
                               const std::string& role, bool allow_inside = false);
-/// The files that reading the dataset folder reads: dataset.yaml, truth.json and each
-/// experiment's file as dataset.yaml names it. Call it on a folder read_dataset has accepted.
-std::vector<std::string> dataset_input_files(const std::string& folder);
 /// The site options' ranges, shared by `field` and `calibrate`.
 constexpr double kMaxLatitudeDeg = 90.0;
 constexpr double kMinLongitudeDeg = -180.0;

@@ -634,6 +634,13 @@ Dataset read_dataset(const fs::path& folder) {
   return dataset;
 }
 
+std::vector<fs::path> dataset_files(const fs::path& folder) {
+  const Header header = HeaderReader(folder / kHeaderFile).read();
+  std::vector<fs::path> files{folder / kHeaderFile, folder / kTruthFile};
+  for (const Header::Entry& entry : header.experiments) files.push_back(folder / entry.file);
+  return files;
+}
+
 json matrix_to_json(const Mat3& m) {
   json rows = json::array();
   for (Eigen::Index r = 0; r < 3; ++r) rows.push_back(json::array({m(r, 0), m(r, 1), m(r, 2)}));

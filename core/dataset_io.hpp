@@ -27,6 +27,10 @@ class DatasetError : public std::runtime_error {
 
 void write_dataset(const Dataset& dataset, const std::filesystem::path& folder);
 Dataset read_dataset(const std::filesystem::path& folder);
+/// The files of the dataset in `folder`: the header, truth.json (whether or not this header
+/// lists one: write_dataset puts it there) and each experiment's table, named as read_dataset
+/// names them. Throws DatasetError as read_dataset does for a bad header.
+std::vector<std::filesystem::path> dataset_files(const std::filesystem::path& folder);
 
 /// Shortest round-trip text of a double ("nan" for NaN).
 std::string format_double(double value);
