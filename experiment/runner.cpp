@@ -147,7 +147,7 @@ json run_identity(const Scenario& s, const RunOptions& o) {
   return {{"program", "mgtcal"},
           {"version", MGTCAL_VERSION},
           {"scenario_name", s.name},
-          {"scenario_hash", text_hash(s.source_text)},
+          {"scenario_hash", text_hash(s.source->text)},
           {"trials", o.trials.value_or(s.trials)},
           {"seed", o.seed.value_or(s.seed)},
           {"sweep", o.sweep},
@@ -228,7 +228,7 @@ void prepare_folder(const fs::path& out, const json& identity, const Scenario& s
     }
   }
   write_file_atomically(run_file, json_text(identity));
-  write_file_atomically(out / kScenarioCopy, s.source_text);
+  write_file_atomically(out / kScenarioCopy, s.source->text);
 }
 
 /// Creates `out` and takes its lock for the rest of the run.
@@ -277,7 +277,7 @@ json manifest(const Scenario& s, const json& identity, const std::vector<std::si
   return {{"program", "mgtcal"},
           {"version", MGTCAL_VERSION},
           {"command", invocation.command},
-          {"scenario", {{"file", s.file}, {"name", s.name}, {"description", s.description}, {"text", s.source_text}}},
+          {"scenario", {{"file", s.file}, {"name", s.name}, {"description", s.description}, {"text", s.source->text}}},
           {"run", identity},
           {"threads", invocation.threads},
           {"started_utc", invocation.started_utc},
@@ -594,7 +594,7 @@ std::string RunOptions::validate() const {
 }
 
 Scenario point_scenario(const Scenario& scenario, const SweepPoint& point, const RunOptions& options) {
-  Scenario s = point.overrides.empty() ? scenario : parse_scenario(scenario.source_text, scenario.file, point.overrides);
+  Scenario s = point.overrides.empty() ? scenario : reread_scenario(scenario, point.overrides);
   if (options.trials) s.trials = *options.trials;
   if (options.seed) s.seed = *options.seed;
   if (options.per_trial_csv) s.per_trial_csv = true;

@@ -602,15 +602,20 @@ void read_sweep(MapReader& root, Scenario* s) {
     s->sweep.axes.push_back(axis);
   }
   if (s->sweep.axes.empty()) axes.fail("is empty");
+  const std::size_t reads = points * node->context()->document_values;
+  if (reads > limits::kMaxSweepValueReads)
+    axes.fail("reads the file's " + std::to_string(node->context()->document_values) + " values at each of " +
+              std::to_string(points) + " points, more than the limit of " +
+              std::to_string(limits::kMaxSweepValueReads) + " values in all");
   map.finish();
 }
 
-Scenario parse_root(const ScenarioNode& root, const std::string& file, const std::string& text) {
+Scenario parse_root(const ScenarioNode& root, const std::shared_ptr<const ScenarioSource>& source) {
   if (!root.is_map() && !root.is_null()) root.fail("a scenario file must be a mapping of keys to values");
   Scenario s;
-  s.file = file;
-  s.source_text = text;
-  s.name = std::filesystem::path(file).stem().string();
+  s.file = source->document.file;
+  s.source = source;
+  s.name = std::filesystem::path(s.file).stem().string();
   MapReader map(root);
   if (const auto name = map.get("name")) s.name = read_name(*name);
   map.read("description", &s.description);
@@ -651,15 +656,18 @@ Scenario parse_root(const ScenarioNode& root, const std::string& file, const std
 }  // namespace
 
 Scenario parse_scenario(const std::string& text, const std::string& file_name, const Overrides& overrides) {
-  Scenario s = parse_root(parse_document(text, file_name, overrides), file_name, text);
+  const auto source = std::make_shared<const ScenarioSource>(ScenarioSource{text, parse_document(text, file_name)});
+  Scenario s = parse_root(document_root(source->document, overrides), source);
   // The file itself (no overrides): every sweep point must read too, so that a bad sweep key
   // or value is found before anything runs.
   if (overrides.empty() && !s.sweep.axes.empty()) {
-    for (std::size_t p = 0; p < point_count(s.sweep); ++p) {
-      parse_root(parse_document(text, file_name, sweep_point(s.sweep, p).overrides), file_name, text);
-    }
+    for (std::size_t p = 0; p < point_count(s.sweep); ++p) reread_scenario(s, sweep_point(s.sweep, p).overrides);
   }
   return s;
+}
+
+Scenario reread_scenario(const Scenario& scenario, const Overrides& overrides) {
+  return parse_root(document_root(scenario.source->document, overrides), scenario.source);
 }
 
 Scenario load_scenario(const std::string& file, const Overrides& overrides) {

@@ -4,6 +4,7 @@
 // or of Scenario below, with units in the key names. Reading is an edge: every problem throws a
 // ScenarioError naming the file, line, column and key (experiment/scenario_reader.hpp).
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -36,6 +37,13 @@ struct PipelineSpec {
   std::optional<nlohmann::json> joint;
 };
 
+/// A scenario file as read, shared by every copy of its Scenario and by every sweep point read
+/// from it.
+struct ScenarioSource {
+  std::string text;   ///< the file's text, copied into the manifest
+  Document document;  ///< the text parsed
+};
+
 /// A parsed scenario: the simulation and everything the runner needs.
 struct Scenario {
   std::string file;                 ///< the file it was read from
@@ -56,7 +64,7 @@ struct Scenario {
   std::uint32_t seed = 1;           ///< master seed, default 1
   bool per_trial_csv = false;       ///< also write one row per trial, estimator and metric; default false
   SweepSpec sweep;                  ///< default: no sweep
-  std::string source_text;          ///< the file's text as read, copied into the manifest
+  std::shared_ptr<const ScenarioSource> source;  ///< the file it was read from
 };
 
 /// The stage estimators made from a scenario's specs (each labelled).
@@ -72,6 +80,9 @@ struct EstimatorSet {
 Scenario load_scenario(const std::string& file, const Overrides& overrides = {});
 /// The same from text already in memory (`file_name` is used in messages).
 Scenario parse_scenario(const std::string& text, const std::string& file_name, const Overrides& overrides = {});
+/// The scenario read again from its file's parsed text with `overrides` (a sweep point): what
+/// parse_scenario(text, file, overrides) gives, without parsing the text again.
+Scenario reread_scenario(const Scenario& scenario, const Overrides& overrides);
 
 /// Makes the scenario's estimators through the registry. Throws std::invalid_argument (the
 /// scenario reader has already checked them, so this fails only on a changed registry).

@@ -97,6 +97,7 @@ class StructureGuard : public YAML::EventHandler {
     open(mark);
   }
   void OnMapEnd() override { --depth_; }
+  std::size_t values() const { return nodes_; }
 
  private:
   void count(const YAML::Mark& mark) {
@@ -115,7 +116,8 @@ class StructureGuard : public YAML::EventHandler {
   std::size_t nodes_ = 0;
 };
 
-void check_structure(const std::string& text, const std::string& file_name) {
+/// The number of values in the text, after StructureGuard's checks.
+std::size_t check_structure(const std::string& text, const std::string& file_name) {
   if (text.size() > limits::kMaxScenarioBytes)
     throw ScenarioError({file_name, 0, 0}, "",
                         "the file is larger than " + std::to_string(limits::kMaxScenarioBytes) + " bytes");
@@ -124,6 +126,7 @@ void check_structure(const std::string& text, const std::string& file_name) {
   StructureGuard guard(file_name);
   while (parser.HandleNextDocument(guard)) {
   }
+  return guard.values();
 }
 
 }  // namespace
@@ -341,16 +344,21 @@ void MapReader::finish() const {
   }
 }
 
-ScenarioNode parse_document(const std::string& text, const std::string& file_name, Overrides overrides) {
-  auto context = std::make_shared<DocumentContext>();
-  context->file = file_name;
-  context->overrides = std::move(overrides);
+Document parse_document(const std::string& text, const std::string& file_name) {
   try {
-    check_structure(text, file_name);
-    return ScenarioNode(YAML::Load(text), "", context);
+    const std::size_t values = check_structure(text, file_name);
+    return Document{file_name, YAML::Load(text), values};
   } catch (const YAML::ParserException& e) {
     throw ScenarioError(location_of(e.mark, file_name), "", "YAML syntax error: " + e.msg);
   }
+}
+
+ScenarioNode document_root(const Document& document, Overrides overrides) {
+  auto context = std::make_shared<DocumentContext>();
+  context->file = document.file;
+  context->overrides = std::move(overrides);
+  context->document_values = document.values;
+  return ScenarioNode(document.root, "", context);
 }
 
 void check_overrides_used(const DocumentContext& context) {

@@ -67,6 +67,7 @@ struct DocumentContext {
   std::set<std::string> used_overrides;  ///< filled as the reader consumes them
   std::set<std::string> asked_paths;     ///< every key path a reader asked for (for suggestions)
   std::map<std::string, SourceLocation> locations;  ///< of every value read, by key path
+  std::size_t document_values = 0;  ///< the values in the file (Document::values)
 };
 
 class ScenarioNode {
@@ -156,9 +157,21 @@ double checked(const ScenarioNode& node, const Check& check);
 /// any conversion so that nothing wraps or overflows.
 std::int64_t whole_number(const ScenarioNode& node, std::int64_t lo, std::int64_t hi);
 
-/// Parses YAML text into the root node of a document; `file_name` is used in messages. A syntax
-/// error becomes a ScenarioError with the parser's line and column.
-ScenarioNode parse_document(const std::string& text, const std::string& file_name, Overrides overrides = {});
+/// A file's YAML parsed once. A sweep point reads the same tree with its own overrides, so a
+/// sweep of many points parses its text once (YAML nodes are shared handles; reading does not
+/// change them).
+struct Document {
+  std::string file;       ///< used in messages
+  YAML::Node root;
+  std::size_t values = 0; ///< scalars, nulls, mappings and lists in the file (at most kMaxYamlNodes)
+};
+
+/// Parses YAML text into a document, refusing aliases, nesting deeper than kMaxNestingDepth and
+/// more than kMaxYamlNodes values. A syntax error becomes a ScenarioError with the parser's line
+/// and column.
+Document parse_document(const std::string& text, const std::string& file_name);
+/// The root node of a document for one reading with `overrides` in force (a context of its own).
+ScenarioNode document_root(const Document& document, Overrides overrides = {});
 
 /// Every override that no reader consumed is an error at the override's own location.
 void check_overrides_used(const DocumentContext& context);

@@ -65,6 +65,13 @@ std::string alias_bomb() {
   return "description: bomb\n" + text + "estimators: {intrinsic: [{name: paper_ls, options: {x: *a8}}]}\n";
 }
 
+/// An intrinsic experiment listing `n` attitudes: 4 n + 6 values in the file.
+std::string many_attitudes(int n) {
+  std::string list;
+  for (int i = 0; i < n; ++i) list += (i ? ", " : "") + std::string("[0, 0, ") + std::to_string(i % 360) + "]";
+  return "experiments: {intrinsic: {poses: {attitudes_deg: [" + list + "]}}}\n";
+}
+
 std::vector<BadInput> catalogue() {
   const std::string v = "validate {d}/s.yaml";
   return {
@@ -84,6 +91,9 @@ std::vector<BadInput> catalogue() {
        {{"s.yaml", "sweep: {axes: [{key: fluxgates.noise_nT, range: {from: 1, to: 2, count: 200}},\n"
                    "  {key: ins.roll_noise_deg, range: {from: 0.1, to: 1, count: 200}}]}\n"}},
        {}, v, 2, {"s.yaml:2:", "sweep.axes.1", "more than 10000 sweep points"}},
+      {"SweepTimesFileTooLarge", {{"s.yaml", many_attitudes(3000) +
+                                   "sweep: {axes: [{key: trials, range: {from: 1, to: 1000, count: 1000}}]}\n"}},
+       {}, v, 2, {"sweep.axes", "at each of 1000 points, more than the limit of 10000000 values"}},
       {"RandomPosesHuge", {{"s.yaml", "experiments: {intrinsic: {poses: {random: 1e9}}}\n"}}, {}, v, 2,
        {"s.yaml:1:", "experiments.intrinsic.poses.random", "must be in [1, 100000]"}},
       {"RandomPosesFraction", {{"s.yaml", "experiments: {intrinsic: {poses: {random: 2.5}}}\n"}}, {}, v, 2,

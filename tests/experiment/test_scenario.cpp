@@ -198,6 +198,7 @@ sweep:
   const SweepPoint p = sweep_point(grid.sweep, 4);  // second noise, second step
   EXPECT_EQ(p.labels, (std::vector<std::string>{"1", "60"}));
   const Scenario s4 = point_scenario(grid, p, RunOptions{});
+  EXPECT_EQ(s4.source, grid.source);  // a point reads the file's parsed text again, not a copy
   EXPECT_DOUBLE_EQ(s4.sim.fluxgates.noise_nT[0].a, 1.0);
   EXPECT_EQ(s4.sim.experiments[0].pose_count(), 3u * 6u);
 
