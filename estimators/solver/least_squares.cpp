@@ -137,8 +137,9 @@ struct NloptContext {
 double nlopt_cost(unsigned n, const double* x, double* gradient, void* data) {
   auto* context = static_cast<NloptContext*>(data);
   ++context->evaluations;
-  const Linearization lin = context->objective->linearize(x, gradient != nullptr);
-  if (gradient != nullptr) Eigen::Map<Eigen::VectorXd>(gradient, n) = lin.gradient;
+  if (gradient == nullptr) return context->objective->cost(x);
+  const Linearization lin = context->objective->linearize(x, true);
+  Eigen::Map<Eigen::VectorXd>(gradient, n) = lin.gradient;
   return lin.finite ? lin.cost : HUGE_VAL;
 }
 

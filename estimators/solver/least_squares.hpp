@@ -93,6 +93,9 @@ class Objective {
   /// Cost with the loss, its gradient and the plain Jacobian at x; without the Jacobian only
   /// the cost and residuals are filled.
   virtual Linearization linearize(const double* x, bool with_jacobian) const = 0;
+  /// The cost alone, HUGE_VAL where it is not finite: what the derivative-free methods ask for
+  /// at every step.
+  virtual double cost(const double* x) const = 0;
 };
 
 /// Every block of a model at once: the plain residuals (m = kBlockSize * num_blocks) and, on
@@ -155,6 +158,25 @@ class DenseModel final : public Objective {
     lin.cost = cost;
     lin.finite = std::isfinite(cost) && lin.gradient.allFinite();
     return lin;
+  }
+
+  /// Without a robust loss or automatic derivatives, block by block without keeping the
+  /// residuals (no allocation): the same sums in the same order as linearize(), so the same bits.
+  double cost(const double* x) const override {
+    if constexpr (Model::kHasAnalyticJacobian) {
+      if (!automatic_ && !robust()) {
+        const auto p = model_.point(x);
+        Eigen::Matrix<double, kR, 1> r;
+        double cost = 0.0;
+        for (int i = 0; i < blocks(); ++i) {
+          if (!model_.jacobian(p, i, r.data(), nullptr)) return HUGE_VAL;
+          cost += 0.5 * r.squaredNorm();
+        }
+        return std::isfinite(cost) ? cost : HUGE_VAL;
+      }
+    }
+    const Linearization lin = linearize(x, false);
+    return lin.finite ? lin.cost : HUGE_VAL;
   }
 
  private:
