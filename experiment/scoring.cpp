@@ -6,6 +6,7 @@
 #include <cmath>
 #include <exception>
 #include <optional>
+#include <utility>
 
 #include <Eigen/LU>
 
@@ -178,10 +179,12 @@ class Sheet {
     return result_->solves.size() - 1;
   }
   /// A failed solve's values are NaN; its bounds are kept (they do not depend on the estimate).
-  void put(std::size_t solve, int sensor, const std::string& metric, const std::string& data, double value,
+  /// The metric's name is taken by value and moved into its key: most names are built for the
+  /// call, and a copy would allocate again (a trial of paper.yaml puts some 1300 values).
+  void put(std::size_t solve, int sensor, std::string metric, const std::string& data, double value,
            double bound_variance = kNaN) {
     const bool usable = result_->solves[solve].status == Status::Converged;
-    result_->keys.push_back(MetricKey{solve, sensor, metric, data});
+    result_->keys.push_back(MetricKey{solve, sensor, std::move(metric), data});
     result_->values.push_back(usable ? value : kNaN);
     result_->bound_variance.push_back(bound_variance);
   }
