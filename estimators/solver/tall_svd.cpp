@@ -1,5 +1,7 @@
 #include "estimators/solver/tall_svd.hpp"
 
+#include <type_traits>
+
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
@@ -51,6 +53,20 @@ bool gram_inverse_of(const Eigen::MatrixXd& M, Eigen::MatrixXd* inverse, Eigen::
   return true;
 }
 
+/// call(std::integral_constant<int, N>) with N the first of the sizes equal to n, else
+/// Eigen::Dynamic: fixed-size Eigen storage for the column counts the estimators have. Each
+/// caller keeps its own list of sizes, since a size moved between fixed and dynamic storage may
+/// change the last bits of what it computes.
+template <int First, int... Rest, class Call>
+auto at_fixed_size(Eigen::Index n, const Call& call) {
+  if (n == First) return call(std::integral_constant<int, First>{});
+  if constexpr (sizeof...(Rest) > 0) {
+    return at_fixed_size<Rest...>(n, call);
+  } else {
+    return call(std::integral_constant<int, Eigen::Dynamic>{});
+  }
+}
+
 /// Fewer rows than columns: JacobiSVD itself, min(m, n) singular values.
 TallSvd wide_svd(const Eigen::MatrixXd& M, bool with_V, const Eigen::VectorXd* rhs) {
   const unsigned options = (with_V ? unsigned{Eigen::ComputeFullV} : 0u) | (rhs != nullptr ? unsigned{Eigen::ComputeThinU} : 0u);
@@ -73,16 +89,7 @@ TallSvd tall_svd(const Eigen::MatrixXd& M, bool with_V, const Eigen::VectorXd* r
   if (rhs != nullptr) Qt_rhs = (qr.householderQ().transpose() * *rhs).head(n);
   const Eigen::VectorXd* b = rhs != nullptr ? &Qt_rhs : nullptr;
   TallSvd out;
-  switch (n) {
-    case 3: square_svd<3>(R, with_V, b, &out); break;
-    case 4: square_svd<4>(R, with_V, b, &out); break;
-    case 6: square_svd<6>(R, with_V, b, &out); break;
-    case 7: square_svd<7>(R, with_V, b, &out); break;
-    case 9: square_svd<9>(R, with_V, b, &out); break;
-    case 10: square_svd<10>(R, with_V, b, &out); break;
-    case 12: square_svd<12>(R, with_V, b, &out); break;
-    default: square_svd<Eigen::Dynamic>(R, with_V, b, &out);
-  }
+  at_fixed_size<3, 4, 6, 7, 9, 10, 12>(n, [&](auto N) { square_svd<decltype(N)::value>(R, with_V, b, &out); });
   // R's columns are M's permuted: V of M = P V_R.
   if (with_V) out.V = qr.colsPermutation() * out.V;
   return out;
@@ -92,29 +99,16 @@ TallSvd leading_svd(const Eigen::MatrixXd& M, int directions, bool with_V) {
   TallSvd out;
   const bool usable = [&] {
     if (M.rows() < M.cols() || directions < 1 || directions > M.cols() || !M.allFinite()) return false;
-    switch (M.cols()) {
-      case 3: return gram_svd<3>(M, directions, with_V, &out);
-      case 4: return gram_svd<4>(M, directions, with_V, &out);
-      case 6: return gram_svd<6>(M, directions, with_V, &out);
-      case 9: return gram_svd<9>(M, directions, with_V, &out);
-      case 10: return gram_svd<10>(M, directions, with_V, &out);
-      case 12: return gram_svd<12>(M, directions, with_V, &out);
-      default: return gram_svd<Eigen::Dynamic>(M, directions, with_V, &out);
-    }
+    return at_fixed_size<3, 4, 6, 9, 10, 12>(
+        M.cols(), [&](auto N) { return gram_svd<decltype(N)::value>(M, directions, with_V, &out); });
   }();
   return usable ? out : tall_svd(M, with_V);
 }
 
 bool gram_inverse(const Eigen::MatrixXd& M, Eigen::MatrixXd* inverse, Eigen::VectorXd* singular_values) {
   if (M.rows() < M.cols() || M.cols() == 0 || !M.allFinite()) return false;
-  switch (M.cols()) {
-    case 3: return gram_inverse_of<3>(M, inverse, singular_values);
-    case 4: return gram_inverse_of<4>(M, inverse, singular_values);
-    case 6: return gram_inverse_of<6>(M, inverse, singular_values);
-    case 9: return gram_inverse_of<9>(M, inverse, singular_values);
-    case 10: return gram_inverse_of<10>(M, inverse, singular_values);
-    default: return gram_inverse_of<Eigen::Dynamic>(M, inverse, singular_values);
-  }
+  return at_fixed_size<3, 4, 6, 9, 10>(
+      M.cols(), [&](auto N) { return gram_inverse_of<decltype(N)::value>(M, inverse, singular_values); });
 }
 
 }  // namespace mgtcal
