@@ -27,8 +27,9 @@ constexpr std::size_t kMaxPipelines = 1000;
 constexpr std::size_t kMaxSweepPoints = 10000;  ///< of the whole sweep (grid product or zip length)
 /// Sweep points times the file's values: each point is the whole file read again with its
 /// overrides (validate reads every point, a run keeps every point's settings), so this bounds
-/// that time and memory. A file of a few hundred values may still have kMaxSweepPoints points.
-constexpr std::size_t kMaxSweepValueReads = 10000000;
+/// that time and memory (validate at the limit: 6 to 9 s on the 2-core machine of 2026). A file
+/// of 500 values, twice the largest shipped scenario, may still have kMaxSweepPoints points.
+constexpr std::size_t kMaxSweepValueReads = 5000000;
 /// per_trial_csv writes one row per trial, estimator and metric: about 200 rows per trial of the
 /// paper's scenario, so kMaxPerTrialTrials trials (over all points) is some 20 GB of CSV at most.
 constexpr std::int64_t kMaxPerTrialTrials = 1000000;

@@ -93,7 +93,7 @@ std::vector<BadInput> catalogue() {
        {}, v, 2, {"s.yaml:2:", "sweep.axes.1", "more than 10000 sweep points"}},
       {"SweepTimesFileTooLarge", {{"s.yaml", many_attitudes(3000) +
                                    "sweep: {axes: [{key: trials, range: {from: 1, to: 1000, count: 1000}}]}\n"}},
-       {}, v, 2, {"sweep.axes", "at each of 1000 points, more than the limit of 10000000 values"}},
+       {}, v, 2, {"sweep.axes", "at each of 1000 points, more than the limit of 5000000 values"}},
       {"RandomPosesHuge", {{"s.yaml", "experiments: {intrinsic: {poses: {random: 1e9}}}\n"}}, {}, v, 2,
        {"s.yaml:1:", "experiments.intrinsic.poses.random", "must be in [1, 100000]"}},
       {"RandomPosesFraction", {{"s.yaml", "experiments: {intrinsic: {poses: {random: 2.5}}}\n"}}, {}, v, 2,
