@@ -604,6 +604,8 @@ Scenario point_scenario(const Scenario& scenario, const SweepPoint& point, const
 RunReport run_scenario(const Scenario& file_scenario, const RunOptions& options) {
   if (const std::string problem = options.validate(); !problem.empty()) throw RunError("run options: " + problem);
   if (options.sweep && file_scenario.sweep.axes.empty()) throw RunError(file_scenario.file + " has no sweep section");
+  // The run copies the file's text into its folder and reads sweep points from it.
+  if (file_scenario.source == nullptr) throw RunError("a scenario to run must be read from text (parse_scenario)");
   const auto start = Clock::now();
   const std::string started_utc = utc_now();
   const fs::path& out = options.out_dir;

@@ -168,6 +168,12 @@ TEST_F(RunnerTest, AShardResumesUnitByUnitAndRefusesAnotherUnitSize) {
   EXPECT_THROW(run_scenario(*scenario_, o), RunError);
 }
 
+TEST_F(RunnerTest, RefusesAScenarioNotReadFromText) {
+  const fs::path dir = fresh_dir("made_in_code");
+  EXPECT_THROW(run_scenario(Scenario{}, options(dir, 1, false)), RunError);
+  EXPECT_FALSE(fs::exists(dir / "manifest.json"));
+}
+
 // A transport of one process: run_scenario's distributed path with only process 0's own thread,
 // as `mpirun -n 1` runs it (tests/mpi runs it with more processes).
 class OneProcess : public UnitTransport {
