@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# Builds mgtcal with ASan+UBSan (build-asan/) and, separately, with TSan (build-tsan/), and in
-# each runs the whole test suite and a short run of every shipped scenario (2 trials; a sweep
-# runs every point). Any report stops it with a non-zero exit.
-# Usage: scripts/test_sanitized.sh [asan] [tsan]   (default both; each is a full rebuild, long on 2 cores)
+# Builds mgtcal with ASan+UBSan and, separately, with TSan, and in each runs the whole test suite
+# and a short run of every shipped scenario (2 trials; a sweep runs every point). Any report
+# stops it with a non-zero exit.
+#   asan  clang-14 in build-fuzz/, configured by scripts/configure_asan.sh: the build that
+#         scripts/fuzz.sh's harnesses use, so the libraries are compiled once for both
+#   tsan  g++ in build-tsan/
+# Usage: scripts/test_sanitized.sh [asan] [tsan]   (default both; each is a long build on 2 cores)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 modes=("$@")
@@ -12,19 +15,21 @@ modes=("$@")
 for mode in "${modes[@]}"; do
   case "$mode" in
     asan)
-      flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+      build="$root/build-fuzz"
+      "$root/scripts/configure_asan.sh" "$build"
+      skip=(-E '^python[.]')  # see configure_asan.sh
       export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" ;;
     tsan)
-      flags="-fsanitize=thread"
+      build="$root/build-tsan"
+      skip=()
+      # No Python module: /usr/bin/python3 cannot load a sanitizer runtime that is not preloaded.
+      cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMGTCAL_BUILD_BENCH=OFF -DMGTCAL_BUILD_PYTHON=OFF \
+        -DCMAKE_CXX_FLAGS="-g -fsanitize=thread" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" >/dev/null
       export TSAN_OPTIONS="halt_on_error=1:suppressions=$root/scripts/tsan_suppressions.txt" ;;
     *) echo "unknown mode '$mode' (asan or tsan)" >&2; exit 2 ;;
   esac
-  build="$root/build-$mode"
-  # No Python module: /usr/bin/python3 cannot load a sanitizer runtime that is not preloaded.
-  cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMGTCAL_BUILD_BENCH=OFF -DMGTCAL_BUILD_PYTHON=OFF \
-    -DCMAKE_CXX_FLAGS="-g $flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" >/dev/null
   nice -n 10 cmake --build "$build" -j"$(nproc)"
-  ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
+  ctest --test-dir "$build" --output-on-failure -j"$(nproc)" "${skip[@]}"
   for scenario in "$root"/scenarios/*.yaml; do
     name=$(basename "$scenario" .yaml)
     command=run
