@@ -17,7 +17,7 @@ for mode in "${modes[@]}"; do
     asan)
       build="$root/build-fuzz"
       "$root/scripts/configure_asan.sh" "$build"
-      skip=(-E '^python[.]')  # see configure_asan.sh
+      skip=(-E '^(python|mpi)[.]')  # python: see configure_asan.sh; mpi: below, without leak checks
       export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" ;;
     tsan)
       build="$root/build-tsan"
@@ -30,6 +30,14 @@ for mode in "${modes[@]}"; do
   esac
   nice -n 10 cmake --build "$build" -j"$(nproc)"
   ctest --test-dir "$build" --output-on-failure -j"$(nproc)" "${skip[@]}"
+  if [[ $mode == asan ]]; then
+    # Open MPI does not free what it allocates for itself (its components, loaded with dlopen and
+    # unloaded at MPI_Finalize, so a suppression cannot name them): LeakSanitizer reports some
+    # 120 kB in 3300 allocations, every one in Open MPI's code. The mpirun tests therefore run
+    # with ASan and UBSan but without the leak check; mgtcal's own code in them is the runner's,
+    # which the tests above check for leaks without MPI.
+    ASAN_OPTIONS="abort_on_error=1:detect_leaks=0" ctest --test-dir "$build" --output-on-failure -R '^mpi[.]'
+  fi
   for scenario in "$root"/scenarios/*.yaml; do
     name=$(basename "$scenario" .yaml)
     command=run
