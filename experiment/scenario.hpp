@@ -64,7 +64,9 @@ struct Scenario {
   std::uint32_t seed = 1;           ///< master seed, default 1
   bool per_trial_csv = false;       ///< also write one row per trial, estimator and metric; default false
   SweepSpec sweep;                  ///< default: no sweep
-  std::shared_ptr<const ScenarioSource> source;  ///< the file it was read from
+  /// The file as read (its text and parsed YAML), shared by every copy; null for a Scenario made
+  /// in code, which run_scenario refuses (a run copies the text and reads sweep points from it).
+  std::shared_ptr<const ScenarioSource> source;
 };
 
 /// The stage estimators made from a scenario's specs (each labelled).
