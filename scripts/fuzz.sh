@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer harnesses of tests/fuzz with clang, ASan and UBSan in build-fuzz/ (or
-# $MGTCAL_FUZZ_BUILD_DIR) and runs each for SECONDS (default 60) from its seed corpus
-# tests/fuzz/corpus/<name>; the inputs it finds go to build-fuzz/corpus/<name>, crashes to
-# build-fuzz/findings/. Prints the executions and findings per harness; exits 1 if any.
+# $MGTCAL_FUZZ_BUILD_DIR; configured by scripts/configure_asan.sh, the build test_sanitized.sh
+# asan also uses) and runs each for SECONDS (default 60) from its seed corpus
+# tests/fuzz/corpus/<name>; the inputs it finds go to build-fuzz/corpus/<name>, crashes, leaks,
+# timeouts (over 20 s) and running out of memory to build-fuzz/findings/. Prints the executions
+# and findings per harness; exits 1 if any. Inputs slower than libFuzzer's 10 s report are saved
+# there too (slow-unit-*) and counted apart: a loaded machine makes them (the time is wall time).
 # Usage: scripts/fuzz.sh [SECONDS [HARNESS...]]   harnesses: dataset json plain_csv scenario
 # MGTCAL_FUZZ_RUNS=N runs each harness for N executions instead (no time limit), as the 10^6
 # goal of issue 11 asks: MGTCAL_FUZZ_RUNS=1000000 scripts/fuzz.sh 0 scenario.
@@ -20,13 +23,7 @@ shift || true
 harnesses=("$@")
 ((${#harnesses[@]})) || harnesses=(dataset json plain_csv scenario)
 
-# Fuzz-only packages: the CI test command does not need them, so setup.sh's own list has none.
-"$root/scripts/setup.sh" clang-14 libclang-rt-14-dev
-
-sanitizers="address,undefined"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++-14 \
-  -DCMAKE_CXX_FLAGS="-g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,$sanitizers -fno-sanitize-recover=undefined" \
-  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=$sanitizers" -DMGTCAL_FUZZ=ON -DMGTCAL_BUILD_BENCH=OFF >/dev/null
+"$root/scripts/configure_asan.sh" "$build"
 # The harnesses' scratch folders (the dataset and plain CSV readers take paths, so every input is
 # written to files first): in memory where /dev/shm is, which makes those harnesses faster.
 scratch="$build/tmp"
@@ -43,8 +40,9 @@ for h in "${harnesses[@]}"; do
     "$build/corpus/$h" "$root/tests/fuzz/corpus/$h" >"$log" 2>&1 || status=1
   executed=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
   seconds_taken=$(grep -o 'Done [0-9]* runs in [0-9]* second' "$log" | grep -o 'in [0-9]*' | grep -o '[0-9]*' || echo "?")
-  findings=$(find "$build/findings" -name "$h-*" | wc -l)
-  summary+="$h: $executed executions in ${seconds_taken} s, $findings finding(s) (log: $log)"$'\n'
+  findings=$(find "$build/findings" -name "$h-*" ! -name "$h-slow-unit-*" | wc -l)
+  slow=$(find "$build/findings" -name "$h-slow-unit-*" | wc -l)
+  summary+="$h: $executed executions in ${seconds_taken} s, $findings finding(s), $slow slow unit(s) (log: $log)"$'\n'
 done
 rm -rf "$scratch"
 printf '%s' "$summary"
