@@ -139,7 +139,12 @@ double nlopt_cost(unsigned n, const double* x, double* gradient, void* data) {
   ++context->evaluations;
   if (gradient == nullptr) return context->objective->cost(x);
   const Linearization lin = context->objective->linearize(x, true);
-  Eigen::Map<Eigen::VectorXd>(gradient, n) = lin.gradient;
+  // A model that cannot be evaluated at x leaves the gradient empty: copying it would read past it.
+  if (lin.gradient.size() == static_cast<Eigen::Index>(n)) {
+    Eigen::Map<Eigen::VectorXd>(gradient, n) = lin.gradient;
+  } else {
+    Eigen::Map<Eigen::VectorXd>(gradient, n).setZero();
+  }
   return lin.finite ? lin.cost : HUGE_VAL;
 }
 
