@@ -313,13 +313,20 @@ void score_intrinsic(const Trial& t, const EstimatorSet& estimators, Sheet* shee
 // ---------------------------------------------------------------------------------------------
 // Stage 2
 
-void score_inter_sensor_one(const Trial& t, const Experiment& own, std::size_t v, std::size_t solve,
+/// Every stage-2 solve is scored with the true stage 1 and sensor 1 as the reference, so sensor 1's
+/// array-frame readings (sensor1_array_nT[k] for t.scored_on(own)[k]) are the same for all.
+void score_inter_sensor_one(const Trial& t, const Experiment& own, std::size_t v,
+                            const std::vector<std::vector<Vec3>>& sensor1_array_nT, std::size_t solve,
                             const Calibration& c, double bound, Sheet* sheet) {
   const int sensor = static_cast<int>(v + 1);
   sheet->put(solve, sensor, "rotation_error_arcsec", kParameters,
              rotation_error_arcsec(sensor_to_array(c, v), sensor_to_array(t.truth, v)),
              bound * kArcsecPerRad * kArcsecPerRad);
-  for (const Experiment* x : t.scored_on(own)) sheet->put_xyz(solve, sensor, "rmsd", "nT", x->name, rmsd_to_sensor1_nT(*x, c, v));
+  const std::vector<const Experiment*> scored = t.scored_on(own);
+  for (std::size_t k = 0; k < scored.size(); ++k) {
+    sheet->put_xyz(solve, sensor, "rmsd", "nT", scored[k]->name,
+                   rmsd_to_sensor1_nT(array_readings(*scored[k], c, v), sensor1_array_nT[k]));
+  }
 }
 
 void score_inter_sensor(const Trial& t, const EstimatorSet& estimators, Sheet* sheet) {
@@ -327,25 +334,29 @@ void score_inter_sensor(const Trial& t, const EstimatorSet& estimators, Sheet* s
   if (own == nullptr) return;
   Calibration intrinsic_only = Calibration::identity(t.sensors);
   intrinsic_only.intrinsic = t.truth.intrinsic;
+  std::vector<std::vector<Vec3>> sensor1_array_nT;
+  for (const Experiment* x : t.scored_on(*own)) sensor1_array_nT.push_back(array_readings(*x, intrinsic_only, 0));
   for (std::size_t v = 1; v < t.sensors; ++v) {
     const int sensor = static_cast<int>(v + 1);
     const double bound = inter_sensor_bound(inter_sensor_data(*own, intrinsic_only, v), t.truth.R_array_sensor[v],
                                             t.truth.intrinsic[0].Q, t.truth.intrinsic[v].Q,
                                             t.errors.fluxgate_noise_nT[0], t.errors.fluxgate_noise_nT[v]);
-    score_inter_sensor_one(t, *own, v, sheet->solve("inter_sensor", kUncalibrated, sensor, Status::Converged, 0.0),
-                           intrinsic_only, kNaN, sheet);
+    score_inter_sensor_one(t, *own, v, sensor1_array_nT,
+                           sheet->solve("inter_sensor", kUncalibrated, sensor, Status::Converged, 0.0), intrinsic_only,
+                           kNaN, sheet);
     Calibration exact = intrinsic_only;
     exact.R_array_sensor[v] = t.truth.R_array_sensor[v];
-    score_inter_sensor_one(t, *own, v, sheet->solve("inter_sensor", kTruth, sensor, Status::Converged, 0.0), exact,
-                           kNaN, sheet);
+    score_inter_sensor_one(t, *own, v, sensor1_array_nT,
+                           sheet->solve("inter_sensor", kTruth, sensor, Status::Converged, 0.0), exact, kNaN, sheet);
     for (const auto& estimator : estimators.inter_sensor) {
       InterSensorOutcome r;
       const double time_s = timed([&] { return estimator.estimate(*own, intrinsic_only, v); }, &r);
       Calibration c = intrinsic_only;
       c.R_array_sensor[v] = r.R_array_sensor;
       if (r.replaces_intrinsic) c.intrinsic[v] = *r.replaces_intrinsic;
-      score_inter_sensor_one(t, *own, v, sheet->solve("inter_sensor", estimator.name, sensor, r.summary.status, time_s),
-                             c, bound, sheet);
+      score_inter_sensor_one(t, *own, v, sensor1_array_nT,
+                             sheet->solve("inter_sensor", estimator.name, sensor, r.summary.status, time_s), c, bound,
+                             sheet);
     }
   }
 }

@@ -187,15 +187,15 @@ ScaledLeastSquares::ScaledLeastSquares(const Eigen::MatrixXd& M, const Eigen::Ve
   const Eigen::VectorXd scale = unit_column_scale(M);
   column_norm_ = scale.cwiseInverse();
   svd_ = tall_svd(M * scale.asDiagonal(), true, &rhs);
-  raw_condition_ = stage1::condition(unscaled_singular_values(M), columns());
+  if (M.rows() < M.cols()) wide_raw_condition_ = stage1::condition(tall_svd(M, false).singular_values, columns());
 }
 
 /// M = U S V^T D (D = diag(column_norm_)) with U's columns orthonormal, so M's singular values are
 /// those of the square S V^T D: no second factorisation of the tall M.
-Eigen::VectorXd ScaledLeastSquares::unscaled_singular_values(const Eigen::MatrixXd& M) const {
-  if (M.rows() < M.cols()) return tall_svd(M, false).singular_values;
+double ScaledLeastSquares::raw_condition() const {
+  if (wide_raw_condition_) return *wide_raw_condition_;
   const Eigen::MatrixXd square = svd_.singular_values.asDiagonal() * svd_.V.transpose() * column_norm_.asDiagonal();
-  return tall_svd(square, false).singular_values;
+  return stage1::condition(tall_svd(square, false).singular_values, columns());
 }
 
 bool ScaledLeastSquares::rank_deficient(int directions) const {

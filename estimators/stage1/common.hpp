@@ -90,8 +90,9 @@ class ScaledLeastSquares {
   Eigen::Index rows() const { return rows_; }
   /// Of the scaled design, descending.
   const Eigen::VectorXd& singular_values() const { return svd_.singular_values; }
-  /// sigma_1 / sigma_n of the unscaled design (reported only: it mostly measures units).
-  double raw_condition() const { return raw_condition_; }
+  /// sigma_1 / sigma_n of the unscaled design (reported only: it mostly measures units). Computed
+  /// when asked (one small SVD): only paper_ls reports it.
+  double raw_condition() const;
   /// sigma_1 / sigma_d of the scaled design, using its d strongest directions.
   double condition(int directions) const { return stage1::condition(singular_values(), directions); }
   /// The d-th direction is numerically zero (see verdict).
@@ -104,11 +105,10 @@ class ScaledLeastSquares {
   double scaled_norm(const Eigen::VectorXd& x) const { return column_norm_.cwiseProduct(x).norm(); }
 
  private:
-  Eigen::VectorXd unscaled_singular_values(const Eigen::MatrixXd& M) const;
-
   Eigen::VectorXd column_norm_;
   TallSvd svd_;  ///< of the scaled design, with V and U^T rhs
-  double raw_condition_ = 0.0;
+  /// Of a design with fewer rows than columns, which raw_condition cannot get from svd_.
+  std::optional<double> wide_raw_condition_;
   Eigen::Index rows_ = 0;
 };
 

@@ -35,22 +35,29 @@ Eigen::MatrixXd magnitude_jacobian(const IntrinsicParams& p, const std::vector<V
   return J;
 }
 
-/// First-order covariance sigma^2 T (T^T J^T J T)^-1 T^T in units of F; +inf where J T is singular.
-/// From the Gram matrix where J T is well conditioned (gram_inverse), as accurate there as the
-/// covariance's own first-order approximation; else from the SVD of J T.
-Eigen::MatrixXd covariance_in_field_units(const Eigen::MatrixXd& J, const Eigen::MatrixXd& T, const Eigen::VectorXd& r) {
-  const Eigen::MatrixXd JT = J * T;
-  const Eigen::Index k = T.cols();
+/// First-order covariance sigma^2 T (T^T J^T J T)^-1 T^T in units of F, T = parameter_basis(model);
+/// +inf where J T is singular. From the Gram matrix where J T is well conditioned (gram_inverse),
+/// as accurate there as the covariance's own first-order approximation; else from the SVD of J T.
+/// The full model's T is the identity, whose products are skipped: they would give the same bits.
+Eigen::MatrixXd covariance_in_field_units(const Eigen::MatrixXd& J, ModelOrder model, const Eigen::VectorXd& r) {
+  const bool full = model == ModelOrder::Full;
+  const Eigen::MatrixXd T = full ? Eigen::MatrixXd() : parameter_basis(model);
+  const Eigen::MatrixXd JT_of_lower = full ? Eigen::MatrixXd() : Eigen::MatrixXd(J * T);
+  const Eigen::MatrixXd& JT = full ? J : JT_of_lower;
+  const auto in_nine_parameters = [&](const Eigen::MatrixXd& X) -> Eigen::MatrixXd {
+    return full ? X : Eigen::MatrixXd(T * X * T.transpose());
+  };
+  const Eigen::Index k = JT.cols();
   const double dof = static_cast<double>(std::max<Eigen::Index>(J.rows() - k, 1));
   const double sigma2 = std::max(r.squaredNorm() / dof, kEps * kEps);
-  if (Eigen::MatrixXd inverse; gram_inverse(JT, &inverse)) return T * (sigma2 * inverse) * T.transpose();
+  if (Eigen::MatrixXd inverse; gram_inverse(JT, &inverse)) return in_nine_parameters(sigma2 * inverse);
   const TallSvd svd = tall_svd(JT, true);
   Eigen::VectorXd inverse_s2(k);
   for (Eigen::Index j = 0; j < k; ++j) {
     const double s = svd.singular_values(j);
     inverse_s2(j) = s > 0.0 ? 1.0 / (s * s) : HUGE_VAL;
   }
-  return T * (svd.V * (sigma2 * inverse_s2).asDiagonal() * svd.V.transpose()) * T.transpose();
+  return in_nine_parameters(svd.V * (sigma2 * inverse_s2).asDiagonal() * svd.V.transpose());
 }
 
 /// The largest sd of a covariance in units of F, relative: Q's entries over its mean scale s and
@@ -152,7 +159,7 @@ void explain_missing_motion(const IntrinsicParams& p, const std::vector<Vec3>& r
   }
   for (ModelOrder lower : {ModelOrder::Diagonal, ModelOrder::Sphere}) {
     if (parameter_count(lower) >= parameter_count(model)) continue;
-    const double sd = max_relative_sd(covariance_in_field_units(J, parameter_basis(lower), r), mean_scale(p));
+    const double sd = max_relative_sd(covariance_in_field_units(J, lower, r), mean_scale(p));
     if (sd <= limits.max_parameter_sd) {
       out->advice += ", or fit fewer parameters: these data determine the " + to_string(lower) +
                      " model's to an sd of " + format(sd) + " (estimator `" + to_string(lower) + "`)";
@@ -254,13 +261,16 @@ FitVerdict fit_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT
   // surround the centre, while a column that the poses leave at the noise level must stay small.
   const Eigen::MatrixXd design = ten_term_design(centred);
   // The k strongest directions decide the verdict: from the Gram matrix unless they are too weak.
-  const Eigen::VectorXd s = leading_svd(design * design_columns(model), k, false).singular_values;
+  // The full model's columns are the design's own (design_columns is the identity).
+  const bool full = model == ModelOrder::Full;
+  const Eigen::MatrixXd lower_design = full ? Eigen::MatrixXd() : Eigen::MatrixXd(design * design_columns(model));
+  const Eigen::VectorXd s = leading_svd(full ? design : lower_design, k, false).singular_values;
   std::string figures;
   out.status = rank_verdict(s, static_cast<Eigen::Index>(raw_nT.size()), k, limits.max_condition, &figures);
   out.condition = condition(s, k);
   Eigen::VectorXd r;
   const Eigen::MatrixXd J = magnitude_jacobian(p, raw_nT, F_nT, F, &r);
-  const Eigen::MatrixXd covariance = covariance_in_field_units(J, parameter_basis(model), r);
+  const Eigen::MatrixXd covariance = covariance_in_field_units(J, model, r);
   out.max_relative_sd = max_relative_sd(covariance, mean_scale(p));
   out.misfit = r.norm() / std::sqrt(static_cast<double>(std::max<Eigen::Index>(r.size(), 1)));
   ParameterVector to_nT = ParameterVector::Ones();
