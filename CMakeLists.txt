@@ -14,6 +14,7 @@ option(MGTCAL_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(MGTCAL_BUILD_PYTHON "Build the Python module (python/) when pybind11 is found" ON)
 option(MGTCAL_FUZZ "Also build the libFuzzer harnesses (clang; scripts/fuzz.sh)" OFF)
 option(MGTCAL_WITH_MPI "Let mpirun spread a run over processes (mpi/) when an MPI is found" ON)
+option(MGTCAL_MIMALLOC "Link the programs with mimalloc (Debian's libmimalloc-dev) in place of glibc's malloc, when found; OFF in the sanitizer builds, whose runtimes replace malloc themselves" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
@@ -25,6 +26,23 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+# A trial allocates and frees thousands of small blocks (dynamic-size Eigen matrices, strings):
+# mimalloc takes about 6 % fewer instructions a trial than glibc's malloc (results/bench/README.md,
+# "Allocator"), with the same answers. Linked, its shared library replaces malloc and free for the
+# whole process.
+if(MGTCAL_MIMALLOC)
+  find_package(mimalloc 2.0 QUIET)
+  if(NOT mimalloc_FOUND)
+    message(STATUS "mimalloc not found (libmimalloc-dev, scripts/setup.sh): the programs use glibc's malloc")
+  endif()
+endif()
+# The programs only (mgtcal, the benchmarks and the tests): the Python module lives in an
+# interpreter that has allocated with glibc's malloc before it loads the module.
+function(mgtcal_link_allocator target)
+  if(MGTCAL_MIMALLOC AND mimalloc_FOUND)
+    target_link_libraries(${target} PRIVATE mimalloc)
+  endif()
+endfunction()
 # Debian's libopenmpi-dev (scripts/setup.sh). Without it mgtcal builds without mpirun support.
 # The C interface from C++ (MPI_CXX_SKIP_MPICXX: without Open MPI's deprecated C++ bindings).
 if(MGTCAL_WITH_MPI)

@@ -11,3 +11,4 @@ target_link_libraries(mgtcal_app_lib
 
 add_executable(mgtcal main.cpp)
 target_link_libraries(mgtcal PRIVATE mgtcal_app_lib mgtcal_warnings)
+mgtcal_link_allocator(mgtcal)

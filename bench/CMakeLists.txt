@@ -13,6 +13,8 @@ target_compile_definitions(mgtcal_bench PRIVATE
   MGTCAL_BENCH_WORKLOAD_DIR="${CMAKE_CURRENT_SOURCE_DIR}/workloads"
   MGTCAL_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
   MGTCAL_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
+mgtcal_link_allocator(mgtcal_bench)
 
 add_executable(mgtcal_solver_accuracy solver_accuracy.cpp)
 target_link_libraries(mgtcal_solver_accuracy PRIVATE mgtcal_bench_problems CLI11::CLI11 mgtcal_warnings)
+mgtcal_link_allocator(mgtcal_solver_accuracy)

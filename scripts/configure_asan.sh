@@ -15,4 +15,4 @@ build=${1:-$root/build-fuzz}
 sanitizers="address,undefined"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++-14 \
   -DCMAKE_CXX_FLAGS="-g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,$sanitizers -fno-sanitize-recover=undefined" \
-  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=$sanitizers" -DMGTCAL_FUZZ=ON -DMGTCAL_BUILD_BENCH=OFF >/dev/null
+  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=$sanitizers" -DMGTCAL_FUZZ=ON -DMGTCAL_BUILD_BENCH=OFF -DMGTCAL_MIMALLOC=OFF >/dev/null

@@ -7,7 +7,7 @@ packages=("$@"
   build-essential cmake pkg-config
   libeigen3-dev libceres-dev libnlopt-cxx-dev libgeographiclib-dev
   libbenchmark-dev libgtest-dev
-  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev librandom123-dev libtbb-dev
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev librandom123-dev libtbb-dev libmimalloc-dev
   python3 python3-matplotlib
   pybind11-dev python3-dev python3-numpy python3-pytest python3-setuptools python3-pip
   libopenmpi-dev openmpi-bin
