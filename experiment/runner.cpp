@@ -9,7 +9,9 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
+#include <vector>
 #include <cstdio>
 #include <ctime>
 #include <iomanip>
@@ -20,6 +22,19 @@
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
 #include <unistd.h>
+
+// A ThreadSanitizer build (g++ says so with __SANITIZE_THREAD__, clang with __has_feature): see
+// TbbHandOff below.
+#if defined(__SANITIZE_THREAD__)
+#define MGTCAL_TSAN 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define MGTCAL_TSAN 1
+#endif
+#endif
+#ifdef MGTCAL_TSAN
+#include <sanitizer/tsan_interface.h>
+#endif
 
 #include "experiment/limits.hpp"
 #include "experiment/outputs.hpp"
@@ -315,34 +330,77 @@ struct PointEngine {
   TrialScorer scorer;
 };
 
+// TBB hands work from thread to thread inside Debian's libtbb, which is not built with
+// ThreadSanitizer, so TSan cannot see the order that TBB guarantees and reports each hand-off as a
+// data race. Under TSan every stage of score_trials' pipeline therefore acquires, on entry, and
+// releases, on exit, one address that the caller released before starting the pipeline: TBB's
+// order, told to TSan. Stages that overlap in time are not ordered by it, so a race between two
+// trials scored at once is still reported. Outside TSan builds these do nothing.
+class TbbHandOff {
+ public:
+  void release() {
+#ifdef MGTCAL_TSAN
+    __tsan_release(this);
+#endif
+  }
+  void acquire() {
+#ifdef MGTCAL_TSAN
+    __tsan_acquire(this);
+#endif
+  }
+  /// A pipeline stage's span: acquired on entry, released on exit.
+  class Stage {
+   public:
+    explicit Stage(TbbHandOff* handoff) : handoff_(handoff) { handoff_->acquire(); }
+    ~Stage() { handoff_->release(); }
+    Stage(const Stage&) = delete;
+    Stage& operator=(const Stage&) = delete;
+
+   private:
+    TbbHandOff* handoff_;
+  };
+};
+
 /// Scores trials [first, first + count) of point `point` on the arena's threads and hands each
 /// result to `sink` in trial order: indices are issued in order, scored in parallel and passed on
-/// by a serial in-order stage, with a few trials per thread in flight.
+/// by a serial in-order stage, with a few trials per thread in flight. Only the trial index goes
+/// through TBB's pipeline (by value, inside its token); the results wait in `slots` (TbbHandOff).
 template <class Sink>
 void score_trials(const Scenario& s, const TrialScorer& scorer, std::size_t point, std::size_t first,
                   std::size_t count, tbb::task_arena& arena, Sink&& sink) {
-  std::size_t next = first;
   const std::size_t end = first + count;
   const sim::StreamId base{s.seed, static_cast<std::uint32_t>(point), 0};
+  const auto tokens = static_cast<std::size_t>(4 * arena.max_concurrency());
+  // At most `tokens` trials are in flight and they are issued in order: trial % tokens is free.
+  std::vector<std::optional<TrialResult>> slots(tokens);
+  std::size_t next = first;
+  TbbHandOff handoff;
+  handoff.release();
   arena.execute([&] {
     tbb::parallel_pipeline(
-        static_cast<std::size_t>(4 * arena.max_concurrency()),
+        tokens,
         tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
                                             [&](tbb::flow_control& control) -> std::size_t {
+                                              const TbbHandOff::Stage stage(&handoff);
                                               if (next == end) control.stop();
                                               return next++;
                                             }) &
-            tbb::make_filter<std::size_t, std::pair<std::size_t, TrialResult>>(
-                tbb::filter_mode::parallel,
-                [&](std::size_t trial) {
-                  sim::StreamId id = base;
-                  id.trial = trial;
-                  return std::make_pair(trial, scorer.score(id));
-                }) &
-            tbb::make_filter<std::pair<std::size_t, TrialResult>, void>(
-                tbb::filter_mode::serial_in_order,
-                [&](const std::pair<std::size_t, TrialResult>& r) { sink(r.first, r.second); }));
+            tbb::make_filter<std::size_t, std::size_t>(tbb::filter_mode::parallel,
+                                                       [&](std::size_t trial) {
+                                                         const TbbHandOff::Stage stage(&handoff);
+                                                         sim::StreamId id = base;
+                                                         id.trial = trial;
+                                                         slots[trial % tokens] = scorer.score(id);
+                                                         return trial;
+                                                       }) &
+            tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order, [&](std::size_t trial) {
+              const TbbHandOff::Stage stage(&handoff);
+              std::optional<TrialResult>& r = slots[trial % tokens];
+              sink(trial, *r);
+              r.reset();
+            }));
   });
+  handoff.acquire();
 }
 
 /// One unit's results, encoded (app/units.hpp).

@@ -23,7 +23,7 @@ for mode in "${modes[@]}"; do
       build="$root/build-tsan"
       skip=()
       # No Python module: /usr/bin/python3 cannot load a sanitizer runtime that is not preloaded.
-      cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMGTCAL_BUILD_BENCH=OFF -DMGTCAL_BUILD_PYTHON=OFF \
+      cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMGTCAL_BUILD_BENCH=OFF -DMGTCAL_BUILD_PYTHON=OFF -DMGTCAL_MIMALLOC=OFF \
         -DCMAKE_CXX_FLAGS="-g -fsanitize=thread" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" >/dev/null
       export TSAN_OPTIONS="halt_on_error=1:suppressions=$root/scripts/tsan_suppressions.txt" ;;
     *) echo "unknown mode '$mode' (asan or tsan)" >&2; exit 2 ;;
