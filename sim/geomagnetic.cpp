@@ -17,6 +17,7 @@
 #include <vector>
 
 #include <GeographicLib/MagneticModel.hpp>
+#include <GeographicLib/SphericalEngine.hpp>
 
 namespace mgtcal::sim {
 
@@ -247,7 +248,21 @@ std::string installed_models(const fs::path& folder) {
   return list.empty() ? "none installed" : "installed: " + list;
 }
 
+/// GeographicLib's spherical-harmonic engine keeps one static table of square roots, which each
+/// model's constructor enlarges to the model's degree when it is too small: a data race when two
+/// threads load their first models at once (ThreadSanitizer found it). Made once, under C++'s
+/// thread-safe initialisation of a static, as large as GeographicLib's documentation says every
+/// extant magnetic and gravity model needs (degree 2190), the table is only read afterwards.
+void make_root_table_once() {
+  static const bool made = [] {
+    GeographicLib::SphericalEngine::RootTable(2190);
+    return true;
+  }();
+  (void)made;
+}
+
 std::shared_ptr<const GeographicLib::MagneticModel> load(const std::string& name) {
+  make_root_table_once();
   std::string stem = name;
   fs::path folder;
   if (lower(name) == GeomagneticModel::kBuiltinName) {
