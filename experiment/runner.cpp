@@ -24,7 +24,7 @@
 #include <unistd.h>
 
 // A ThreadSanitizer build (g++ says so with __SANITIZE_THREAD__, clang with __has_feature): see
-// TbbHandOff below.
+// tbb_hand_off below.
 #if defined(__SANITIZE_THREAD__)
 #define MGTCAL_TSAN 1
 #elif defined(__has_feature)
@@ -332,39 +332,34 @@ struct PointEngine {
 
 // TBB hands work from thread to thread inside Debian's libtbb, which is not built with
 // ThreadSanitizer, so TSan cannot see the order that TBB guarantees and reports each hand-off as a
-// data race. Under TSan every stage of score_trials' pipeline therefore acquires, on entry, and
-// releases, on exit, one address that the caller released before starting the pipeline: TBB's
-// order, told to TSan. Stages that overlap in time are not ordered by it, so a race between two
-// trials scored at once is still reported. Outside TSan builds these do nothing.
-class TbbHandOff {
- public:
-  void release() {
+// data race. Under TSan the caller of a pipeline therefore releases one fixed address once the
+// pipeline's filters are built, and every stage acquires it on entry (before it reads anything
+// the filters captured) and releases it on exit: TBB's order, told to TSan. Stages that overlap
+// in time are not ordered by it, so a race between two trials scored at once is still reported.
+// TBB's own inline code (its filter objects) is suppressed in scripts/tsan_suppressions.txt.
+// Outside TSan builds these do nothing.
+namespace tbb_hand_off {
 #ifdef MGTCAL_TSAN
-    __tsan_release(this);
+inline char address;
+inline void release() { __tsan_release(&address); }
+inline void acquire() { __tsan_acquire(&address); }
+#else
+inline void release() {}
+inline void acquire() {}
 #endif
-  }
-  void acquire() {
-#ifdef MGTCAL_TSAN
-    __tsan_acquire(this);
-#endif
-  }
-  /// A pipeline stage's span: acquired on entry, released on exit.
-  class Stage {
-   public:
-    explicit Stage(TbbHandOff* handoff) : handoff_(handoff) { handoff_->acquire(); }
-    ~Stage() { handoff_->release(); }
-    Stage(const Stage&) = delete;
-    Stage& operator=(const Stage&) = delete;
-
-   private:
-    TbbHandOff* handoff_;
-  };
+/// A pipeline stage's span: acquired on entry, released on exit.
+struct Stage {
+  Stage() { acquire(); }
+  ~Stage() { release(); }
+  Stage(const Stage&) = delete;
+  Stage& operator=(const Stage&) = delete;
 };
+}  // namespace tbb_hand_off
 
 /// Scores trials [first, first + count) of point `point` on the arena's threads and hands each
 /// result to `sink` in trial order: indices are issued in order, scored in parallel and passed on
 /// by a serial in-order stage, with a few trials per thread in flight. Only the trial index goes
-/// through TBB's pipeline (by value, inside its token); the results wait in `slots` (TbbHandOff).
+/// through TBB's pipeline (by value, inside its token); the results wait in `slots`.
 template <class Sink>
 void score_trials(const Scenario& s, const TrialScorer& scorer, std::size_t point, std::size_t first,
                   std::size_t count, tbb::task_arena& arena, Sink&& sink) {
@@ -374,33 +369,30 @@ void score_trials(const Scenario& s, const TrialScorer& scorer, std::size_t poin
   // At most `tokens` trials are in flight and they are issued in order: trial % tokens is free.
   std::vector<std::optional<TrialResult>> slots(tokens);
   std::size_t next = first;
-  TbbHandOff handoff;
-  handoff.release();
-  arena.execute([&] {
-    tbb::parallel_pipeline(
-        tokens,
-        tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
-                                            [&](tbb::flow_control& control) -> std::size_t {
-                                              const TbbHandOff::Stage stage(&handoff);
-                                              if (next == end) control.stop();
-                                              return next++;
-                                            }) &
-            tbb::make_filter<std::size_t, std::size_t>(tbb::filter_mode::parallel,
-                                                       [&](std::size_t trial) {
-                                                         const TbbHandOff::Stage stage(&handoff);
-                                                         sim::StreamId id = base;
-                                                         id.trial = trial;
-                                                         slots[trial % tokens] = scorer.score(id);
-                                                         return trial;
-                                                       }) &
-            tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order, [&](std::size_t trial) {
-              const TbbHandOff::Stage stage(&handoff);
-              std::optional<TrialResult>& r = slots[trial % tokens];
-              sink(trial, *r);
-              r.reset();
-            }));
-  });
-  handoff.acquire();
+  const auto filters =
+      tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
+                                          [&](tbb::flow_control& control) -> std::size_t {
+                                            const tbb_hand_off::Stage stage;
+                                            if (next == end) control.stop();
+                                            return next++;
+                                          }) &
+      tbb::make_filter<std::size_t, std::size_t>(tbb::filter_mode::parallel,
+                                                 [&](std::size_t trial) {
+                                                   const tbb_hand_off::Stage stage;
+                                                   sim::StreamId id = base;
+                                                   id.trial = trial;
+                                                   slots[trial % tokens] = scorer.score(id);
+                                                   return trial;
+                                                 }) &
+      tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order, [&](std::size_t trial) {
+        const tbb_hand_off::Stage stage;
+        std::optional<TrialResult>& r = slots[trial % tokens];
+        sink(trial, *r);
+        r.reset();
+      });
+  tbb_hand_off::release();
+  arena.execute([&] { tbb::parallel_pipeline(tokens, filters); });
+  tbb_hand_off::acquire();
 }
 
 /// One unit's results, encoded (app/units.hpp).
