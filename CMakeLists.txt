@@ -27,9 +27,9 @@ find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 # A trial allocates and frees thousands of small blocks (dynamic-size Eigen matrices, strings):
-# mimalloc takes about 6 % fewer instructions a trial than glibc's malloc (results/bench/README.md,
-# "Allocator"), with the same answers. Linked, its shared library replaces malloc and free for the
-# whole process.
+# with mimalloc a trial of scenarios/paper.yaml takes 7 % fewer instructions than with glibc's
+# malloc, with byte-identical outputs (README.md, "Speed"). Linked, its shared library replaces
+# malloc and free for the whole process.
 if(MGTCAL_MIMALLOC)
   find_package(mimalloc 2.0 QUIET)
   if(NOT mimalloc_FOUND)
