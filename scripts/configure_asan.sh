@@ -13,6 +13,11 @@ build=${1:-$root/build-fuzz}
 # Packages beyond setup.sh's own list: the CI test command does not need them.
 "$root/scripts/setup.sh" clang-14 libclang-rt-14-dev
 sanitizers="address,undefined"
+# No link-time optimisation: pybind11 would give the Python module clang's -flto, and the LTO link
+# then drops the sections of the coverage counters that -fsanitize=fuzzer-no-link adds ("defined in
+# discarded section", seen on a fresh build-fuzz/). Defining CMAKE_INTERPROCEDURAL_OPTIMIZATION is
+# how pybind11_add_module is told to leave LTO alone.
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++-14 \
   -DCMAKE_CXX_FLAGS="-g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,$sanitizers -fno-sanitize-recover=undefined" \
-  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=$sanitizers" -DMGTCAL_FUZZ=ON -DMGTCAL_BUILD_BENCH=OFF -DMGTCAL_MIMALLOC=OFF >/dev/null
+  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=$sanitizers" -DMGTCAL_FUZZ=ON -DMGTCAL_BUILD_BENCH=OFF -DMGTCAL_MIMALLOC=OFF \
+  -DCMAKE_INTERPROCEDURAL_OPTIMIZATION=OFF >/dev/null
