@@ -5,4 +5,10 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/setup.sh"
 "$root/scripts/build.sh"
-"$root/build/app/mgtcal" run "$root/scenarios/paper.yaml" --out "$root/out/paper" "$@"
+# out/paper is this script's own folder: a second run replaces the first one (--force), unless
+# the arguments ask to resume it or say --force themselves.
+replace=(--force)
+for argument in "$@"; do
+  [[ $argument == --resume || $argument == --force ]] && replace=()
+done
+"$root/build/app/mgtcal" run "$root/scenarios/paper.yaml" --out "$root/out/paper" "${replace[@]}" "$@"
