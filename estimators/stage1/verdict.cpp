@@ -81,17 +81,78 @@ const char* const kOneAxisAdvice =
     "rotate the sensor about a second axis as well (the sphere and diagonal models need two axes, the full model "
     "three or a tumble through all orientations)";
 
-/// The readings' directions about their mean, whatever a fit made of them: one rotation axis
-/// leaves the raw readings on a planar ellipse, and an affine map keeps them planar.
-Coverage raw_coverage(const std::vector<Vec3>& raw_nT) {
-  IntrinsicParams about_mean;
-  for (const Vec3& b : raw_nT) about_mean.h_nT += b / static_cast<double>(raw_nT.size());
-  return direction_coverage(about_mean, raw_nT);
+/// The calibrated directions Q (Bm - h) / |Q (Bm - h)|, the non-finite ones left out.
+std::vector<Vec3> unit_directions(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT) {
+  std::vector<Vec3> directions;
+  directions.reserve(raw_nT.size());
+  for (const Vec3& b : raw_nT) {
+    const Vec3 u = p.apply(b).normalized();
+    if (u.allFinite()) directions.push_back(u);
+  }
+  return directions;
 }
 
-std::string one_axis_finding(const Coverage& coverage) {
-  return "the readings turn about one axis only (directions within " + format(coverage.plane_rms) +
-         " of the plane normal to " + vector_text(coverage.plane_normal) + " in the sensor frame)";
+/// The best-fitting plane of directions (not empty) through their mean.
+struct Plane {
+  double rms = 0.0;              ///< rms distance of the directions from it
+  Vec3 normal = Vec3::UnitZ();
+};
+Plane fitted_plane(const std::vector<Vec3>& directions) {
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& u : directions) mean += u;
+  mean /= static_cast<double>(directions.size());
+  Mat3 scatter = Mat3::Zero();
+  for (const Vec3& u : directions) scatter += (u - mean) * (u - mean).transpose() / static_cast<double>(directions.size());
+  const Eigen::SelfAdjointEigenSolver<Mat3> eigen(scatter);
+  return Plane{std::sqrt(std::max(eigen.eigenvalues()(0), 0.0)), eigen.eigenvectors().col(0)};
+}
+
+/// The cell centres: the Fibonacci lattice, kCoverageCells nearly equal-area points.
+const std::vector<Vec3>& cell_centres() {
+  static const std::vector<Vec3> centres = [] {
+    std::vector<Vec3> c;
+    const double golden = kPi * (3.0 - std::sqrt(5.0));
+    for (int j = 0; j < kCoverageCells; ++j) {
+      const double z = 1.0 - (2.0 * j + 1.0) / kCoverageCells, radius = std::sqrt(1.0 - z * z);
+      c.emplace_back(radius * std::cos(golden * j), radius * std::sin(golden * j), z);
+    }
+    return c;
+  }();
+  return centres;
+}
+
+/// Of the kCoverageCells cells those holding at least one of the directions, each direction in
+/// the cell of its nearest centre (the first of equals).
+double cell_fraction(const std::vector<Vec3>& directions) {
+  const std::vector<Vec3>& centres = cell_centres();
+  std::vector<bool> hit(kCoverageCells, false);
+  for (const Vec3& u : directions) {
+    std::size_t best = 0;
+    double best_closeness = u.dot(centres[0]);
+    for (std::size_t j = 1; j < centres.size(); ++j) {
+      if (const double closeness = u.dot(centres[j]); closeness > best_closeness) {
+        best = j;
+        best_closeness = closeness;
+      }
+    }
+    hit[best] = true;
+  }
+  return static_cast<double>(std::count(hit.begin(), hit.end(), true)) / kCoverageCells;
+}
+
+/// The plane of the readings' directions about their mean, whatever a fit made of them: one
+/// rotation axis leaves the raw readings on a planar ellipse, and an affine map keeps them
+/// planar. Zero rms where no reading has a direction.
+Plane raw_plane(const std::vector<Vec3>& raw_nT) {
+  IntrinsicParams about_mean;
+  for (const Vec3& b : raw_nT) about_mean.h_nT += b / static_cast<double>(raw_nT.size());
+  const std::vector<Vec3> directions = unit_directions(about_mean, raw_nT);
+  return directions.empty() ? Plane{} : fitted_plane(directions);
+}
+
+std::string one_axis_finding(const Plane& plane) {
+  return "the readings turn about one axis only (directions within " + format(plane.rms) +
+         " of the plane normal to " + vector_text(plane.normal) + " in the sensor frame)";
 }
 
 /// The 4 x 4 homogeneous matrix of the quadric w (ten-term order): [A, b / 2; b^T / 2, c].
@@ -140,13 +201,13 @@ bool plane_pair(const Eigen::MatrixXd& design, Vec3* n1, Vec3* n2) {
 void explain_missing_motion(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const Eigen::MatrixXd& design,
                             const Eigen::MatrixXd& J, const Eigen::VectorXd& r, ModelOrder model,
                             const ConditioningLimits& limits, FitVerdict* out) {
-  const Coverage coverage = direction_coverage(p, raw_nT);
-  const std::string covered = format(100 * coverage.fraction) + " % of the sphere's directions covered";
-  if (const Coverage raw = raw_coverage(raw_nT); raw.plane_rms < kOneCircleSpread) {
+  if (const Plane raw = raw_plane(raw_nT); raw.rms < kOneCircleSpread) {
     out->reason += "; " + one_axis_finding(raw);
     out->advice = kOneAxisAdvice;
     return;
   }
+  const std::string covered =
+      format(100 * cell_fraction(unit_directions(p, raw_nT))) + " % of the sphere's directions covered";
   Vec3 n1, n2;
   if (model == ModelOrder::Full && plane_pair(design, &n1, &n2)) {
     out->reason += "; the readings lie on two circles, rotations about two axes only (" + covered +
@@ -214,37 +275,10 @@ void ConditioningLimits::read(OptionReader& reader) {
 }
 
 Coverage direction_coverage(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT) {
-  Coverage c;
-  if (raw_nT.empty()) return c;
-  // Cell centres: the Fibonacci lattice, kCoverageCells nearly equal-area points.
-  std::vector<Vec3> centres;
-  const double golden = kPi * (3.0 - std::sqrt(5.0));
-  for (int j = 0; j < kCoverageCells; ++j) {
-    const double z = 1.0 - (2.0 * j + 1.0) / kCoverageCells, radius = std::sqrt(1.0 - z * z);
-    centres.emplace_back(radius * std::cos(golden * j), radius * std::sin(golden * j), z);
-  }
-  std::vector<bool> hit(kCoverageCells, false);
-  Vec3 mean = Vec3::Zero();
-  std::vector<Vec3> directions;
-  for (const Vec3& b : raw_nT) {
-    const Vec3 u = p.apply(b).normalized();
-    if (!u.allFinite()) continue;
-    directions.push_back(u);
-    mean += u;
-    int best = 0;
-    for (int j = 1; j < kCoverageCells; ++j)
-      if (u.dot(centres[j]) > u.dot(centres[best])) best = j;
-    hit[best] = true;
-  }
-  if (directions.empty()) return c;
-  c.fraction = static_cast<double>(std::count(hit.begin(), hit.end(), true)) / kCoverageCells;
-  mean /= static_cast<double>(directions.size());
-  Mat3 scatter = Mat3::Zero();
-  for (const Vec3& u : directions) scatter += (u - mean) * (u - mean).transpose() / static_cast<double>(directions.size());
-  const Eigen::SelfAdjointEigenSolver<Mat3> eigen(scatter);
-  c.plane_rms = std::sqrt(std::max(eigen.eigenvalues()(0), 0.0));
-  c.plane_normal = eigen.eigenvectors().col(0);
-  return c;
+  const std::vector<Vec3> directions = unit_directions(p, raw_nT);
+  if (directions.empty()) return Coverage{};
+  const Plane plane = fitted_plane(directions);
+  return Coverage{cell_fraction(directions), plane.rms, plane.normal};
 }
 
 FitVerdict fit_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT,
@@ -302,8 +336,7 @@ std::string advice_without_fit(const std::vector<Vec3>& raw_nT) {
   for (const Vec3& b : raw_nT) spread2 += (b - mean).squaredNorm() / static_cast<double>(raw_nT.size());
   if (!(std::sqrt(spread2) > 1e-6 * mean.norm()))
     return "the readings do not change: turn the sensor through many orientations";
-  const Coverage coverage = raw_coverage(raw_nT);
-  if (coverage.plane_rms < kOneCircleSpread) return one_axis_finding(coverage) + ": " + kOneAxisAdvice;
+  if (const Plane raw = raw_plane(raw_nT); raw.rms < kOneCircleSpread) return one_axis_finding(raw) + ": " + kOneAxisAdvice;
   return "turn the sensor through more orientations (ideally all of them), reject outliers (outlier_rounds) or fit "
          "fewer parameters (estimator `diagonal` or `sphere`)";
 }
