@@ -37,19 +37,33 @@ bool gram_svd(const Eigen::MatrixXd& M, int directions, bool with_V, TallSvd* ou
   return true;
 }
 
+/// The largest column sum of |A|: for a symmetric matrix, an upper bound of its largest eigenvalue.
+template <class Square>
+double one_norm(const Square& A) {
+  return A.cwiseAbs().colwise().sum().maxCoeff();
+}
+
 template <int N>
 bool gram_inverse_of(const Eigen::MatrixXd& M, Eigen::MatrixXd* inverse, Eigen::VectorXd* singular_values) {
   using Square = Eigen::Matrix<double, N, N>;
   Square G(M.cols(), M.cols());
   G.noalias() = M.transpose() * M;
-  const Eigen::SelfAdjointEigenSolver<Square> eigen(G, Eigen::EigenvaluesOnly);
-  if (eigen.info() != Eigen::Success) return false;
-  const auto& lambda = eigen.eigenvalues();  // ascending
-  if (!(lambda(0) > 0.0) || !(lambda(0) >= kMinGramRatio * kMinGramRatio * lambda(lambda.size() - 1))) return false;
   const Eigen::LLT<Square> cholesky(G);
   if (cholesky.info() != Eigen::Success) return false;
-  *inverse = cholesky.solve(Square::Identity(M.cols(), M.cols()));
-  if (singular_values != nullptr) *singular_values = lambda.reverse().cwiseSqrt();
+  const Square G_inverse = cholesky.solve(Square::Identity(M.cols(), M.cols()));
+  // lambda_max / lambda_min <= |G|_1 |G^-1|_1. Within half the limit that bound decides, and the
+  // eigenvalues would decide the same: their rounding, about eps lambda_max, cannot bring
+  // lambda_min below the limit from there. Nearer the limit, or when asked for, they are computed.
+  const double limit = kMinGramRatio * kMinGramRatio;
+  const bool surely_within_limit = one_norm(G) * one_norm(G_inverse) * limit <= 0.5;
+  if (singular_values != nullptr || !surely_within_limit) {
+    const Eigen::SelfAdjointEigenSolver<Square> eigen(G, Eigen::EigenvaluesOnly);
+    if (eigen.info() != Eigen::Success) return false;
+    const auto& lambda = eigen.eigenvalues();  // ascending
+    if (!(lambda(0) > 0.0) || !(lambda(0) >= limit * lambda(lambda.size() - 1))) return false;
+    if (singular_values != nullptr) *singular_values = lambda.reverse().cwiseSqrt();
+  }
+  *inverse = G_inverse;
   return true;
 }
 

@@ -2,6 +2,7 @@
 // stand in for (estimators/solver/tall_svd.hpp).
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <cmath>
 #include <random>
@@ -83,6 +84,43 @@ TEST(LeadingSvd, FallsBackWhereTheGramMatrixWouldLoseTheWeakestDirection) {
   // there to eps times that condition squared.
   const TallSvd two = leading_svd(M, 2, false);
   EXPECT_NEAR(two.singular_values(1), reference(1), 64 * synthetic::kEpsilon * 22 * 22 * reference(1));
+}
+
+TEST(GramInverse, InvertsTheGramMatrixWhereItIsAccurate) {
+  constexpr double kCondition = 1e2;
+  for (int n : {3, 6, 9, 10}) {
+    const Eigen::MatrixXd M = with_singular_values(36, n, 1.0 / kCondition, 20 + n);
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeThinV);
+    const Eigen::VectorXd s = svd.singularValues();
+    const Eigen::MatrixXd reference = svd.matrixV() * s.cwiseAbs2().cwiseInverse().asDiagonal() * svd.matrixV().transpose();
+    Eigen::MatrixXd inverse, inverse_with_values;
+    Eigen::VectorXd values;
+    ASSERT_TRUE(gram_inverse(M, &inverse)) << n;
+    ASSERT_TRUE(gram_inverse(M, &inverse_with_values, &values)) << n;
+    EXPECT_LT((inverse - reference).norm(), 64 * synthetic::kEpsilon * kCondition * kCondition * reference.norm()) << n;
+    EXPECT_EQ(inverse, inverse_with_values) << "asking for the singular values changes the inverse, " << n;
+    expect_same_singular_values(values, s);
+  }
+}
+
+TEST(GramInverse, RefusesExactlyWhereTheGramEigenvaluesFallBelowTheLimit) {
+  // Across the limit sigma_n / sigma_1 = kMinGramRatio the answer must be the eigenvalues'
+  // (lambda_n >= kMinGramRatio^2 lambda_1), whether or not the singular values are asked for:
+  // a bound of the condition decides only far inside the limit.
+  int accepted = 0, refused = 0;
+  for (int i = 0; i <= 40; ++i) {
+    const double ratio = kMinGramRatio * std::pow(10.0, 1.0 - i / 20.0);  // 10 to 0.1 times the limit
+    const Eigen::MatrixXd M = with_singular_values(36, 9, ratio, 200 + static_cast<unsigned>(i));
+    const Eigen::VectorXd lambda = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M.transpose() * M).eigenvalues();
+    const bool within = lambda(0) > 0.0 && lambda(0) >= kMinGramRatio * kMinGramRatio * lambda(8);
+    Eigen::MatrixXd inverse;
+    Eigen::VectorXd values;
+    EXPECT_EQ(gram_inverse(M, &inverse), within) << "sigma_n / sigma_1 = " << ratio;
+    EXPECT_EQ(gram_inverse(M, &inverse, &values), within) << "sigma_n / sigma_1 = " << ratio;
+    (within ? accepted : refused) += 1;
+  }
+  EXPECT_GT(accepted, 0);
+  EXPECT_GT(refused, 0);
 }
 
 }  // namespace
