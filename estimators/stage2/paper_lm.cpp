@@ -1,5 +1,6 @@
 #include "estimators/stage2/paper_lm.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -11,7 +12,35 @@ namespace mgtcal::paper_lm {
 Objective17::Objective17(const InterSensorData& data)
     : data_(data),
       scale_nT_(rotation_fit::rms_norm(data.B_sensor_nT)),
-      weight_(std::sqrt(2.0 / static_cast<double>(data.B_sensor_nT.size())) / scale_nT_) {}
+      weight_(std::sqrt(2.0 / static_cast<double>(data.B_sensor_nT.size())) / scale_nT_) {
+  for (std::size_t s = 0; s < data.B_sensor_nT.size(); ++s) {
+    for (int k = 0; k < 3; ++k) {
+      coordinates_[static_cast<std::size_t>(k)].push_back(data.B_sensor_nT[s](k));
+      coordinates_[static_cast<std::size_t>(k) + 3].push_back(data.B_reference_nT[s](k));
+    }
+  }
+}
+
+double Objective17::half_squared_sum(const Point& p) const {
+  const auto& [x, y, z, x1, y1, z1] = coordinates_;
+  // A chunk of blocks' terms at a time, independent of each other (vectorisable), then their
+  // sum in block order; the chunk on the stack, so that an evaluation allocates nothing.
+  constexpr std::size_t kChunk = 64;
+  std::array<double, kChunk> terms;
+  double cost = 0.0;
+  for (std::size_t first = 0; first < x.size(); first += kChunk) {
+    const std::size_t count = std::min(kChunk, x.size() - first);
+    for (std::size_t j = 0; j < count; ++j) {
+      const std::size_t s = first + j;
+      const double r0 = weight_ * (rotated(p.R, 0, x[s], y[s], z[s]) - x1[s]);
+      const double r1 = weight_ * (rotated(p.R, 1, x[s], y[s], z[s]) - y1[s]);
+      const double r2 = weight_ * (rotated(p.R, 2, x[s], y[s], z[s]) - z1[s]);
+      terms[j] = 0.5 * ((r0 * r0 + r1 * r1) + r2 * r2);
+    }
+    for (std::size_t j = 0; j < count; ++j) cost += terms[j];
+  }
+  return cost;
+}
 
 std::string Options::validate() const {
   if (std::string problem = solver.validate(); !problem.empty()) return problem;
