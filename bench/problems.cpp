@@ -127,12 +127,12 @@ StageInputs paper_inputs(std::uint64_t trial) {
   return stage_inputs(paper_generator().generate(problem_stream(trial)));
 }
 
-StageInputs scaled_inputs(Stage stage, std::size_t poses) {
+StageInputs scaled_inputs(Stage stage, std::size_t poses, std::uint64_t trial) {
   sim::SimConfig config;
   for (auto& plan : config.experiments) {
     if (plan.kind == kind_of(stage)) plan = plan_with_poses(stage, poses);
   }
-  return stage_inputs(sim::TrialGenerator(config).generate(problem_stream(0)));
+  return stage_inputs(sim::TrialGenerator(config).generate(problem_stream(trial)));
 }
 
 sim::ExperimentPlan plan_with_poses(Stage stage, std::size_t poses) {

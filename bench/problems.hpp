@@ -49,9 +49,9 @@ sim::StreamId problem_stream(std::uint64_t trial);
 StageInputs stage_inputs(const Dataset& dataset);
 /// Trial `trial` of the default SimConfig: the paper's experiments.
 StageInputs paper_inputs(std::uint64_t trial);
-/// Trial 0 of the default SimConfig with `stage`'s experiment planned with `poses` poses; with
-/// the paper's count it is paper_inputs(0).
-StageInputs scaled_inputs(Stage stage, std::size_t poses);
+/// Trial `trial` of the default SimConfig with `stage`'s experiment planned with `poses` poses;
+/// with the paper's count it is paper_inputs(trial).
+StageInputs scaled_inputs(Stage stage, std::size_t poses, std::uint64_t trial = 0);
 
 /// The paper's plan of a stage's experiment with the table step that gives `poses` poses.
 /// Throws std::invalid_argument if `poses` is not a whole number of poses per sweep.
