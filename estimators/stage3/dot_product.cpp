@@ -224,11 +224,11 @@ void Options::read(OptionReader& reader) {
 RotationResult estimate(const InsData& data, const Options& options) {
   const auto start = std::chrono::steady_clock::now();
   // Ten unknowns at most in the linear step (r = 3): nine of lambda R^T and lambda c.
-  if (auto failed = observability::early_failure(data, options, observability::Needs::TwoRotationAxes, 10))
+  const std::vector<Mat3> C = observability::ins_rotations(data);
+  if (auto failed = observability::early_failure(data, C, options, observability::Needs::TwoRotationAxes, 10))
     return *failed;
 
   const Vec3 u_nav = options.u.nav().normalized();
-  const std::vector<Mat3> C = observability::ins_rotations(data);
   std::vector<Vec3> u(C.size());
   for (std::size_t i = 0; i < C.size(); ++i) u[i] = C[i].transpose() * u_nav;
   const Invariant invariant(u, data.B_array_nT);

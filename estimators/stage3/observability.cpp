@@ -79,9 +79,8 @@ std::vector<Mat3> ins_rotations(const InsData& data) {
   return C;
 }
 
-Report analyse(const InsData& data, const Options& options) {
+Report analyse(const InsData& data, const std::vector<Mat3>& C, const Options& options) {
   Report report;
-  const std::vector<Mat3> C = ins_rotations(data);
   std::vector<Vec3> turns_deg;  // relative rotation vectors, degrees
   for (std::size_t i = 1; i < C.size(); ++i) {
     const Vec3 w_deg = rad_to_deg(1.0) * so3_log(C[0].transpose() * C[i]);
@@ -106,8 +105,8 @@ Report analyse(const InsData& data, const Options& options) {
   return report;
 }
 
-std::optional<rotation_fit::InputProblem> check(const InsData& data, Needs needs, std::size_t min_samples,
-                                                const Options& options) {
+std::optional<rotation_fit::InputProblem> check(const InsData& data, const std::vector<Mat3>& C_nav_ins, Needs needs,
+                                                std::size_t min_samples, const Options& options) {
   using rotation_fit::InputProblem;
   if (std::string problem = options.validate(); !problem.empty()) return InputProblem{Status::BadInput, problem};
   if (std::string problem = input_problem(data); !problem.empty()) return InputProblem{Status::BadInput, problem};
@@ -117,7 +116,7 @@ std::optional<rotation_fit::InputProblem> check(const InsData& data, Needs needs
   if (needs == Needs::TwoFieldDirections && !data.B_nav_nT)
     return InputProblem{Status::BadInput, "B_nav_nT (the navigation-frame field) is required"};
 
-  const Report report = analyse(data, options);
+  const Report report = analyse(data, C_nav_ins, options);
   std::ostringstream reason;
   if (needs == Needs::TwoRotationAxes) {
     if (report.rotation_axes == 0) {

@@ -46,7 +46,8 @@ struct Report {
   int field_directions = 0;            ///< 0 (no readings), 1 (all parallel), 2 (two or more directions)
   double field_spread_deg = 0.0;       ///< largest angle of a reading from the principal field direction
 };
-Report analyse(const InsData& data, const Options& options);
+/// C_nav_ins: ins_rotations(data), which every estimator needs as well and computes once.
+Report analyse(const InsData& data, const std::vector<Mat3>& C_nav_ins, const Options& options);
 
 enum class Needs {
   TwoRotationAxes,      ///< the navigation field is free (plane_normal, dot_product, wahba)
@@ -56,17 +57,18 @@ enum class Needs {
 /// The failure that a method with these needs must return instead of a rotation: BadInput
 /// (mismatched lengths, a non-finite value, B_nav_nT missing when given-field), TooFewSamples,
 /// Unobservable (with the free axis); nullopt when the data can determine R.
-std::optional<rotation_fit::InputProblem> check(const InsData& data, Needs needs, std::size_t min_samples,
-                                                const Options& options);
+std::optional<rotation_fit::InputProblem> check(const InsData& data, const std::vector<Mat3>& C_nav_ins, Needs needs,
+                                                std::size_t min_samples, const Options& options);
 
 /// What every stage-3 estimate() checks before solving: its options (BadInput, naming the
 /// field), then check() above. The failed result, or nullopt when the solve may go ahead.
 template <class MethodOptions>
-std::optional<RotationResult> early_failure(const InsData& data, const MethodOptions& options, Needs needs,
-                                            std::size_t min_samples) {
+std::optional<RotationResult> early_failure(const InsData& data, const std::vector<Mat3>& C_nav_ins,
+                                            const MethodOptions& options, Needs needs, std::size_t min_samples) {
   if (const std::string problem = options.validate(); !problem.empty())
     return rotation_fit::failure(Status::BadInput, problem);
-  if (const auto problem = check(data, needs, min_samples, options.observability)) return rotation_fit::failure(*problem);
+  if (const auto problem = check(data, C_nav_ins, needs, min_samples, options.observability))
+    return rotation_fit::failure(*problem);
   return std::nullopt;
 }
 

@@ -190,11 +190,12 @@ void Options::read(OptionReader& reader) {
 
 RotationResult estimate(const InsData& data, const Options& options) {
   const auto start = std::chrono::steady_clock::now();
-  if (auto failed = observability::early_failure(data, options, observability::Needs::TwoRotationAxes, 6))
+  const std::vector<Mat3> C = observability::ins_rotations(data);
+  if (auto failed = observability::early_failure(data, C, options, observability::Needs::TwoRotationAxes, 6))
     return *failed;
   if (data.sweep.size() != data.B_array_nT.size())
     return rotation_fit::failure(Status::BadInput, "plane_normal needs the sweep index of every sample");
-  const Sweeps found = find_sweeps(data, observability::ins_rotations(data), options);
+  const Sweeps found = find_sweeps(data, C, options);
   if (found.problem) return rotation_fit::failure(*found.problem);
   if (const auto problem = axes_problem(found.sweeps, options)) return rotation_fit::failure(*problem);
 

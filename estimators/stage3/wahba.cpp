@@ -43,7 +43,8 @@ void Options::read(OptionReader& reader) {
 
 RotationResult estimate(const InsData& data, const Options& options) {
   const auto start = std::chrono::steady_clock::now();
-  if (auto failed = observability::early_failure(data, options, observability::Needs::TwoRotationAxes, 3))
+  const std::vector<Mat3> C = observability::ins_rotations(data);
+  if (auto failed = observability::early_failure(data, C, options, observability::Needs::TwoRotationAxes, 3))
     return *failed;
 
   Mat3 R0 = Mat3::Identity();
@@ -59,7 +60,6 @@ RotationResult estimate(const InsData& data, const Options& options) {
       start_note = "start at R = I (the dot product failed: " + first.summary.reason + ")";
     }
   }
-  const std::vector<Mat3> C = observability::ins_rotations(data);
   const FreeField model(C, data.B_array_nT);
   Vec3 B_n = Vec3::Zero();
   for (std::size_t i = 0; i < C.size(); ++i) B_n += C[i] * R0 * data.B_array_nT[i];

@@ -18,9 +18,9 @@ void Options::read(OptionReader& reader) {
 
 RotationResult estimate(const InsData& data, const Options& options) {
   const auto start = std::chrono::steady_clock::now();
-  if (auto failed = observability::early_failure(data, options, observability::Needs::TwoFieldDirections, 2))
-    return *failed;
   const std::vector<Mat3> C = observability::ins_rotations(data);
+  if (auto failed = observability::early_failure(data, C, options, observability::Needs::TwoFieldDirections, 2))
+    return *failed;
   std::vector<Vec3> B_ins(C.size());
   for (std::size_t i = 0; i < C.size(); ++i) B_ins[i] = C[i].transpose() * *data.B_nav_nT;
   RotationResult result =

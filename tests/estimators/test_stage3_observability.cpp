@@ -8,19 +8,28 @@ namespace {
 
 using observability::Needs;
 
+observability::Report analysed(const InsData& data) {
+  return observability::analyse(data, observability::ins_rotations(data), {});
+}
+
+std::optional<rotation_fit::InputProblem> checked(const InsData& data, Needs needs, std::size_t min_samples,
+                                                  const observability::Options& options = {}) {
+  return observability::check(data, observability::ins_rotations(data), needs, min_samples, options);
+}
+
 InsData two_sweeps(double attitude_noise_deg = 0.0) {
   std::mt19937_64 rng(1);
   return synthetic::ins(synthetic::sweeps("zx", 10.0), synthetic::true_R_ins_array(), 1.0, attitude_noise_deg, rng, true);
 }
 
 TEST(Stage3Observability, TwoSweepsGiveTwoAxes) {
-  EXPECT_EQ(observability::analyse(two_sweeps(0.5), {}).rotation_axes, 2);  // with INS noise too
+  EXPECT_EQ(analysed(two_sweeps(0.5)).rotation_axes, 2);  // with INS noise too
   const InsData data = two_sweeps();
-  const observability::Report report = observability::analyse(data, {});
+  const observability::Report report = analysed(data);
   EXPECT_EQ(report.rotation_axes, 2);
   EXPECT_EQ(report.field_directions, 2);
-  EXPECT_FALSE(observability::check(data, Needs::TwoRotationAxes, 3, {}).has_value());
-  EXPECT_FALSE(observability::check(data, Needs::TwoFieldDirections, 3, {}).has_value());
+  EXPECT_FALSE(checked(data, Needs::TwoRotationAxes, 3).has_value());
+  EXPECT_FALSE(checked(data, Needs::TwoFieldDirections, 3).has_value());
 }
 
 // A turntable sweep about array axis a turns the ins frame about R_ins_array e_a: that is the
@@ -31,7 +40,7 @@ TEST(Stage3Observability, OneSweepLeavesItsAxisFree) {
   for (double noise_deg : {0.0, 0.01, 0.5}) {
     std::mt19937_64 rng(2);
     const InsData data = synthetic::ins(synthetic::sweeps("z", 10.0), synthetic::true_R_ins_array(), 1.0, noise_deg, rng, true);
-    const observability::Report report = observability::analyse(data, {});
+    const observability::Report report = analysed(data);
     EXPECT_EQ(report.rotation_axes, 1) << "INS noise " << noise_deg;
     const Vec3 axis = synthetic::true_R_ins_array() * Vec3::UnitZ();
     // Noise of sigma on each angle tilts a relative rotation of theta by ~ sigma / theta: the
@@ -39,11 +48,11 @@ TEST(Stage3Observability, OneSweepLeavesItsAxisFree) {
     const double tolerance_rad = noise_deg == 0.0 ? 1e-9 : deg_to_rad(noise_deg);
     EXPECT_LT(std::acos(std::min(1.0, std::abs(report.axis_ins.dot(axis)))), tolerance_rad);
 
-    const auto problem = observability::check(data, Needs::TwoRotationAxes, 3, {});
+    const auto problem = checked(data, Needs::TwoRotationAxes, 3);
     ASSERT_TRUE(problem.has_value());
     EXPECT_EQ(problem->status, Status::Unobservable);
     EXPECT_NE(problem->reason.find("one axis"), std::string::npos) << problem->reason;
-    EXPECT_FALSE(observability::check(data, Needs::TwoFieldDirections, 3, {}).has_value());
+    EXPECT_FALSE(checked(data, Needs::TwoFieldDirections, 3).has_value());
   }
 }
 
@@ -51,11 +60,11 @@ TEST(Stage3Observability, IdenticalPosesDetermineNothing) {
   std::mt19937_64 rng(3);
   const std::vector<synthetic::Pose> poses(12, synthetic::Pose{synthetic::mounting('z'), 0});
   const InsData data = synthetic::ins(poses, synthetic::true_R_ins_array(), 0.0, 0.0, rng, true);
-  const observability::Report report = observability::analyse(data, {});
+  const observability::Report report = analysed(data);
   EXPECT_EQ(report.rotation_axes, 0);
   EXPECT_EQ(report.field_directions, 1);
   for (Needs needs : {Needs::TwoRotationAxes, Needs::TwoFieldDirections}) {
-    const auto problem = observability::check(data, needs, 3, {});
+    const auto problem = checked(data, needs, 3);
     ASSERT_TRUE(problem.has_value());
     EXPECT_EQ(problem->status, Status::Unobservable) << problem->reason;
   }
@@ -64,26 +73,26 @@ TEST(Stage3Observability, IdenticalPosesDetermineNothing) {
 TEST(Stage3Observability, BadInputIsReported) {
   InsData nan_attitude = two_sweeps();
   nan_attitude.ins_deg[4].yaw_deg = kNaN;
-  auto problem = observability::check(nan_attitude, Needs::TwoRotationAxes, 3, {});
+  auto problem = checked(nan_attitude, Needs::TwoRotationAxes, 3);
   ASSERT_TRUE(problem.has_value());
   EXPECT_EQ(problem->status, Status::BadInput);
   EXPECT_NE(problem->reason.find("ins_deg[4]"), std::string::npos);
 
   InsData nan_field = two_sweeps();
   nan_field.B_array_nT[9].x() = kNaN;
-  problem = observability::check(nan_field, Needs::TwoRotationAxes, 3, {});
+  problem = checked(nan_field, Needs::TwoRotationAxes, 3);
   ASSERT_TRUE(problem.has_value());
   EXPECT_NE(problem->reason.find("B_array_nT[9]"), std::string::npos);
 
   InsData mismatched = two_sweeps();
   mismatched.ins_deg.pop_back();
-  EXPECT_EQ(observability::check(mismatched, Needs::TwoRotationAxes, 3, {})->status, Status::BadInput);
+  EXPECT_EQ(checked(mismatched, Needs::TwoRotationAxes, 3)->status, Status::BadInput);
 
   InsData no_field = two_sweeps();
   no_field.B_nav_nT.reset();
-  EXPECT_EQ(observability::check(no_field, Needs::TwoFieldDirections, 3, {})->status, Status::BadInput);
+  EXPECT_EQ(checked(no_field, Needs::TwoFieldDirections, 3)->status, Status::BadInput);
 
-  EXPECT_EQ(observability::check(two_sweeps(), Needs::TwoRotationAxes, 1000, {})->status, Status::TooFewSamples);
+  EXPECT_EQ(checked(two_sweeps(), Needs::TwoRotationAxes, 1000)->status, Status::TooFewSamples);
 }
 
 TEST(Stage3Observability, BadOptionsNameTheField) {
@@ -100,7 +109,7 @@ TEST(Stage3Observability, BadOptionsNameTheField) {
   options = {};
   options.min_field_spread_deg = -1.0;
   EXPECT_NE(options.validate().find("min_field_spread_deg"), std::string::npos);
-  EXPECT_EQ(observability::check(two_sweeps(), Needs::TwoRotationAxes, 3, options)->status, Status::BadInput);
+  EXPECT_EQ(checked(two_sweeps(), Needs::TwoRotationAxes, 3, options)->status, Status::BadInput);
 }
 
 }  // namespace
