@@ -1,5 +1,6 @@
 #include "core/dataset.hpp"
 
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -24,17 +25,28 @@ ExperimentKind experiment_kind_from_string(const std::string& text) {
                               "' (expected intrinsic, inter_sensor, ins_alignment or validation)");
 }
 
-ArrayGeometry ArrayGeometry::cross(double baseline_m) {
+namespace {
+
+/// The paper's cross of pairs baseline_m apart: S1 at +x, S2 at +y, S3 at -x, S4 at -y.
+std::array<Vec3, 4> cross_positions_m(double baseline_m) {
   const double r = 0.5 * baseline_m;
-  return ArrayGeometry{{Vec3(r, 0, 0), Vec3(0, r, 0), Vec3(-r, 0, 0), Vec3(0, -r, 0)}};
+  return {Vec3(r, 0, 0), Vec3(0, r, 0), Vec3(-r, 0, 0), Vec3(0, -r, 0)};
+}
+
+}  // namespace
+
+ArrayGeometry ArrayGeometry::cross(double baseline_m) {
+  const std::array<Vec3, 4> p = cross_positions_m(baseline_m);
+  return ArrayGeometry{{p.begin(), p.end()}};
 }
 
 double ArrayGeometry::cross_baseline_m() const {
   if (sensor_count() != 4) return kNaN;
   const double d = position_array_m[0].x() - position_array_m[2].x();
-  const ArrayGeometry ideal = cross(d);
+  // Without building an ArrayGeometry (a heap allocation): the scorer asks once per sample.
+  const std::array<Vec3, 4> ideal = cross_positions_m(d);
   for (std::size_t v = 0; v < 4; ++v) {
-    if ((position_array_m[v] - ideal.position_array_m[v]).norm() > 1e-12 * std::abs(d)) return kNaN;
+    if ((position_array_m[v] - ideal[v]).norm() > 1e-12 * std::abs(d)) return kNaN;
   }
   return d > 0 ? d : kNaN;
 }
