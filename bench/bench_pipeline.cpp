@@ -52,10 +52,13 @@ void time_pipeline(benchmark::State& state, const PipelineCase& pipeline) {
   state.SetItemsProcessed(state.iterations());
 }
 
-/// Trials per runner call: enough that both threads stay busy for most of the call.
-constexpr int kRunnerTrials = 24;
+/// Trials per runner call: enough that both threads stay busy for most of the call. A call also
+/// loads the scenario and writes the point's summary on one thread (about 8 ms); with 24 trials
+/// of 2.4 ms, the count of the first suite's 15 ms trials, that serial part held 2 threads to
+/// 1.75 times the rate of one.
+constexpr int kRunnerTrials = 120;
 /// Seconds of runner calls per measurement, whatever --benchmark_min_time says: a call takes about
-/// half a second, and a rate from a single call would be at the mercy of one scheduling hiccup.
+/// a third of a second, and a rate from a single call would be at the mercy of one scheduling hiccup.
 constexpr double kRunnerMinTime_s = 3.0;
 /// Measurements per thread count, whatever --benchmark_repetitions says: on the shared 2-core
 /// machine the rate of whole 3-second measurements still varies by 10 to 25 %, and the
@@ -81,6 +84,7 @@ void time_runner(benchmark::State& state) {
   }
   fs::remove_all(out_root);
   state.SetItemsProcessed(state.iterations() * kRunnerTrials);
+  state.counters["trials_per_call"] = kRunnerTrials;
   double load1 = 0.0;
   if (::getloadavg(&load1, 1) == 1) state.counters["load1"] = load1;
 }

@@ -172,7 +172,7 @@ def families_by_stage(results):
 
 def time_table(results):
     lines = ["| Stage | Estimator / solver | Poses | Time per solve (us) | vs same estimator with ceres |"
-             " vs the paper's method | Status | Iterations |",
+             " vs the paper's method | Status | Iterations (mean) |",
              "|---|---|---:|---:|---:|---:|---|---:|"]
     for stage, entries in sorted(families_by_stage(results).items()):
         poses = results.paper_poses[stage]
@@ -193,6 +193,17 @@ def time_table(results):
     return lines
 
 
+def every_solve_usable(point):
+    """Whether every timed solve of a benchmark point gave a usable answer ("usable": their fraction)."""
+    return point[2].get("usable", 0) >= 1.0
+
+
+def problems_per_count(results):
+    """Seeded problems each benchmark point's solves cycle through (bench/bench_estimators.cpp)."""
+    counts = {int(p[2].get("problems", 1)) for points in results.scaling.values() for p in points}
+    return max(counts) if counts else 1
+
+
 def slope_table(results):
     lines = ["| Stage | Estimator / solver | Poses | Time at fewest / most poses (us) | Fit a + b N: a (us) |"
              " b (us per pose) | Google Benchmark c N: c (us per pose) | Exponent p, t ~ N^p (from the paper's"
@@ -202,8 +213,8 @@ def slope_table(results):
         for estimator, solver, family in entries:
             points = results.scaling[family]
             a, b = line_fit(points)
-            usable = all(p[2].get("usable", 0) >= 0.5 for p in points)
-            failed = [str(p[0]) for p in points if p[2].get("usable", 0) < 0.5]
+            usable = all(every_solve_usable(p) for p in points)
+            failed = [str(p[0]) for p in points if not every_solve_usable(p)]
             lines.append("| %s | %s | %d-%d | %s / %s | %s | %s | %s | %s | %s |" % (
                 stage, label(estimator, solver), points[0][0], points[-1][0], fmt(points[0][1]),
                 fmt(points[-1][1]), fmt(a), fmt(b), fmt(results.big_o.get(family)),
@@ -273,7 +284,7 @@ def runner_section(results):
         return []
     out = ["## Runner: the paper scenario (scenarios/paper.yaml, every estimator and both pipelines scored)", ""]
     out += lines + ["", "Median of %d measurements per thread count, each of at least 3 s of runner calls "
-                        "(24 trials per call)." % one["repetitions"], ""]
+                        "(%s trials per call)." % (one["repetitions"], fmt(one.get("trials_per_call"))), ""]
     if runner_efficiency is None:
         return out
     one_rates, two_rates = repeated(results, one, "items_per_second"), repeated(results, two, "items_per_second")
@@ -306,7 +317,7 @@ def linearity_section(results):
     (low_from, low_to), (high_from, high_to) = LINEAR_RANGES
     lines = ["| Stage | Default estimator | b, %d-%d poses (us per pose) | b, %d-%d poses (us per pose) | Ratio |"
              " Within %d %% of linear | Exponent p, t ~ N^p, %d-%d |"
-             " Solver iterations, %d-%d |" % (low_from, low_to, high_from, high_to, 100 * LINEAR_TOLERANCE,
+             " Mean solver iterations, %d-%d |" % (low_from, low_to, high_from, high_to, 100 * LINEAR_TOLERANCE,
                                              low_from, high_to, low_from, high_to),
              "|---|---|---:|---:|---:|---|---:|---:|"]
     for stage, (estimator, solver) in sorted(PAPER_METHOD.items()):
@@ -325,8 +336,9 @@ def linearity_section(results):
     return ["### Linear growth of each stage's default estimator", "",
             "Linear growth means a constant cost per pose: t = a + b N with the same b at every size (a is the "
             "fixed cost of a solve). b is fitted by least squares on %d to %d poses and on %d to %d; a stage "
-            "passes when their ratio is within %d %% of 1. Each pose count is its own simulated problem, so an "
-            "iterative solver's iteration count (last column) can differ between counts and bend the line. The "
+            "passes when their ratio is within %d %% of 1. Each pose count's time is the mean over the same "
+            "seeded trials' problems planned with that count: one problem's iteration count (4 to 18 for "
+            "paper_lm) would bend the line, the mean iterations (last column) much less. The "
             "log-log exponent p over %d to %d poses is beside it: below 1 where the fixed cost a weighs at the "
             "small counts, above 1 only for growth faster than linear." % (
                 low_from, low_to, high_from, high_to, 100 * LINEAR_TOLERANCE, low_from, high_to), ""] + lines + [""]
@@ -424,7 +436,7 @@ def accuracy_table(results):
 def plot_family(ax, points, name):
     """Time against poses; a cross marks a count whose timed solve gave no usable answer."""
     line, = ax.loglog([p[0] for p in points], [p[1] for p in points], marker="o", ms=3, label=name)
-    failed = [p for p in points if p[2].get("usable", 0) < 0.5]
+    failed = [p for p in points if not every_solve_usable(p)]
     if failed:
         ax.plot([p[0] for p in failed], [p[1] for p in failed], "x", ms=9, mew=2, color=line.get_color())
 
@@ -508,10 +520,13 @@ def readme(results, path):
                     "other sessions are busy the runner's second thread shares this session's share instead of "
                     "adding a core (see CPU time / wall time in the runner table).", ""]
     out += ["## Time per solve, paper-sized data", "",
-            "Each estimator on the same seeded trial (kSeed, trial 0) of the paper's default simulation, noise "
-            "on, its input prepared with the true upstream calibration; only `estimate()` is timed. Speed-ups "
-            "are time of the reference / time of the row (above 1: faster). Status and iterations are those "
-            "of the timed solve (for NLopt the iterations are cost evaluations).", ""]
+            "Each estimator on the same %d seeded trials (kSeed, trials 0 to %d) of the paper's default "
+            "simulation, noise on, its input prepared with the true upstream calibration; only `estimate()` is "
+            "timed, the solves cycling through the trials, so a time is the mean over them (a derivative-free "
+            "solve at the largest counts can take longer than a benchmark's minimum time, and then covers "
+            "fewer). Speed-ups are time of the reference / time of the row (above 1: faster). Status is the "
+            "last timed solve's, iterations the mean of the timed solves (for NLopt the iterations are cost "
+            "evaluations)." % (problems_per_count(results), problems_per_count(results) - 1), ""]
     out += time_table(results) + [""]
     ranges = []
     for stage in sorted(results.sweeps):
@@ -522,8 +537,8 @@ def readme(results, path):
     out += ["## Growth with the number of poses", "",
             "The paper's plan of each stage with a finer or coarser table step (%s); the paper's own plan is "
             "one of the points. The fit is least squares over every pose count. The last column names the "
-            "counts at which the timed solve returned no usable answer: its time there is not a successful "
-            "solve's. `time_vs_poses.png` plots the same "
+            "counts at which a timed solve returned no usable answer: its time there is not only successful "
+            "solves'. `time_vs_poses.png` plots the same "
             "data." % "; ".join(ranges), "", "![time against poses](time_vs_poses.png)", ""]
     out += slope_table(results) + [""] + linearity_section(results)
     out += ["## Simulator and whole calibration, per trial", "",
