@@ -23,7 +23,8 @@ namespace mgtcal::paper_lm {
 
 /// Objective (17) as residual blocks: block s is sqrt(2/N) (R(e) B_v^s - B_1^s) / S, so the
 /// back-end's cost 1/2 sum ||r_s||^2 equals F / S^2, S the RMS norm of the readings (see
-/// rotation_fit.hpp). Holds a reference to the data.
+/// rotation_fit.hpp). Holds a reference to the data, whose two reading lists must be of equal
+/// length (estimate() checks before it builds one).
 class Objective17 {
  public:
   static constexpr int kBlockSize = 3;
