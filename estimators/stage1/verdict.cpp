@@ -42,8 +42,7 @@ Eigen::MatrixXd magnitude_jacobian(const IntrinsicParams& p, const std::vector<V
 Eigen::MatrixXd covariance_in_field_units(const Eigen::MatrixXd& J, ModelOrder model, const Eigen::VectorXd& r) {
   const bool full = model == ModelOrder::Full;
   const Eigen::MatrixXd T = full ? Eigen::MatrixXd() : parameter_basis(model);
-  const Eigen::MatrixXd JT_of_lower = full ? Eigen::MatrixXd() : Eigen::MatrixXd(J * T);
-  const Eigen::MatrixXd& JT = full ? J : JT_of_lower;
+  const Eigen::MatrixXd JT = full ? J : Eigen::MatrixXd(J * T);
   const auto in_nine_parameters = [&](const Eigen::MatrixXd& X) -> Eigen::MatrixXd {
     return full ? X : Eigen::MatrixXd(T * X * T.transpose());
   };
@@ -297,8 +296,8 @@ FitVerdict fit_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT
   // The k strongest directions decide the verdict: from the Gram matrix unless they are too weak.
   // The full model's columns are the design's own (design_columns is the identity).
   const bool full = model == ModelOrder::Full;
-  const Eigen::MatrixXd lower_design = full ? Eigen::MatrixXd() : Eigen::MatrixXd(design * design_columns(model));
-  const Eigen::VectorXd s = leading_svd(full ? design : lower_design, k, false).singular_values;
+  const Eigen::MatrixXd model_design = full ? design : Eigen::MatrixXd(design * design_columns(model));
+  const Eigen::VectorXd s = leading_svd(model_design, k, false).singular_values;
   std::string figures;
   out.status = rank_verdict(s, static_cast<Eigen::Index>(raw_nT.size()), k, limits.max_condition, &figures);
   out.condition = condition(s, k);
