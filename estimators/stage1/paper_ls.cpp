@@ -39,7 +39,7 @@ struct Design {
 /// The calibration for the ten-term solution k over the design's d strongest directions, judged
 /// by stage1::judge unless the design is rank deficient or A is not positive definite.
 IntrinsicResult evaluate(const Design& design, int directions, const Eigen::VectorXd& k, const IntrinsicData& data,
-                         const Options& options) {
+                         const Options& options, stage1::Diagnosis diagnosis) {
   const stage1::ScaledLeastSquares& ls = design.ls;
   IntrinsicResult result;
   SolveSummary& summary = result.summary;
@@ -60,7 +60,8 @@ IntrinsicResult evaluate(const Design& design, int directions, const Eigen::Vect
   summary.initial_cost = 0.5 * (M * k_identity - H).squaredNorm();
   summary.final_cost = 0.5 * (M * k - H).squaredNorm();
   summary.reason += "; k10 - h^T A h = " + format(k10_inconsistency(k) / H.mean()) + " of mean H";
-  stage1::judge(params, data.raw_nT, data.scalar_nT, stage1::ModelOrder::Full, options.conditioning, &result);
+  stage1::judge(params, data.raw_nT, data.scalar_nT, stage1::ModelOrder::Full, options.conditioning, &result,
+                diagnosis);
   return result;
 }
 
@@ -78,28 +79,46 @@ bool ten_directions_hold(const IntrinsicResult& plain, const stage1::ScaledLeast
   return false;
 }
 
+/// Eq. (14) over all ten directions, its reason prefixed with the design's figures; *holds says
+/// whether the data fix the tenth direction (ten_directions_hold).
+IntrinsicResult plain_fit(const Design& design, const IntrinsicData& data, const Options& options,
+                          stage1::Diagnosis diagnosis, bool* holds) {
+  const stage1::ScaledLeastSquares& ls = design.ls;
+  IntrinsicResult plain =
+      evaluate(design, 10, ls.rank_deficient(10) ? Eigen::VectorXd() : ls.solve(10), data, options, diagnosis);
+  std::string bound;
+  *holds = ten_directions_hold(plain, ls, data, options, &bound);
+  plain.summary.reason = "paper_ls: ten-term design with raw condition number " + format(ls.raw_condition()) +
+                         ", scaled " + format(ls.condition(10)) + "; eq. (14): " + plain.summary.reason +
+                         (bound.empty() ? "" : "; " + bound);
+  return plain;
+}
+
 IntrinsicResult fit(const IntrinsicData& data, const Options& options) {
+  using stage1::Diagnosis;
   const Design design(data);
   const stage1::ScaledLeastSquares& ls = design.ls;
-  const std::string figures = "paper_ls: ten-term design with raw condition number " + format(ls.raw_condition()) +
-                              ", scaled " + format(ls.condition(10)) + "; ";
+  bool holds = false;
+  // With impose_k10 a plain fit whose verdict fails is replaced by the imposed one: what its data
+  // lack is explained only where no imposed fit exists (below).
   IntrinsicResult plain =
-      evaluate(design, 10, ls.rank_deficient(10) ? Eigen::VectorXd() : ls.solve(10), data, options);
-  std::string bound;
-  const bool holds = ten_directions_hold(plain, ls, data, options, &bound);
-  plain.summary.reason = figures + "eq. (14): " + plain.summary.reason + (bound.empty() ? "" : "; " + bound);
+      plain_fit(design, data, options, options.impose_k10 ? Diagnosis::Skip : Diagnosis::Explain, &holds);
   if (holds) return plain;
   if (!options.impose_k10) {
-    if (plain.summary.usable()) {
-      plain.summary.status = Status::IllConditioned;
-      plain.advice = "set impose_k10 (the default) to fix the tenth direction from k10 = h^T A h";
-    }
+    // Whatever else the verdict found, the tenth direction is not fixed by these data.
+    const std::string impose = "set impose_k10 (the default) to fix the tenth direction from k10 = h^T A h";
+    if (plain.summary.usable()) plain.summary.status = Status::IllConditioned;
+    plain.advice = plain.advice.empty() ? impose : impose + ", or " + plain.advice;
     return plain;
   }
   Eigen::VectorXd k;
-  IntrinsicResult imposed = ls.rank_deficient(9) || stage1::constrained_solution(ls, k10_inconsistency, &k)
-                                ? evaluate(design, 9, k, data, options)
-                                : stage1::failure(Status::NotPositiveDefinite, "k10 = h^T A h has no root");
+  IntrinsicResult imposed;
+  if (ls.rank_deficient(9) || stage1::constrained_solution(ls, k10_inconsistency, &k)) {
+    imposed = evaluate(design, 9, k, data, options, Diagnosis::Explain);
+  } else {  // the plain fit is the last one left: its verdict says what the data lack
+    plain = plain_fit(design, data, options, Diagnosis::Explain, &holds);
+    imposed = stage1::failure(Status::NotPositiveDefinite, "k10 = h^T A h has no root");
+  }
   imposed.summary.reason = plain.summary.reason + "; with the weakest direction from k10 = h^T A h: " +
                            imposed.summary.reason;
   return imposed;

@@ -139,13 +139,35 @@ double cell_fraction(const std::vector<Vec3>& directions) {
   return static_cast<double>(std::count(hit.begin(), hit.end(), true)) / kCoverageCells;
 }
 
+/// The readings' mean and rms distance from it.
+struct Spread {
+  Vec3 mean = Vec3::Zero();
+  double rms = 0.0;
+};
+Spread spread_of(const std::vector<Vec3>& raw_nT) {
+  Spread out;
+  for (const Vec3& b : raw_nT) out.mean += b / static_cast<double>(raw_nT.size());
+  double spread2 = 0.0;
+  for (const Vec3& b : raw_nT) spread2 += (b - out.mean).squaredNorm() / static_cast<double>(raw_nT.size());
+  out.rms = std::sqrt(spread2);
+  return out;
+}
+
+/// The readings about their mean in units of their rms distance from it: the recording's own
+/// frame, whatever a fit made of it. Not finite for readings that do not change.
+std::vector<Vec3> about_their_mean(const std::vector<Vec3>& raw_nT) {
+  const Spread spread = spread_of(raw_nT);
+  std::vector<Vec3> centred;
+  centred.reserve(raw_nT.size());
+  for (const Vec3& b : raw_nT) centred.push_back((b - spread.mean) / spread.rms);
+  return centred;
+}
+
 /// The plane of the readings' directions about their mean, whatever a fit made of them: one
 /// rotation axis leaves the raw readings on a planar ellipse, and an affine map keeps them
 /// planar. Zero rms where no reading has a direction.
 Plane raw_plane(const std::vector<Vec3>& raw_nT) {
-  IntrinsicParams about_mean;
-  for (const Vec3& b : raw_nT) about_mean.h_nT += b / static_cast<double>(raw_nT.size());
-  const std::vector<Vec3> directions = unit_directions(about_mean, raw_nT);
+  const std::vector<Vec3> directions = unit_directions(IntrinsicParams{}, about_their_mean(raw_nT));
   return directions.empty() ? Plane{} : fitted_plane(directions);
 }
 
@@ -163,11 +185,28 @@ Eigen::Matrix4d homogeneous(const Eigen::VectorXd& w) {
   return H;
 }
 
-/// The plane pair in the two weakest directions of the full design, if there is one: readings on
-/// two circles leave the fitted quadric and the pair of their planes. A pair is the member of
-/// that pencil whose homogeneous matrix has rank two, with one positive and one negative
-/// eigenvalue; its quadratic part sym(n1 n2^T) gives the planes' normals.
-bool plane_pair(const Eigen::MatrixXd& design, Vec3* n1, Vec3* n2) {
+/// The rms distance of the points x from the nearer of the planes m1 . (x, 1) = 0, m2 . (x, 1) = 0.
+double rms_distance_to_nearer_plane(const std::vector<Vec3>& x, const Eigen::Vector4d& m1, const Eigen::Vector4d& m2) {
+  const auto distance = [](const Eigen::Vector4d& m, const Vec3& u) {
+    return std::abs(m.head<3>().dot(u) + m(3)) / m.head<3>().norm();
+  };
+  double sum = 0.0;
+  for (const Vec3& u : x) sum += std::pow(std::min(distance(m1, u), distance(m2, u)), 2);
+  return std::sqrt(sum / static_cast<double>(x.size()));
+}
+
+/// The plane pair of readings on two circles, if they are: the readings about their mean (a fit's
+/// centre could be anything where the data do not determine it) leave the ellipsoid and the
+/// pair of their planes in the two weakest directions of their ten-term design (an affine map
+/// keeps circles planar). A pair is the member of that pencil whose homogeneous matrix has rank
+/// two, with one positive and one negative eigenvalue: l+ v+ v+^T + l- v- v-^T = sym(m1 m2^T),
+/// m1,2 = sqrt(l+) v+ +- sqrt(-l-) v-, the planes m . (x, 1) = 0. It is the readings' only if
+/// they lie on those planes, within kOneCircleSpread of their rms spread as one circle does: the
+/// weak directions of three circles' design can hold a rank-two member that they do not lie on.
+bool plane_pair(const std::vector<Vec3>& raw_nT, Vec3* n1, Vec3* n2) {
+  const std::vector<Vec3> centred = about_their_mean(raw_nT);
+  const Eigen::MatrixXd design = ten_term_design(centred);
+  if (!design.allFinite()) return false;
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(design, Eigen::ComputeThinV);
   const Eigen::VectorXd w8 = svd.matrixV().col(8), w9 = svd.matrixV().col(9);
   const Eigen::Matrix4d H8 = homogeneous(w8), H9 = homogeneous(w9);
@@ -180,25 +219,25 @@ bool plane_pair(const Eigen::MatrixXd& design, Vec3* n1, Vec3* n2) {
     // into two nearly real ones.
     if (!infinite && (std::abs(t.imag()) > 1e-2 * (1.0 + std::abs(t)) || !std::isfinite(t.real()))) continue;
     const Eigen::VectorXd w = infinite ? w9 : Eigen::VectorXd(w8 - t.real() * w9);
-    const Eigen::Vector4d h = Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(homogeneous(w)).eigenvalues();
-    const double largest = h.cwiseAbs().maxCoeff();
-    std::vector<double> by_size = {std::abs(h(0)), std::abs(h(1)), std::abs(h(2)), std::abs(h(3))};
-    std::sort(by_size.begin(), by_size.end());
-    if (!(by_size[1] < 0.05 * largest && h(0) < 0.0 && h(3) > 0.0)) continue;
-    const Eigen::SelfAdjointEigenSolver<Mat3> eigen(quadratic_part(w));
-    const Vec3 l = eigen.eigenvalues();  // ascending
-    if (!(l(0) < 0.0 && l(2) > 0.0)) continue;
-    const Vec3 a = std::sqrt(l(2)) * eigen.eigenvectors().col(2), b = std::sqrt(-l(0)) * eigen.eigenvectors().col(0);
-    *n1 = a + b;
-    *n2 = a - b;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eigen(homogeneous(w));
+    const Eigen::Vector4d h = eigen.eigenvalues();  // ascending
+    // Rank two with l- = h(0) < 0 < h(3) = l+: the middle two small beside both.
+    if (!(std::max(std::abs(h(1)), std::abs(h(2))) < 0.05 * std::min(-h(0), h(3)))) continue;
+    const Eigen::Vector4d a = std::sqrt(h(3)) * eigen.eigenvectors().col(3);
+    const Eigen::Vector4d b = std::sqrt(-h(0)) * eigen.eigenvectors().col(0);
+    // Also false for a plane at infinity (a zero normal): the distances are then NaN.
+    if (!(rms_distance_to_nearer_plane(centred, a + b, a - b) < kOneCircleSpread)) continue;
+    *n1 = (a + b).head<3>();
+    *n2 = (a - b).head<3>();
+    // Normals within about 6 degrees (kOneCircleSpread) are one axis's circles at two tilts, not two axes.
+    if (n1->normalized().cross(n2->normalized()).norm() < kOneCircleSpread) continue;
     return true;
   }
   return false;
 }
 
 /// What the recording lacks and what to do, for a fit whose parameters it does not determine.
-void explain_missing_motion(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const Eigen::MatrixXd& design,
-                            const Eigen::MatrixXd& J, const Eigen::VectorXd& r, ModelOrder model,
+void explain_missing_motion(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const Eigen::MatrixXd& J, const Eigen::VectorXd& r, ModelOrder model,
                             const ConditioningLimits& limits, FitVerdict* out) {
   if (const Plane raw = raw_plane(raw_nT); raw.rms < kOneCircleSpread) {
     out->reason += "; " + one_axis_finding(raw);
@@ -208,7 +247,7 @@ void explain_missing_motion(const IntrinsicParams& p, const std::vector<Vec3>& r
   const std::string covered =
       format(100 * cell_fraction(unit_directions(p, raw_nT))) + " % of the sphere's directions covered";
   Vec3 n1, n2;
-  if (model == ModelOrder::Full && plane_pair(design, &n1, &n2)) {
+  if (model == ModelOrder::Full && plane_pair(raw_nT, &n1, &n2)) {
     out->reason += "; the readings lie on two circles, rotations about two axes only (" + covered +
                    ", planes normal to " + vector_text(n1) + " and " + vector_text(n2) + ")";
     out->advice = "add a rotation about the third axis " + vector_text(n1.cross(n2)) +
@@ -281,7 +320,7 @@ Coverage direction_coverage(const IntrinsicParams& p, const std::vector<Vec3>& r
 }
 
 FitVerdict fit_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT,
-                       ModelOrder model, const ConditioningLimits& limits) {
+                       ModelOrder model, const ConditioningLimits& limits, Diagnosis diagnosis) {
   FitVerdict out;
   const double F = rms(F_nT);
   const int k = parameter_count(model);
@@ -324,16 +363,14 @@ FitVerdict fit_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT
     out.reason += ": the data do not determine the parameters (sd > max_parameter_sd " +
                   format(limits.max_parameter_sd) + ")";
   }
-  if (out.status != Status::Converged) explain_missing_motion(p, raw_nT, design, J, r, model, limits, &out);
+  if (out.status != Status::Converged && diagnosis == Diagnosis::Explain) {
+    explain_missing_motion(p, raw_nT, J, r, model, limits, &out);
+  }
   return out;
 }
 
 std::string advice_without_fit(const std::vector<Vec3>& raw_nT) {
-  Vec3 mean = Vec3::Zero();
-  for (const Vec3& b : raw_nT) mean += b / static_cast<double>(raw_nT.size());
-  double spread2 = 0.0;
-  for (const Vec3& b : raw_nT) spread2 += (b - mean).squaredNorm() / static_cast<double>(raw_nT.size());
-  if (!(std::sqrt(spread2) > 1e-6 * mean.norm()))
+  if (const Spread spread = spread_of(raw_nT); !(spread.rms > 1e-6 * spread.mean.norm()))
     return "the readings do not change: turn the sensor through many orientations";
   if (const Plane raw = raw_plane(raw_nT); raw.rms < kOneCircleSpread) return one_axis_finding(raw) + ": " + kOneAxisAdvice;
   return "turn the sensor through more orientations (ideally all of them), reject outliers (outlier_rounds) or fit "
@@ -341,8 +378,8 @@ std::string advice_without_fit(const std::vector<Vec3>& raw_nT) {
 }
 
 FitVerdict judge(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT,
-                 ModelOrder model, const ConditioningLimits& limits, IntrinsicResult* result) {
-  FitVerdict v = fit_verdict(p, raw_nT, F_nT, model, limits);
+                 ModelOrder model, const ConditioningLimits& limits, IntrinsicResult* result, Diagnosis diagnosis) {
+  FitVerdict v = fit_verdict(p, raw_nT, F_nT, model, limits, diagnosis);
   result->params = p;
   result->estimated = true;
   result->summary.status = v.status;

@@ -89,9 +89,15 @@ struct FitVerdict {
   double misfit = 0.0;                  ///< rms total-field residual over rms F
 };
 
+/// Whether a verdict that fails names what the recording lacks (the coverage of the sphere, a
+/// pair of planes, a lower order that the data determine: an SVD of the design and a search per
+/// reading). Skip it for a fit that a failed verdict only causes to be replaced.
+enum class Diagnosis { Explain, Skip };
+
 /// The verdict on the calibration p of a `model` fitted to raw_nT against the magnitudes F_nT.
 FitVerdict fit_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT,
-                       ModelOrder model, const ConditioningLimits& limits);
+                       ModelOrder model, const ConditioningLimits& limits,
+                       Diagnosis diagnosis = Diagnosis::Explain);
 
 /// What to do when a method produced no fit at all (its design rank deficient, no ellipsoid):
 /// from the readings' directions about their mean.
@@ -100,6 +106,7 @@ std::string advice_without_fit(const std::vector<Vec3>& raw_nT);
 /// Stores the fit p in result with the verdict: status, advice, the covariance where the
 /// estimator has none of its own; appends the verdict's figures to the reason. Returns it.
 FitVerdict judge(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT,
-                 ModelOrder model, const ConditioningLimits& limits, IntrinsicResult* result);
+                 ModelOrder model, const ConditioningLimits& limits, IntrinsicResult* result,
+                 Diagnosis diagnosis = Diagnosis::Explain);
 
 }  // namespace mgtcal::stage1

@@ -132,6 +132,27 @@ TEST(Stage1Verdict, TwoAxesAreRefusedForNineParametersWithTheThirdAxisAndALowerO
   }
 }
 
+// Three axes leave no pair of planes: a fit that misses the answer (paper_ls with the tenth
+// direction free, which noise then fixes) is never said to have data on two circles, which its
+// own centre, far from the data's, used to suggest (in 8 to 12 of 20 recordings of each size);
+// the advice names what is missing instead.
+TEST(Stage1Verdict, ThreeAxesAreNeverSaidToLieOnTwoCircles) {
+  const IntrinsicEstimator plain = make_intrinsic_estimator("paper_ls", {{"impose_k10", false}});
+  int refused = 0;
+  for (int steps : {12, 120}) {
+    for (std::uint64_t seed = 0; seed < 20; ++seed) {
+      std::mt19937_64 rng(seed);
+      const IntrinsicData data = generate(typical_errors(), paper_plan(3, steps, 360.0 / steps), {0.5, 0.0}, rng);
+      const IntrinsicResult r = plain.estimate(data);
+      EXPECT_FALSE(r.summary.usable()) << steps << " steps, seed " << seed;
+      EXPECT_FALSE(contains(r.summary.reason, "two circles")) << steps << " steps, seed " << seed << ": " << r.summary.reason;
+      EXPECT_TRUE(contains(r.advice, "impose_k10")) << steps << " steps, seed " << seed << ": " << r.advice;
+      refused += contains(r.summary.reason, "covered");
+    }
+  }
+  EXPECT_GT(refused, 0);  // the test can fail: some verdicts explain the missing motion
+}
+
 // A field that is not steady (readings 10 to 30 % off the sphere at random) fits no ellipsoid:
 // every method says the model does not describe the readings, with what to check.
 TEST(Stage1Verdict, ReadingsOffAnyEllipsoidAreRefusedAsAMisfit) {
