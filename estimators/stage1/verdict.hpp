@@ -18,9 +18,10 @@
 // max_misfit of the field (the readings are not on an ellipsoid: a field that moved, a magnet
 // nearby) or if a parameter's sd exceeds max_parameter_sd of its scale: Q's entries over Q's mean
 // scale s = |Q|_F / sqrt(3), h over the readings' radius F / s (so that readings in counts with F
-// in nT are judged as readings in nT). A failed verdict names what the recording lacks (from the
-// calibrated directions' coverage: one rotation axis, two, or a cap of the sphere) and the way
-// out (the motion, or a model of lower order whose parameters the same data do determine).
+// in nT are judged as readings in nT). A failed verdict names what the recording lacks (one
+// rotation axis or two, from the readings about their own mean, which no fit can misplace; else
+// the calibrated directions' coverage of the sphere) and the way out (the motion, or a model of
+// lower order whose parameters the same data do determine).
 #include <string>
 #include <vector>
 

@@ -73,6 +73,23 @@ TEST(PaperLs, EquationFourteenAloneFailsInAUniformField) {
   EXPECT_FALSE(noisy.summary.reason.empty());
 }
 
+// The plain fit that impose_k10 replaces is not explained: a usable answer's reason says nothing
+// of missing motion, which the plain fit's verdict used to claim on three axes (on 8 to 12 of 20
+// recordings of each size: "the readings lie on two circles").
+TEST(PaperLs, UsableAnswerNamesNoMissingMotion) {
+  for (int steps : {12, 120}) {
+    for (std::uint64_t seed = 0; seed < 20; ++seed) {
+      std::mt19937_64 rng(seed);
+      const IntrinsicData data = generate(typical_errors(), paper_plan(3, steps, 360.0 / steps), {0.5, 0.0}, rng);
+      const IntrinsicResult r = paper_ls::estimate(data);
+      ASSERT_TRUE(r.summary.usable()) << steps << " steps, seed " << seed << ": " << r.summary.reason;
+      EXPECT_TRUE(contains(r.summary.reason, "with the weakest direction")) << r.summary.reason;
+      for (const char* claim : {"covered", "two circles", "one axis"})
+        EXPECT_FALSE(contains(r.summary.reason, claim)) << steps << " steps, seed " << seed << ": " << r.summary.reason;
+    }
+  }
+}
+
 TEST(PaperLs, EquationFourteenAloneWorksInAVaryingField) {
   std::mt19937_64 rng(15);
   const auto plan = paper_plan();
