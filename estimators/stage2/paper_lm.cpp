@@ -21,22 +21,38 @@ Objective17::Objective17(const InterSensorData& data)
   }
 }
 
+namespace {
+
+/// terms[j] = 1/2 ||w (R B_v - B_1)||^2 of block first + j, j < count, from the coordinates (B_v's
+/// x, y, z, then B_1's). The blocks are independent, so the compiler evaluates several at once:
+/// two per SSE2 instruction, four in the AVX2 clone, which the loader picks where the CPU has it.
+/// Each lane does the same operations in the same order and neither clone contracts them (no
+/// FMA), so both give the same bits.
+__attribute__((target_clones("avx2", "default"))) void block_terms(
+    const Mat3& R, double w, const std::array<std::vector<double>, 6>& coordinates, std::size_t first,
+    std::size_t count, double* terms) {
+  const auto& [x, y, z, x1, y1, z1] = coordinates;
+  for (std::size_t j = 0; j < count; ++j) {
+    const std::size_t s = first + j;
+    const double r0 = w * (rotated(R, 0, x[s], y[s], z[s]) - x1[s]);
+    const double r1 = w * (rotated(R, 1, x[s], y[s], z[s]) - y1[s]);
+    const double r2 = w * (rotated(R, 2, x[s], y[s], z[s]) - z1[s]);
+    terms[j] = 0.5 * ((r0 * r0 + r1 * r1) + r2 * r2);
+  }
+}
+
+}  // namespace
+
 double Objective17::half_squared_sum(const Point& p) const {
-  const auto& [x, y, z, x1, y1, z1] = coordinates_;
-  // A chunk of blocks' terms at a time, independent of each other (vectorisable), then their
-  // sum in block order; the chunk on the stack, so that an evaluation allocates nothing.
+  // A chunk of blocks' terms at a time, then their sum in block order; the chunk on the stack,
+  // so that an evaluation allocates nothing.
   constexpr std::size_t kChunk = 64;
   std::array<double, kChunk> terms;
   double cost = 0.0;
-  for (std::size_t first = 0; first < x.size(); first += kChunk) {
-    const std::size_t count = std::min(kChunk, x.size() - first);
-    for (std::size_t j = 0; j < count; ++j) {
-      const std::size_t s = first + j;
-      const double r0 = weight_ * (rotated(p.R, 0, x[s], y[s], z[s]) - x1[s]);
-      const double r1 = weight_ * (rotated(p.R, 1, x[s], y[s], z[s]) - y1[s]);
-      const double r2 = weight_ * (rotated(p.R, 2, x[s], y[s], z[s]) - z1[s]);
-      terms[j] = 0.5 * ((r0 * r0 + r1 * r1) + r2 * r2);
-    }
+  const std::size_t blocks = coordinates_[0].size();
+  for (std::size_t first = 0; first < blocks; first += kChunk) {
+    const std::size_t count = std::min(kChunk, blocks - first);
+    block_terms(p.R, weight_, coordinates_, first, count, terms.data());
     for (std::size_t j = 0; j < count; ++j) cost += terms[j];
   }
   return cost;

@@ -21,6 +21,13 @@
 
 namespace mgtcal::paper_lm {
 
+/// (R B)_k with the bits of Eigen's fixed-size product R * B (as the first suite computed it):
+/// rows 0 and 1, one SIMD packet, add their products from the first; row 2, a scalar
+/// reduction, adds the last two first.
+inline double rotated(const Mat3& R, int k, double x, double y, double z) {
+  return k < 2 ? (R(k, 0) * x + R(k, 1) * y) + R(k, 2) * z : R(k, 0) * x + (R(k, 1) * y + R(k, 2) * z);
+}
+
 /// Objective (17) as residual blocks: block s is sqrt(2/N) (R(e) B_v^s - B_1^s) / S, so the
 /// back-end's cost 1/2 sum ||r_s||^2 equals F / S^2, S the RMS norm of the readings (see
 /// rotation_fit.hpp). Holds a reference to the data, whose two reading lists must be of equal
@@ -66,13 +73,6 @@ class Objective17 {
   double half_squared_sum(const Point& p) const;
 
  private:
-  /// (R B)_k with the bits of Eigen's fixed-size product R * B (as the first suite computed it):
-  /// rows 0 and 1, one SIMD packet, add their products from the first; row 2, a scalar
-  /// reduction, adds the last two first.
-  static double rotated(const Mat3& R, int k, double x, double y, double z) {
-    return k < 2 ? (R(k, 0) * x + R(k, 1) * y) + R(k, 2) * z : R(k, 0) * x + (R(k, 1) * y + R(k, 2) * z);
-  }
-
   const InterSensorData& data_;
   double scale_nT_;
   double weight_;  ///< sqrt(2/N) / S
