@@ -100,7 +100,7 @@ IntrinsicResult fit(const IntrinsicData& data, const Options& options) {
   const stage1::ScaledLeastSquares& ls = design.ls;
   bool holds = false;
   // With impose_k10 a plain fit whose verdict fails is replaced by the imposed one: what its data
-  // lack is explained only where no imposed fit exists (below).
+  // lack is explained only where the imposed one has no verdict (below).
   IntrinsicResult plain =
       plain_fit(design, data, options, options.impose_k10 ? Diagnosis::Skip : Diagnosis::Explain, &holds);
   if (holds) return plain;
@@ -112,12 +112,14 @@ IntrinsicResult fit(const IntrinsicData& data, const Options& options) {
     return plain;
   }
   Eigen::VectorXd k;
-  IntrinsicResult imposed;
-  if (ls.rank_deficient(9) || stage1::constrained_solution(ls, k10_inconsistency, &k)) {
-    imposed = evaluate(design, 9, k, data, options, Diagnosis::Explain);
-  } else {  // the plain fit is the last one left: its verdict says what the data lack
+  IntrinsicResult imposed = ls.rank_deficient(9) || stage1::constrained_solution(ls, k10_inconsistency, &k)
+                                ? evaluate(design, 9, k, data, options, Diagnosis::Explain)
+                                : stage1::failure(Status::NotPositiveDefinite, "k10 = h^T A h has no root");
+  // An imposed answer without a verdict of its own (no fit, or no ellipsoid) leaves the plain
+  // fit's verdict to say what the data lack.
+  if (!imposed.estimated) {
     plain = plain_fit(design, data, options, Diagnosis::Explain, &holds);
-    imposed = stage1::failure(Status::NotPositiveDefinite, "k10 = h^T A h has no root");
+    imposed.advice = plain.advice;
   }
   imposed.summary.reason = plain.summary.reason + "; with the weakest direction from k10 = h^T A h: " +
                            imposed.summary.reason;

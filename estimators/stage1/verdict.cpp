@@ -200,9 +200,10 @@ double rms_distance_to_nearer_plane(const std::vector<Vec3>& x, const Eigen::Vec
 /// pair of their planes in the two weakest directions of their ten-term design (an affine map
 /// keeps circles planar). A pair is the member of that pencil whose homogeneous matrix has rank
 /// two, with one positive and one negative eigenvalue: l+ v+ v+^T + l- v- v-^T = sym(m1 m2^T),
-/// m1,2 = sqrt(l+) v+ +- sqrt(-l-) v-, the planes m . (x, 1) = 0. It is the readings' only if
-/// they lie on those planes, within kOneCircleSpread of their rms spread as one circle does: the
-/// weak directions of three circles' design can hold a rank-two member that they do not lie on.
+/// m1,2 = sqrt(l+) v+ +- sqrt(-l-) v-, the planes m . (x, 1) = 0 (parallel for one axis at two
+/// tilts). It is the readings' only if they lie on those planes, within kOneCircleSpread of
+/// their rms spread as one circle does: the weak directions of three circles' design can hold a
+/// rank-two member that they do not lie on.
 bool plane_pair(const std::vector<Vec3>& raw_nT, Vec3* n1, Vec3* n2) {
   const std::vector<Vec3> centred = about_their_mean(raw_nT);
   const Eigen::MatrixXd design = ten_term_design(centred);
@@ -229,16 +230,15 @@ bool plane_pair(const std::vector<Vec3>& raw_nT, Vec3* n1, Vec3* n2) {
     if (!(rms_distance_to_nearer_plane(centred, a + b, a - b) < kOneCircleSpread)) continue;
     *n1 = (a + b).head<3>();
     *n2 = (a - b).head<3>();
-    // Normals within about 6 degrees (kOneCircleSpread) are one axis's circles at two tilts, not two axes.
-    if (n1->normalized().cross(n2->normalized()).norm() < kOneCircleSpread) continue;
     return true;
   }
   return false;
 }
 
 /// What the recording lacks and what to do, for a fit whose parameters it does not determine.
-void explain_missing_motion(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const Eigen::MatrixXd& J, const Eigen::VectorXd& r, ModelOrder model,
-                            const ConditioningLimits& limits, FitVerdict* out) {
+void explain_missing_motion(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const Eigen::MatrixXd& J,
+                            const Eigen::VectorXd& r, ModelOrder model, const ConditioningLimits& limits,
+                            FitVerdict* out) {
   if (const Plane raw = raw_plane(raw_nT); raw.rms < kOneCircleSpread) {
     out->reason += "; " + one_axis_finding(raw);
     out->advice = kOneAxisAdvice;
@@ -247,7 +247,13 @@ void explain_missing_motion(const IntrinsicParams& p, const std::vector<Vec3>& r
   const std::string covered =
       format(100 * cell_fraction(unit_directions(p, raw_nT))) + " % of the sphere's directions covered";
   Vec3 n1, n2;
-  if (model == ModelOrder::Full && plane_pair(raw_nT, &n1, &n2)) {
+  const bool pair = model == ModelOrder::Full && plane_pair(raw_nT, &n1, &n2);
+  // Normals within about 6 degrees (kOneCircleSpread) are one axis's circles at two tilts.
+  if (pair && n1.normalized().cross(n2.normalized()).norm() < kOneCircleSpread) {
+    out->reason += "; the readings lie on two parallel circles, rotations about one axis only at two tilts (" +
+                   covered + ", planes normal to " + vector_text(n1) + ")";
+    out->advice = kOneAxisAdvice;
+  } else if (pair) {
     out->reason += "; the readings lie on two circles, rotations about two axes only (" + covered +
                    ", planes normal to " + vector_text(n1) + " and " + vector_text(n2) + ")";
     out->advice = "add a rotation about the third axis " + vector_text(n1.cross(n2)) +

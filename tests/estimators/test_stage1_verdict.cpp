@@ -132,6 +132,32 @@ TEST(Stage1Verdict, TwoAxesAreRefusedForNineParametersWithTheThirdAxisAndALowerO
   }
 }
 
+// One sensor axis at two tilts of the table: the readings lie on two parallel circles, which is
+// one rotation axis, not two (the verdict used to say "two axes" and offer a third axis).
+TEST(Stage1Verdict, OneAxisAtTwoTiltsIsNamedAsOneAxis) {
+  std::vector<Mat3> attitudes;
+  for (double tilt_deg : {0.0, 50.0}) {
+    for (int k = 0; k < 18; ++k) attitudes.push_back(Ry(deg_to_rad(tilt_deg)) * Rx(deg_to_rad(20.0 * k)));
+  }
+  std::mt19937_64 rng(3);
+  const IntrinsicData data = generate(typical_errors(), attitudes, {5.0, 0.0}, rng);
+  int named = 0;
+  for (const char* name : kFullModels) {
+    const IntrinsicResult r = make_intrinsic_estimator(name).estimate(data);
+    EXPECT_FALSE(r.summary.usable()) << name << ": " << r.summary.reason;
+    EXPECT_FALSE(contains(r.summary.reason, "two axes")) << name << ": " << r.summary.reason;
+    if (!contains(r.summary.reason, "two parallel circles")) continue;
+    ++named;
+    // The planes' normal is the axis, sensor x, in the raw frame: within the 1 degree of the
+    // sensor's non-orthogonality (typical_errors), so its x component exceeds cos(2 degrees).
+    const std::string normal = "planes normal to (";
+    const double x = std::stod(r.summary.reason.substr(r.summary.reason.find(normal) + normal.size()));
+    EXPECT_GT(std::abs(x), std::cos(deg_to_rad(2.0))) << name << ": " << r.summary.reason;
+    EXPECT_TRUE(contains(r.advice, "second axis")) << name << ": " << r.advice;
+  }
+  EXPECT_GE(named, 3);  // those whose verdict explains the data (paper_ls may find no ellipsoid)
+}
+
 // Three axes leave no pair of planes: a fit that misses the answer (paper_ls with the tenth
 // direction free, which noise then fixes) is never said to have data on two circles, which its
 // own centre, far from the data's, used to suggest (in 8 to 12 of 20 recordings of each size);
