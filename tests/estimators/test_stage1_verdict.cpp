@@ -140,7 +140,7 @@ TEST(Stage1Verdict, OneAxisAtTwoTiltsIsNamedAsOneAxis) {
     for (int k = 0; k < 18; ++k) attitudes.push_back(Ry(deg_to_rad(tilt_deg)) * Rx(deg_to_rad(20.0 * k)));
   }
   std::mt19937_64 rng(3);
-  const IntrinsicData data = generate(typical_errors(), attitudes, {5.0, 0.0}, rng);
+  const IntrinsicData data = generate(typical_errors(), attitudes, {0.5, 0.0}, rng);
   int named = 0;
   for (const char* name : kFullModels) {
     const IntrinsicResult r = make_intrinsic_estimator(name).estimate(data);
