@@ -153,21 +153,20 @@ Spread spread_of(const std::vector<Vec3>& raw_nT) {
   return out;
 }
 
-/// The readings about their mean in units of their rms distance from it: the recording's own
-/// frame, whatever a fit made of it. Not finite for readings that do not change.
-std::vector<Vec3> about_their_mean(const std::vector<Vec3>& raw_nT) {
-  const Spread spread = spread_of(raw_nT);
+/// The readings about their mean in units of their rms distance from it (spread_of(raw_nT)): the
+/// recording's own frame, whatever a fit made of it. Not finite for readings that do not change.
+std::vector<Vec3> about_their_mean(const std::vector<Vec3>& raw_nT, const Spread& spread) {
   std::vector<Vec3> centred;
   centred.reserve(raw_nT.size());
   for (const Vec3& b : raw_nT) centred.push_back((b - spread.mean) / spread.rms);
   return centred;
 }
 
-/// The plane of the readings' directions about their mean, whatever a fit made of them: one
-/// rotation axis leaves the raw readings on a planar ellipse, and an affine map keeps them
-/// planar. Zero rms where no reading has a direction.
-Plane raw_plane(const std::vector<Vec3>& raw_nT) {
-  const std::vector<Vec3> directions = unit_directions(IntrinsicParams{}, about_their_mean(raw_nT));
+/// The plane of the directions of the readings about their mean (about_their_mean), whatever a
+/// fit made of them: one rotation axis leaves the raw readings on a planar ellipse, and an affine
+/// map keeps them planar. Zero rms where no reading has a direction.
+Plane raw_plane(const std::vector<Vec3>& centred) {
+  const std::vector<Vec3> directions = unit_directions(IntrinsicParams{}, centred);
   return directions.empty() ? Plane{} : fitted_plane(directions);
 }
 
@@ -195,17 +194,16 @@ double rms_distance_to_nearer_plane(const std::vector<Vec3>& x, const Eigen::Vec
   return std::sqrt(sum / static_cast<double>(x.size()));
 }
 
-/// The plane pair of readings on two circles, if they are: the readings about their mean (a fit's
-/// centre could be anything where the data do not determine it) leave the ellipsoid and the
-/// pair of their planes in the two weakest directions of their ten-term design (an affine map
-/// keeps circles planar). A pair is the member of that pencil whose homogeneous matrix has rank
+/// The plane pair of readings on two circles, if they are: the readings about their mean
+/// (about_their_mean; a fit's centre could be anything where the data do not determine it) leave
+/// the ellipsoid and the pair of their planes in the two weakest directions of their ten-term
+/// design (an affine map keeps circles planar). A pair is the member of that pencil whose homogeneous matrix has rank
 /// two, with one positive and one negative eigenvalue: l+ v+ v+^T + l- v- v-^T = sym(m1 m2^T),
 /// m1,2 = sqrt(l+) v+ +- sqrt(-l-) v-, the planes m . (x, 1) = 0 (parallel for one axis at two
 /// tilts). It is the readings' only if they lie on those planes, within kOneCircleSpread of
 /// their rms spread as one circle does: the weak directions of three circles' design can hold a
 /// rank-two member that they do not lie on.
-bool plane_pair(const std::vector<Vec3>& raw_nT, Vec3* n1, Vec3* n2) {
-  const std::vector<Vec3> centred = about_their_mean(raw_nT);
+bool plane_pair(const std::vector<Vec3>& centred, Vec3* n1, Vec3* n2) {
   const Eigen::MatrixXd design = ten_term_design(centred);
   if (!design.allFinite()) return false;
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(design, Eigen::ComputeThinV);
@@ -239,7 +237,8 @@ bool plane_pair(const std::vector<Vec3>& raw_nT, Vec3* n1, Vec3* n2) {
 void explain_missing_motion(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const Eigen::MatrixXd& J,
                             const Eigen::VectorXd& r, ModelOrder model, const ConditioningLimits& limits,
                             FitVerdict* out) {
-  if (const Plane raw = raw_plane(raw_nT); raw.rms < kOneCircleSpread) {
+  const std::vector<Vec3> centred = about_their_mean(raw_nT, spread_of(raw_nT));
+  if (const Plane raw = raw_plane(centred); raw.rms < kOneCircleSpread) {
     out->reason += "; " + one_axis_finding(raw);
     out->advice = kOneAxisAdvice;
     return;
@@ -247,7 +246,7 @@ void explain_missing_motion(const IntrinsicParams& p, const std::vector<Vec3>& r
   const std::string covered =
       format(100 * cell_fraction(unit_directions(p, raw_nT))) + " % of the sphere's directions covered";
   Vec3 n1, n2;
-  const bool pair = model == ModelOrder::Full && plane_pair(raw_nT, &n1, &n2);
+  const bool pair = model == ModelOrder::Full && plane_pair(centred, &n1, &n2);
   // Normals within about 6 degrees (kOneCircleSpread) are one axis's circles at two tilts.
   if (pair && n1.normalized().cross(n2.normalized()).norm() < kOneCircleSpread) {
     out->reason += "; the readings lie on two parallel circles, rotations about one axis only at two tilts (" +
@@ -376,9 +375,11 @@ FitVerdict fit_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT
 }
 
 std::string advice_without_fit(const std::vector<Vec3>& raw_nT) {
-  if (const Spread spread = spread_of(raw_nT); !(spread.rms > 1e-6 * spread.mean.norm()))
+  const Spread spread = spread_of(raw_nT);
+  if (!(spread.rms > 1e-6 * spread.mean.norm()))
     return "the readings do not change: turn the sensor through many orientations";
-  if (const Plane raw = raw_plane(raw_nT); raw.rms < kOneCircleSpread) return one_axis_finding(raw) + ": " + kOneAxisAdvice;
+  if (const Plane raw = raw_plane(about_their_mean(raw_nT, spread)); raw.rms < kOneCircleSpread)
+    return one_axis_finding(raw) + ": " + kOneAxisAdvice;
   return "turn the sensor through more orientations (ideally all of them), reject outliers (outlier_rounds) or fit "
          "fewer parameters (estimator `diagonal` or `sphere`)";
 }
