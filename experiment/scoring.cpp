@@ -38,6 +38,9 @@ struct ExperimentTruth {
   std::vector<Mat3> G_array_nT_per_m;
   std::vector<Mat3> C_nav_array;
   std::vector<Vec3> B_background_nav_nT;
+  // Validation experiments only, per sample: what user_errors compares every calibration with.
+  std::vector<Vec3> B_center_nav_nT;  ///< the true field at the array's centre, in nav
+  std::vector<double> heading_rad;    ///< magnetic heading from sensor 1's true field and attitude
   Vec3 center_nav_m = Vec3::Zero();
   std::optional<Vec3> target_nav_m;
 };
@@ -61,16 +64,26 @@ ExperimentTruth experiment_truth(const Experiment& experiment, const sim::Experi
   const Mat3 G_nav = environment.gradient_nav_nT_per_m(plan.center_nav_m);
   for (const Sample& s : experiment.samples) {
     // The generator always records the true attitude (sim/generator.hpp).
-    const Mat3 C_nav_array = C_nav_ins_from_attitude(s.true_deg.value_or(s.ins_deg)) * errors.R_ins_array;
+    const InsAttitudeDeg true_deg = s.true_deg.value_or(s.ins_deg);
+    const Mat3 C_nav_array = C_nav_ins_from_attitude(true_deg) * errors.R_ins_array;
+    // field_nav_nT's sum, with the background (three sines) evaluated once for every sensor.
+    const Vec3 B_background_nav_nT = environment.background().at(s.time_s);
     std::vector<Vec3> B(geometry.sensor_count());
     for (std::size_t v = 0; v < B.size(); ++v) {
       const Vec3 p_nav_m = plan.center_nav_m + C_nav_array * geometry.position_array_m[v];
-      B[v] = C_nav_array.transpose() * environment.field_nav_nT(p_nav_m, s.time_s);
+      B[v] = C_nav_array.transpose() * (B_background_nav_nT + environment.anomaly_field_nT(p_nav_m));
     }
     truth.B_array_nT.push_back(std::move(B));
     truth.G_array_nT_per_m.push_back(C_nav_array.transpose() * G_nav * C_nav_array);
     truth.C_nav_array.push_back(C_nav_array);
-    if (validation) truth.B_background_nav_nT.push_back(environment.background().at(s.time_s));
+    if (validation) {
+      truth.B_background_nav_nT.push_back(B_background_nav_nT);
+      const std::vector<Vec3>& B_sensors = truth.B_array_nT.back();
+      Vec3 B_center_array_nT = Vec3::Zero();
+      for (const Vec3& b : B_sensors) B_center_array_nT += b / static_cast<double>(B_sensors.size());
+      truth.B_center_nav_nT.push_back(C_nav_array * B_center_array_nT);
+      truth.heading_rad.push_back(magnetic_heading_rad(errors.R_ins_array * B_sensors[0], true_deg));
+    }
   }
   return truth;
 }
@@ -128,29 +141,26 @@ struct UserErrors {
 };
 
 UserErrors user_errors(const Experiment& x, const CalibratedReadings& r, const Calibration& c,
-                       const std::vector<Mat3>& C_nav_ins_reported, const Calibration& truth_calibration,
-                       const ArrayGeometry& geometry, const ExperimentTruth& t) {
+                       const std::vector<Mat3>& C_nav_ins_reported, const ArrayGeometry& geometry,
+                       const ExperimentTruth& t) {
   const std::size_t samples = x.samples.size(), sensors = r.array_nT.size();
   double target_ss = 0.0, heading_ss = 0.0;
   Vec3 nav_ss = Vec3::Zero();
   std::vector<Vec3> B_array_nT(sensors);
   for (std::size_t i = 0; i < samples; ++i) {
-    Vec3 B_center_nT = Vec3::Zero(), B_center_true_nT = Vec3::Zero();
+    Vec3 B_center_nT = Vec3::Zero();
     for (std::size_t v = 0; v < sensors; ++v) {
       B_array_nT[v] = r.array_nT[v][i];
       B_center_nT += B_array_nT[v] / static_cast<double>(sensors);
-      B_center_true_nT += t.B_array_nT[i][v] / static_cast<double>(sensors);
     }
     const Mat3 C_nav_array = C_nav_ins_reported[i] * c.R_ins_array;
-    nav_ss += (C_nav_array * B_center_nT - t.C_nav_array[i] * B_center_true_nT).cwiseAbs2();
+    nav_ss += (C_nav_array * B_center_nT - t.B_center_nav_nT[i]).cwiseAbs2();
     const Vec3 B_anomaly_nT = B_center_nT - C_nav_array.transpose() * t.B_background_nav_nT[i];
     const Vec3 offset_m = dipole_offset_m(gradient_tensor_nT_per_m(B_array_nT, geometry), B_anomaly_nT);
     if (t.target_nav_m) target_ss += (t.center_nav_m + C_nav_array * offset_m - *t.target_nav_m).squaredNorm();
     const Sample& s = x.samples[i];
     const double heading = magnetic_heading_rad(c.R_ins_array * r.array_nT[0][i], s.ins_deg);
-    const double true_heading = magnetic_heading_rad(truth_calibration.R_ins_array * t.B_array_nT[i][0],
-                                                     s.true_deg.value_or(s.ins_deg));
-    heading_ss += std::pow(std::remainder(heading - true_heading, 2.0 * kPi), 2);
+    heading_ss += std::pow(std::remainder(heading - t.heading_rad[i], 2.0 * kPi), 2);
   }
   UserErrors e;
   if (t.target_nav_m) e.target_m = rms(target_ss, samples);
@@ -535,7 +545,7 @@ void score_pipeline_one(const Trial& t, std::size_t solve, const Calibration& c,
     sheet->put(solve, 0, "tensor_error_rms_nT_per_m", x.name, tensor_error_rms(r, t.data.geometry, truth),
                vb ? vb->tensor_nT2_per_m2 : kNaN);
     if (x.kind != ExperimentKind::Validation) continue;
-    const UserErrors user = user_errors(x, r, c, t.reported_C_nav_ins_of(x), t.truth, t.data.geometry, truth);
+    const UserErrors user = user_errors(x, r, c, t.reported_C_nav_ins_of(x), t.data.geometry, truth);
     if (truth.target_nav_m) sheet->put(solve, 0, "target_error_rms_m", x.name, user.target_m);
     sheet->put(solve, 1, "heading_error_rms_deg", x.name, user.heading_deg);
     sheet->put_xyz(solve, 0, "nav_field_error_rms", "nT", x.name, user.nav_field_nT, Vec3::Constant(kNaN), "enu");
