@@ -2,8 +2,8 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -15,9 +15,11 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 }  // namespace
 
 std::string format(double value) {
+  // printf's "%.4g" text (the standard defines to_chars by it), without printf's cost: every
+  // verdict formats its figures, some 5 % of a stage-1 solve through snprintf.
   char text[32];
-  std::snprintf(text, sizeof text, "%.4g", value);
-  return text;
+  const std::to_chars_result end = std::to_chars(text, text + sizeof text, value, std::chars_format::general, 4);
+  return std::string(text, end.ptr);
 }
 
 IntrinsicResult failure(Status status, std::string reason) {
