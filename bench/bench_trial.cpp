@@ -12,7 +12,8 @@
 //   inter_sensor  every stage-2 estimator on every sensor but the reference (input extraction included:
 //                 the registry's stage-2 estimators take the experiment)
 //   ins           every stage-3 estimator
-//   pipelines     every pipeline of the workload through run_pipeline
+//   pipelines     every pipeline of the workload through run_pipeline, from its stage-1 estimator's
+//                 answers (computed beforehand: the scorer hands over those of the intrinsic part)
 //   bounds        the Cramer-Rao bounds of experiment/crlb.hpp
 //   total         TrialScorer::score
 // The per-sample truth, the stage inputs, the metrics and the result sheet are not reachable from
@@ -58,6 +59,7 @@ struct TrialCase {
   InsData ins;                                ///< true stages 1 and 2 applied, the workload's reference field
   std::vector<InsAttitudeDeg> true_deg;       ///< of the INS experiment's samples
   Mat3 mean_reading_cov_nT2;                  ///< noise of the mean over sensors of the array-frame readings
+  std::vector<std::vector<IntrinsicResult>> pipeline_stage1;  ///< per pipeline, its stage-1 answer per sensor
 };
 
 /// Noise covariance of the mean over sensors of the array-frame readings with the true
@@ -126,6 +128,10 @@ struct Workload {
     }
     for (std::uint64_t trial = 0; trial < kTrialsPerPass; ++trial) {
       trials.push_back(make_case(generator, sim::StreamId{scenario.seed, 0, trial}, known));
+      for (const PipelineChoice& choice : pipelines) {
+        std::vector<IntrinsicResult>& stage1 = trials.back().pipeline_stage1.emplace_back();
+        for (const IntrinsicData& data : trials.back().intrinsic) stage1.push_back(choice.intrinsic.estimate(data));
+      }
     }
   }
   Workload(const Workload&) = delete;
@@ -150,7 +156,12 @@ void simulate_trial(const Workload& w, const TrialCase& t) {
 
 void estimate_intrinsic(const Workload& w, const TrialCase& t) {
   for (const IntrinsicData& data : t.intrinsic) {
-    for (const auto& estimator : w.estimators.intrinsic) benchmark::DoNotOptimize(estimator.estimate(data));
+    IntrinsicStarts starts(w.estimators.intrinsic);
+    for (const auto& estimator : w.estimators.intrinsic) {
+      const IntrinsicResult r = starts.estimate(estimator, data);
+      starts.keep(estimator, r, 0.0);
+      benchmark::DoNotOptimize(r);
+    }
   }
 }
 
@@ -168,7 +179,9 @@ void estimate_ins(const Workload& w, const TrialCase& t) {
 }
 
 void run_pipelines(const Workload& w, const TrialCase& t) {
-  for (const PipelineChoice& choice : w.pipelines) benchmark::DoNotOptimize(run_pipeline(t.data, choice, w.known));
+  for (std::size_t k = 0; k < w.pipelines.size(); ++k) {
+    benchmark::DoNotOptimize(run_pipeline(t.data, w.pipelines[k], w.known, &t.pipeline_stage1[k]));
+  }
 }
 
 void compute_bounds(const Workload&, const TrialCase& t) {

@@ -210,15 +210,17 @@ class Sheet {
   TrialResult* result_;
 };
 
-/// Runs an estimator, timing it; an exception (which estimators should not throw) is a BadInput.
+/// Runs an estimator, timing it; an exception (which estimators should not throw) is a BadInput,
+/// and sets *threw if given.
 template <class Call, class Result>
-double timed(const Call& call, Result* result) {
+double timed(const Call& call, Result* result, bool* threw = nullptr) {
   const auto start = std::chrono::steady_clock::now();
   try {
     *result = call();
   } catch (const std::exception& e) {
     result->summary = SolveSummary{};
     result->summary.reason = std::string("the estimator threw: ") + e.what();
+    if (threw != nullptr) *threw = true;
   }
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -309,9 +311,14 @@ void score_intrinsic(const Trial& t, const EstimatorSet& estimators, Sheet* shee
                         IntrinsicParams{}, std::nullopt, sheet);
     score_intrinsic_one(t, *own, v, sheet->solve("intrinsic", kTruth, sensor, Status::Converged, 0.0),
                         t.truth.intrinsic[v], std::nullopt, sheet);
+    IntrinsicStarts starts(estimators.intrinsic);
     for (const auto& estimator : estimators.intrinsic) {
       IntrinsicResult r;
-      const double time_s = timed([&] { return estimator.estimate(data); }, &r);
+      bool threw = false;
+      // A start handed over counts in the time of the estimator that starts from it.
+      const double time_s = timed([&] { return starts.estimate(estimator, data); }, &r, &threw) +
+                            starts.start_time_s(estimator);
+      if (!threw) starts.keep(estimator, r, time_s);
       const std::size_t solve = sheet->solve("intrinsic", estimator.name, sensor, r.summary.status, time_s);
       score_intrinsic_one(t, *own, v, solve, r.params, bound, sheet);
       runs->results[estimator.name].push_back(std::move(r));

@@ -1,6 +1,7 @@
 #include "estimators/stage1/ml.hpp"
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "estimators/stage1/ellipsoid.hpp"
@@ -56,6 +57,7 @@ void Options::read(OptionReader& reader) {
 
 namespace {
 
+/// The start's options are its defaults but for the two settings ml hands it (start_at_defaults).
 IntrinsicResult start_point(const IntrinsicData& data, const Options& options) {
   if (options.start == Start::PaperLs) {
     paper_ls::Options start;
@@ -76,9 +78,12 @@ bool has_start(const IntrinsicResult& start) {
   return start.summary.status == Status::Converged || start.summary.status == Status::IllConditioned;
 }
 
-/// The start, then the refinement, on data whose field magnitudes are F_nT.
-IntrinsicResult fit(const IntrinsicData& data, const std::vector<double>& F_nT, const Options& options) {
-  const IntrinsicResult start = start_point(data, options);
+/// The start (`given`, or computed when null), then the refinement, on data whose field
+/// magnitudes are F_nT.
+IntrinsicResult fit(const IntrinsicData& data, const std::vector<double>& F_nT, const Options& options,
+                    const IntrinsicResult* given) {
+  std::optional<IntrinsicResult> computed;
+  const IntrinsicResult& start = given != nullptr ? *given : computed.emplace(start_point(data, options));
   if (!has_start(start)) {
     IntrinsicResult failed = stage1::failure(start.summary.status, "ml: the start failed: " + start.summary.reason);
     failed.summary.condition_number = start.summary.condition_number;
@@ -92,9 +97,8 @@ IntrinsicResult fit(const IntrinsicData& data, const std::vector<double>& F_nT, 
   return result;
 }
 
-}  // namespace
-
-IntrinsicResult estimate(const IntrinsicData& data, const Options& options) {
+/// `start_on_data`: the start's answer on `data` itself, or null.
+IntrinsicResult estimate_from(const IntrinsicData& data, const Options& options, const IntrinsicResult* start_on_data) {
   const stage1::Stopwatch clock;
   IntrinsicResult result;
   std::vector<double> F;
@@ -109,11 +113,25 @@ IntrinsicResult estimate(const IntrinsicData& data, const Options& options) {
       std::vector<double> F_d;
       SolveSummary unused;
       stage1::reference_magnitudes(d, options.field_source, options.field_magnitude_nT, &F_d, &unused);
-      return fit(d, F_d, options);
+      return fit(d, F_d, options, &d == &data ? start_on_data : nullptr);
     });
   }
   result.summary.wall_time_s = clock.seconds();
   return result;
+}
+
+}  // namespace
+
+IntrinsicResult estimate(const IntrinsicData& data, const Options& options) {
+  return estimate_from(data, options, nullptr);
+}
+
+bool start_at_defaults(const Options& options) {
+  return options.conditioning == stage1::ConditioningLimits{} && options.field_source != stage1::FieldSource::Option;
+}
+
+IntrinsicResult estimate(const IntrinsicData& data, const Options& options, const IntrinsicResult& start) {
+  return estimate_from(data, options, &start);
 }
 
 }  // namespace mgtcal::ml

@@ -71,4 +71,13 @@ struct Options {
 
 IntrinsicResult estimate(const IntrinsicData& data, const Options& options = {});
 
+/// Whether the start runs at its own default options: with ml's default conditioning limits and
+/// a field source other than Option (the two settings ml hands it).
+bool start_at_defaults(const Options& options);
+
+/// estimate, given the start's answer on these data (options.start's estimator at its default
+/// options, which start_at_defaults(options) must hold), for a caller that has computed it: the
+/// same answer without computing the start again. Refits without outliers compute their own.
+IntrinsicResult estimate(const IntrinsicData& data, const Options& options, const IntrinsicResult& start);
+
 }  // namespace mgtcal::ml

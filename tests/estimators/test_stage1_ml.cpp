@@ -4,7 +4,9 @@
 #include <cmath>
 #include <random>
 
+#include "estimators/stage1/ellipsoid.hpp"
 #include "estimators/stage1/ml.hpp"
+#include "estimators/stage1/paper_ls.hpp"
 #include "estimators/stage1/twostep.hpp"
 #include "stage1_data.hpp"
 #include "synthetic.hpp"
@@ -169,6 +171,70 @@ TEST(Ml, ValidateNamesTheField) {
   o = {};
   o.outliers.outlier_threshold = 0.0;
   EXPECT_TRUE(contains(o.validate(), "outlier_threshold"));
+}
+
+/// Equal, or both NaN (a failed solve's figures).
+bool same(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+
+/// Bit for bit: a start handed over must change nothing but the work.
+void expect_identical(const IntrinsicResult& a, const IntrinsicResult& b) {
+  EXPECT_EQ(a.params.Q, b.params.Q);
+  EXPECT_EQ(a.params.h_nT, b.params.h_nT);
+  EXPECT_EQ(a.summary.status, b.summary.status);
+  EXPECT_EQ(a.summary.reason, b.summary.reason);
+  EXPECT_EQ(a.summary.iterations, b.summary.iterations);
+  EXPECT_TRUE(same(a.summary.final_cost, b.summary.final_cost)) << a.summary.final_cost << " " << b.summary.final_cost;
+  EXPECT_TRUE(same(a.summary.condition_number, b.summary.condition_number));
+  ASSERT_EQ(a.summary.covariance.has_value(), b.summary.covariance.has_value());
+  if (a.summary.covariance) {
+    EXPECT_EQ(*a.summary.covariance, *b.summary.covariance);
+  }
+  EXPECT_EQ(a.estimated, b.estimated);
+  EXPECT_EQ(a.advice, b.advice);
+  EXPECT_EQ(a.rejected, b.rejected);
+}
+
+TEST(Ml, GivenStartGivesTheAnswerOfComputingIt) {
+  std::mt19937_64 rng(48);
+  const IntrinsicData paper = generate(typical_errors(), paper_plan(), {0.5, 0.2}, rng);
+  IntrinsicData outliers = generate(typical_errors(), random_attitudes(60, rng), {0.5, 0.2}, rng);
+  for (int i : {5, 31}) outliers.raw_nT[i] += Vec3(300.0, -200.0, 100.0);
+  const IntrinsicData one_axis = generate(typical_errors(), paper_plan(1, 36, 10.0), {0.5, 0.2}, rng);
+  // Nine samples: enough for ml's nine parameters, one short of paper_ls's ten.
+  const IntrinsicData nine = generate(typical_errors(), random_attitudes(9, rng), {0.5, 0.2}, rng);
+  ml::Options rejecting;  // the refits without the outliers compute their own starts
+  rejecting.outliers.outlier_rounds = 2;
+  ml::Options from_paper_ls;
+  from_paper_ls.start = ml::Start::PaperLs;
+  for (const IntrinsicData* data : std::vector<const IntrinsicData*>{&paper, &outliers, &one_axis, &nine}) {
+    for (const ml::Options& o : {ml::Options{}, rejecting, from_paper_ls}) {
+      ASSERT_TRUE(ml::start_at_defaults(o));
+      const IntrinsicResult start =
+          o.start == ml::Start::PaperLs ? paper_ls::estimate(*data) : ellipsoid::estimate(*data);
+      expect_identical(ml::estimate(*data, o, start), ml::estimate(*data, o));
+    }
+  }
+  // The cases exercised: a usable answer, rejected outliers, an ill-conditioned start (used) and
+  // a failed one.
+  EXPECT_TRUE(ml::estimate(paper).summary.usable());
+  EXPECT_FALSE(ml::estimate(outliers, rejecting).rejected.empty());
+  EXPECT_TRUE(contains(ml::estimate(one_axis).summary.reason, "ml from ellipsoid (IllConditioned)"));
+  EXPECT_TRUE(contains(ml::estimate(nine, from_paper_ls).summary.reason, "the start failed"));
+}
+
+TEST(Ml, StartIsAtItsDefaultsOnlyWithMlsDefaultConditioningAndNoGivenField) {
+  EXPECT_TRUE(ml::start_at_defaults({}));
+  ml::Options o;
+  o.conditioning.max_condition = 1e10;
+  EXPECT_FALSE(ml::start_at_defaults(o));
+  o = {};
+  o.field_source = stage1::FieldSource::Option;
+  o.field_magnitude_nT = 5e4;
+  EXPECT_FALSE(ml::start_at_defaults(o));
+  o = {};
+  o.field_source = stage1::FieldSource::ScalarMean;  // the ellipsoid's own default
+  o.solver.backend = Backend::NloptLbfgs;            // ml's own settings
+  EXPECT_TRUE(ml::start_at_defaults(o));
 }
 
 TEST(Ml, ReadsOptionsByName) {
