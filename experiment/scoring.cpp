@@ -5,7 +5,10 @@
 #include <map>
 #include <cmath>
 #include <exception>
+#include <memory>
 #include <optional>
+#include <stdexcept>
+#include <string_view>
 #include <utility>
 
 #include <Eigen/LU>
@@ -179,9 +182,34 @@ Mat3 sensor_to_array(const Calibration& c, std::size_t v) { return c.R_array_sen
 // ---------------------------------------------------------------------------------------------
 // The result sheet of one trial
 
+/// A metric's name: `stem`, or for one axis of a vector metric stem_<axis>_<unit>, compared with
+/// a key and built without an intermediate string.
+struct MetricName {
+  std::string_view stem;
+  char axis = '\0';
+  std::string_view unit;
+
+  bool operator==(const std::string& name) const {
+    if (axis == '\0') return name == stem;
+    const std::size_t n = stem.size();
+    return name.size() == n + 3 + unit.size() && name.compare(0, n, stem) == 0 && name[n] == '_' &&
+           name[n + 1] == axis && name[n + 2] == '_' && name.compare(n + 3, std::string::npos, unit) == 0;
+  }
+  std::string str() const {
+    if (axis == '\0') return std::string(stem);
+    std::string name;
+    name.reserve(stem.size() + 3 + unit.size());
+    return name.append(stem).append(1, '_').append(1, axis).append(1, '_').append(unit);
+  }
+};
+
+/// One trial's result. The metric layout (the keys, in order) is the same for every trial of a
+/// scenario, so a sheet given an earlier trial's layout only compares each key with it (building
+/// no string) and the trial shares it; without one it builds the layout.
 class Sheet {
  public:
-  explicit Sheet(TrialResult* result) : result_(result) {}
+  Sheet(TrialResult* result, std::shared_ptr<const std::vector<MetricKey>> layout)
+      : result_(result), layout_(std::move(layout)) {}
 
   std::size_t solve(const std::string& stage, const std::string& estimator, int sensor, Status status,
                     double wall_time_s) {
@@ -189,25 +217,41 @@ class Sheet {
     return result_->solves.size() - 1;
   }
   /// A failed solve's values are NaN; its bounds are kept (they do not depend on the estimate).
-  /// The metric's name is taken by value and moved into its key: most names are built for the
-  /// call, and a copy would allocate again (a trial of paper.yaml puts some 1300 values).
-  void put(std::size_t solve, int sensor, std::string metric, const std::string& data, double value,
+  void put(std::size_t solve, int sensor, std::string_view metric, std::string_view data, double value,
            double bound_variance = kNaN) {
-    const bool usable = result_->solves[solve].status == Status::Converged;
-    result_->keys.push_back(MetricKey{solve, sensor, std::move(metric), data});
-    result_->values.push_back(usable ? value : kNaN);
-    result_->bound_variance.push_back(bound_variance);
+    put_named(solve, sensor, MetricName{metric}, data, value, bound_variance);
   }
-  void put_xyz(std::size_t solve, int sensor, const std::string& stem, const std::string& unit,
-               const std::string& data, const Vec3& value, const Vec3& bound_variance = Vec3::Constant(kNaN),
-               const char* axes = "xyz") {
-    for (int k = 0; k < 3; ++k) {
-      put(solve, sensor, stem + "_" + axes[k] + "_" + unit, data, value(k), bound_variance(k));
-    }
+  void put_xyz(std::size_t solve, int sensor, std::string_view stem, std::string_view unit, std::string_view data,
+               const Vec3& value, const Vec3& bound_variance = Vec3::Constant(kNaN), const char* axes = "xyz") {
+    for (int k = 0; k < 3; ++k) put_named(solve, sensor, MetricName{stem, axes[k], unit}, data, value(k), bound_variance(k));
+  }
+  /// Sets the result's keys: the shared layout, or the one built.
+  void finish() {
+    if (layout_ && result_->values.size() != layout_->size()) throw_layout_differs();
+    result_->keys = layout_ ? layout_ : std::make_shared<const std::vector<MetricKey>>(std::move(built_));
   }
 
  private:
+  void put_named(std::size_t solve, int sensor, const MetricName& metric, std::string_view data, double value,
+                 double bound_variance) {
+    const std::size_t i = result_->values.size();
+    if (!layout_) {
+      built_.push_back(MetricKey{solve, sensor, metric.str(), std::string(data)});
+    } else if (!(i < layout_->size() && (*layout_)[i].solve == solve && (*layout_)[i].sensor == sensor &&
+                 metric == (*layout_)[i].metric && (*layout_)[i].data == data)) {
+      throw_layout_differs();
+    }
+    const bool usable = result_->solves[solve].status == Status::Converged;
+    result_->values.push_back(usable ? value : kNaN);
+    result_->bound_variance.push_back(bound_variance);
+  }
+  [[noreturn]] static void throw_layout_differs() {
+    throw std::logic_error("a trial's metrics differ in layout from the first trial's");
+  }
+
   TrialResult* result_;
+  std::shared_ptr<const std::vector<MetricKey>> layout_;  ///< an earlier trial's, or null
+  std::vector<MetricKey> built_;                          ///< without a layout
 };
 
 /// Runs an estimator, timing it; an exception (which estimators should not throw) is a BadInput,
@@ -270,10 +314,9 @@ void score_intrinsic_parameters(const Trial& t, std::size_t v, std::size_t solve
                  bound ? Vec3(bound->scale_var * kPpm * kPpm) : no_bound);
   const Vec3 angle_error(e.alpha_rad - truth.alpha_rad, e.beta_rad - truth.beta_rad, e.gamma_rad - truth.gamma_rad);
   const Vec3 angle_bound = bound ? Vec3(bound->angle_var_rad2 * kArcsecPerRad * kArcsecPerRad) : no_bound;
-  const char* names[] = {"alpha", "beta", "gamma"};
+  const char* names[] = {"alpha_error_arcsec", "beta_error_arcsec", "gamma_error_arcsec"};
   for (int k = 0; k < 3; ++k) {
-    sheet->put(solve, sensor, std::string(names[k]) + "_error_arcsec", kParameters, angle_error(k) * kArcsecPerRad,
-               angle_bound(k));
+    sheet->put(solve, sensor, names[k], kParameters, angle_error(k) * kArcsecPerRad, angle_bound(k));
   }
 }
 
@@ -619,12 +662,15 @@ TrialResult TrialScorer::score(const sim::StreamId& id) const {
   }
   if (scenario_.ins_reference_field) t.reference_field = generator_.environment().background().B_nav_nT();
   TrialResult result;
-  Sheet sheet(&result);
+  const std::shared_ptr<const std::vector<MetricKey>> layout = std::atomic_load(&layout_);
+  Sheet sheet(&result, layout);
   StageOneRuns stage1;
   score_intrinsic(t, estimators_, &sheet, &stage1);
   score_inter_sensor(t, estimators_, &sheet);
   score_ins(t, estimators_, &sheet);
   score_pipelines(t, scenario_, estimators_, stage1, &sheet);
+  sheet.finish();
+  if (!layout) std::atomic_store(&layout_, result.keys);  // the first trial's, for the later ones
   return result;
 }
 

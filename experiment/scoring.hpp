@@ -38,6 +38,7 @@
 // squared error in the trial plus the calibration's part (validation noise and calibration
 // errors are independent).
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -74,28 +75,31 @@ struct SolveRecord {
 };
 
 /// Everything measured in one trial. The layout (keys, in order) depends only on the scenario,
-/// never on the trial's outcome; values of a failed solve are NaN.
+/// never on the trial's outcome, so trials share it; values of a failed solve are NaN.
 struct TrialResult {
   std::vector<SolveRecord> solves;
-  std::vector<MetricKey> keys;
+  std::shared_ptr<const std::vector<MetricKey>> keys = std::make_shared<const std::vector<MetricKey>>();
   std::vector<double> values;
   std::vector<double> bound_variance;  ///< Cramer-Rao bound of the metric's variance, NaN if none
 };
 
-/// Immutable and const-callable from any number of threads.
+/// Const-callable from any number of threads. The first trial scored sets the metric layout,
+/// which later trials are checked against and share.
 class TrialScorer {
  public:
   /// The generator and estimators must outlive the scorer.
   TrialScorer(const Scenario& scenario, const EstimatorSet& estimators, const sim::TrialGenerator& generator);
 
-  /// Simulates trial `id` and scores every estimator on it. Does not throw: an estimator that
-  /// throws counts as a BadInput failure.
+  /// Simulates trial `id` and scores every estimator on it. An estimator that throws counts as a
+  /// BadInput failure; std::logic_error if the trial's metric layout differs from the first's
+  /// (a defect of the scorer: the layout depends only on the scenario).
   TrialResult score(const sim::StreamId& id) const;
 
  private:
   const Scenario& scenario_;
   const EstimatorSet& estimators_;
   const sim::TrialGenerator& generator_;
+  mutable std::shared_ptr<const std::vector<MetricKey>> layout_;  ///< read and set with std::atomic_load/store
 };
 
 }  // namespace mgtcal::experiment

@@ -97,7 +97,7 @@ void UnitEncoder::add(std::size_t trial, const TrialResult& r) {
   if (trial != unit_.first + added_ || added_ == unit_.count) throw std::logic_error("UnitEncoder: trial out of order");
   if (added_ == 0) {
     solves_ = r.solves.size();
-    metrics_ = r.keys.size();
+    metrics_ = r.keys->size();
     put<std::uint64_t>(&bytes_, solves_);
     put<std::uint64_t>(&bytes_, metrics_);
     for (const SolveRecord& s : r.solves) {
@@ -105,13 +105,13 @@ void UnitEncoder::add(std::size_t trial, const TrialResult& r) {
       put_string(&bytes_, s.key.estimator);
       put<std::int32_t>(&bytes_, s.key.sensor);
     }
-    for (const MetricKey& k : r.keys) {
+    for (const MetricKey& k : *r.keys) {
       put<std::uint64_t>(&bytes_, k.solve);
       put<std::int32_t>(&bytes_, k.sensor);
       put_string(&bytes_, k.metric);
       put_string(&bytes_, k.data);
     }
-  } else if (r.solves.size() != solves_ || r.keys.size() != metrics_) {
+  } else if (r.solves.size() != solves_ || r.keys->size() != metrics_) {
     throw std::logic_error("UnitEncoder: a trial's layout differs from the first trial's");
   }
   if (r.values.size() != metrics_ || r.bound_variance.size() != metrics_) {
@@ -163,14 +163,15 @@ UnitDecoder::UnitDecoder(const std::string& bytes, std::string where) : bytes_(b
     s.key.estimator = read_string();
     s.key.sensor = read<std::int32_t>();
   }
-  keys_.resize(metrics);
-  for (MetricKey& k : keys_) {
+  std::vector<MetricKey> keys(metrics);
+  for (MetricKey& k : keys) {
     k.solve = read<std::uint64_t>();
     k.sensor = read<std::int32_t>();
     k.metric = read_string();
     k.data = read_string();
     if (k.solve >= solves) throw UnitError(where_ + ": bad layout");
   }
+  keys_ = std::make_shared<const std::vector<MetricKey>>(std::move(keys));
   const std::size_t per_trial = 8 + solves * 9 + metrics * 16;
   if ((bytes_.size() - pos_) != per_trial * unit_.count) throw UnitError(where_ + ": truncated or overlong unit");
 }
@@ -187,8 +188,8 @@ bool UnitDecoder::next(std::size_t* trial, TrialResult* r) {
     s.status = static_cast<Status>(status);
   }
   for (SolveRecord& s : r->solves) s.wall_time_s = read<double>();
-  if (r->keys.size() != keys_.size()) r->keys = keys_;
-  const std::size_t m = keys_.size();
+  r->keys = keys_;
+  const std::size_t m = keys_->size();
   r->values.resize(m);
   r->bound_variance.resize(m);
   std::memcpy(r->values.data(), bytes_.data() + pos_, m * sizeof(double));

@@ -18,6 +18,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -85,7 +86,7 @@ class UnitDecoder {
   UnitDecoder(const std::string& bytes, std::string where);
   const Unit& unit() const { return unit_; }
   /// The next trial into `trial` (its index) and `result`; false after the last. Throws UnitError.
-  /// A `result` passed again keeps its layout (keys), which is the same for every trial.
+  /// Every result shares the unit's layout (keys), which is the same for every trial.
   bool next(std::size_t* trial, TrialResult* result);
 
  private:
@@ -98,7 +99,7 @@ class UnitDecoder {
   Unit unit_;
   std::size_t decoded_ = 0;
   std::vector<SolveRecord> solves_;
-  std::vector<MetricKey> keys_;
+  std::shared_ptr<const std::vector<MetricKey>> keys_;  ///< shared by every decoded result
 };
 
 /// A unit file's header only (point, trials, timing), without reading its trials. Throws UnitError.
