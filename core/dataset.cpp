@@ -43,7 +43,7 @@ ArrayGeometry ArrayGeometry::cross(double baseline_m) {
 double ArrayGeometry::cross_baseline_m() const {
   if (sensor_count() != 4) return kNaN;
   const double d = position_array_m[0].x() - position_array_m[2].x();
-  // Without building an ArrayGeometry (a heap allocation): the scorer asks once per sample.
+  // Without building an ArrayGeometry (a heap allocation): gradient_tensor_nT_per_m asks per call.
   const std::array<Vec3, 4> ideal = cross_positions_m(d);
   for (std::size_t v = 0; v < 4; ++v) {
     if ((position_array_m[v] - ideal[v]).norm() > 1e-12 * std::abs(d)) return kNaN;

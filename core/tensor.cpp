@@ -41,10 +41,16 @@ Mat3 tensor_least_squares_nT_per_m(const std::vector<Vec3>& B, const std::vector
   return G;
 }
 
+GradientTensor::GradientTensor(const ArrayGeometry& geometry)
+    : geometry_(geometry), cross_baseline_m_(geometry.cross_baseline_m()) {}
+
+Mat3 GradientTensor::operator()(const std::vector<Vec3>& B) const {
+  if (std::isfinite(cross_baseline_m_)) return tensor_cross_nT_per_m(B, cross_baseline_m_);
+  return tensor_least_squares_nT_per_m(B, geometry_.position_array_m);
+}
+
 Mat3 gradient_tensor_nT_per_m(const std::vector<Vec3>& B, const ArrayGeometry& geometry) {
-  const double d = geometry.cross_baseline_m();
-  if (std::isfinite(d)) return tensor_cross_nT_per_m(B, d);
-  return tensor_least_squares_nT_per_m(B, geometry.position_array_m);
+  return GradientTensor(geometry)(B);
 }
 
 Vec3 dipole_offset_m(const Mat3& G, const Vec3& B_anomaly_nT) {

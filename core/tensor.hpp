@@ -19,6 +19,17 @@ Mat3 tensor_least_squares_nT_per_m(const std::vector<Vec3>& B_array_nT, const st
 /// eq. (5) when the geometry is the paper's cross, least squares otherwise.
 Mat3 gradient_tensor_nT_per_m(const std::vector<Vec3>& B_array_nT, const ArrayGeometry& geometry);
 
+/// gradient_tensor_nT_per_m of one geometry, its formula chosen once for many samples.
+class GradientTensor {
+ public:
+  explicit GradientTensor(const ArrayGeometry& geometry);  ///< the geometry must outlive it
+  Mat3 operator()(const std::vector<Vec3>& B_array_nT) const;
+
+ private:
+  const ArrayGeometry& geometry_;
+  double cross_baseline_m_;  ///< NaN unless the geometry is the paper's cross
+};
+
 /// Single-point localisation of a point dipole: Euler deconvolution with structural index 3 in
 /// the closed form of Nara, Suzuki and Ando, "A closed-form formula for magnetic dipole
 /// localization by measurement of its magnetic field and spatial gradients", IEEE Trans. Magn.

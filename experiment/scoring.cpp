@@ -116,11 +116,12 @@ double vector_error_rms(const std::vector<Vec3>& array_nT, std::size_t v, const 
 
 double tensor_error_rms(const CalibratedReadings& r, const ArrayGeometry& g, const ExperimentTruth& t) {
   const std::size_t samples = t.G_array_nT_per_m.size(), sensors = r.array_nT.size();
+  const GradientTensor tensor(g);
   std::vector<Vec3> B_array_nT(sensors);
   double ss = 0.0;
   for (std::size_t i = 0; i < samples; ++i) {
     for (std::size_t v = 0; v < sensors; ++v) B_array_nT[v] = r.array_nT[v][i];
-    ss += (gradient_tensor_nT_per_m(B_array_nT, g) - t.G_array_nT_per_m[i]).squaredNorm();
+    ss += (tensor(B_array_nT) - t.G_array_nT_per_m[i]).squaredNorm();
   }
   return rms(ss, samples);
 }
@@ -149,6 +150,7 @@ UserErrors user_errors(const Experiment& x, const CalibratedReadings& r, const C
   const std::size_t samples = x.samples.size(), sensors = r.array_nT.size();
   double target_ss = 0.0, heading_ss = 0.0;
   Vec3 nav_ss = Vec3::Zero();
+  const GradientTensor tensor(geometry);
   std::vector<Vec3> B_array_nT(sensors);
   for (std::size_t i = 0; i < samples; ++i) {
     Vec3 B_center_nT = Vec3::Zero();
@@ -159,7 +161,7 @@ UserErrors user_errors(const Experiment& x, const CalibratedReadings& r, const C
     const Mat3 C_nav_array = C_nav_ins_reported[i] * c.R_ins_array;
     nav_ss += (C_nav_array * B_center_nT - t.B_center_nav_nT[i]).cwiseAbs2();
     const Vec3 B_anomaly_nT = B_center_nT - C_nav_array.transpose() * t.B_background_nav_nT[i];
-    const Vec3 offset_m = dipole_offset_m(gradient_tensor_nT_per_m(B_array_nT, geometry), B_anomaly_nT);
+    const Vec3 offset_m = dipole_offset_m(tensor(B_array_nT), B_anomaly_nT);
     if (t.target_nav_m) target_ss += (t.center_nav_m + C_nav_array * offset_m - *t.target_nav_m).squaredNorm();
     const Sample& s = x.samples[i];
     const double heading = magnetic_heading_rad(c.R_ins_array * r.array_nT[0][i], s.ins_deg);
@@ -499,10 +501,11 @@ ValidationBound validation_bound(const Trial& t, const Experiment& x, const Syst
   const auto quantities = [&](const Calibration& c) {
     const CalibratedReadings r = calibrated_readings(x, c);
     Eigen::VectorXd out(static_cast<Eigen::Index>(samples * stride));
+    const GradientTensor tensor(t.data.geometry);
     std::vector<Vec3> B(n);
     for (std::size_t i = 0; i < samples; ++i) {
       for (std::size_t v = 0; v < n; ++v) B[v] = r.array_nT[v][i];
-      const Mat3 G = gradient_tensor_nT_per_m(B, t.data.geometry);
+      const Mat3 G = tensor(B);
       double* o = out.data() + i * stride;
       std::copy(G.data(), G.data() + 9, o);
       for (std::size_t v = 0; v < n; ++v) {

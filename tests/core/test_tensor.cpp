@@ -75,6 +75,7 @@ TEST(Tensor, GradientTensorUsesEquation5ForCross) {
   const Mat3 G_ls = tensor_least_squares_nT_per_m(B, cross.position_array_m);
   ASSERT_GT((G_eq5 - G_ls).norm(), 1.0);
   EXPECT_EQ(gradient_tensor_nT_per_m(B, cross), G_eq5);
+  EXPECT_EQ(GradientTensor(cross)(B), G_eq5);
 }
 
 TEST(Tensor, GradientTensorUsesLeastSquaresOtherwise) {
@@ -82,6 +83,7 @@ TEST(Tensor, GradientTensorUsesLeastSquaresOtherwise) {
   const std::vector<Vec3> B = {Vec3(100, 20, 3), Vec3(-4, 50, 6), Vec3(7, -80, 9), Vec3(10, 11, -120),
                                Vec3(5, 5, 5)};
   EXPECT_EQ(gradient_tensor_nT_per_m(B, geometry), tensor_least_squares_nT_per_m(B, geometry.position_array_m));
+  EXPECT_EQ(GradientTensor(geometry)(B), tensor_least_squares_nT_per_m(B, geometry.position_array_m));
   const Mat3 G = gradient_tensor_nT_per_m(linear_field(physical_gradient(), geometry.position_array_m), geometry);
   EXPECT_LT((G - physical_gradient()).cwiseAbs().maxCoeff(), tensor_tol(0.25));
 }
