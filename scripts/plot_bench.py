@@ -42,10 +42,10 @@ RSS_TOLERANCE = 0.1
 # BM_Trial_<workload>/part:<part>: the workloads and the parts timed on their own (bench/bench_trial.cpp).
 TRIAL_WORKLOADS = {"reference": "bench/workloads/reference.yaml", "paper": "scenarios/paper.yaml"}
 TRIAL_PARTS = [("simulate", "draw_errors + simulate"),
-               ("intrinsic", "every stage-1 estimator on every sensor"),
+               ("intrinsic", "every stage-1 estimator on every sensor (ml handed the ellipsoid's answer, as the scorer does)"),
                ("inter_sensor", "every stage-2 estimator on every sensor but the reference"),
                ("ins", "every stage-3 estimator"),
-               ("pipelines", "every pipeline through run_pipeline"),
+               ("pipelines", "every pipeline through run_pipeline, from its stage-1 estimator's answers (the scorer's)"),
                ("bounds", "the Cramer-Rao bounds (experiment/crlb.hpp)")]
 STAGE_TITLES = {"Stage1": "Stage 1: intrinsic", "Stage2": "Stage 2: inter-sensor", "Stage3": "Stage 3: INS alignment"}
 SHARED = {"Stage1": "ml", "Stage2": "paper_lm", "Stage3": "plane_normal"}
