@@ -198,11 +198,11 @@ std::string summary_csv(const std::vector<std::string>& axis_keys, const SweepPo
     const double quantile_error = std::max({v.quantile_error_bound(0.05), v.quantile_error_bound(0.5),
                                             v.quantile_error_bound(0.95)});
     const double failure_rate = static_cast<double>(solve.failure_count()) / static_cast<double>(solve.trials);
+    const std::vector<double> q = v.quantiles({0.5, 0.05, 0.95});
     std::vector<std::string> row = lead(point, solve.key, key.sensor);
     append(&row, {key.metric, key.data, count(acc.trials()), count(v.count()), number(failure_rate), number(v.mean()),
-                  number(v.sd()), number(v.rms()), number(v.quantile(0.5)), number(v.quantile(0.05)),
-                  number(v.quantile(0.95)), number(quantile_error), number(m.bound_sd()),
-                  number(v.rms() / m.bound_sd())});
+                  number(v.sd()), number(v.rms()), number(q[0]), number(q[1]), number(q[2]), number(quantile_error),
+                  number(m.bound_sd()), number(v.rms() / m.bound_sd())});
     text += join(row);
   }
   return text;
@@ -226,7 +226,8 @@ std::string timing_csv(const std::vector<std::string>& axis_keys, const SweepPoi
   for (const SolveAccumulator& s : acc.solves()) {
     std::vector<std::string> row = lead(point, s.key, s.key.sensor);
     const StreamingSummary& t = s.wall_time_s;
-    append(&row, {count(t.count()), number(t.mean()), number(t.quantile(0.5)), number(t.quantile(0.95))});
+    const std::vector<double> q = t.quantiles({0.5, 0.95});
+    append(&row, {count(t.count()), number(t.mean()), number(q[0]), number(q[1])});
     text += join(row);
   }
   return text;

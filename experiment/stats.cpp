@@ -69,13 +69,21 @@ double StreamingSummary::max() const { return count_ == 0 ? kNaN : max_; }
 
 double StreamingSummary::rank(double p) const { return std::clamp(p, 0.0, 1.0) * static_cast<double>(count_ - 1); }
 
+std::vector<double> StreamingSummary::quantiles(const std::vector<double>& ps) const {
+  std::vector<double> out;
+  if (count_ == 0 || approximate()) {
+    for (double p : ps) out.push_back(quantile(p));
+    return out;
+  }
+  std::vector<double> sorted = exact_;
+  std::sort(sorted.begin(), sorted.end());
+  for (double p : ps) out.push_back(sorted_quantile(sorted, std::clamp(p, 0.0, 1.0)));
+  return out;
+}
+
 double StreamingSummary::quantile(double p) const {
   if (count_ == 0) return kNaN;
-  if (!approximate()) {
-    std::vector<double> sorted = exact_;
-    std::sort(sorted.begin(), sorted.end());
-    return sorted_quantile(sorted, std::clamp(p, 0.0, 1.0));
-  }
+  if (!approximate()) return quantiles({p}).front();
   // The value of integer rank j: the edge outside the histogram, or its place inside its bin.
   const auto value_of_rank = [this](std::size_t j) {
     if (j < below_) return lo_;

@@ -40,6 +40,8 @@ class StreamingSummary {
   double max() const;
   /// The p-quantile, p in [0, 1]; NaN with no values.
   double quantile(double p) const;
+  /// quantile(p) of each p, the exact values sorted once for all of them.
+  std::vector<double> quantiles(const std::vector<double>& ps) const;
   /// Largest possible error of quantile(p): 0 while exact, the bin width from the histogram,
   /// infinity when the quantile lies outside the histogram's range.
   double quantile_error_bound(double p) const;

@@ -47,9 +47,12 @@ TEST(StreamingSummary, QuantilesExactUpToTheBuffer) {
   StreamingSummary s;
   for (double v : x) s.add(v);
   ASSERT_FALSE(s.approximate());
-  for (double p : {0.0, 0.05, 0.5, 0.95, 1.0}) {
-    EXPECT_EQ(s.quantile(p), exact_quantile(x, p));
-    EXPECT_EQ(s.quantile_error_bound(p), 0.0);
+  const std::vector<double> ps = {0.0, 0.05, 0.5, 0.95, 1.0};
+  const std::vector<double> all = s.quantiles(ps);
+  for (std::size_t k = 0; k < ps.size(); ++k) {
+    EXPECT_EQ(s.quantile(ps[k]), exact_quantile(x, ps[k]));
+    EXPECT_EQ(all[k], s.quantile(ps[k]));
+    EXPECT_EQ(s.quantile_error_bound(ps[k]), 0.0);
   }
 }
 
@@ -58,7 +61,11 @@ TEST(StreamingSummary, HistogramQuantilesWithinTheirBound) {
   StreamingSummary s;
   for (double v : x) s.add(v);
   ASSERT_TRUE(s.approximate());
-  for (double p : {0.05, 0.5, 0.95}) {
+  const std::vector<double> ps = {0.05, 0.5, 0.95};
+  const std::vector<double> all = s.quantiles(ps);
+  for (std::size_t k = 0; k < ps.size(); ++k) {
+    const double p = ps[k];
+    EXPECT_EQ(all[k], s.quantile(p));
     const double bound = s.quantile_error_bound(p);
     ASSERT_TRUE(std::isfinite(bound));
     EXPECT_LT(bound, 0.01 * 2.0);  // far below the spread: the bound is useful, not vacuous
@@ -78,6 +85,7 @@ TEST(StreamingSummary, IgnoresNonFiniteValuesAndEmptyIsNaN) {
   StreamingSummary s;
   EXPECT_TRUE(std::isnan(s.mean()));
   EXPECT_TRUE(std::isnan(s.quantile(0.5)));
+  EXPECT_TRUE(std::isnan(s.quantiles({0.5, 0.95})[1]));
   s.add(std::numeric_limits<double>::quiet_NaN());
   s.add(std::numeric_limits<double>::infinity());
   s.add(2.0);
