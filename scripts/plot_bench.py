@@ -238,6 +238,8 @@ def whole_table(results):
     lines = ["| Benchmark | What | Time per trial, 1 thread (ms) | Trials per second, 1 / 2 threads at once |"
              " Efficiency on 2 threads |", "|---|---|---:|---:|---:|"]
     what = {"BM_Sim_GenerateTrial": "simulate one paper-sized trial (all five experiments)",
+            "BM_Sim_DataFloor": "only the random draws and libm calls that define such a trial's data: "
+                                "the least a trial can cost while its data stay the same",
             "BM_Pipeline_paper": "paper_ls + paper_lm + plane_normal on one trial",
             "BM_Pipeline_ml_kabsch_wahba": "ml + kabsch + wahba on one trial"}
     for family, text in what.items():
