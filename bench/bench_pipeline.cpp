@@ -52,13 +52,12 @@ void time_pipeline(benchmark::State& state, const PipelineCase& pipeline) {
   state.SetItemsProcessed(state.iterations());
 }
 
-/// Trials per runner call: enough that both threads stay busy for most of the call. A call also
-/// loads the scenario and writes the point's summary on one thread (about 8 ms); with 24 trials
-/// of 2.4 ms, the count of the first suite's 15 ms trials, that serial part held 2 threads to
-/// 1.75 times the rate of one.
-constexpr int kRunnerTrials = 120;
-/// Seconds of runner calls per measurement, whatever --benchmark_min_time says: a call takes about
-/// a third of a second, and a rate from a single call would be at the mercy of one scheduling hiccup.
+/// A runner call runs the scenario as a user does, its own trial count (1000). A call also sets
+/// up the point and writes its summary on one thread, some 8 ms; a call of 120 trials of 2 ms
+/// (this benchmark's count until round 10) left that serial part holding 2 threads to 1.79 to
+/// 1.85 times the rate of one.
+/// Seconds of runner calls per measurement, whatever --benchmark_min_time says: a rate from a
+/// single call would be at the mercy of one scheduling hiccup.
 constexpr double kRunnerMinTime_s = 3.0;
 /// Measurements per thread count, whatever --benchmark_repetitions says: on the shared 2-core
 /// machine the rate of whole 3-second measurements still varies by 10 to 25 %, and the
@@ -68,11 +67,12 @@ constexpr int kRunnerRepetitions = 7;
 void time_runner(benchmark::State& state) {
   namespace fs = std::filesystem;
   const fs::path out_root = fs::temp_directory_path() / ("mgtcal_bench_runner_" + std::to_string(::getpid()));
+  std::size_t trials = 0;
   try {
     const experiment::Scenario scenario = experiment::load_scenario(MGTCAL_SCENARIO_DIR "/paper.yaml");
+    trials = static_cast<std::size_t>(scenario.trials);
     experiment::RunOptions options;
     options.threads = static_cast<int>(state.range(0));
-    options.trials = kRunnerTrials;
     options.progress = experiment::ProgressStyle::Quiet;
     std::size_t run = 0;
     for (auto _ : state) {
@@ -83,8 +83,8 @@ void time_runner(benchmark::State& state) {
     state.SkipWithError(e.what());
   }
   fs::remove_all(out_root);
-  state.SetItemsProcessed(state.iterations() * kRunnerTrials);
-  state.counters["trials_per_call"] = kRunnerTrials;
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(trials));
+  state.counters["trials_per_call"] = static_cast<double>(trials);
   double load1 = 0.0;
   if (::getloadavg(&load1, 1) == 1) state.counters["load1"] = load1;
 }

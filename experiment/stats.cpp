@@ -10,12 +10,34 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// Type-7 quantile of sorted values.
-double sorted_quantile(const std::vector<double>& sorted, double p) {
-  const double r = p * static_cast<double>(sorted.size() - 1);
+/// The two ranks a type-7 quantile interpolates between, and its position r between them.
+struct Ranks {
+  std::size_t i, j;
+  double r;
+};
+Ranks type7_ranks(std::size_t n, double p) {
+  const double r = p * static_cast<double>(n - 1);
   const auto i = static_cast<std::size_t>(std::floor(r));
-  const std::size_t j = std::min(i + 1, sorted.size() - 1);
-  return sorted[i] + (r - static_cast<double>(i)) * (sorted[j] - sorted[i]);
+  return {i, std::min(i + 1, n - 1), r};
+}
+
+/// Type-7 quantile of values that hold, at the two ranks, what a sort would put there.
+double sorted_quantile(const std::vector<double>& sorted, double p) {
+  const Ranks k = type7_ranks(sorted.size(), p);
+  return sorted[k.i] + (k.r - static_cast<double>(k.i)) * (sorted[k.j] - sorted[k.i]);
+}
+
+/// Moves into each of `ranks` (ascending, unique, within [lo, hi)) the value a sort would put
+/// there, by nested partial sorts: far cheaper than sorting for a few quantiles. Values that
+/// compare equal are equal to the bit but for zeros, whose signs then cannot change a type-7
+/// quantile (-0 + +0 is +0).
+void select_ranks(std::vector<double>* v, std::size_t lo, std::size_t hi, const std::size_t* ranks, std::size_t n) {
+  if (n == 0) return;
+  const std::size_t m = n / 2;
+  std::nth_element(v->begin() + static_cast<std::ptrdiff_t>(lo), v->begin() + static_cast<std::ptrdiff_t>(ranks[m]),
+                   v->begin() + static_cast<std::ptrdiff_t>(hi));
+  select_ranks(v, lo, ranks[m], ranks, m);
+  select_ranks(v, ranks[m] + 1, hi, ranks + m + 1, n - m - 1);
 }
 }  // namespace
 
@@ -75,9 +97,16 @@ std::vector<double> StreamingSummary::quantiles(const std::vector<double>& ps) c
     for (double p : ps) out.push_back(quantile(p));
     return out;
   }
-  std::vector<double> sorted = exact_;
-  std::sort(sorted.begin(), sorted.end());
-  for (double p : ps) out.push_back(sorted_quantile(sorted, std::clamp(p, 0.0, 1.0)));
+  std::vector<std::size_t> ranks;
+  for (double p : ps) {
+    const Ranks k = type7_ranks(exact_.size(), std::clamp(p, 0.0, 1.0));
+    ranks.insert(ranks.end(), {k.i, k.j});
+  }
+  std::sort(ranks.begin(), ranks.end());
+  ranks.erase(std::unique(ranks.begin(), ranks.end()), ranks.end());
+  std::vector<double> selected = exact_;
+  select_ranks(&selected, 0, selected.size(), ranks.data(), ranks.size());
+  for (double p : ps) out.push_back(sorted_quantile(selected, std::clamp(p, 0.0, 1.0)));
   return out;
 }
 

@@ -56,6 +56,22 @@ TEST(StreamingSummary, QuantilesExactUpToTheBuffer) {
   }
 }
 
+TEST(StreamingSummary, QuantilesOfTiesAndSignedZerosHaveTheBitsOfASort) {
+  // Many equal values and zeros of both signs, whose order a partial sort may not keep.
+  std::vector<double> x = normal_values(301, 0.0, 1.0);
+  for (std::size_t i = 0; i < x.size(); i += 3) x[i] = i % 2 == 0 ? 0.0 : -0.0;
+  for (std::size_t i = 1; i < x.size(); i += 7) x[i] = 0.25;
+  StreamingSummary s;
+  for (double v : x) s.add(v);
+  std::vector<double> ps;
+  for (int k = 0; k <= 100; ++k) ps.push_back(k / 100.0);
+  const std::vector<double> all = s.quantiles(ps);
+  for (std::size_t k = 0; k < ps.size(); ++k) {
+    const double expected = exact_quantile(x, ps[k]);
+    EXPECT_TRUE(all[k] == expected && std::signbit(all[k]) == std::signbit(expected)) << "p = " << ps[k];
+  }
+}
+
 TEST(StreamingSummary, HistogramQuantilesWithinTheirBound) {
   const std::vector<double> x = normal_values(20000, 5.0, 2.0);
   StreamingSummary s;
