@@ -10,13 +10,14 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// The two ranks a type-7 quantile interpolates between, and its position r between them.
+/// The two ranks (0-based) a type-7 quantile of n values interpolates between, and its position r
+/// between them; p is clamped to [0, 1].
 struct Ranks {
   std::size_t i, j;
   double r;
 };
 Ranks type7_ranks(std::size_t n, double p) {
-  const double r = p * static_cast<double>(n - 1);
+  const double r = std::clamp(p, 0.0, 1.0) * static_cast<double>(n - 1);
   const auto i = static_cast<std::size_t>(std::floor(r));
   return {i, std::min(i + 1, n - 1), r};
 }
@@ -89,30 +90,28 @@ double StreamingSummary::rms() const {
 double StreamingSummary::min() const { return count_ == 0 ? kNaN : min_; }
 double StreamingSummary::max() const { return count_ == 0 ? kNaN : max_; }
 
-double StreamingSummary::rank(double p) const { return std::clamp(p, 0.0, 1.0) * static_cast<double>(count_ - 1); }
-
 std::vector<double> StreamingSummary::quantiles(const std::vector<double>& ps) const {
   std::vector<double> out;
   if (count_ == 0 || approximate()) {
-    for (double p : ps) out.push_back(quantile(p));
+    for (double p : ps) out.push_back(count_ == 0 ? kNaN : histogram_quantile(p));
     return out;
   }
   std::vector<std::size_t> ranks;
   for (double p : ps) {
-    const Ranks k = type7_ranks(exact_.size(), std::clamp(p, 0.0, 1.0));
+    const Ranks k = type7_ranks(exact_.size(), p);
     ranks.insert(ranks.end(), {k.i, k.j});
   }
   std::sort(ranks.begin(), ranks.end());
   ranks.erase(std::unique(ranks.begin(), ranks.end()), ranks.end());
   std::vector<double> selected = exact_;
   select_ranks(&selected, 0, selected.size(), ranks.data(), ranks.size());
-  for (double p : ps) out.push_back(sorted_quantile(selected, std::clamp(p, 0.0, 1.0)));
+  for (double p : ps) out.push_back(sorted_quantile(selected, p));
   return out;
 }
 
-double StreamingSummary::quantile(double p) const {
-  if (count_ == 0) return kNaN;
-  if (!approximate()) return quantiles({p}).front();
+double StreamingSummary::quantile(double p) const { return quantiles({p}).front(); }
+
+double StreamingSummary::histogram_quantile(double p) const {
   // The value of integer rank j: the edge outside the histogram, or its place inside its bin.
   const auto value_of_rank = [this](std::size_t j) {
     if (j < below_) return lo_;
@@ -126,20 +125,16 @@ double StreamingSummary::quantile(double p) const {
     }
     return hi_;
   };
-  const double r = rank(p);
-  const auto i = static_cast<std::size_t>(std::floor(r));
-  const std::size_t j = std::min(i + 1, count_ - 1);
-  const double a = value_of_rank(i), b = value_of_rank(j);
-  return std::clamp(a + (r - static_cast<double>(i)) * (b - a), min_, max_);
+  const Ranks k = type7_ranks(count_, p);
+  const double a = value_of_rank(k.i), b = value_of_rank(k.j);
+  return std::clamp(a + (k.r - static_cast<double>(k.i)) * (b - a), min_, max_);
 }
 
 double StreamingSummary::quantile_error_bound(double p) const {
   if (count_ == 0) return kNaN;
   if (!approximate()) return 0.0;
-  const double r = rank(p);
-  const auto i = static_cast<std::size_t>(std::floor(r));
-  const std::size_t j = std::min(i + 1, count_ - 1);
-  if (i < below_ || j >= count_ - above_) return kInf;
+  const Ranks k = type7_ranks(count_, p);
+  if (k.i < below_ || k.j >= count_ - above_) return kInf;
   return bin_width();
 }
 

@@ -40,7 +40,7 @@ class StreamingSummary {
   double max() const;
   /// The p-quantile, p in [0, 1]; NaN with no values.
   double quantile(double p) const;
-  /// quantile(p) of each p, the exact values sorted once for all of them.
+  /// quantile(p) of each p, the exact values' ranks that they read placed once for all of them.
   std::vector<double> quantiles(const std::vector<double>& ps) const;
   /// Largest possible error of quantile(p): 0 while exact, the bin width from the histogram,
   /// infinity when the quantile lies outside the histogram's range.
@@ -52,8 +52,8 @@ class StreamingSummary {
   void start_histogram();
   void bin(double value);
   double bin_width() const { return (hi_ - lo_) / static_cast<double>(kBins); }
-  /// Rank position of the p-quantile among count_ values (type 7), 0-based.
-  double rank(double p) const;
+  /// quantile(p) from the histogram (approximate() and count_ > 0).
+  double histogram_quantile(double p) const;
 
   std::size_t count_ = 0;
   double mean_ = 0.0;
