@@ -56,6 +56,15 @@ std::optional<Vec3> nearest_dipole_nav_m(const sim::MagneticEnvironment& environ
   return nearest;
 }
 
+/// The field at the array's centre from one sample's array-frame readings (the cross's centroid is
+/// the origin): each reading over their count, summed in sensor order, for the true readings and
+/// the calibrated ones alike.
+Vec3 centre_field_nT(const std::vector<Vec3>& B_array_nT) {
+  Vec3 centre = Vec3::Zero();
+  for (const Vec3& b : B_array_nT) centre += b / static_cast<double>(B_array_nT.size());
+  return centre;
+}
+
 ExperimentTruth experiment_truth(const Experiment& experiment, const sim::ExperimentPlan& plan,
                                  const sim::TrialErrors& errors, const ArrayGeometry& geometry,
                                  const sim::MagneticEnvironment& environment) {
@@ -69,12 +78,12 @@ ExperimentTruth experiment_truth(const Experiment& experiment, const sim::Experi
     // The generator always records the true attitude (sim/generator.hpp).
     const InsAttitudeDeg true_deg = s.true_deg.value_or(s.ins_deg);
     const Mat3 C_nav_array = C_nav_ins_from_attitude(true_deg) * errors.R_ins_array;
-    // field_nav_nT's sum, with the background (three sines) evaluated once for every sensor.
+    // The background (three sines) evaluated once for every sensor.
     const Vec3 B_background_nav_nT = environment.background().at(s.time_s);
     std::vector<Vec3> B(geometry.sensor_count());
     for (std::size_t v = 0; v < B.size(); ++v) {
       const Vec3 p_nav_m = plan.center_nav_m + C_nav_array * geometry.position_array_m[v];
-      B[v] = C_nav_array.transpose() * (B_background_nav_nT + environment.anomaly_field_nT(p_nav_m));
+      B[v] = C_nav_array.transpose() * environment.field_nav_nT(p_nav_m, B_background_nav_nT);
     }
     truth.B_array_nT.push_back(std::move(B));
     truth.G_array_nT_per_m.push_back(C_nav_array.transpose() * G_nav * C_nav_array);
@@ -82,9 +91,7 @@ ExperimentTruth experiment_truth(const Experiment& experiment, const sim::Experi
     if (validation) {
       truth.B_background_nav_nT.push_back(B_background_nav_nT);
       const std::vector<Vec3>& B_sensors = truth.B_array_nT.back();
-      Vec3 B_center_array_nT = Vec3::Zero();
-      for (const Vec3& b : B_sensors) B_center_array_nT += b / static_cast<double>(B_sensors.size());
-      truth.B_center_nav_nT.push_back(C_nav_array * B_center_array_nT);
+      truth.B_center_nav_nT.push_back(C_nav_array * centre_field_nT(B_sensors));
       truth.heading_rad.push_back(magnetic_heading_rad(errors.R_ins_array * B_sensors[0], true_deg));
     }
   }
@@ -136,8 +143,7 @@ double tensor_error_rms(const CalibratedReadings& r, const ArrayGeometry& g, con
 ///                true field and attitude give;
 ///   nav_field_nT the field at the centre turned into nav by the reported attitude against the
 ///                true one, per ENU axis (what geomagnetic matching navigation consumes).
-/// The field at the centre is the mean of the sensors' array-frame readings (the cross's
-/// centroid is the origin).
+/// The field at the centre is centre_field_nT of the sensors' array-frame readings.
 struct UserErrors {
   double target_m = kNaN;
   double heading_deg = kNaN;
@@ -153,11 +159,8 @@ UserErrors user_errors(const Experiment& x, const CalibratedReadings& r, const C
   const GradientTensor tensor(geometry);
   std::vector<Vec3> B_array_nT(sensors);
   for (std::size_t i = 0; i < samples; ++i) {
-    Vec3 B_center_nT = Vec3::Zero();
-    for (std::size_t v = 0; v < sensors; ++v) {
-      B_array_nT[v] = r.array_nT[v][i];
-      B_center_nT += B_array_nT[v] / static_cast<double>(sensors);
-    }
+    for (std::size_t v = 0; v < sensors; ++v) B_array_nT[v] = r.array_nT[v][i];
+    const Vec3 B_center_nT = centre_field_nT(B_array_nT);
     const Mat3 C_nav_array = C_nav_ins_reported[i] * c.R_ins_array;
     nav_ss += (C_nav_array * B_center_nT - t.B_center_nav_nT[i]).cwiseAbs2();
     const Vec3 B_anomaly_nT = B_center_nT - C_nav_array.transpose() * t.B_background_nav_nT[i];
@@ -221,7 +224,7 @@ class Sheet {
   /// A failed solve's values are NaN; its bounds are kept (they do not depend on the estimate).
   void put(std::size_t solve, int sensor, std::string_view metric, std::string_view data, double value,
            double bound_variance = kNaN) {
-    put_named(solve, sensor, MetricName{metric}, data, value, bound_variance);
+    put_named(solve, sensor, MetricName{metric, '\0', {}}, data, value, bound_variance);
   }
   void put_xyz(std::size_t solve, int sensor, std::string_view stem, std::string_view unit, std::string_view data,
                const Vec3& value, const Vec3& bound_variance = Vec3::Constant(kNaN), const char* axes = "xyz") {

@@ -77,7 +77,11 @@ MagneticEnvironment::MagneticEnvironment(BackgroundField background, std::vector
     : background_(std::move(background)), dipoles_(std::move(dipoles)) {}
 
 Vec3 MagneticEnvironment::field_nav_nT(const Vec3& position_nav_m, double time_s) const {
-  return background_.at(time_s) + anomaly_field_nT(position_nav_m);
+  return field_nav_nT(position_nav_m, background_.at(time_s));
+}
+
+Vec3 MagneticEnvironment::field_nav_nT(const Vec3& position_nav_m, const Vec3& B_background_nav_nT) const {
+  return B_background_nav_nT + anomaly_field_nT(position_nav_m);
 }
 
 Vec3 MagneticEnvironment::anomaly_field_nT(const Vec3& position_nav_m) const {

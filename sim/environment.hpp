@@ -77,6 +77,8 @@ class MagneticEnvironment {
 
   /// B_nav(p, t) = B_background(t) + anomaly_field_nT(p).
   Vec3 field_nav_nT(const Vec3& position_nav_m, double time_s) const;
+  /// The same with B_background(t) = background().at(t) given, for several points at one time.
+  Vec3 field_nav_nT(const Vec3& position_nav_m, const Vec3& B_background_nav_nT) const;
   /// sum_k B_dipole_k(p).
   Vec3 anomaly_field_nT(const Vec3& position_nav_m) const;
   /// G_nav(p) = sum_k G_dipole_k(p): the background is uniform in space. In a frame rotated by
