@@ -197,10 +197,10 @@ double rms_distance_to_nearer_plane(const std::vector<Vec3>& x, const Eigen::Vec
 /// The plane pair of readings on two circles, if they are: the readings about their mean
 /// (about_their_mean; a fit's centre could be anything where the data do not determine it) leave
 /// the ellipsoid and the pair of their planes in the two weakest directions of their ten-term
-/// design (an affine map keeps circles planar). A pair is the member of that pencil whose homogeneous matrix has rank
-/// two, with one positive and one negative eigenvalue: l+ v+ v+^T + l- v- v-^T = sym(m1 m2^T),
-/// m1,2 = sqrt(l+) v+ +- sqrt(-l-) v-, the planes m . (x, 1) = 0 (parallel for one axis at two
-/// tilts). It is the readings' only if they lie on those planes, within kOneCircleSpread of
+/// design (an affine map keeps circles planar). A pair is the member of that pencil whose
+/// homogeneous matrix has rank two, with one positive and one negative eigenvalue:
+/// l+ v+ v+^T + l- v- v-^T = sym(m1 m2^T), m1,2 = sqrt(l+) v+ +- sqrt(-l-) v-, the planes
+/// m . (x, 1) = 0 (parallel for one axis at two tilts). It is the readings' only if they lie on those planes, within kOneCircleSpread of
 /// their rms spread as one circle does: the weak directions of three circles' design can hold a
 /// rank-two member that they do not lie on.
 bool plane_pair(const std::vector<Vec3>& centred, Vec3* n1, Vec3* n2) {
