@@ -4,7 +4,7 @@
 # Usage: scripts/setup.sh [PACKAGE...]: also the packages named (a tool's own, such as fuzz.sh's).
 set -euo pipefail
 packages=("$@"
-  build-essential cmake pkg-config
+  build-essential cmake pkg-config clang-format
   libeigen3-dev libceres-dev libnlopt-cxx-dev libgeographiclib-dev
   libbenchmark-dev libgtest-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev librandom123-dev libtbb-dev libmimalloc-dev
