@@ -2,14 +2,18 @@
 """Checks that two mgtcal programs give the same answers: data, estimates, statuses, run outputs.
 
 Usage: scripts/compare_answers.py --ref BIN --new BIN [--scenario FILE]... [--trials N]
-                                  [--run-trials T] [--threads LIST] [--tolerance X] [--out FILE]
+                                  [--run-trials T] [--threads LIST] [--tolerance X] [--sd-fraction Y]
+                                  [--out FILE]
   --ref, --new    the two mgtcal programs (e.g. a build of 5a72aac and one of the working tree)
   --scenario      scenario file, repeatable; default scenarios/paper.yaml and
                   bench/workloads/reference.yaml
   --trials        simulated trials K = 0..N-1 per scenario for the calibrate checks; default 20
   --run-trials    trials of the `mgtcal run` checks; default 100
   --threads       thread counts whose outputs of the new program must be byte-identical; default 1,2,4
-  --tolerance     largest relative difference allowed in an estimate; default 1e-9
+  --tolerance     relative difference allowed in an estimate; default 1e-9
+  --sd-fraction   difference allowed in an estimate in units of its own standard deviation;
+                  default 1e-6 (an iterative solve may stop one step apart); the looser of the two
+                  bounds applies
   --out           also write the report (markdown) to this file, e.g. results/bench/answer_comparison.md
 
 Per scenario and trial K:
@@ -18,12 +22,17 @@ Per scenario and trial K:
   2. `mgtcal calibrate` of that one folder with each program, for every estimator of each stage
      (the registry's names, from `calibrate --help`) with the other stages at their defaults, and
      with the scenario's site and date (--lat/--lon/--height/--date; the simulator's defaults where
-     the scenario gives none), which wahba_known_field needs. The estimates (each sensor's Q, h,
-     R_inter; R_ins) are compared number by number, |a - b| / max(|a|, |b|), and per matrix or
-     vector, ||A - B|| / ||A|| (Frobenius); the statuses (and the exit codes) must be equal. The
-     summary figures under "stages" (costs, condition numbers, parameter sd, iterations, residual
-     reports) may legitimately differ a little: their differences are listed, not judged; the run
-     times (wall_time_s) are skipped.
+     the scenario gives none), which wahba_known_field needs. Every estimate (each sensor's Q, h,
+     R_inter; R_ins) must agree number by number within the looser of --tolerance relative,
+     |a - b| <= tolerance * max(|a|, |b|), and --sd-fraction of its own standard deviation,
+     |a - b| <= sd_fraction * sd, where sd is the reference's: for Q's free entries and h the stage-1
+     parameter's (parameter_sd_by_name), for a rotation matrix (R_inter, R_ins) the largest sd of
+     its stage's rotation vector (rad; a rotation by d moves no entry by more than d). Reported
+     also per matrix or vector, ||A - B|| / ||A|| (Frobenius). The statuses, advice and the exit
+     codes must be equal, and each reason the same text once its printed figures (every number
+     in it) are masked. The other summary figures under "stages" (costs, condition numbers,
+     parameter sd, iterations, residual reports) are listed, not judged; the run times
+     (wall_time_s) are skipped.
 Per scenario, `mgtcal run FILE --trials T --threads 1 --per-trial` with each program:
   3. failures.csv must be identical; the tables printed from the outputs (the results tables of
      scripts/plot_results.py's report.md and scripts/results_readme.py's README.md, built with their
@@ -32,15 +41,8 @@ Per scenario, `mgtcal run FILE --trials T --threads 1 --per-trial` with each pro
   4. The new program with each --threads count: every output file but the run times and the
      manifests (timing.csv, points/*.timing.csv, manifest.json, points/*.json) byte-identical.
 
-An estimate beyond --tolerance is explained, not failed, when the new program's answer is at no
-higher a cost than the reference's: in the first stage (in the order intrinsic, inter_sensor, ins)
-whose estimates differ, every solve's final cost of the new program is at most the reference's
-times 1 + COST_RESOLUTION. The reference then stopped short of the minimum (its ceres::Solver stops
-on a relative cost decrease of 1e-14, or stalls where the cost changes at its rounding), and the
-later stages' differences follow from that stage's.
-
-Exits 1 if a dataset, an unexplained estimate beyond --tolerance (element-wise), a status,
-failures.csv, a printed table or a threads check differs, 2 if a program fails outright. Needs matplotlib only
+Exits 1 if a dataset, an estimate beyond both bounds, a status, a reason's text, failures.csv, a
+printed table or a threads check differs, 2 if a program fails outright. Needs matplotlib only
 because scripts/plot_results.py imports it (scripts/setup.sh installs it).
 """
 import argparse
@@ -67,13 +69,11 @@ DEFAULT_SCENARIOS = ["scenarios/paper.yaml", "bench/workloads/reference.yaml"]
 STAGES = ["intrinsic", "inter_sensor", "ins"]
 FLAGS = {"intrinsic": "--intrinsic", "inter_sensor": "--inter", "ins": "--ins"}
 # Which stage's estimator each estimate of the calibration JSON comes from.
-# How far two costs at the same minimum can differ by rounding alone: a residual is a difference of
-# field-sized values (5e4 nT) that leaves the noise (0.5 nT and up), so it carries a relative
-# error of eps x 1e5 ~ 2e-11, its square twice that; 1e-10 leaves a factor 2.5 for the sums.
-COST_RESOLUTION = 1e-10
 ESTIMATE_STAGE = {"Q": "intrinsic", "h": "intrinsic", "R_inter": "inter_sensor", "R_ins": "ins"}
 # The simulator's site and date where a scenario gives none (sim/geomagnetic.hpp, sim/config.hpp).
 DEFAULT_SITE = {"latitude_deg": "30.95", "longitude_deg": "113.55", "height_m": "50", "date": "2025.5"}
+# A printed figure of a reason: an integer, a decimal or a %g number, nan or inf.
+FIGURE = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|\b(?:nan|inf)\b")
 # Outputs that hold run times or thread counts, not answers.
 UNTIMED = re.compile(r"(^|/)(timing\.csv|point_\d+\.timing\.csv|manifest\.json|point_\d+\.json)$")
 
@@ -194,20 +194,50 @@ def norm_relative(pairs):
     return 0.0 if da == 0 else (da / na if na > 0 else math.inf)
 
 
+def masked(reason):
+    """A reason's text with each printed figure replaced by '#'."""
+    return FIGURE.sub("#", reason)
+
+
+def estimate_sd(calibration, path, quantity):
+    """The standard deviation of the estimate at `path` (("sensors", v, quantity, i[, j]) or
+    ("R_ins", i, j)) of a calibration JSON (see the module's text), or None where its stage
+    reports none (no covariance, a fixed zero of Q)."""
+    stages = calibration["stages"]
+    if quantity == "R_ins":
+        sd = stages["ins"]["solve"].get("parameter_sd")
+    elif quantity in ("Q", "h"):
+        v = path[1]
+        names = stages["intrinsic"]["sensors"][v].get("parameter_sd_by_name") or {}
+        name = f"q{path[3] + 1}{path[4] + 1}" if quantity == "Q" else "h" + "xyz"[path[3]]
+        return names.get(name)
+    elif path[1] == 0:
+        return None  # sensor 1's R_inter is the identity by definition
+    else:
+        sd = stages["inter_sensor"]["sensors"][path[1] - 1].get("parameter_sd")
+    return max(sd) if sd else None
+
+
 class Comparison:
     """Everything compared so far, and what fails the check."""
 
-    def __init__(self, tolerance):
+    def __init__(self, tolerance, sd_fraction):
         self.tolerance = tolerance
+        self.sd_fraction = sd_fraction
         self.failures = []
-        self.estimates = {}   # (stage, estimator, quantity) -> [Diff, max norm-wise relative difference]
+        self.estimates = {}   # (stage, estimator, quantity) -> [Diff, max norm-wise relative difference, max |a - b| / sd]
         self.figures = {}     # (stage, estimator, field) -> Diff
-        self.reasons = {}     # (stage, estimator) -> [texts compared, texts differing]
+        self.reasons = {}     # (stage, estimator) -> [texts compared, texts differing, differing but for figures]
         self.statuses = 0
-        self.explained = []   # (where, stage, max relative difference, [(ref cost, new cost)])
 
     def fail(self, text):
         self.failures.append(text)
+
+    def within(self, a, b, sd):
+        """Whether two estimates agree: within the relative tolerance or sd_fraction of sd."""
+        if relative(a, b) <= self.tolerance:
+            return True
+        return sd is not None and a is not None and b is not None and abs(a - b) <= self.sd_fraction * sd
 
     def calibrations(self, where, a, b):
         """Compares two calibration JSONs of the same data and estimators."""
@@ -216,7 +246,6 @@ class Comparison:
             self.fail(f"{where}: the calibration JSONs hold different fields: {sorted(map(str, fa.keys() ^ fb.keys()))[:5]}")
             return
         matrices = {}
-        beyond = {}  # stage -> [(path, ref, new)] of the estimates beyond the tolerance
         for path, va in fa.items():
             vb = fb[path]
             names = [p for p in path if isinstance(p, str)]
@@ -227,22 +256,33 @@ class Comparison:
                 if field == "wall_time_s":
                     continue
                 if field == "reason":
-                    r = self.reasons.setdefault((stage, estimator), [0, 0])
+                    r = self.reasons.setdefault((stage, estimator), [0, 0, 0])
                     r[0] += 1
                     r[1] += va != vb
+                    if masked(va) != masked(vb):
+                        r[2] += 1
+                        self.fail(f"{where}: {'.'.join(map(str, path))} is {va!r} (ref), {vb!r} (new)")
                 elif isinstance(va, str) or isinstance(vb, str):
                     self.statuses += field == "status"
                     if va != vb:
                         self.fail(f"{where}: {'.'.join(map(str, path))} is {va!r} (ref), {vb!r} (new)")
                 else:
                     self.figures.setdefault((stage, estimator, field), Diff()).add(va, vb)
+            elif isinstance(va, (bool, str)) or isinstance(vb, (bool, str)):
+                if va != vb:
+                    self.fail(f"{where}: {'.'.join(map(str, path))} is {va!r} (ref), {vb!r} (new)")
             else:
                 quantity = names[-1]
                 stage = ESTIMATE_STAGE.get(quantity, "other")
                 key = (stage, a["stages"][stage]["estimator"] if stage in a["stages"] else "-", quantity)
-                self.estimates.setdefault(key, [Diff(), 0.0])[0].add(va, vb)
-                if relative(va, vb) > self.tolerance:
-                    beyond.setdefault(stage, []).append((path, va, vb))
+                entry = self.estimates.setdefault(key, [Diff(), 0.0, 0.0])
+                entry[0].add(va, vb)
+                sd = estimate_sd(a, path, quantity) if stage != "other" else None
+                if sd and va is not None and vb is not None:
+                    entry[2] = max(entry[2], abs(va - vb) / sd)
+                if not self.within(va, vb, sd):
+                    self.fail(f"{where}: {'.'.join(map(str, path))} is {va!r} (ref), {vb!r} (new): beyond "
+                              f"{self.tolerance:g} relative and {self.sd_fraction:g} of its sd ({sd!r})")
                 end = len(path)
                 while isinstance(path[end - 1], int):
                     end -= 1
@@ -251,23 +291,6 @@ class Comparison:
             numeric = [(x, y) for x, y in pairs if x is not None and y is not None]
             entry = self.estimates[key]
             entry[1] = max(entry[1], norm_relative(numeric) if len(numeric) == len(pairs) else math.inf)
-        self.judge_beyond(where, a, b, beyond)
-
-    def judge_beyond(self, where, a, b, beyond):
-        """Explains or fails the estimates beyond the tolerance (see the module's text)."""
-        first = next((stage for stage in STAGES if beyond.get(stage)), None)
-        if first is None:
-            return
-        costs = [(va, vb) for (path, va), (_, vb) in zip(flatten(a["stages"][first]), flatten(b["stages"][first]))
-                 if path[-1] == "final_cost" and va is not None and vb is not None]
-        worst = max(relative(va, vb) for stage in beyond for _, va, vb in beyond[stage])
-        if costs and all(vb <= va * (1 + COST_RESOLUTION) for va, vb in costs):
-            self.explained.append((where, first, worst, costs))
-            return
-        for stage in beyond:
-            for path, va, vb in beyond[stage]:
-                self.fail(f"{where}: {'.'.join(map(str, path))} is {va!r} (ref), {vb!r} (new), and the new "
-                          f"{first} costs are not all at most the reference's")
 
     def calibrate_checks(self, programs, reg, scenario, trials, scratch):
         """Steps 1 and 2 on trials 0..trials-1 of one scenario."""
@@ -400,36 +423,26 @@ def markdown(args, programs, reg, comparison, data_identical, data_total, run_li
              f"- ref: `{programs['ref']}` ({mgtcal(programs['ref'], '--version').stdout.strip()})",
              f"- new: `{programs['new']}` ({mgtcal(programs['new'], '--version').stdout.strip()})",
              f"- scenarios: {', '.join('`' + os.path.relpath(s, ROOT) + '`' for s in args.scenario)}; simulated trials "
-             f"0 to {args.trials - 1} each; tolerance {args.tolerance:g} relative, number by number", "",
+             f"0 to {args.trials - 1} each; an estimate agrees within {args.tolerance:g} relative or "
+             f"{args.sd_fraction:g} of its own sd, whichever is looser, number by number", "",
              "## Data (`mgtcal simulate`)", "",
              f"{data_identical} of {data_total} dataset folders byte-identical.", "",
              "## Estimates (`mgtcal calibrate`, every estimator of each stage, the others at their defaults)", "",
              "Estimators per stage: " + "; ".join(f"{s}: {', '.join(reg[s][1])} (default {reg[s][0]})" for s in STAGES),
              "", f"Statuses compared: {c.statuses}, all equal unless listed under Failures.", "",
-             "| stage | estimator | estimate | numbers | differing | max rel (number) | max rel (matrix norm) |",
-             "|---|---|---|---|---|---|---|"]
-    for (stage, estimator, quantity), (d, norm) in sorted(c.estimates.items(), key=stage_order):
-        lines.append(f"| {stage} | {estimator} | {quantity} | {d.count} | {d.differing} | {d.max_rel:.3g} | {norm:.3g} |")
-    lines += ["", f"Estimates beyond the tolerance explained by the cost (the new answer at no higher a cost "
-              f"than the reference's, within {COST_RESOLUTION:g} relative, in the first stage that differs): "
-              f"{len(c.explained)} calibrations" + (":" if c.explained else ".")]
-    by_stage = {}
-    for where, stage, worst, costs in c.explained:
-        entry = by_stage.setdefault(stage, [0, 0.0, 0, 0])
-        entry[0] += 1
-        entry[1] = max(entry[1], worst)
-        entry[2] += sum(vb < va for va, vb in costs)
-        entry[3] += len(costs)
-    lines += [f"- first differing in {stage}: {n} calibrations, largest relative difference of any estimate "
-              f"{worst:.3g}; of their {total} {stage} solves the new cost is lower in {lower}, equal (to "
-              f"{COST_RESOLUTION:g}) in the rest" for stage, (n, worst, lower, total) in by_stage.items()]
+             "| stage | estimator | estimate | numbers | differing | max rel (number) | max rel (matrix norm) "
+             "| max abs / sd |",
+             "|---|---|---|---|---|---|---|---|"]
+    for (stage, estimator, quantity), (d, norm, in_sd) in sorted(c.estimates.items(), key=stage_order):
+        lines.append(f"| {stage} | {estimator} | {quantity} | {d.count} | {d.differing} | {d.max_rel:.3g} | {norm:.3g} "
+                     f"| {in_sd:.3g} |")
     differing = {k: d for k, d in c.figures.items() if d.differing}
     lines += ["", f"Summary figures (not judged): {len(c.figures) - len(differing)} of {len(c.figures)} fields "
               "identical everywhere" + ("; the others:" if differing else ".")]
     lines += [f"- {stage} {estimator} {field}: {d.text()}"
               for (stage, estimator, field), d in sorted(differing.items(), key=stage_order)]
-    reasons = [f"{stage} {estimator} ({n} of {total})"
-               for (stage, estimator), (total, n) in sorted(c.reasons.items(), key=stage_order) if n]
+    reasons = [f"{stage} {estimator} ({n} of {total}; {text} but for their figures)"
+               for (stage, estimator), (total, n, text) in sorted(c.reasons.items(), key=stage_order) if n]
     lines += [f"- status texts (reason) that differ: {', '.join(reasons) if reasons else 'none'}", "",
               "## Monte-Carlo runs (`mgtcal run --per-trial`)", ""] + run_lines
     lines += ["## Verdict", "", "PASS: the answers agree." if not c.failures else
@@ -447,6 +460,7 @@ def main():
     parser.add_argument("--run-trials", type=int, default=100)
     parser.add_argument("--threads", default="1,2,4")
     parser.add_argument("--tolerance", type=float, default=1e-9)
+    parser.add_argument("--sd-fraction", type=float, default=1e-6)
     parser.add_argument("--out")
     args = parser.parse_args()
     programs = {"ref": os.path.abspath(args.ref), "new": os.path.abspath(args.new)}
@@ -458,7 +472,7 @@ def main():
             die(f"{path} not found")
 
     registries = {who: registry(p) for who, p in programs.items()}
-    comparison = Comparison(args.tolerance)
+    comparison = Comparison(args.tolerance, args.sd_fraction)
     if registries["ref"] != registries["new"]:
         comparison.fail(f"the estimator registries differ: {registries['ref']} (ref), {registries['new']} (new)")
     reg = {s: (registries["new"][s][0], [e for e in registries["new"][s][1] if e in registries["ref"][s][1]])
