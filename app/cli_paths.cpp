@@ -1,8 +1,10 @@
-// The commands' check that an output does not land on an input (app/commands.hpp).
+// The commands' checks of an output path: it does not land on an input, and it is not what
+// writing would destroy (app/commands.hpp).
 #include <filesystem>
 #include <string>
 
 #include "app/commands.hpp"
+#include "experiment/atomic_output.hpp"
 
 namespace mgtcal::cli {
 
@@ -44,6 +46,15 @@ void refuse_output_over_input(const std::string& command, const std::string& out
   if (!allow_inside && is_within(i, o)) {
     throw CommandError{kExitBadInput, command + ": --out " + out + " holds the " + role + " " + input +
                                           " (writing the output would replace it); write it somewhere else"};
+  }
+}
+
+void refuse_bad_output_target(const std::string& command, const std::string& out, bool folder) {
+  if (out.empty()) return;
+  try {
+    experiment::output_target(out, folder ? experiment::OutputKind::Folder : experiment::OutputKind::File);
+  } catch (const experiment::OutputTargetError& e) {
+    throw CommandError{kExitBadInput, command + ": --out " + e.what()};
   }
 }
 

@@ -28,6 +28,7 @@ struct ApplyOptions {
 void check_output_is_not_input(const ApplyOptions& o) {
   refuse_output_over_input("apply", o.out, o.input, std::filesystem::is_directory(o.input) ? "input dataset" : "input file");
   refuse_output_over_input("apply", o.out, o.calibration_file, "calibration file");
+  refuse_bad_output_target("apply", o.out, std::filesystem::is_directory(o.input));
 }
 
 void run_apply(const ApplyOptions& o) {
@@ -60,7 +61,7 @@ void add_apply_command(CLI::App& app) {
   cmd->add_option("input", o->input, "Dataset folder, or a CSV of one sensor's raw x,y,z readings (nT)")
       ->required()
       ->check(CLI::ExistingPath);
-  cmd->add_option("--out", o->out, "Output dataset folder or CSV file")->required();
+  cmd->add_option("--out", o->out, std::string("Output dataset folder (replaced only if empty or a dataset folder holding nothing but its own files) or CSV file") + kOutputTargetHelp)->required();
   cmd->add_option("--frame", o->frame, "Frame of the corrected readings: array, ins or nav (datasets only)")
       ->check(CLI::IsMember({"array", "ins", "nav"}))
       ->capture_default_str();

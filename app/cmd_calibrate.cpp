@@ -138,6 +138,7 @@ json calibrate_plain(const CalibrateOptions& o, const KnownField& known, bool* u
 
 void run_calibrate(const CalibrateOptions& o) {
   refuse_output_over_input("calibrate", o.out, o.input, std::filesystem::is_directory(o.input) ? "input dataset" : "input file");
+  refuse_bad_output_target("calibrate", o.out, false);
   bool usable = false;
   json out;
   try {
@@ -198,7 +199,7 @@ void add_calibrate_command(CLI::App& app) {
   cmd->add_option("--date", o->field.date, "Decimal year or YYYY-MM-DD");
   cmd->add_option("--model", o->field.model, "Geomagnetic model")->capture_default_str();
   magnitude->excludes(lat);
-  cmd->add_option("--out", o->out, "Write the calibration JSON here instead of standard output");
+  cmd->add_option("--out", o->out, std::string("Write the calibration JSON here instead of standard output") + kOutputTargetHelp);
   cmd->callback([o] { run_calibrate(*o); });
 }
 

@@ -21,6 +21,7 @@ struct MergeOptions {
 
 void run_merge(const MergeOptions& o) {
   for (const std::string& dir : o.dirs) refuse_output_over_input("merge", o.out, dir, "shard folder");
+  refuse_bad_output_target("merge", o.out, true);
   std::vector<std::filesystem::path> dirs(o.dirs.begin(), o.dirs.end());
   try {
     experiment::merge_runs(dirs, o.out, o.force);
@@ -38,8 +39,9 @@ void add_merge_command(CLI::App& app) {
   auto options = std::make_shared<MergeOptions>();
   CLI::App* cmd = app.add_subcommand("merge", "Combine the shard folders of one sweep (mgtcal sweep --shard i/n)");
   cmd->add_option("DIR", options->dirs, "Shard output folders")->required()->check(CLI::ExistingDirectory);
-  cmd->add_option("--out", options->out, "Merged output folder")->required();
-  cmd->add_flag("--force", options->force, "Replace the mgtcal run that --out holds (default: refuse a folder that is not empty)");
+  cmd->add_option("--out", options->out, std::string("Merged output folder") + kOutputTargetHelp)->required();
+  cmd->add_flag("--force", options->force, "Replace the mgtcal run that --out holds: its own run.json and only files of a run (default: refuse a folder "
+                "that is not empty; a folder holding any other file is never replaced)");
   cmd->callback([options] { run_merge(*options); });
 }
 

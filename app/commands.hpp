@@ -1,7 +1,8 @@
 #pragma once
 // Each subcommand of `mgtcal` lives in its own cmd_<name>.cpp and registers itself here.
 // Exit codes (documented in README.md):
-//   0 success, 1 runtime failure (an estimator or run failed), 2 bad usage or bad input file.
+//   0 success, 1 runtime failure (an estimator or run failed, a file system failed: the reason is
+//   given), 2 bad usage or bad input file.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -32,6 +33,14 @@ CLI::Validator whole_number_in_range(std::uint64_t lo, std::uint64_t hi);
 /// Empty paths are not checked. (app/cli_paths.cpp)
 void refuse_output_over_input(const std::string& command, const std::string& out, const std::string& input,
                               const std::string& role, bool allow_inside = false);
+/// Refuses (exit 2, saying why) an --out that writing would destroy: a device, a FIFO, a socket,
+/// a file where a folder is written or the reverse, a link to nothing (experiment::output_target),
+/// before any work is done. (app/cli_paths.cpp)
+void refuse_bad_output_target(const std::string& command, const std::string& out, bool folder);
+/// What every --out's help says about what it may replace (experiment/atomic_output.hpp).
+constexpr const char* kOutputTargetHelp =
+    "; a symbolic link is written through (what it points to is replaced, the link stays); a device, FIFO or "
+    "socket is refused";
 /// The site options' ranges, shared by `field` and `calibrate`.
 constexpr double kMaxLatitudeDeg = 90.0;
 constexpr double kMinLongitudeDeg = -180.0;

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "app/commands.hpp"
+#include "core/file_write.hpp"
 #include "estimators/solver/least_squares.hpp"
 #include "experiment/process.hpp"
 #ifdef MGTCAL_WITH_MPI
@@ -30,6 +31,9 @@ int run_commands(int argc, char** argv) {
   } catch (const mgtcal::cli::CommandError& e) {
     std::cerr << "mgtcal: " << e.message << "\n";
     return e.exit_code;
+  } catch (const mgtcal::IoError& e) {
+    std::cerr << "mgtcal: " << e.what() << "\n";
+    return mgtcal::cli::kExitFailure;
   } catch (const std::exception& e) {
     std::cerr << "mgtcal: error: " << e.what() << "\n";
     return mgtcal::cli::kExitBadInput;

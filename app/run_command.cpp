@@ -44,10 +44,11 @@ void add_run_options(CLI::App* cmd, RunCommandOptions* o) {
       "--seed", [o](const std::uint32_t& s) { o->seed = s, o->seed_given = true; },
       "Master seed (default: the scenario's)")
       ->check(whole_number_in_range(0, std::numeric_limits<std::uint32_t>::max()));
-  cmd->add_option("--out", o->out, "Output folder (default: runs/<scenario name>)");
+  cmd->add_option("--out", o->out, std::string("Output folder (default: runs/<scenario name>)") + kOutputTargetHelp);
   cmd->add_flag("--quiet", o->quiet, "No progress output");
   cmd->add_flag("--per-trial", o->per_trial, "Also write trials.csv, one row per trial, estimator and metric");
-  cmd->add_flag("--force", o->force, "Replace the mgtcal run that --out holds (default: refuse a folder that is not empty)");
+  cmd->add_flag("--force", o->force, "Replace the mgtcal run that --out holds: its own run.json and only files of a run (default: refuse a folder "
+                "that is not empty; a folder holding any other file is never replaced)");
   cmd->add_flag("--resume", o->resume,
                 "Continue an interrupted run in --out: skip its finished points, and the units (blocks of trials) "
                 "that a shard or an mpirun run wrote");
@@ -79,6 +80,7 @@ RunSetup run_setup(const RunCommandOptions& o, bool sweep) {
   // A resume rewrites only the run's own copy scenario.yaml, with the same text (run.json's hash),
   // so it may read the scenario from inside --out; --force would remove it.
   refuse_output_over_input(run.command, run.out_dir.string(), o.file, "scenario file", o.resume);
+  refuse_bad_output_target(run.command, run.out_dir.string(), true);
   return {std::move(scenario), std::move(run)};
 }
 

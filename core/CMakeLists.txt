@@ -4,6 +4,7 @@ add_library(mgtcal_core
   dataset.cpp
   tensor.cpp
   dataset_io.cpp
+  file_write.cpp
 )
 target_include_directories(mgtcal_core PUBLIC ${MGTCAL_SOURCE_ROOT})
 target_link_libraries(mgtcal_core

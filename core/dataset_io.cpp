@@ -12,6 +12,8 @@
 #include <string_view>
 #include <unordered_map>
 
+#include "core/file_write.hpp"
+
 namespace mgtcal {
 namespace {
 
@@ -22,6 +24,9 @@ constexpr const char* kFormatName = "mgtcal-dataset";
 constexpr int kFormatVersion = 1;
 constexpr const char* kHeaderFile = "dataset.yaml";
 constexpr const char* kTruthFile = "truth.json";
+
+/// The table write_dataset writes for an experiment.
+std::string csv_file_name(const Experiment& e) { return e.name + ".csv"; }
 constexpr std::array<const char*, 3> kAxisNames = {"x", "y", "z"};
 constexpr std::array<const char*, 3> kAttitudeNames = {"roll", "pitch", "yaw"};
 
@@ -43,14 +48,6 @@ std::string read_text(const fs::path& file) {
   text << in.rdbuf();
   if (in.bad()) fail(file, "read error");
   return text.str();
-}
-
-void write_text(const fs::path& file, const std::string& text) {
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  if (!out) fail(file, "cannot open file for writing");
-  out << text;
-  out.close();
-  if (!out) fail(file, "write error");
 }
 
 std::string_view trim(std::string_view s) {
@@ -285,7 +282,7 @@ std::string header_text(const Dataset& dataset) {
   out << YAML::Key << "experiments" << YAML::Value << YAML::BeginSeq;
   for (const Experiment& e : dataset.experiments) {
     out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << e.name << YAML::Key << "kind" << YAML::Value
-        << to_string(e.kind) << YAML::Key << "file" << YAML::Value << e.name + ".csv" << YAML::EndMap;
+        << to_string(e.kind) << YAML::Key << "file" << YAML::Value << csv_file_name(e) << YAML::EndMap;
   }
   out << YAML::EndSeq;
   out << YAML::Key << "has_truth" << YAML::Value << dataset.truth.has_value();
@@ -607,19 +604,25 @@ std::string format_double(double value) {
   return std::string(buffer.data(), result.ptr);
 }
 
+std::vector<std::string> written_file_names(const Dataset& dataset) {
+  std::vector<std::string> names;
+  if (dataset.truth) names.push_back(kTruthFile);
+  for (const Experiment& e : dataset.experiments) names.push_back(csv_file_name(e));
+  names.push_back(kHeaderFile);
+  return names;
+}
+
 void write_dataset(const Dataset& dataset, const fs::path& folder) {
   check_writable(dataset, folder);
+  if (dataset.truth) check_truth_size(*dataset.truth, dataset.geometry.sensor_count(), folder / kTruthFile);
   std::error_code error;
   fs::create_directories(folder, error);
-  if (error) fail(folder, "cannot create folder: " + error.message());
-  if (dataset.truth) {
-    check_truth_size(*dataset.truth, dataset.geometry.sensor_count(), folder / kTruthFile);
-    write_text(folder / kTruthFile, json_text(to_json(*dataset.truth)));
-  }
+  if (error) throw IoError("cannot create " + folder.string(), error.value());
+  if (dataset.truth) write_text_file(folder / kTruthFile, json_text(to_json(*dataset.truth)));
   const CsvSchema schema(dataset.geometry.sensor_count());
-  for (const Experiment& e : dataset.experiments) write_text(folder / (e.name + ".csv"), csv_text(e, schema));
+  for (const Experiment& e : dataset.experiments) write_text_file(folder / csv_file_name(e), csv_text(e, schema));
   // The header goes last: a folder with a dataset.yaml has all the files it lists.
-  write_text(folder / kHeaderFile, header_text(dataset));
+  write_text_file(folder / kHeaderFile, header_text(dataset));
 }
 
 Dataset read_dataset(const fs::path& folder) {

@@ -25,7 +25,12 @@ class DatasetError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Writes the dataset's files into `folder` (created if needed). Throws DatasetError for a dataset
+/// that cannot be written (no sensors, a bad experiment name), IoError (core/file_write.hpp)
+/// when the file system fails.
 void write_dataset(const Dataset& dataset, const std::filesystem::path& folder);
+/// The names of the files write_dataset writes for `dataset`, in the order it writes them.
+std::vector<std::string> written_file_names(const Dataset& dataset);
 Dataset read_dataset(const std::filesystem::path& folder);
 /// The files of the dataset in `folder`: the header, truth.json (whether or not this header
 /// lists one: write_dataset puts it there) and each experiment's table, named as read_dataset

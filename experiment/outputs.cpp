@@ -1,114 +1,14 @@
 #include "experiment/outputs.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
 #include "core/dataset_io.hpp"
 
 namespace mgtcal::experiment {
-
-AtomicFile::AtomicFile(fs::path path) : path_(std::move(path)) {
-  temp_ = path_;
-  temp_ += ".tmp-" + std::to_string(::getpid());
-  out_.open(temp_, std::ios::binary | std::ios::trunc);
-  if (!out_) throw std::runtime_error("cannot write " + temp_.string());
-}
-
-AtomicFile::~AtomicFile() {
-  if (committed_) return;
-  out_.close();
-  std::error_code ignored;
-  fs::remove(temp_, ignored);
-}
-
-namespace {
-
-/// fsync of a file or a folder.
-void sync_to_disk(const fs::path& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw std::runtime_error("cannot open " + path.string() + " to flush it");
-  const int result = ::fsync(fd);
-  ::close(fd);
-  if (result != 0) throw std::runtime_error("cannot flush " + path.string() + " to disk");
-}
-
-}  // namespace
-
-void AtomicFile::commit() {
-  out_.flush();
-  out_.close();
-  if (!out_) throw std::runtime_error("cannot write " + temp_.string());
-  sync_to_disk(temp_);
-  std::error_code error;
-  fs::rename(temp_, path_, error);
-  if (error) throw std::runtime_error("cannot rename " + temp_.string() + " to " + path_.string() + ": " + error.message());
-  committed_ = true;
-  const fs::path folder = path_.has_parent_path() ? path_.parent_path() : fs::path(".");
-  sync_to_disk(folder);
-}
-
-namespace {
-
-/// Removes the .tmp-<pid> and .old-<pid> siblings of `folder` that killed writes left.
-void remove_leftover_siblings(const fs::path& folder) {
-  const fs::path parent = folder.has_parent_path() ? folder.parent_path() : fs::path(".");
-  const std::string name = folder.filename().string();
-  for (const auto& entry : fs::directory_iterator(parent)) {
-    const std::string other = entry.path().filename().string();
-    for (const std::string suffix : {".tmp-", ".old-"}) {
-      if (other.compare(0, name.size() + suffix.size(), name + suffix) == 0) fs::remove_all(entry.path());
-    }
-  }
-}
-
-}  // namespace
-
-void write_dataset_atomically(const Dataset& dataset, const fs::path& target) {
-  const fs::path folder = target.filename().empty() ? target.parent_path() : target;  // "out/" names "out"
-  if (fs::exists(folder) && !fs::exists(folder / "dataset.yaml"))
-    throw DatasetError(folder.string() + ": exists and is not a dataset folder (no dataset.yaml); not replacing it");
-  remove_leftover_siblings(folder);
-  const std::string pid = std::to_string(::getpid());
-  fs::path temp = folder;
-  temp += ".tmp-" + pid;
-  write_dataset(dataset, temp);
-  for (const auto& entry : fs::directory_iterator(temp)) sync_to_disk(entry.path());
-  sync_to_disk(temp);
-  fs::path old = folder;
-  old += ".old-" + pid;
-  const bool replacing = fs::exists(folder);
-  if (replacing) fs::rename(folder, old);
-  fs::rename(temp, folder);
-  sync_to_disk(folder.has_parent_path() ? folder.parent_path() : fs::path("."));
-  if (replacing) fs::remove_all(old);
-}
-
-FolderLock::FolderLock(const fs::path& path) {
-  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw std::runtime_error("cannot create the lock file " + path.string());
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    ::close(fd_);
-    throw FolderLockBusy(path.string() + " is locked");
-  }
-}
-
-FolderLock::FolderLock(FolderLock&& other) noexcept : fd_(other.fd_) { other.fd_ = -1; }
-
-FolderLock::~FolderLock() {
-  if (fd_ >= 0) ::close(fd_);
-}
-
-void write_file_atomically(const fs::path& path, const std::string& text) {
-  AtomicFile file(path);
-  file.stream() << text;
-  file.commit();
-}
 
 namespace {
 /// Appends the rest of `in` to `out` (streaming an empty buffer would set failbit on `out`).
@@ -119,7 +19,7 @@ void append_rest(std::istream& in, std::ostream& out) {
 
 void copy_file_atomically(const fs::path& from, const fs::path& to) {
   std::ifstream in(from, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + from.string());
+  if (!in) throw IoError("cannot read " + from.string(), errno);
   AtomicFile file(to);
   append_rest(in, file.stream());
   file.commit();

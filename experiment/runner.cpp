@@ -10,6 +10,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <regex>
 #include <thread>
 #include <vector>
 #include <cstdio>
@@ -201,7 +202,96 @@ T json_value(const json& j, const char* key, const fs::path& file) {
   }
 }
 
-bool is_temporary(const fs::path& p) { return p.filename().string().find(".tmp-") != std::string::npos; }
+/// `name` without AtomicFile's temporary tail (`.tmp-` and a random or, from older versions, a
+/// process id tail); `*temporary` says whether it had one.
+std::string without_temporary_tail(const std::string& name, bool* temporary) {
+  static const std::regex tail(R"(\.tmp-[0-9A-Za-z]+$)");
+  std::smatch m;
+  *temporary = std::regex_search(name, m, tail);
+  return *temporary ? name.substr(0, static_cast<std::size_t>(m.position(0))) : name;
+}
+
+/// Whether `name`, in the subfolder `where` of an output folder ("" its top), is a file that a
+/// run writes there.
+bool is_run_file(const std::string& where, const std::string& name) {
+  if (where.empty()) {
+    std::vector<std::string> names{kRunFile, kScenarioCopy, kManifestFile, kLockFile, kTrialsCombined.second};
+    for (const auto& [suffix, combined] : kCombined) names.push_back(combined);
+    return std::find(names.begin(), names.end(), name) != names.end();
+  }
+  if (where == "points") {
+    // point_ and at least six digits (point_file), then one of a point's suffixes.
+    std::vector<std::string> suffixes{".json", kTrialsCombined.first};
+    for (const auto& [suffix, combined] : kCombined) suffixes.push_back(suffix);
+    const std::size_t end = name.find_first_not_of("0123456789", 6);
+    if (name.rfind("point_", 0) != 0 || end == std::string::npos || end < 12) return false;
+    return std::find(suffixes.begin(), suffixes.end(), name.substr(end)) != suffixes.end();
+  }
+  if (where == units_folder("").filename().string()) {
+    try {
+      unit_file_point(name);
+      return true;
+    } catch (const UnitError&) {
+      return false;
+    }
+  }
+  return false;
+}
+
+/// Whether `file` is a run.json that mgtcal wrote: the identity of a run (run_identity).
+bool is_run_identity_file(const fs::path& file) {
+  if (!fs::is_regular_file(fs::symlink_status(file))) return false;
+  const json j = json::parse(read_file(file), nullptr, false);
+  return j.is_object() && j.contains("program") && j["program"] == "mgtcal" && j.contains("scenario_hash") &&
+         j["scenario_hash"].is_string() && j.contains("seed") && j["seed"].is_number_unsigned() &&
+         j.contains("trials") && j["trials"].is_number_unsigned() && j.contains("points") &&
+         j["points"].is_number_unsigned();
+}
+
+/// The files of the mgtcal run that `out` holds, which --force replaces: `out` must hold a run's
+/// own run.json and nothing but files of a run's layout (and their temporaries), or it may hold
+/// the user's files and a RunError refuses it, naming what is foreign.
+std::vector<fs::path> replaceable_run_files(const fs::path& out) {
+  if (!is_run_identity_file(out / kRunFile)) {
+    throw RunError(out.string() + " holds files that are not an mgtcal run (no run.json of one); not replacing them");
+  }
+  const auto foreign = [&](const fs::path& entry) {
+    return RunError(out.string() + " holds " + entry.lexically_relative(out).string() +
+                    ", which is not a file of an mgtcal run; --force replaces only a run's own files (move it out "
+                    "of the folder, or use another --out)");
+  };
+  const auto is_own = [](const fs::path& entry, const std::string& where) {
+    bool temporary = false;
+    const std::string name = without_temporary_tail(entry.filename().string(), &temporary);
+    return fs::is_regular_file(fs::symlink_status(entry)) && is_run_file(where, name);
+  };
+  std::vector<fs::path> files;
+  for (const fs::path& entry : folder_entries(out)) {
+    const std::string name = entry.filename().string();
+    if (fs::is_directory(fs::symlink_status(entry)) && (name == "points" || name == units_folder("").filename())) {
+      for (const auto& inner : fs::directory_iterator(entry)) {
+        if (!is_own(inner.path(), name)) throw foreign(inner.path());
+        files.push_back(inner.path());
+      }
+    } else if (!is_own(entry, "")) {
+      throw foreign(entry);
+    }
+    files.push_back(entry);  // a subfolder after its files, so that it is empty when removed
+  }
+  return files;
+}
+
+/// Removes the temporaries of a run's files that an interrupted run left in `folder` (the top of
+/// `out`, its points or its units): only names of the run's layout, in a folder that is a run's.
+void remove_leftover_temporaries(const fs::path& out, const std::string& where) {
+  for (const auto& entry : fs::directory_iterator(where.empty() ? out : out / where)) {
+    bool temporary = false;
+    const std::string name = without_temporary_tail(entry.path().filename().string(), &temporary);
+    if (temporary && is_run_file(where, name) && fs::is_regular_file(fs::symlink_status(entry.path()))) {
+      fs::remove(entry.path());
+    }
+  }
+}
 
 /// The folder's entries but the lock.
 std::vector<fs::path> folder_entries(const fs::path& out) {
@@ -229,19 +319,13 @@ void prepare_folder(const fs::path& out, const json& identity, const Scenario& s
       throw RunError(out.string() + " is not empty; use --resume to continue the run it holds, --force to replace "
                      "it, or another --out");
     }
-    if (!fs::exists(run_file)) throw RunError(out.string() + " holds files that are not an mgtcal run; not replacing them");
-    for (const fs::path& entry : folder_entries(out)) fs::remove_all(entry);
+    for (const fs::path& entry : replaceable_run_files(out)) fs::remove(entry);
   }
   fs::remove(out / kManifestFile);
   std::error_code error;
   fs::create_directories(out / "points", error);
-  if (error) throw RunError("cannot create " + (out / "points").string() + ": " + error.message());
-  // Leftovers of an interrupted run of this process or another: temporary files.
-  for (const fs::path& folder : {out, out / "points"}) {
-    for (const auto& entry : fs::directory_iterator(folder)) {
-      if (is_temporary(entry.path())) fs::remove(entry.path());
-    }
-  }
+  if (error) throw IoError("cannot create " + (out / "points").string(), error.value());
+  for (const std::string where : {"", "points"}) remove_leftover_temporaries(out, where);
   write_file_atomically(run_file, json_text(identity));
   write_file_atomically(out / kScenarioCopy, s.source->text);
 }
@@ -249,8 +333,8 @@ void prepare_folder(const fs::path& out, const json& identity, const Scenario& s
 /// Creates `out` and takes its lock for the rest of the run.
 FolderLock lock_folder(const fs::path& out) {
   std::error_code error;
-  fs::create_directories(out, error);
-  if (error) throw RunError("cannot create " + out.string() + ": " + error.message());
+  fs::create_directories(output_target(out, OutputKind::Folder), error);
+  if (error) throw IoError("cannot create " + out.string(), error.value());
   try {
     return FolderLock(out / kLockFile);
   } catch (const FolderLockBusy& e) {
@@ -502,10 +586,8 @@ PointAccumulator run_point(const Scenario& s, const SweepPoint& point, const std
 void prepare_units_folder(const fs::path& out) {
   std::error_code error;
   fs::create_directories(units_folder(out), error);
-  if (error) throw RunError("cannot create " + units_folder(out).string() + ": " + error.message());
-  for (const auto& entry : fs::directory_iterator(units_folder(out))) {
-    if (is_temporary(entry.path())) fs::remove(entry.path());
-  }
+  if (error) throw IoError("cannot create " + units_folder(out).string(), error.value());
+  remove_leftover_temporaries(out, units_folder("").filename().string());
 }
 
 /// True if `file` is the finished unit `unit` (a unit file of another unit size does not count).

@@ -76,8 +76,9 @@ struct RunOptions {
   std::optional<std::uint32_t> seed;     ///< replaces the scenario's seed; default unset
   bool sweep = false;                    ///< false (default): the scenario alone, its sweep section unused
   bool resume = false;                   ///< skip finished points of the same run; default false
-  /// Replace what out_dir holds (another run, or files that are no run's); default false:
-  /// refuse a folder that is not empty unless resuming.
+  /// Replace the mgtcal run that out_dir holds: its own run.json and nothing but a run's files (a
+  /// folder holding any other file is refused, and kept); default false: refuse a folder that is
+  /// not empty unless resuming.
   bool force = false;
   bool per_trial_csv = false;            ///< also write trials.csv at every point; default false: the scenario's
   std::size_t shard = 0;                 ///< this shard, 0-based; default 0

@@ -3,7 +3,8 @@
 // the command line calls (app/calibrate_inputs.hpp, app/apply.hpp, experiment/trial_source.hpp,
 // app/run_command.hpp, the registry, the pipeline). What the command line reports as bad input
 // raises ValueError with the command line's message (the text after "mgtcal: " or
-// "mgtcal: error: "); the GIL is released while the C++ code solves, simulates or runs.
+// "mgtcal: error: "), a file system failure (exit 1) raises OSError with its errno; the GIL is
+// released while the C++ code solves, simulates or runs.
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -20,7 +21,9 @@
 #include "app/plain_csv.hpp"
 #include "app/run_command.hpp"
 #include "core/dataset_io.hpp"
+#include "core/file_write.hpp"
 #include "estimators/solver/least_squares.hpp"
+#include "experiment/atomic_output.hpp"
 #include "experiment/process.hpp"
 #include "experiment/trial_source.hpp"
 #include "python/convert.hpp"
@@ -43,11 +46,14 @@ auto as_command(const std::string& command, F&& f) {
 }
 
 /// The bad-input exceptions of the library's edges, raised as ValueError with their message
-/// (the command line exits with 2 on them); the command line's failures (exit 1) as RuntimeError.
+/// (the command line exits with 2 on them); the command line's failures (exit 1) as RuntimeError,
+/// and a file system's (IoError, exit 1) as OSError with its errno.
 void register_errors() {
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
+    } catch (const IoError& e) {
+      PyErr_SetObject(PyExc_OSError, py::make_tuple(e.error_number(), e.what()).ptr());
     } catch (const DatasetError& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
     } catch (const experiment::ScenarioError& e) {
@@ -297,8 +303,10 @@ void add_dataset_class(py::module_& m) {
       .def_property_readonly("position_array_m", [](const Dataset& d) { return to_array(d.geometry.position_array_m); })
       .def_property_readonly("sensor_count", [](const Dataset& d) { return d.geometry.sensor_count(); })
       .def(
-          "write", [](const Dataset& d, const py::object& folder) { write_dataset(d, path_of(folder)); }, "folder"_a,
-          "Writes the dataset folder (dataset.yaml, one CSV per experiment, truth.json)")
+          "write", [](const Dataset& d, const py::object& folder) { experiment::write_dataset_atomically(d, path_of(folder)); },
+          "folder"_a,
+          "Writes the dataset folder (dataset.yaml, one CSV per experiment, truth.json) whole or not at all, as "
+          "`mgtcal simulate` does: it replaces only an empty folder or a dataset folder that holds nothing else")
       .def("__repr__", [](const Dataset& d) {
         return "<mgtcal.Dataset: " + std::to_string(d.geometry.sensor_count()) + " sensors, " +
                std::to_string(d.experiments.size()) + " experiments" + (d.truth ? ", with truth>" : ">");

@@ -6,15 +6,19 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "cli_helpers.hpp"
 #include "small_scenario.hpp"
+#include "special_files.hpp"
 
 namespace {
 
@@ -210,17 +214,175 @@ TEST(Cli, ManifestRecordsTheThreadsUsed) {
   EXPECT_EQ(read_json(out / "points" / "point_000000.json")["threads"], 3);
 }
 
-// simulate and apply replace a dataset whole: no file of the old one survives the new one.
-TEST(Cli, SimulateReplacesADatasetWhole) {
+// simulate and apply replace a dataset whole, and only a dataset: a file of the user's in the
+// folder stops them, and stays.
+TEST(Cli, SimulateReplacesADatasetWholeAndNothingElse) {
   const fs::path dir = fresh_dir("replace_dataset");
   const fs::path data = dir / "data";
   ASSERT_EQ(run_mgtcal("simulate --seed 4 --out " + data.string()).exit_code, 0);
-  write(data / "stale.csv", "x\n");
+  write(data / "notes.txt", "mine\n");
   const std::string first_truth = read_text(data / "truth.json");
+  const Outcome refused = run_mgtcal("simulate --seed 5 --out " + data.string());
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("holds notes.txt, which is not a file of its dataset"), std::string::npos) << refused.output;
+  EXPECT_EQ(read_text(data / "notes.txt"), "mine\n");
+  EXPECT_EQ(read_text(data / "truth.json"), first_truth);
+  fs::remove(data / "notes.txt");
   ASSERT_EQ(run_mgtcal("simulate --seed 5 --out " + data.string()).exit_code, 0);
-  EXPECT_FALSE(fs::exists(data / "stale.csv"));
   EXPECT_NE(read_text(data / "truth.json"), first_truth);
   for (const auto& entry : fs::directory_iterator(dir)) EXPECT_EQ(entry.path().filename(), "data");  // no .tmp or .old
+}
+
+/// The names in a folder.
+std::set<std::string> entries(const fs::path& dir) {
+  std::set<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir)) names.insert(entry.path().filename().string());
+  return names;
+}
+
+// simulate touches no sibling of its output, not even ones named like its temporaries, and
+// `--out data/.` is the folder data, not a hidden sibling.
+TEST(Cli, SimulateLeavesTheSiblingsOfItsOutput) {
+  const fs::path dir = fresh_dir("siblings");
+  fs::create_directories(dir / "data.old-backup");
+  write(dir / "data.old-backup" / "thesis.txt", "years of work");
+  fs::create_directories(dir / "data.tmp-1");
+  write(dir / "data.tmp-1" / "notes.txt", "notes");
+  for (const std::string out : {"data", "data", "data/."}) {
+    const Outcome outcome = run_mgtcal("simulate --out " + (dir / out).string());
+    ASSERT_EQ(outcome.exit_code, 0) << outcome.output;
+  }
+  EXPECT_EQ(entries(dir), (std::set<std::string>{"data", "data.old-backup", "data.tmp-1"}));
+  EXPECT_EQ(read_text(dir / "data.old-backup" / "thesis.txt"), "years of work");
+  EXPECT_EQ(read_text(dir / "data.tmp-1" / "notes.txt"), "notes");
+}
+
+// Every command that writes refuses an --out that is a FIFO, a socket or (as root, who can make
+// one) a character device with the null device's numbers, all made in the test's own folder:
+// exit 2 saying what it is, before any work, and the node stays as it was.
+TEST(Cli, AnOutputOntoADeviceFifoOrSocketIsRefused) {
+  const fs::path dir = fresh_dir("special_out");
+  const fs::path scenario = write(dir / "small.yaml", kSmallScenario);
+  const fs::path readings = write(dir / "readings.csv", "1,0,0\n0,1,0\n0,0,1\n");
+  const fs::path calibration = write(dir / "calibration.json", "{}");
+  fs::create_directories(dir / "shard");
+  const std::vector<mgtcal::test::SpecialFile> nodes = mgtcal::test::make_special_files(dir);
+  for (const auto& [node, type, what] : nodes) {
+    for (const std::string& command :
+         {"calibrate " + readings.string() + " --field-magnitude 1 --out ", std::string("simulate --out "),
+          "apply " + calibration.string() + " " + readings.string() + " --out ", "run --quiet " + scenario.string() + " --out ",
+          "sweep --quiet " + scenario.string() + " --out ", "merge " + (dir / "shard").string() + " --out "}) {
+      const Outcome outcome = run_mgtcal(command + node.string());
+      EXPECT_EQ(outcome.exit_code, 2) << command << node << "\n" << outcome.output;
+      EXPECT_NE(outcome.output.find("--out " + node.string() + " is " + what), std::string::npos) << outcome.output;
+      EXPECT_EQ(fs::symlink_status(node).type(), type) << command << node;
+    }
+  }
+  EXPECT_EQ(entries(dir).size(), 4 + nodes.size());  // nothing was written beside them
+}
+
+// A symbolic link is written through: the dataset goes into the folder it points to and the link
+// stays; a link to nothing is refused.
+TEST(Cli, AnOutputIsWrittenThroughASymbolicLink) {
+  const fs::path dir = fresh_dir("link_out");
+  ASSERT_EQ(run_mgtcal("simulate --seed 4 --out " + (dir / "real").string()).exit_code, 0);
+  const std::string first_truth = read_text(dir / "real" / "truth.json");
+  fs::create_directory_symlink("real", dir / "data");
+  const Outcome outcome = run_mgtcal("simulate --seed 5 --out " + (dir / "data").string());
+  ASSERT_EQ(outcome.exit_code, 0) << outcome.output;
+  EXPECT_TRUE(fs::is_symlink(dir / "data"));
+  EXPECT_NE(read_text(dir / "real" / "truth.json"), first_truth);
+  fs::create_symlink("nowhere", dir / "dangling");
+  const Outcome dangling = run_mgtcal("simulate --out " + (dir / "dangling").string());
+  EXPECT_EQ(dangling.exit_code, 2) << dangling.output;
+  EXPECT_NE(dangling.output.find("is a symbolic link to nothing"), std::string::npos) << dangling.output;
+  EXPECT_EQ(entries(dir), (std::set<std::string>{"real", "data", "dangling"}));
+}
+
+// Two simulates into one --out at once do not break each other: each writes its dataset whole
+// or fails with a message (the folder is locked, or appeared meanwhile), and the folder holds
+// one whole dataset with no temporary left beside it.
+TEST(Cli, TwoSimulatesIntoOneOutputDoNotBreakEachOther) {
+  const fs::path dir = fresh_dir("race");
+  const fs::path logs = fresh_dir("race_logs");
+  const fs::path data = dir / "data";
+  for (int round = 0; round < 4; ++round) {
+    std::string script;
+    for (const std::string who : {"a", "b"}) {
+      const std::string log = (logs / who).string();
+      script += "(" + std::string(MGTCAL_EXE) + " simulate --seed " + std::to_string(round) + " --trial " +
+                std::to_string(who == "a") + " --out " + data.string() + " > " + log + ".log 2>&1; echo $? > " + log +
+                ".code) & ";
+    }
+    ASSERT_EQ(std::system((script + "wait").c_str()), 0);
+    int successes = 0;
+    for (const std::string who : {"a", "b"}) {
+      const int code = std::stoi(read_text(logs / (who + ".code")));
+      const std::string output = read_text(logs / (who + ".log"));
+      if (code == 0) {
+        ++successes;
+      } else {
+        EXPECT_EQ(code, 2) << output;
+        EXPECT_NE(output.find("another process"), std::string::npos) << output;
+      }
+    }
+    EXPECT_GE(successes, 1);
+    EXPECT_EQ(run_mgtcal("calibrate " + data.string() + " --out " + (logs / "c.json").string()).exit_code, 0);
+    EXPECT_EQ(entries(dir), (std::set<std::string>{"data"}));
+  }
+}
+
+/// Runs `command` (a shell command) with a fresh tmpfs at `mount_point`, mounted with `options`
+/// in a mount namespace of its own, so that the mount ends with it and nothing of the machine's
+/// changes. False if this machine does not allow that (not root, no unshare).
+bool run_with_tmpfs(const fs::path& mount_point, const std::string& options, const std::string& command, Outcome* outcome) {
+  if (std::system("unshare -m true > /dev/null 2>&1") != 0) return false;
+  const std::string script = "mount -t tmpfs -o " + options + " tmpfs " + mount_point.string() + " && " + command;
+  std::string quoted;
+  for (char c : script) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  const std::string line = "unshare -m sh -c '" + quoted + "' 2>&1";
+  *outcome = Outcome{};
+  FILE* pipe = ::popen(line.c_str(), "r");
+  if (pipe == nullptr) return false;
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) outcome->output += buffer.data();
+  const int status = ::pclose(pipe);
+  outcome->exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return true;
+}
+
+// A full disk (a small tmpfs, filled first) and a read-only folder: exit 1 with the system's
+// reason, and nothing left behind.
+TEST(Cli, AFullDiskOrAReadOnlyFolderGivesExitOneAndTheReason) {
+  const fs::path dir = fresh_dir("full");
+  const fs::path disk = dir / "disk";
+  fs::create_directories(disk);
+  const std::string exe = MGTCAL_EXE;
+  const std::string fill = "dd if=/dev/zero of=" + (disk / "fill").string() + " bs=4096 > /dev/null 2>&1; ";
+  // What the disk holds after the command: only the filler.
+  const std::string after = "; code=$?; echo left:; ls -A " + disk.string() + "; exit $code";
+  const auto left = [](const Outcome& o) { return o.output.substr(o.output.rfind("left:\n") + 6); };
+  Outcome full;
+  if (!run_with_tmpfs(disk, "size=64k", fill + exe + " simulate --out " + (disk / "data").string() + after, &full)) {
+    GTEST_SKIP() << "needs a mount namespace (unshare -m, as root) for a tmpfs of its own";
+  }
+  EXPECT_EQ(full.exit_code, 1) << full.output;
+  EXPECT_NE(full.output.find("No space left on device"), std::string::npos) << full.output;
+  EXPECT_EQ(left(full), "fill\n") << full.output;
+  Outcome calibrate;
+  ASSERT_EQ(run_mgtcal("simulate --out " + (dir / "ds").string()).exit_code, 0);
+  ASSERT_TRUE(run_with_tmpfs(disk, "size=64k", fill + exe + " calibrate " + (dir / "ds").string() + " --out " +
+                                                   (disk / "c.json").string() + after, &calibrate));
+  EXPECT_EQ(calibrate.exit_code, 1) << calibrate.output;
+  EXPECT_NE(calibrate.output.find("No space left on device"), std::string::npos) << calibrate.output;
+  EXPECT_EQ(left(calibrate), "fill\n") << calibrate.output;
+  Outcome read_only;
+  ASSERT_TRUE(run_with_tmpfs(disk, "ro", exe + " calibrate " + (dir / "ds").string() + " --out " +
+                                             (disk / "c.json").string() + after, &read_only));
+  EXPECT_EQ(read_only.exit_code, 1) << read_only.output;
+  EXPECT_NE(read_only.output.find("Read-only file system"), std::string::npos) << read_only.output;
+  EXPECT_EQ(left(read_only), "") << read_only.output;
+  EXPECT_TRUE(fs::is_empty(disk));  // the mounts ended with their namespaces
 }
 
 TEST(Cli, CalibrateJointReportsTheJointSolveAndNeedsADatasetFolder) {

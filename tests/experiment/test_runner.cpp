@@ -265,6 +265,56 @@ TEST_F(RunnerTest, ResumeRemovesTemporaryFilesOfAKilledRun) {
   EXPECT_FALSE(fs::exists(dir / "points" / "point_000000.summary.csv.tmp-12345"));
 }
 
+// --force replaces only a run it recognises: a run.json that is not a run's (even "{}"), or a
+// file beside a run's that is not of a run's layout, is refused and everything is kept.
+TEST_F(RunnerTest, ForceReplacesOnlyARunAndItsOwnFiles) {
+  const fs::path dir = fresh_dir("force_foreign");
+  fs::create_directories(dir);
+  std::ofstream(dir / "run.json") << "{}";
+  std::ofstream(dir / "thesis.txt") << "years of work";
+  RunOptions forced = options(dir, 1, false);
+  forced.force = true;
+  EXPECT_THROW(run_scenario(*scenario_, forced), RunError);
+  EXPECT_EQ(read_file(dir / "thesis.txt"), "years of work");
+  EXPECT_EQ(read_file(dir / "run.json"), "{}");
+  std::size_t entries = 0;
+  for (auto it = fs::directory_iterator(dir); it != fs::directory_iterator(); ++it) ++entries;
+  EXPECT_EQ(entries, 2u);  // not even the lock file is left
+  fs::remove(dir / "run.json");
+  fs::remove(dir / "thesis.txt");
+  run_scenario(*scenario_, options(dir, 1, false));
+  const std::string summary = read_file(dir / "summary.csv");
+  for (const fs::path& foreign : {dir / "points" / "notes.txt", dir / "notes.txt.tmp-1", dir / "points" / "point_000000.csv"}) {
+    std::ofstream(foreign) << "mine";
+    try {
+      run_scenario(*scenario_, forced);
+      ADD_FAILURE() << "replaced a run holding " << foreign;
+    } catch (const RunError& e) {
+      EXPECT_NE(std::string(e.what()).find(foreign.lexically_relative(dir).string() + ", which is not a file of an mgtcal run"),
+                std::string::npos) << e.what();
+    }
+    EXPECT_EQ(read_file(foreign), "mine");
+    EXPECT_EQ(read_file(dir / "summary.csv"), summary);
+    EXPECT_TRUE(fs::exists(dir / "manifest.json"));  // the run is as it was
+    fs::remove(foreign);
+  }
+  EXPECT_NO_THROW(run_scenario(*scenario_, forced));
+}
+
+// A resume removes a killed run's temporaries of its own files only: a file of the user's named
+// like a temporary stays.
+TEST_F(RunnerTest, ResumeKeepsFilesThatOnlyLookLikeTemporaries) {
+  const fs::path dir = fresh_dir("lookalike");
+  run_scenario(*scenario_, options(dir, 1, false));
+  std::ofstream(dir / "notes.txt.tmp-12345") << "mine";
+  std::ofstream(dir / "points" / "plot.png.tmp-1") << "mine";
+  RunOptions resume = options(dir, 1, false);
+  resume.resume = true;
+  run_scenario(*scenario_, resume);
+  EXPECT_EQ(read_file(dir / "notes.txt.tmp-12345"), "mine");
+  EXPECT_EQ(read_file(dir / "points" / "plot.png.tmp-1"), "mine");
+}
+
 /// summary.csv rows of one estimator and metric, as field lists.
 std::vector<std::vector<std::string>> rows(const fs::path& dir, const std::string& stage, const std::string& estimator,
                                            const std::string& metric) {

@@ -1,6 +1,7 @@
 """Bad input raises ValueError: with the command line's own message where the command line can
 be given the same input, and naming the argument for arrays (shapes, NaN), which it never sees."""
 import json
+import os
 
 import numpy as np
 import pytest
@@ -110,3 +111,29 @@ def test_mismatched_lengths(readings):
 def test_bad_run_arguments(tmp_path):
     raises("trials must be at least 1, got 0", mgtcal.run, SMALL_SCENARIO, trials=0, out=tmp_path)
     raises("threads must be 0 (every core) or more, got -1", mgtcal.run, SMALL_SCENARIO, threads=-1, out=tmp_path)
+
+
+def test_dataset_write_replaces_a_dataset_whole_and_nothing_else(trial, tmp_path):
+    """Dataset.write writes as `mgtcal simulate` does: it refuses a folder holding a file that is
+    not its dataset's (the file stays), and replaces a dataset whole, merging none of its files in."""
+    folder = tmp_path / "data"
+    folder.mkdir()
+    (folder / "notes.txt").write_text("mine")
+    with pytest.raises(ValueError, match="not a dataset folder"):
+        trial.write(folder)
+    assert (folder / "notes.txt").read_text() == "mine"
+    (folder / "notes.txt").unlink()
+    trial.write(folder)
+    assert (folder / "truth.json").exists()
+    calibrated = mgtcal.apply(mgtcal.calibrate(trial)["calibration"], trial, frame="nav")
+    calibrated.write(folder)  # a dataset without truth: the old truth.json goes with the old dataset
+    assert not (folder / "truth.json").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["data"]
+    (folder / "notes.txt").write_text("mine")
+    with pytest.raises(ValueError, match="holds notes.txt, which is not a file of its dataset"):
+        trial.write(folder)
+    assert (folder / "notes.txt").read_text() == "mine"
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    with pytest.raises(ValueError, match="is a FIFO, not a folder"):
+        trial.write(fifo)
