@@ -1,27 +1,7 @@
 #pragma once
 // Output files of a run. Every file appears atomically (experiment/atomic_output.hpp): it is
 // written to a temporary file in the same folder, then renamed, so a reader (or an interrupted
-// run) never sees half a file.
-//
-// An output folder holds
-//   run.json            what was run (scenario text hash, trials, seed, points, shard): --resume
-//                       and merge check it
-//   scenario.yaml       the scenario as read
-//   points/point_NNNNNN.{summary,failures,timing,trials}.csv and point_NNNNNN.json: each sweep
-//                       point's results; the .json is written last and marks the point finished
-//   units/point_NNNNNN.trials_FFFFFFFFFF.unit: per-trial results of a block of trials (experiment/units.hpp),
-//                       written by shards (their only results) and by mpirun runs until the point
-//                       is folded
-//   summary.csv         tidy statistics, one row per point, estimator and metric
-//   failures.csv        failures per point, estimator and status
-//   timing.csv          estimate() wall times (not reproducible, so kept apart)
-//   trials.csv          one row per trial, estimator and metric (only with per_trial_csv)
-//   manifest.json       scenario copy, seed, version, timing, threads, points, outputs; written
-//                       last (and removed first by a new run): a folder with one is finished
-//   .lock               held (flock) by the run writing the folder, so that a second is
-//                       refused; removed when the run ends
-// summary.csv, failures.csv and trials.csv are byte for byte the same whatever the thread count,
-// the shards and the interruptions: numbers are written in their shortest round-trip form.
+// run) never sees half a file. The layout of an output folder: experiment/run_folder.hpp.
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>

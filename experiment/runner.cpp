@@ -10,10 +10,8 @@
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <regex>
 #include <thread>
 #include <vector>
-#include <cstdio>
 #include <ctime>
 #include <iomanip>
 #include <iostream>
@@ -22,24 +20,13 @@
 #include <tbb/info.h>
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
-#include <unistd.h>
-
-// A ThreadSanitizer build (g++ says so with __SANITIZE_THREAD__, clang with __has_feature): see
-// tbb_hand_off below.
-#if defined(__SANITIZE_THREAD__)
-#define MGTCAL_TSAN 1
-#elif defined(__has_feature)
-#if __has_feature(thread_sanitizer)
-#define MGTCAL_TSAN 1
-#endif
-#endif
-#ifdef MGTCAL_TSAN
-#include <sanitizer/tsan_interface.h>
-#endif
 
 #include "experiment/limits.hpp"
 #include "experiment/outputs.hpp"
+#include "experiment/progress.hpp"
+#include "experiment/run_folder.hpp"
 #include "experiment/scoring.hpp"
+#include "experiment/tbb_hand_off.hpp"
 #include "sim/generator.hpp"
 
 namespace mgtcal::experiment {
@@ -49,17 +36,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
-constexpr const char* kRunFile = "run.json";
-constexpr const char* kManifestFile = "manifest.json";
-constexpr const char* kScenarioCopy = "scenario.yaml";
-constexpr const char* kLockFile = ".lock";
-// Files that combine the points' files of the same suffix.
-const std::vector<std::pair<std::string, std::string>> kCombined = {
-    {".summary.csv", "summary.csv"}, {".failures.csv", "failures.csv"}, {".timing.csv", "timing.csv"}};
-const std::pair<std::string, std::string> kTrialsCombined = {".trials.csv", "trials.csv"};
-
-double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
 std::string utc_now() {
   const std::time_t now = std::time(nullptr);
   std::tm tm{};
@@ -68,79 +44,6 @@ std::string utc_now() {
   out << std::put_time(&tm, "%Y-%m-%dT%H:%M:%SZ");
   return out.str();
 }
-
-std::string clock_text(double seconds) {
-  const long s = std::lround(std::max(0.0, seconds));
-  std::ostringstream out;
-  out << s / 3600 << ':' << std::setw(2) << std::setfill('0') << (s / 60) % 60 << ':' << std::setw(2) << s % 60;
-  return out.str();
-}
-
-// ---------------------------------------------------------------------------------------------
-// Progress
-
-class Progress {
- public:
-  Progress(ProgressStyle style, std::ostream* out, std::size_t total_trials)
-      : style_(style), out_(out), total_(total_trials), start_(Clock::now()), last_(start_) {
-    if (style_ == ProgressStyle::Auto) {
-      style_ = out_ == &std::cerr && ::isatty(::fileno(stderr)) ? ProgressStyle::Bar : ProgressStyle::Lines;
-    }
-  }
-
-  void start_point(const SweepPoint& point, std::size_t ordinal, std::size_t count) {
-    point_text_ = "point " + std::to_string(ordinal + 1) + "/" + std::to_string(count);
-    if (style_ == ProgressStyle::Lines && count > 1) {
-      std::string labels;
-      for (const auto& l : point.labels) labels += (labels.empty() ? "" : ", ") + l;
-      *out_ << "mgtcal: " << point_text_ << " (sweep point " << point.index << ": " << labels << ")\n" << std::flush;
-    }
-  }
-
-  void trial_done() {
-    ++done_;
-    const double since_last = seconds_since(last_);
-    const bool due = (style_ == ProgressStyle::Bar && since_last > 0.1) || (style_ == ProgressStyle::Lines && since_last > 10.0);
-    if (due || (style_ == ProgressStyle::Bar && done_ == total_)) {
-      last_ = Clock::now();
-      print();
-    }
-  }
-
-  void point_done(double wall_s, std::size_t trials) {
-    if (style_ == ProgressStyle::Quiet) return;
-    if (style_ == ProgressStyle::Bar) *out_ << "\n";
-    *out_ << "mgtcal: " << point_text_ << " done: " << trials << " trials in " << std::fixed << std::setprecision(1)
-          << wall_s << " s\n"
-          << std::defaultfloat << std::flush;
-  }
-
- private:
-  void print() {
-    const double elapsed = seconds_since(start_);
-    const double rate = elapsed > 0 ? static_cast<double>(done_) / elapsed : 0.0;
-    const double left = rate > 0 ? static_cast<double>(total_ - done_) / rate : 0.0;
-    const double fraction = total_ == 0 ? 1.0 : static_cast<double>(done_) / static_cast<double>(total_);
-    std::ostringstream line;
-    line << std::fixed << std::setprecision(1) << 100.0 * fraction << "%  " << done_ << "/" << total_ << " trials  "
-         << rate << " trials/s  " << clock_text(left) << " left  " << point_text_;
-    if (style_ == ProgressStyle::Bar) {
-      constexpr int kWidth = 30;
-      const int filled = static_cast<int>(fraction * kWidth);
-      *out_ << "\r[" << std::string(filled, '#') << std::string(kWidth - filled, '.') << "] " << line.str() << std::flush;
-    } else {
-      *out_ << "mgtcal: " << line.str() << "\n" << std::flush;
-    }
-  }
-
-  ProgressStyle style_;
-  std::ostream* out_;
-  std::size_t total_;
-  std::size_t done_ = 0;
-  Clock::time_point start_;
-  Clock::time_point last_;
-  std::string point_text_;
-};
 
 // ---------------------------------------------------------------------------------------------
 // Output folder
@@ -182,227 +85,6 @@ json shard_identity(const Scenario& s, const RunOptions& o) {
   return identity;
 }
 
-std::string json_text(const json& j) { return j.dump(2) + "\n"; }
-
-/// A JSON file of an output folder; a missing or corrupt one is a RunError naming it.
-json read_json(const fs::path& file) {
-  if (!fs::exists(file)) throw RunError(file.string() + " is missing: not a finished mgtcal run");
-  const json j = json::parse(read_file(file), nullptr, false);
-  if (!j.is_object()) throw RunError(file.string() + " is not a JSON object (an interrupted or damaged run?)");
-  return j;
-}
-
-/// `key` of a JSON file's object, as T; a missing or mistyped value is a RunError naming the file.
-template <class T>
-T json_value(const json& j, const char* key, const fs::path& file) {
-  try {
-    return j.at(key).get<T>();
-  } catch (const json::exception& e) {
-    throw RunError(file.string() + ": " + key + ": " + e.what());
-  }
-}
-
-/// `name` without AtomicFile's temporary tail (`.tmp-` and a random or, from older versions, a
-/// process id tail); `*temporary` says whether it had one.
-std::string without_temporary_tail(const std::string& name, bool* temporary) {
-  static const std::regex tail(R"(\.tmp-[0-9A-Za-z]+$)");
-  std::smatch m;
-  *temporary = std::regex_search(name, m, tail);
-  return *temporary ? name.substr(0, static_cast<std::size_t>(m.position(0))) : name;
-}
-
-/// Whether `name`, in the subfolder `where` of an output folder ("" its top), is a file that a
-/// run writes there.
-bool is_run_file(const std::string& where, const std::string& name) {
-  if (where.empty()) {
-    std::vector<std::string> names{kRunFile, kScenarioCopy, kManifestFile, kLockFile, kTrialsCombined.second};
-    for (const auto& [suffix, combined] : kCombined) names.push_back(combined);
-    return std::find(names.begin(), names.end(), name) != names.end();
-  }
-  if (where == "points") {
-    // point_ and at least six digits (point_file), then one of a point's suffixes.
-    std::vector<std::string> suffixes{".json", kTrialsCombined.first};
-    for (const auto& [suffix, combined] : kCombined) suffixes.push_back(suffix);
-    const std::size_t end = name.find_first_not_of("0123456789", 6);
-    if (name.rfind("point_", 0) != 0 || end == std::string::npos || end < 12) return false;
-    return std::find(suffixes.begin(), suffixes.end(), name.substr(end)) != suffixes.end();
-  }
-  if (where == units_folder("").filename().string()) {
-    try {
-      unit_file_point(name);
-      return true;
-    } catch (const UnitError&) {
-      return false;
-    }
-  }
-  return false;
-}
-
-/// Whether `file` is a run.json that mgtcal wrote: the identity of a run (run_identity).
-bool is_run_identity_file(const fs::path& file) {
-  if (!fs::is_regular_file(fs::symlink_status(file))) return false;
-  const json j = json::parse(read_file(file), nullptr, false);
-  return j.is_object() && j.contains("program") && j["program"] == "mgtcal" && j.contains("scenario_hash") &&
-         j["scenario_hash"].is_string() && j.contains("seed") && j["seed"].is_number_unsigned() &&
-         j.contains("trials") && j["trials"].is_number_unsigned() && j.contains("points") &&
-         j["points"].is_number_unsigned();
-}
-
-/// The files of the mgtcal run that `out` holds, which --force replaces: `out` must hold a run's
-/// own run.json and nothing but files of a run's layout (and their temporaries), or it may hold
-/// the user's files and a RunError refuses it, naming what is foreign.
-std::vector<fs::path> replaceable_run_files(const fs::path& out) {
-  if (!is_run_identity_file(out / kRunFile)) {
-    throw RunError(out.string() + " holds files that are not an mgtcal run (no run.json of one); not replacing them");
-  }
-  const auto foreign = [&](const fs::path& entry) {
-    return RunError(out.string() + " holds " + entry.lexically_relative(out).string() +
-                    ", which is not a file of an mgtcal run; --force replaces only a run's own files (move it out "
-                    "of the folder, or use another --out)");
-  };
-  const auto is_own = [](const fs::path& entry, const std::string& where) {
-    bool temporary = false;
-    const std::string name = without_temporary_tail(entry.filename().string(), &temporary);
-    return fs::is_regular_file(fs::symlink_status(entry)) && is_run_file(where, name);
-  };
-  std::vector<fs::path> files;
-  for (const fs::path& entry : folder_entries(out)) {
-    const std::string name = entry.filename().string();
-    if (fs::is_directory(fs::symlink_status(entry)) && (name == "points" || name == units_folder("").filename())) {
-      for (const auto& inner : fs::directory_iterator(entry)) {
-        if (!is_own(inner.path(), name)) throw foreign(inner.path());
-        files.push_back(inner.path());
-      }
-    } else if (!is_own(entry, "")) {
-      throw foreign(entry);
-    }
-    files.push_back(entry);  // a subfolder after its files, so that it is empty when removed
-  }
-  return files;
-}
-
-/// Removes the temporaries of a run's files that an interrupted run left in `folder` (the top of
-/// `out`, its points or its units): only names of the run's layout, in a folder that is a run's.
-void remove_leftover_temporaries(const fs::path& out, const std::string& where) {
-  for (const auto& entry : fs::directory_iterator(where.empty() ? out : out / where)) {
-    bool temporary = false;
-    const std::string name = without_temporary_tail(entry.path().filename().string(), &temporary);
-    if (temporary && is_run_file(where, name) && fs::is_regular_file(fs::symlink_status(entry.path()))) {
-      fs::remove(entry.path());
-    }
-  }
-}
-
-/// The folder's entries but the lock.
-std::vector<fs::path> folder_entries(const fs::path& out) {
-  std::vector<fs::path> entries;
-  for (const auto& entry : fs::directory_iterator(out)) {
-    if (entry.path().filename() != kLockFile) entries.push_back(entry.path());
-  }
-  return entries;
-}
-
-/// Readies `out` (locked by the caller) for a run with `identity`. A resume needs the same run
-/// there; otherwise the folder must be empty, or hold an mgtcal run and `force` be given, and
-/// then its contents go first, so that the folder never mixes two runs' files. The manifest is
-/// removed before anything else is written: a folder with a manifest is a finished run.
-void prepare_folder(const fs::path& out, const json& identity, const Scenario& s, bool resume, bool force) {
-  const fs::path run_file = out / kRunFile;
-  if (resume) {
-    if (!fs::exists(run_file)) throw RunError(out.string() + " holds no run to resume (no " + kRunFile + ")");
-    if (read_json(run_file) != identity) {
-      throw RunError(out.string() + " holds a different run (scenario, trials, seed, sweep or shard differ); "
-                     "resume it with the same settings or use another --out");
-    }
-  } else if (!folder_entries(out).empty()) {
-    if (!force) {
-      throw RunError(out.string() + " is not empty; use --resume to continue the run it holds, --force to replace "
-                     "it, or another --out");
-    }
-    for (const fs::path& entry : replaceable_run_files(out)) fs::remove(entry);
-  }
-  fs::remove(out / kManifestFile);
-  std::error_code error;
-  fs::create_directories(out / "points", error);
-  if (error) throw IoError("cannot create " + (out / "points").string(), error.value());
-  for (const std::string where : {"", "points"}) remove_leftover_temporaries(out, where);
-  write_file_atomically(run_file, json_text(identity));
-  write_file_atomically(out / kScenarioCopy, s.source->text);
-}
-
-/// Creates `out` and takes its lock for the rest of the run.
-FolderLock lock_folder(const fs::path& out) {
-  std::error_code error;
-  fs::create_directories(output_target(out, OutputKind::Folder), error);
-  if (error) throw IoError("cannot create " + out.string(), error.value());
-  try {
-    return FolderLock(out / kLockFile);
-  } catch (const FolderLockBusy& e) {
-    throw RunError(std::string(e.what()) + ": another mgtcal is writing into " + out.string());
-  }
-}
-
-std::vector<std::size_t> finished_points(const fs::path& out, const std::vector<std::size_t>& points) {
-  std::vector<std::size_t> done;
-  for (std::size_t p : points) {
-    if (fs::exists(point_file(out, p, ".json"))) done.push_back(p);
-  }
-  return done;
-}
-
-/// What the manifest records about one invocation.
-struct Invocation {
-  std::string command;
-  std::string started_utc;
-  double wall_time_s = 0.0;
-  json threads;  ///< a count, or for a merge the shards' counts
-  std::size_t points_run = 0;
-  std::size_t points_resumed = 0;
-};
-
-json manifest(const Scenario& s, const json& identity, const std::vector<std::size_t>& points, const fs::path& out,
-              const Invocation& invocation) {
-  double point_seconds = 0.0;
-  std::size_t trials = 0;
-  for (std::size_t p : points) {
-    const fs::path file = point_file(out, p, ".json");
-    const json marker = read_json(file);
-    point_seconds += json_value<double>(marker, "wall_time_s", file);
-    trials += json_value<std::size_t>(marker, "trials", file);
-  }
-  std::vector<std::string> outputs{kRunFile, kScenarioCopy, "points/"};
-  for (const auto& [suffix, name] : kCombined) outputs.push_back(name);
-  if (s.per_trial_csv) outputs.push_back(kTrialsCombined.second);
-  return {{"program", "mgtcal"},
-          {"version", MGTCAL_VERSION},
-          {"command", invocation.command},
-          {"scenario", {{"file", s.file}, {"name", s.name}, {"description", s.description}, {"text", s.source->text}}},
-          {"run", identity},
-          {"threads", invocation.threads},
-          {"started_utc", invocation.started_utc},
-          {"wall_time_s", invocation.wall_time_s},
-          {"points_in_folder", points},
-          {"points_run_now", invocation.points_run},
-          {"points_resumed", invocation.points_resumed},
-          {"trials_in_folder", trials},
-          {"point_wall_time_s_total", point_seconds},
-          {"trials_per_s", point_seconds > 0 ? static_cast<double>(trials) / point_seconds : 0.0},
-          {"outputs", outputs},
-          {"statistics",
-           {{"sample", "over trials where the estimator converged and the value is finite"},
-            {"quantiles", "exact up to 1024 values, then a 2048-bin histogram over the first 1024 values' "
-                          "0.5-99.5% span widened by that span each side; error at most one bin (quantile_error)"},
-            {"scoring", "each stage's estimators on the same data with the true calibration of the earlier stages; "
-                        "pipelines end to end"},
-            {"bound", "Cramer-Rao lower bound at the true parameters; bound_sd = sqrt(mean over trials of the "
-                      "bound variance); efficiency = rmse / bound_sd"}}}};
-}
-
-void write_combined(const fs::path& out, const Scenario& s, const std::vector<std::size_t>& points) {
-  for (const auto& [suffix, name] : kCombined) combine_point_files(out, points, suffix, out / name);
-  if (s.per_trial_csv) combine_point_files(out, points, kTrialsCombined.first, out / kTrialsCombined.second);
-}
-
 // ---------------------------------------------------------------------------------------------
 // Trials, units and points
 
@@ -414,31 +96,6 @@ struct PointEngine {
   TrialScorer scorer;
 };
 
-// TBB hands work from thread to thread inside Debian's libtbb, which is not built with
-// ThreadSanitizer, so TSan cannot see the order that TBB guarantees and reports each hand-off as a
-// data race. Under TSan the caller of a pipeline therefore releases one fixed address once the
-// pipeline's filters are built, and every stage acquires it on entry (before it reads anything
-// the filters captured) and releases it on exit: TBB's order, told to TSan. Stages that overlap
-// in time are not ordered by it, so a race between two trials scored at once is still reported.
-// TBB's own inline code (its filter objects) is suppressed in scripts/tsan_suppressions.txt.
-// Outside TSan builds these do nothing.
-namespace tbb_hand_off {
-#ifdef MGTCAL_TSAN
-inline char address;
-inline void release() { __tsan_release(&address); }
-inline void acquire() { __tsan_acquire(&address); }
-#else
-inline void release() {}
-inline void acquire() {}
-#endif
-/// A pipeline stage's span: acquired on entry, released on exit.
-struct Stage {
-  Stage() { acquire(); }
-  ~Stage() { release(); }
-  Stage(const Stage&) = delete;
-  Stage& operator=(const Stage&) = delete;
-};
-}  // namespace tbb_hand_off
 
 /// Scores trials [first, first + count) of point `point` on the arena's threads and hands each
 /// result to `sink` in trial order: indices are issued in order, scored in parallel and passed on
@@ -580,14 +237,6 @@ PointAccumulator run_point(const Scenario& s, const SweepPoint& point, const std
   remove_units(out, point.index);
   progress->point_done(wall_s, folder.trials());
   return folder.accumulator();
-}
-
-/// Creates the units folder and removes temporary files that an interrupted run left there.
-void prepare_units_folder(const fs::path& out) {
-  std::error_code error;
-  fs::create_directories(units_folder(out), error);
-  if (error) throw IoError("cannot create " + units_folder(out).string(), error.value());
-  remove_leftover_temporaries(out, units_folder("").filename().string());
 }
 
 /// True if `file` is the finished unit `unit` (a unit file of another unit size does not count).
@@ -764,29 +413,29 @@ RunReport run_scenario(const Scenario& file_scenario, const RunOptions& options)
   std::vector<std::size_t> point_trials;
   for (const Scenario& s : scenarios) point_trials.push_back(static_cast<std::size_t>(s.trials));
 
-  const FolderLock lock = lock_folder(out);
-  prepare_folder(out, identity, scenario, options.resume, options.force);
+  RunFolder run_folder(out);
+  run_folder.prepare(identity, scenario.source->text, options.resume, options.force);
   RunReport report;
   report.points_total = point_count(sweep);
   Progress* progress_ptr = nullptr;
   const auto finish = [&](const std::vector<std::size_t>& points_in_folder, const json& threads) {
-    if (!by_units) write_combined(out, scenario, points_in_folder);
+    if (!by_units) run_folder.write_combined(points_in_folder, scenario.per_trial_csv);
     report.wall_time_s = seconds_since(start);
     const Invocation invocation{options.command, started_utc, report.wall_time_s, threads, report.points_run,
                                 report.points_resumed};
-    json m = manifest(scenario, identity, points_in_folder, out, invocation);
+    json m = run_folder.manifest(scenario, identity, points_in_folder, invocation);
     if (by_units) {
       m["outputs"] = {kRunFile, kScenarioCopy, "units/"};
       m["units_in_folder"] = all_unit_files(out).size();
       m["units_run_now"] = report.units_run;
       m["units_resumed"] = report.units_resumed;
     }
-    write_file_atomically(out / kManifestFile, json_text(m));
+    run_folder.write_manifest(m);
   };
 
   if (by_units) {
     // A shard: its units, each written as it finishes; the merge folds them.
-    prepare_units_folder(out);
+    run_folder.prepare_units();
     const std::vector<Unit> units =
         shard_units(plan_units(mine, point_trials, options.unit_trials), options.shard, options.shards);
     std::vector<Unit> todo;
@@ -816,7 +465,7 @@ RunReport run_scenario(const Scenario& file_scenario, const RunOptions& options)
     return report;
   }
 
-  const std::vector<std::size_t> done = options.resume ? finished_points(out, mine) : std::vector<std::size_t>{};
+  const std::vector<std::size_t> done = options.resume ? run_folder.finished_points(mine) : std::vector<std::size_t>{};
   const auto is_done = [&](std::size_t p) { return std::find(done.begin(), done.end(), p) != done.end(); };
   report.points_resumed = done.size();
 
@@ -824,7 +473,7 @@ RunReport run_scenario(const Scenario& file_scenario, const RunOptions& options)
     // Process 0 of a distributed run: every unit of the unfinished points, those written to
     // units/ by an interrupted run excepted, handed out; the results folded in trial order.
     UnitTransport& transport = *options.transport;
-    prepare_units_folder(out);
+    run_folder.prepare_units();
     std::vector<std::size_t> pending_points, pending_trials;
     std::vector<const Scenario*> unit_scenarios;
     for (std::size_t i = 0; i < mine.size(); ++i) {
@@ -1039,8 +688,8 @@ void merge_runs(const std::vector<fs::path>& shard_dirs, const fs::path& out, bo
   const bool swept = json_value<bool>(identity, "sweep", first_run_file);
   const SweepSpec sweep = effective_sweep(scenario, swept);
   const std::vector<std::string> keys = axis_keys(scenario, swept);
-  const FolderLock lock = lock_folder(out);
-  prepare_folder(out, identity, scenario, false, force);
+  RunFolder run_folder(out);
+  run_folder.prepare(identity, scenario.source->text, false, force);
   std::vector<std::size_t> all(points);
   for (std::size_t p = 0; p < points; ++p) {
     all[p] = p;
@@ -1062,9 +711,9 @@ void merge_runs(const std::vector<fs::path>& shard_dirs, const fs::path& out, bo
       }
     }
   }
-  write_combined(out, scenario, all);
+  run_folder.write_combined(all, scenario.per_trial_csv);
   const Invocation invocation{"merge", started_utc, seconds_since(start), threads, 0, 0};
-  write_file_atomically(out / kManifestFile, json_text(manifest(scenario, identity, all, out, invocation)));
+  run_folder.write_manifest(run_folder.manifest(scenario, identity, all, invocation));
 }
 
 }  // namespace mgtcal::experiment
