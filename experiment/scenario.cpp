@@ -1,6 +1,7 @@
 #include "experiment/scenario.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -678,6 +679,43 @@ Scenario load_scenario(const std::string& file, const Overrides& overrides) {
   return parse_scenario(text.str(), file, overrides);
 }
 
+namespace {
+
+/// Root mean square of a spread's draws: the one noise level a joint model can assume for noise
+/// that the scenario draws per trial (for a fixed spread, its value).
+double rms_of(const sim::Spread& s) {
+  switch (s.kind) {
+    case sim::Spread::Kind::Fixed:
+      return std::abs(s.a);
+    case sim::Spread::Kind::Uniform:
+      return std::sqrt((s.a * s.a + s.a * s.b + s.b * s.b) / 3.0);
+    case sim::Spread::Kind::Normal:
+      return std::sqrt(s.a * s.a + s.b * s.b);
+  }
+  return 0.0;
+}
+
+/// A joint pipeline's options with the scenario's noise levels (of this sweep point) in place of
+/// the ones the options leave out, so that its model follows the data it is given: the fluxgates'
+/// (the root mean square over the sensors), the scalar reference's and the INS attitude's.
+nlohmann::json joint_options(const nlohmann::json& given, const sim::SimConfig& sim) {
+  nlohmann::json options = given.is_object() ? given : nlohmann::json::object();
+  const auto fill = [&](const char* key, double value) {
+    if (!options.contains(key) && value > 0.0) options[key] = value;
+  };
+  const std::size_t sensors = sim.geometry.sensor_count();
+  double fluxgate2 = 0.0;
+  for (std::size_t v = 0; v < sensors; ++v) fluxgate2 += std::pow(rms_of(sim.fluxgates.noise_nT[v]), 2);
+  fill("fluxgate_noise_nT", std::sqrt(fluxgate2 / static_cast<double>(sensors)));
+  fill("scalar_noise_nT", rms_of(sim.scalar.noise_nT));
+  fill("roll_noise_deg", rms_of(sim.ins.roll_noise_deg));
+  fill("pitch_noise_deg", rms_of(sim.ins.pitch_noise_deg));
+  fill("yaw_noise_deg", rms_of(sim.ins.yaw_noise_deg));
+  return options;
+}
+
+}  // namespace
+
 EstimatorSet make_estimators(const Scenario& scenario) {
   EstimatorSet set;
   for (const auto& s : scenario.intrinsic) {
@@ -693,7 +731,8 @@ EstimatorSet make_estimators(const Scenario& scenario) {
     set.ins.back().name = s.label;
   }
   for (const auto& p : scenario.pipelines) {
-    set.joint.push_back(p.joint ? std::optional<JointEstimator>(make_joint_estimator("joint", *p.joint)) : std::nullopt);
+    set.joint.push_back(p.joint ? std::optional<JointEstimator>(make_joint_estimator("joint", joint_options(*p.joint, scenario.sim)))
+                                : std::nullopt);
   }
   return set;
 }

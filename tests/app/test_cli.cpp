@@ -190,6 +190,25 @@ TEST(Cli, SweepCommandLineValuesReachEveryPoint) {
   }
 }
 
+// The joint pipeline's noise model follows the scenario's noise: at 5 nT of fluxgate noise a
+// model left at its 0.5 nT default whitens the residuals ten times too large and fails every
+// trial (NotConverged by max_rms_residual); the scenario's level lets it converge.
+TEST(Cli, JointNoiseModelFollowsTheScenario) {
+  const fs::path dir = fresh_dir("joint_noise");
+  const std::string pipelines = R"(pipelines:
+  - {label: joint, intrinsic: paper_ls, inter_sensor: kabsch, ins: wahba, joint: )";
+  const fs::path follows = write(dir / "follows.yaml", kSmallScenario + "fluxgates: {noise_nT: 5}\n" + pipelines + "{}}\n");
+  const fs::path fixed =
+      write(dir / "fixed.yaml", kSmallScenario + "fluxgates: {noise_nT: 5}\n" + pipelines + "{fluxgate_noise_nT: 0.5}}\n");
+  for (const auto& [file, joint_fails] : {std::pair{follows, false}, std::pair{fixed, true}}) {
+    const fs::path out = dir / file.stem();
+    const Outcome run = run_mgtcal("run --quiet --trials 3 --out " + out.string() + " " + file.string());
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    const std::string failures = read_text(out / "failures.csv");
+    EXPECT_EQ(failures.find(",pipeline,joint,") != std::string::npos, joint_fails) << file << "\n" << failures;
+  }
+}
+
 // A run over an existing run needs --resume or --force; --force leaves none of the old files.
 TEST(Cli, ForceReplacesARunWithoutLeavingItsFiles) {
   const fs::path dir = fresh_dir("force");
