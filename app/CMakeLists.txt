@@ -8,6 +8,8 @@ add_library(mgtcal_app_lib ${MGTCAL_APP_SOURCES})
 target_link_libraries(mgtcal_app_lib
   PUBLIC mgtcal_experiment mgtcal_estimators mgtcal_sim CLI11::CLI11
   PRIVATE mgtcal_warnings)
+# `mgtcal report` runs the report script of the source tree it was built from.
+target_compile_definitions(mgtcal_app_lib PRIVATE MGTCAL_REPORT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/report.py")
 
 add_executable(mgtcal main.cpp)
 target_link_libraries(mgtcal PRIVATE mgtcal_app_lib mgtcal_warnings)

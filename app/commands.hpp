@@ -54,5 +54,6 @@ void add_validate_command(CLI::App& app);
 void add_merge_command(CLI::App& app);
 void add_calibrate_command(CLI::App& app);
 void add_apply_command(CLI::App& app);
+void add_report_command(CLI::App& app);
 
 }  // namespace mgtcal::cli

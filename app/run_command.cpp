@@ -89,11 +89,17 @@ void execute_run(const RunCommandOptions& o, bool sweep) {
     RunSetup setup = run_setup(o, sweep);
     const experiment::Scenario& scenario = setup.scenario;
     experiment::RunOptions& run = setup.run;
-    if (!sweep) {
-      run.on_point = [&](const experiment::SweepPoint& point, const experiment::PointAccumulator& acc) {
-        std::cout << "\n" << scenario.name << ": " << experiment::summary_table(acc, experiment::point_scenario(scenario, point, run).sim);
-      };
-    }
+    bool first_point = true;
+    run.on_point = [&](const experiment::SweepPoint& point, const experiment::PointAccumulator& acc) {
+      const sim::SimConfig config = experiment::point_scenario(scenario, point, run).sim;
+      if (!sweep) {
+        std::cout << "\n" << scenario.name << ": " << experiment::summary_table(acc, config);
+        return;
+      }
+      if (first_point) std::cout << "\n" << scenario.name << ": " << experiment::sweep_line_legend(acc, config);
+      first_point = false;
+      std::cout << experiment::sweep_point_line(acc, config, point.labels) << std::flush;
+    };
     const experiment::RunReport report = experiment::run_scenario(scenario, run);
     if (report.worker) return;  // a distributed run's process 1.. : process 0 reports
     if (run.shards > 1) {

@@ -63,6 +63,18 @@ class Table {
     return {std::sqrt(rmse2 / n), bounded ? std::sqrt(bound2 / n) : kNaN, mean / n};
   }
 
+  /// The p-quantile over trials of one metric of one sensor; NaN when the run has none.
+  double quantile(const std::string& stage, const std::string& estimator, const std::string& metric,
+                  const std::string& data, int sensor, double p) const {
+    for (std::size_t i = 0; i < acc_.keys().size(); ++i) {
+      const MetricKey& k = acc_.keys()[i];
+      const EstimatorKey& e = acc_.solves()[k.solve].key;
+      if (e.stage == stage && e.estimator == estimator && k.data == data && k.metric == metric && k.sensor == sensor)
+        return acc_.metrics()[i].values.quantile(p);
+    }
+    return kNaN;
+  }
+
  private:
   const PointAccumulator& acc_;
 };
@@ -132,7 +144,10 @@ std::string rotation_stage(const Table& t, const std::string& stage, const std::
 }
 
 /// What users of the calibrated system see on the validation experiments (scoring.hpp): the
-/// dipole's position, sensor 1's compass heading and the nav-frame field; empty without pipelines.
+/// dipole's position and sensor 1's compass heading as the median and 95th percentile over trials
+/// (a position error's tail is heavy where the target is barely detectable: one trial can hold
+/// most of the sum of squares, so its RMSE says nothing typical), and the nav-frame field's RMSE;
+/// empty without pipelines.
 std::string user_errors_table(const Table& t, const std::vector<std::string>& validation) {
   std::vector<std::string> header{"pipeline"};
   for (const auto& v : validation) {
@@ -140,18 +155,24 @@ std::string user_errors_table(const Table& t, const std::vector<std::string>& va
     header.push_back("heading deg " + v);
     header.push_back("nav field nT " + v);
   }
+  const auto median_p95 = [&](const std::string& e, const std::string& metric, const std::string& v, int sensor) {
+    return cell(t.quantile("pipeline", e, metric, v, sensor, 0.5), 3) + " / " +
+           cell(t.quantile("pipeline", e, metric, v, sensor, 0.95), 3);
+  };
   std::vector<std::vector<std::string>> rows;
   for (const auto& e : t.estimators("pipeline")) {
     std::vector<std::string> row{e};
     for (const auto& v : validation) {
-      row.push_back(cell(t.pool("pipeline", e, {"target_error_rms_m"}, v).rmse, 3));
-      row.push_back(cell(t.pool("pipeline", e, {"heading_error_rms_deg"}, v).rmse, 3));
+      row.push_back(median_p95(e, "target_error_rms_m", v, 0));
+      row.push_back(median_p95(e, "heading_error_rms_deg", v, 1));
       row.push_back(cell(t.pool("pipeline", e, xyz("nav_field_error_rms", "nT", "enu"), v).rmse, 1));
     }
     rows.push_back(row);
   }
   if (rows.empty()) return "";
-  return "\n" + render("What users see (RMSE over trials; validation data)", header, rows);
+  return "\n" + render("What users see (validation data; target position and sensor 1's heading: median / 95th "
+                        "percentile over trials; nav field: RMSE)",
+                        header, rows);
 }
 
 /// Each pipeline's RMSE against the whole-system bound, for the quantities of the tables above;
@@ -203,7 +224,51 @@ std::string system_bound_table(const Table& t, const sim::SimConfig& config, con
                         header, rows);
 }
 
+/// What a sweep's line holds: the whole calibration's tensor error on the last validation
+/// experiment when the run has pipelines and validation, else stage 1's offset error.
+struct SweepLineColumns {
+  std::string stage;
+  std::vector<std::string> metrics;
+  std::string data;
+  std::string what;
+};
+
+SweepLineColumns sweep_line_columns(const Table& t, const sim::SimConfig& config) {
+  std::string validation;
+  for (const auto& e : config.experiments) {
+    if (e.kind == ExperimentKind::Validation) validation = e.name;
+  }
+  if (!validation.empty() && !t.estimators("pipeline").empty()) {
+    return {"pipeline", {"tensor_error_rms_nT_per_m"}, validation,
+            "whole calibration's tensor error (RMSE, nT/m) on '" + validation + "'"};
+  }
+  return {"intrinsic", xyz("offset_error", "nT"), "parameters", "stage 1 offset error (RMSE over sensors and axes, nT)"};
+}
+
 }  // namespace
+
+std::string sweep_line_legend(const PointAccumulator& acc, const sim::SimConfig& config) {
+  const Table t(acc);
+  return "One line per point: the " + sweep_line_columns(t, config).what +
+         " of each, failed trials in brackets where any (mgtcal report draws every metric)\n";
+}
+
+std::string sweep_point_line(const PointAccumulator& acc, const sim::SimConfig& config,
+                             const std::vector<std::string>& labels) {
+  const Table t(acc);
+  const SweepLineColumns c = sweep_line_columns(t, config);
+  std::ostringstream out;
+  out << "  ";
+  for (std::size_t i = 0; i < labels.size(); ++i) out << (i == 0 ? "" : " / ") << labels[i];
+  out << ":";
+  for (const auto& e : t.estimators(c.stage)) {
+    const double failed = t.failure_rate(c.stage, e);
+    out << "  " << e << " " << cell(t.pool(c.stage, e, c.metrics, c.data).rmse, 3);
+    if (failed > 0.0) out << " (" << percent(failed) << ")";
+  }
+  out << "\n";
+  return out.str();
+}
 
 std::string summary_table(const PointAccumulator& acc, const sim::SimConfig& config) {
   const Table t(acc);

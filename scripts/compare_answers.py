@@ -35,15 +35,15 @@ Per scenario and trial K:
      (wall_time_s) are skipped.
 Per scenario, `mgtcal run FILE --trials T --threads 1 --per-trial` with each program:
   3. failures.csv must be identical; the tables printed from the outputs (the results tables of
-     scripts/plot_results.py's report.md and scripts/results_readme.py's README.md, built with their
+     scripts/report.py's report.md and scripts/results_readme.py's README.md, built with their
      own code, the names of estimators tied for best sorted) must be identical; listed, not judged: the largest absolute and relative difference
      per metric of trials.csv and per column of summary.csv, and the count of differing cells.
   4. The new program with each --threads count: every output file but the run times and the
      manifests (timing.csv, points/*.timing.csv, manifest.json, points/*.json) byte-identical.
 
 Exits 1 if a dataset, an estimate beyond both bounds, a status, a reason's text, failures.csv, a
-printed table or a threads check differs, 2 if a program fails outright. Needs matplotlib only
-because scripts/plot_results.py imports it (scripts/setup.sh installs it).
+printed table or a threads check differs, 2 if a program fails outright. Needs matplotlib and numpy
+only because scripts/report.py imports them (scripts/setup.sh installs both).
 """
 import argparse
 import csv
@@ -61,9 +61,10 @@ import tempfile
 SCRIPTS = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(SCRIPTS)
 sys.path.insert(0, SCRIPTS)
-import plot_results  # noqa: E402
+import report  # noqa: E402
 import results_readme  # noqa: E402
 from mgtcal_results import STAT_COLUMNS, Run, number  # noqa: E402
+from mgtcal_stats import Intervals  # noqa: E402
 
 DEFAULT_SCENARIOS = ["scenarios/paper.yaml", "bench/workloads/reference.yaml"]
 STAGES = ["intrinsic", "inter_sensor", "ins"]
@@ -375,11 +376,12 @@ TIED = re.compile(r"[A-Za-z0-9_+]+(?:, [A-Za-z0-9_+]+)+(?= \()")
 
 
 def printed_tables(run):
-    """The results tables of one run, as scripts/plot_results.py (report.md) and
+    """The results tables of one run, as scripts/report.py (report.md) and
     scripts/results_readme.py (README.md) print them, one string per line. Estimators tied in a
     winners cell are listed in the order of their unrounded RMSE; two at the same minimum (kabsch
     and paper_lm, say) swap places on a difference of rounding, so the names of a tie are sorted."""
-    text = [plot_results.stage_table(run), plot_results.failure_table(run)]
+    ci = Intervals(run)
+    text = ["\n".join(report.stage_tables(run, ci)), "\n".join(report.failures(run))]
     if run.name == "paper":
         text += results_readme.paper_comparison(run)
     text += results_readme.winners_table(run) + results_readme.biased_cases(run) + results_readme.bad_cases(run)

@@ -1,17 +1,16 @@
 #!/usr/bin/python3
-"""Figures and a Markdown report for mgtcal output folders.
+"""The figures of `mgtcal report` (scripts/report.py), one function per figure.
 
-Usage: scripts/plot_results.py [--trials-csv FILE] RUN_DIR [RUN_DIR ...]
-
-For each folder (written by `mgtcal run` or `mgtcal sweep`) writes RUN_DIR/figures/*.png and
-RUN_DIR/report.md, which links them. A single run gets the paper's before/after tables as bars,
-errors against the Cramer-Rao bound, efficiency, the distribution of rotation errors (from
-trials.csv, or the FILE given for it, when there is one, else from the quantiles) and the whole calibration's errors; a
-sweep gets each stage's main metrics against the sweep axis (median with a 5-95 % band), the
-efficiency and the failure rate against it, and where it localises a dipole, the errors users see
-(position and heading) against the first axis.
+A single run gets the paper's before/after tables as bars, errors against the Cramer-Rao bound and
+the efficiency with their intervals, every estimator against the paper's method (paired ratios,
+with trials' values), the distribution of rotation errors (from trials.csv when there is one, else
+from the quantiles) and the whole calibration's errors. A sweep is drawn by its factors
+(mgtcal_results.Layout): with one factor, each stage's main metrics, the efficiency and the
+failure rate against it (RMSE with its interval as a band); with two, one panel per estimator and
+one line per level of the second factor; with three or more, a row of panels per level of the
+factors after the second (small multiples); and the paper's method against its best competitor
+(paired ratio and interval) and, where the run localises a dipole, the errors users see.
 """
-import csv
 import math
 import os
 import sys
@@ -22,8 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from mgtcal_results import (ANGLES, COMMON_SD, OFFSETS, REFERENCES, RMSD, SCALES, Run,  # noqa: E402
-                            fmt, localisation_data, xyz)
+from mgtcal_results import ANGLES, JUDGED, OFFSETS, PAPER, REFERENCES, SCALES, localisation_data  # noqa: E402
 
 # The paper's published figures (Tables 1 to 3), for comparison marks on the bars.
 PAPER_TABLE1 = {  # sensor -> (before test 1, before test 2, after test 1, after test 2), nT
@@ -37,6 +35,18 @@ PAPER_TABLE3 = ((3355.33, 3037.14, 2317.77), (394.54, 555.99, 164.93))  # before
 
 STAGES = [("intrinsic", "Stage 1: intrinsic"), ("inter_sensor", "Stage 2: inter-sensor"),
           ("ins", "Stage 3: INS alignment"), ("pipeline", "Whole calibration")]
+STAGE_TITLES = dict(STAGES)
+# Each stage's judged error as (stage, metrics, data, sensor, "what (unit)") for the panels.
+JUDGED_PANELS = [(stage, metrics, data, sensor, f"{what} ({unit})") for stage, (metrics, data, sensor, unit, what) in JUDGED.items()]
+
+
+class Drawing:
+    """What every figure needs: the run, its intervals (mgtcal_stats.Intervals), its factors
+    (mgtcal_results.Layout), the output folder, and the list of (file, caption) drawn so far."""
+
+    def __init__(self, run, ci, layout, out):
+        self.run, self.ci, self.layout, self.out = run, ci, layout, out
+        self.figures = []
 
 
 def colors(names):
@@ -58,12 +68,24 @@ def set_scale(ax, values, axis="y"):
         ax.set_ylim(bottom=0)
 
 
-def save(fig, run, name, figures):
-    os.makedirs(os.path.join(run.folder, "figures"), exist_ok=True)
+def save(fig, d, name, caption):
+    os.makedirs(os.path.join(d.out, "figures"), exist_ok=True)
     fig.tight_layout()
-    fig.savefig(os.path.join(run.folder, "figures", name), dpi=110)
+    path = os.path.join(d.out, "figures", name)
+    fig.savefig(path + ".tmp", dpi=110, format="png")
+    os.replace(path + ".tmp", path)
     plt.close(fig)
-    figures.append(name)
+    d.figures.append((name, caption))
+
+
+def interval_band(ax, xs, cells, color, label, style="-o"):
+    """RMSEs against x with their intervals as a band; returns the values drawn (for the scale)."""
+    value = [c["rmse"] if c else math.nan for c in cells]
+    lo = [c["lo"] if c else math.nan for c in cells]
+    hi = [c["hi"] if c else math.nan for c in cells]
+    ax.plot(xs, value, style, ms=3, color=color, label=label)
+    ax.fill_between(xs, lo, hi, color=color, alpha=0.18, lw=0)
+    return value + lo + hi
 
 
 # ------------------------------------------------------------------------------------------
@@ -80,8 +102,9 @@ def bars(ax, groups, series, values, errors, palette):
     set_scale(ax, [v for s in series for v in values[s]])
 
 
-def paper_tables(run, figures):
+def paper_tables(d):
     """The paper's three before/after tables as bars: mean over trials, 5-95 % whiskers."""
+    run = d.run
     fig, axes = plt.subplots(3, 1, figsize=(11, 11))
     specs = [
         ("intrinsic", "total_field_sd_nT", [(v, "total_field_sd_nT", f"S{v}") for v in (1, 2, 3, 4)],
@@ -122,80 +145,109 @@ def paper_tables(run, figures):
         ax.set_title(f"{title} on '{data}'", fontsize=10)
         # Outside the axes: inside, the legend hides the paper's markers.
         ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
-    save(fig, run, "paper_tables.png", figures)
+    save(fig, d, "paper_tables.png", "The paper's Tables 1 to 3: the simulated metric (mean over trials, whiskers the 5 to 95 % range of the trials), the paper's before and after figures as black marks")
 
 
-def stage_error_rows(run):
-    """(stage, estimator, label, pooled) for the parameter errors of each real estimator."""
+
+def stage_error_rows(d):
+    """(stage, estimator, label, interval) for the parameter errors of each real estimator."""
     out = []
     for stage, metrics, label in [("intrinsic", OFFSETS, "offset nT"), ("intrinsic", SCALES, "scale ppm"),
                                   ("intrinsic", ANGLES, "angles arcsec"),
                                   ("inter_sensor", ["rotation_error_arcsec"], "rotation arcsec"),
                                   ("ins", ["rotation_error_arcsec"], "rotation arcsec")]:
-        for e in run.estimators(stage, references=False):
-            p = run.pooled(stage, e, metrics, "parameters")
-            if p:
-                out.append((stage, e, label, p))
+        for e in d.run.estimators(stage, references=False):
+            c = d.ci.rmse(stage, e, metrics, "parameters")
+            if c:
+                out.append((stage, e, label, c))
     return out
 
 
-def errors_and_efficiency(run, figures):
-    rows = stage_error_rows(run)
-    panels = []
-    for stage, _, label, _ in rows:
-        if (stage, label) not in panels:
-            panels.append((stage, label))
+def whiskers(cells, key="rmse"):
+    """Matplotlib's yerr (below, above) of intervals around their values."""
+    lo_key, hi_key = ("lo", "hi") if key == "rmse" else ("eff_lo", "eff_hi")
+    below = [max(0.0, c[key] - c[lo_key]) if math.isfinite(c[lo_key]) else 0.0 for c in cells]
+    above = [max(0.0, c[hi_key] - c[key]) if math.isfinite(c[hi_key]) else 0.0 for c in cells]
+    return [below, above]
+
+
+def errors_and_efficiency(d):
+    rows = stage_error_rows(d)
+    panels = list(dict.fromkeys((stage, label) for stage, _, label, _ in rows))
     if not panels:
         return
     fig, axes = plt.subplots(2, len(panels), figsize=(3.2 * len(panels), 6.5), squeeze=False)
     for j, (stage, label) in enumerate(panels):
         mine = [r for r in rows if r[0] == stage and r[2] == label]
         names = [r[1] for r in mine]
-        rmse = [r[3]["rmse"] for r in mine]
-        bound = [r[3]["bound"] for r in mine]
-        eff = [r[3]["efficiency"] for r in mine]
+        cells = [r[3] for r in mine]
+        rmse = [c["rmse"] for c in cells]
+        bound = [c["bound"] for c in cells]
+        eff = [c["eff"] for c in cells]
         ax = axes[0][j]
-        ax.bar(range(len(names)), rmse, color="tab:blue", label="RMSE")
+        ax.bar(range(len(names)), rmse, color="tab:blue", label="RMSE", yerr=whiskers(cells), capsize=3,
+               error_kw={"lw": 0.8})
         ax.scatter(range(len(names)), bound, marker="_", s=300, color="k", zorder=5, label="Cramer-Rao bound")
         set_scale(ax, rmse + bound)
-        ax.set_title(f"{dict(STAGES)[stage]}\n{label}", fontsize=9)
+        ax.set_title(f"{STAGE_TITLES[stage]}\n{label}", fontsize=9)
         ax.set_xticks(range(len(names)))
         ax.set_xticklabels(names, rotation=45, ha="right", fontsize=7)
         if j == 0:
             ax.legend(fontsize=7)
         ax = axes[1][j]
-        ax.bar(range(len(names)), eff, color="tab:orange")
+        ax.bar(range(len(names)), eff, color="tab:orange", yerr=whiskers(cells, "eff"), capsize=3, error_kw={"lw": 0.8})
         ax.axhline(1.0, color="k", lw=0.8)
         set_scale(ax, eff + [1.0])
         ax.set_title("efficiency = RMSE / bound", fontsize=9)
         ax.set_xticks(range(len(names)))
         ax.set_xticklabels(names, rotation=45, ha="right", fontsize=7)
-    save(fig, run, "errors_vs_bound.png", figures)
+    save(fig, d, "errors_vs_bound.png", "Each stage's parameter errors (RMSE pooled over sensors and axes, whiskers its "
+         "interval) against the Cramer-Rao bound, and the efficiency RMSE / bound with its interval")
 
 
-def rotation_distributions(run, figures):
+def paired_forest(d):
+    """Single run: every estimator of a stage against the paper's method, ratio and interval."""
+    if not d.ci.bootstrap:
+        return
+    panels = [(stage, metrics, data, sensor, what) for stage, metrics, data, sensor, what in JUDGED_PANELS
+              if PAPER[stage] in d.run.estimators(stage) and len(d.run.estimators(stage, references=False)) > 1]
+    if not panels:
+        return
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.6 * len(panels), 3.4), squeeze=False)
+    for ax, (stage, metrics, data, sensor, what) in zip(axes[0], panels):
+        others = [e for e in d.run.estimators(stage, references=False) if e != PAPER[stage]]
+        ratios = [d.ci.ratio(stage, e, PAPER[stage], metrics, data, None, sensor) for e in others]
+        for i, r in enumerate(ratios):
+            if r and math.isfinite(r[0]):
+                ax.plot([r[1], r[2]], [i, i], color="tab:blue", lw=2)
+                ax.plot([r[0]], [i], "o", color="tab:blue")
+        ax.axvline(1.0, color="k", lw=0.8)
+        ax.set_xscale("log")
+        ax.set_yticks(range(len(others)))
+        ax.set_yticklabels(others, fontsize=8)
+        ax.set_title(f"{STAGE_TITLES[stage]}: {what}\nRMSE against {PAPER[stage]}'s (< 1: better)", fontsize=9)
+    save(fig, d, "paired_against_paper.png", "Paired comparisons: each estimator's RMSE divided by the paper's method's "
+         "over the same trials, with its bootstrap interval (an interval across 1 does not tell them apart)")
+
+
+def rotation_distributions(d):
+    run = d.run
     stages = [("inter_sensor", "Stage 2 rotation error (arcsec), sensors 2-4"), ("ins", "Stage 3 rotation error (arcsec)")]
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
-    trials = run.trials_csv()
-    values = {}
-    if trials:
-        with open(trials, newline="") as f:
-            for r in csv.DictReader(f):
-                if r["metric"] == "rotation_error_arcsec" and r["stage"] in ("inter_sensor", "ins"):
-                    v = float(r["value"])
-                    if math.isfinite(v) and v > 0:
-                        values.setdefault((r["stage"], r["estimator"]), []).append(v)
+    trials = run.has_trials()
     for ax, (stage, title) in zip(axes, stages):
         names = [e for e in run.estimators(stage) if e != "truth"]
         palette = colors(run.estimators(stage))
         if trials:
-            shown = [values[(stage, e)] for e in names if (stage, e) in values]
-            lo = min((min(v) for v in shown), default=1e-3)
+            values = {e: [math.sqrt(v) for v in run.trial_squares(stage, e, "rotation_error_arcsec", "parameters").values()]
+                      for e in names}
+            shown = [v for v in values.values() if v and max(v) > 0]
+            lo = max(1e-3, min((min(x for x in v if x > 0) for v in shown), default=1e-3))
             hi = max((max(v) for v in shown), default=1.0)
             edges = [lo * (hi / lo) ** (k / 60) for k in range(61)]
             for e in names:
-                if (stage, e) in values:
-                    ax.hist(values[(stage, e)], bins=edges, histtype="step", color=palette[e], label=e, lw=1.2)
+                if values[e]:
+                    ax.hist(values[e], bins=edges, histtype="step", color=palette[e], label=e, lw=1.2)
             ax.set_xscale("log")
             ax.set_ylabel("trials")
         else:
@@ -207,11 +259,14 @@ def rotation_distributions(run, figures):
             ax.set_yticklabels(names, fontsize=8)
             ax.set_xscale("log")
         ax.set_title(title, fontsize=10)
-        ax.legend(fontsize=7)
-    save(fig, run, "rotation_errors.png", figures)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+    what = "histograms over trials (RMS over the sensors of each trial)" if trials else "median and 5 to 95 % range of the trials"
+    save(fig, d, "rotation_errors.png", f"Rotation errors of stages 2 and 3: {what}")
 
 
-def pipeline_errors(run, figures):
+def pipeline_errors(d):
+    run = d.run
     names = run.estimators("pipeline")
     if not names:
         return
@@ -221,36 +276,25 @@ def pipeline_errors(run, figures):
     fig, axes = plt.subplots(1, len(metrics), figsize=(5 * len(metrics), 4.5))
     palette = colors(names)
     for ax, (metric, title, sensor) in zip(axes, metrics):
-        values = {n: [] for n in names}
+        values, errors = {}, {}
         for n in names:
-            for d in datas:
-                p = run.pooled("pipeline", n, [metric], d, sensor=sensor)
-                values[n].append(p["rmse"] if p else math.nan)
-        bars(ax, datas, names, values, {n: None for n in names}, palette)
+            cells = [d.ci.rmse("pipeline", n, [metric], data, None, sensor) for data in datas]
+            values[n] = [c["rmse"] if c else math.nan for c in cells]
+            errors[n] = whiskers([c or {"rmse": math.nan, "lo": math.nan, "hi": math.nan} for c in cells])
+        bars(ax, datas, names, values, errors, palette)
         ax.set_title(title, fontsize=10)
         ax.tick_params(axis="x", labelrotation=20)
         ax.legend(fontsize=7)
-    save(fig, run, "whole_calibration.png", figures)
+    save(fig, d, "whole_calibration.png", "The whole calibration's errors on each experiment (RMSE over trials, "
+         "whiskers its interval)")
 
 
 # ------------------------------------------------------------------------------------------
 # Sweeps
 
 
-def sweep_x(run):
-    """x positions and tick labels of the sweep points; numeric when every label is a number."""
-    labels = [" / ".join(dict.fromkeys(run.labels[p])) for p in run.points]
-    try:
-        xs = [float(l) for l in labels]
-        positive = all(x > 0 for x in xs)
-        log = positive and max(xs) / min(xs) >= 20
-        return xs, labels, log, True
-    except ValueError:
-        return list(range(len(labels))), labels, False, False
-
-
 def sweep_panels(run):
-    """(stage, metric, data, sensor, title) of the figures' panels, where the run has them."""
+    """(stage, metric, data, sensor, title) of the one-factor figure's panels, where the run has them."""
     panels = []
     first = lambda stage, metric: (run.data_names(stage, metric) or [None])[0]  # noqa: E731
     validation = [d for d in run.data_names("pipeline", "tensor_error_rms_nT_per_m") if d.startswith("validation")]
@@ -262,15 +306,30 @@ def sweep_panels(run):
     panels.append(("inter_sensor", "rmsd_x_nT", first("inter_sensor", "rmsd_x_nT"), 2, "S1-S2 RMSD x, calibration data (nT)"))
     panels.append(("ins", "rotation_error_arcsec", "parameters", 0, "INS rotation error (arcsec)"))
     panels.append(("ins", "common_sd_e_nT", first("ins", "common_sd_e_nT"), 0, "sd of east in the common frame (nT)"))
-    for d in validation:
-        panels.append(("pipeline", "tensor_error_rms_nT_per_m", d, 0, f"tensor error on {d} (nT/m)"))
-        panels.append(("pipeline", "total_field_error_rms_nT", d, 1, f"S1 |B| error on {d} (nT)"))
+    for v in validation:
+        panels.append(("pipeline", "tensor_error_rms_nT_per_m", v, 0, f"tensor error on {v} (nT/m)"))
+        panels.append(("pipeline", "total_field_error_rms_nT", v, 1, f"S1 |B| error on {v} (nT)"))
     return [p for p in panels if p[2] is not None and run.select(p[0], None, p[1], p[2], p[3])]
 
 
-def sweep_figures(run, figures):
-    xs, labels, log_x, numeric = sweep_x(run)
-    axis_name = run.axes[0] if len(run.axes) == 1 else f"{run.axes[0]} (and {len(run.axes) - 1} more)"
+def x_axis(ax, d, xs, labels, log_x):
+    if log_x:
+        ax.set_xscale("log")
+    ax.set_xticks(xs)
+    numeric = xs != list(range(len(labels))) or all(l.replace(".", "", 1).isdigit() for l in labels)
+    ax.set_xticklabels(labels, fontsize=7, rotation=0 if numeric else 30)
+    ax.set_xlabel(d.layout.names[0], fontsize=8)
+
+
+def shown_estimators(run, stage, data):
+    # Parameter errors: the references would only squash the scale (the exact calibration's are
+    # zero, the uncalibrated ones the injected errors); their paper metrics show before and floor.
+    return [e for e in run.estimators(stage) if not (e in REFERENCES and data == "parameters")]
+
+
+def one_factor_figures(d):
+    run = d.run
+    xs, labels, log_x = d.layout.x()
     panels = sweep_panels(run)
     cols = 3
     rows = math.ceil(len(panels) / cols)
@@ -278,220 +337,202 @@ def sweep_figures(run, figures):
     for k, (stage, metric, data, sensor, title) in enumerate(panels):
         ax = axes[k // cols][k % cols]
         palette = colors(run.estimators(stage))
-        # Parameter errors: the references would only squash the scale (the exact calibration's are
-        # zero, the uncalibrated ones the injected errors); their paper metrics show before and floor.
-        names = [e for e in run.estimators(stage) if not (e in REFERENCES and data == "parameters")]
-        signed = "offset_error" in metric or "scale_error" in metric
         plotted = []
-        for n in names:
-            pts = [run.select(stage, n, metric, data, sensor, p) for p in run.points]
-            med = [r[0]["median"] if r and r[0]["n"] > 0 else math.nan for r in pts]
-            lo = [r[0]["p05"] if r and r[0]["n"] > 0 else math.nan for r in pts]
-            hi = [r[0]["p95"] if r and r[0]["n"] > 0 else math.nan for r in pts]
-            ax.plot(xs, med, "-o", ms=3, color=palette[n], label=n)
-            ax.fill_between(xs, lo, hi, color=palette[n], alpha=0.15)
-            plotted += med + lo + hi
-        if not signed:
-            set_scale(ax, plotted)
-        if log_x:
-            ax.set_xscale("log")
-        ax.set_xticks(xs)
-        ax.set_xticklabels(labels, fontsize=7, rotation=30 if not numeric else 0)
-        ax.set_title(f"{dict(STAGES)[stage]}: {title}", fontsize=9)
-        ax.set_xlabel(axis_name, fontsize=8)
+        for n in shown_estimators(run, stage, data):
+            cells = [d.ci.rmse(stage, n, [metric], data, p, sensor) for p in run.points]
+            plotted += interval_band(ax, xs, cells, palette[n], n)
+        set_scale(ax, plotted)
+        x_axis(ax, d, xs, labels, log_x)
+        ax.set_title(f"{STAGE_TITLES[stage]}: {title}", fontsize=9)
         if k % cols == 0:
             ax.legend(fontsize=6)
     for k in range(len(panels), rows * cols):
         axes[k // cols][k % cols].set_visible(False)
-    save(fig, run, "sweep_metrics.png", figures)
+    save(fig, d, "sweep_metrics.png", f"Each stage's main metrics against {d.layout.names[0]}: RMSE over trials, "
+         "the band its interval")
 
-    # Efficiency and failure rate against the axis, per stage.
-    eff_panels = [("intrinsic", OFFSETS, "offsets"), ("inter_sensor", ["rotation_error_arcsec"], "rotation"),
-                  ("ins", ["rotation_error_arcsec"], "rotation")]
-    fig, axes = plt.subplots(2, 3, figsize=(15.5, 7.5), squeeze=False)
-    for j, (stage, metrics, what) in enumerate(eff_panels):
-        names = run.estimators(stage, references=False)
+    fig, axes = plt.subplots(2, len(JUDGED_PANELS), figsize=(15.5, 7.5), squeeze=False)
+    for j, (stage, metrics, data, sensor, what) in enumerate(JUDGED_PANELS):
         palette = colors(run.estimators(stage))
-        efficiencies = [1.0]
-        for n in names:
-            eff = [(run.pooled(stage, n, metrics, "parameters", p) or {}).get("efficiency", math.nan) for p in run.points]
-            fail = [(run.pooled(stage, n, metrics, "parameters", p) or {}).get("failure_rate", math.nan) for p in run.points]
+        efficiencies, failed = [1.0], [0.0]
+        for n in run.estimators(stage, references=False):
+            cells = [d.ci.rmse(stage, n, metrics, data, p, sensor) for p in run.points]
+            eff = [c["eff"] if c else math.nan for c in cells]
             axes[0][j].plot(xs, eff, "-o", ms=3, color=palette[n], label=n)
+            axes[0][j].fill_between(xs, [c["eff_lo"] if c else math.nan for c in cells],
+                                    [c["eff_hi"] if c else math.nan for c in cells], color=palette[n], alpha=0.18, lw=0)
             efficiencies += eff
+            fail = [(run.pooled(stage, n, metrics, data, p) or {}).get("failure_rate", math.nan) for p in run.points]
             axes[1][j].plot(xs, [100 * f for f in fail], "-o", ms=3, color=palette[n], label=n)
+            failed += [100 * f for f in fail if math.isfinite(f)]
+        axes[1][j].set_ylim(0, max(5.0, 1.1 * max(failed)))  # percent; none failed: an empty 0-5 % scale
         axes[0][j].axhline(1.0, color="k", lw=0.8)
         set_scale(axes[0][j], efficiencies)
-        axes[0][j].set_title(f"{dict(STAGES)[stage]}: efficiency ({what}) = RMSE / CRLB", fontsize=9)
-        axes[1][j].set_title(f"{dict(STAGES)[stage]}: failed trials (%)", fontsize=9)
+        axes[0][j].set_title(f"{STAGE_TITLES[stage]}: efficiency ({what.split(' (')[0]}) = RMSE / CRLB", fontsize=9)
+        axes[1][j].set_title(f"{STAGE_TITLES[stage]}: failed trials (%)", fontsize=9)
         for i in (0, 1):
-            if log_x:
-                axes[i][j].set_xscale("log")
-            axes[i][j].set_xticks(xs)
-            axes[i][j].set_xticklabels(labels, fontsize=7, rotation=30 if not numeric else 0)
-            axes[i][j].set_xlabel(axis_name, fontsize=8)
+            x_axis(axes[i][j], d, xs, labels, log_x)
             axes[i][j].legend(fontsize=6)
-    save(fig, run, "sweep_efficiency_failures.png", figures)
+    save(fig, d, "sweep_efficiency_failures.png", f"Efficiency (band: its interval) and failed trials against "
+         f"{d.layout.names[0]}")
 
 
-def user_error_figures(run, figures):
-    """What users see (target localisation, compass heading) against the first sweep axis: one
-    panel column per value of the axes after the second, one line style per value of the second,
-    one colour per pipeline (median over trials, the references included)."""
+def faceted_figures(d):
+    """Two factors or more: per stage, one panel per estimator (columns) and per level combination
+    of factors 3 and up (rows), x the first factor, one line per level of the second."""
+    run, layout = d.run, d.layout
+    xs, labels, log_x = layout.x()
+    seconds = layout.levels(1)
+    shades = plt.get_cmap("viridis")
+    multiples = layout.multiples()
+    validation = [v for v in run.data_names("pipeline", "tensor_error_rms_nT_per_m") if v.startswith("validation")]
+    specs = [(stage, metrics, data, sensor, what) for stage, metrics, data, sensor, what in JUDGED_PANELS]
+    if validation:
+        specs.append(("pipeline", ["tensor_error_rms_nT_per_m"], validation[-1], 0, f"tensor error on {validation[-1]} (nT/m)"))
+    for stage, metrics, data, sensor, what in specs:
+        names = shown_estimators(run, stage, data)
+        if not names:
+            continue
+        fig, axes = plt.subplots(len(multiples), len(names), figsize=(3.6 * len(names), 3.1 * len(multiples)),
+                                 squeeze=False, sharey=True)
+        plotted = []
+        for i, rest in enumerate(multiples):
+            for j, n in enumerate(names):
+                ax = axes[i][j]
+                for k, second in enumerate(seconds):
+                    points = [layout.point_at((first, second) + rest) for first in labels]
+                    if all(p is None for p in points):
+                        continue
+                    cells = [d.ci.rmse(stage, n, metrics, data, p, sensor) if p is not None else None for p in points]
+                    color = shades(k / max(1, len(seconds) - 1) * 0.85)
+                    plotted += interval_band(ax, xs, cells, color, f"{layout.names[1]} = {second}")
+                x_axis(ax, d, xs, labels, log_x)
+                where = "; ".join(f"{layout.names[f + 2]} = {l}" for f, l in enumerate(rest))
+                ax.set_title(f"{n}" + (f"\n{where}" if where else ""), fontsize=8)
+                if j == 0 and ax.get_legend_handles_labels()[0]:
+                    ax.legend(fontsize=6)
+        set_scale(axes[0][0], plotted)
+        fig.suptitle(f"{STAGE_TITLES[stage]}: {what}, RMSE over trials (band: its interval)", fontsize=10)
+        save(fig, d, f"sweep_{stage}.png", f"{STAGE_TITLES[stage]}: {what} against {layout.names[0]}, one panel per "
+             f"estimator, one line per {layout.names[1]}" + (", one row per level of the other factors" if multiples != [()] else ""))
+
+
+def best_competitor(d, stage, metrics, data, sensor):
+    """The estimator other than the paper's with the smallest RMSE summed in logs over the points."""
+    score = {}
+    for n in d.run.estimators(stage, references=False):
+        if n == PAPER[stage]:
+            continue
+        cells = [d.ci.rmse(stage, n, metrics, data, p, sensor) for p in d.run.points]
+        logs = [math.log(c["rmse"]) for c in cells if c and c["rmse"] > 0]
+        if len(logs) == len(cells):
+            score[n] = sum(logs)
+    return min(score, key=score.get) if score else None
+
+
+def paired_sweep(d):
+    """The paper's method against its best competitor at every point: ratio and interval."""
+    if not d.ci.bootstrap:
+        return
+    run, layout = d.run, d.layout
+    xs, labels, log_x = layout.x()
+    panels = []
+    for stage, metrics, data, sensor, what in JUDGED_PANELS:
+        if PAPER[stage] in run.estimators(stage):
+            other = best_competitor(d, stage, metrics, data, sensor)
+            if other:
+                panels.append((stage, metrics, data, sensor, what, other))
+    if not panels:
+        return
+    seconds = layout.levels(1) if len(layout.names) > 1 else [None]
+    multiples = layout.multiples() if len(layout.names) > 1 else [()]
+    shades = plt.get_cmap("viridis")
+    fig, axes = plt.subplots(len(multiples), len(panels), figsize=(5.0 * len(panels), 3.6 * len(multiples)), squeeze=False)
+    for i, rest in enumerate(multiples):
+        for j, (stage, metrics, data, sensor, what, other) in enumerate(panels):
+            ax = axes[i][j]
+            for k, second in enumerate(seconds):
+                levels = (lambda first: (first,)) if second is None else (lambda first: (first, second) + rest)
+                points = [layout.point_at(levels(first)) for first in labels]
+                ratios = [d.ci.ratio(stage, PAPER[stage], other, metrics, data, p, sensor) if p is not None else None
+                          for p in points]
+                shown = [(x, r) for x, r in zip(xs, ratios) if r and math.isfinite(r[0])]
+                if not shown:
+                    continue
+                color = "tab:blue" if second is None else shades(k / max(1, len(seconds) - 1) * 0.85)
+                ax.errorbar([x for x, _ in shown], [r[0] for _, r in shown],
+                            yerr=[[r[0] - r[1] for _, r in shown], [r[2] - r[0] for _, r in shown]], fmt="-o", ms=3,
+                            capsize=3, color=color, label=None if second is None else f"{layout.names[1]} = {second}")
+            ax.axhline(1.0, color="k", lw=0.8)
+            drawn = [v for line in ax.lines for v in line.get_ydata() if math.isfinite(v) and v > 0]
+            if drawn and max(drawn) / min(drawn) > 10:  # ratios across decades; else the ticks read best linear
+                ax.set_yscale("log")
+            x_axis(ax, d, xs, labels, log_x)
+            where = "; ".join(f"{layout.names[f + 2]} = {l}" for f, l in enumerate(rest))
+            ax.set_title(f"{PAPER[stage]} against {other}: {what.split(' (')[0]}, RMSE ratio" + (f"\n{where}" if where else ""),
+                         fontsize=8)
+            if j == 0 and ax.get_legend_handles_labels()[0]:
+                ax.legend(fontsize=6)
+    save(fig, d, "sweep_paired.png", "The paper's method against its best competitor on the same trials: ratio of the "
+         "RMSEs with its bootstrap interval (above 1: the paper's method is worse)")
+
+
+def user_error_figures(d):
+    """What users see (target localisation, compass heading) against the first factor, one line per
+    level of the second, one panel column per level of the rest (median over trials)."""
+    run, layout = d.run, d.layout
     data = localisation_data(run)
     if data is None:
         return
-    first = lambda p: run.labels[p][0]  # noqa: E731
-    second = lambda p: run.labels[p][1] if len(run.labels[p]) > 1 else ""  # noqa: E731
-    rest = lambda p: " / ".join(run.labels[p][2:])  # noqa: E731
-    xs_labels = list(dict.fromkeys(first(p) for p in run.points))
-    styles = list(dict.fromkeys(second(p) for p in run.points))
-    columns = list(dict.fromkeys(rest(p) for p in run.points))
-    try:
-        xs = [float(l) for l in xs_labels]
-    except ValueError:
-        xs = list(range(len(xs_labels)))
-    pipelines = run.estimators("pipeline")
-    palette = colors(pipelines)
+    xs, labels, log_x = layout.x()
+    seconds = layout.levels(1) if len(layout.names) > 1 else [None]
+    columns = layout.multiples() if len(layout.names) > 1 else [()]
+    pipelines = [n for n in run.estimators("pipeline") if n != "uncalibrated"]
+    palette = colors(run.estimators("pipeline"))
     metrics = [("target_error_rms_m", 0, "dipole position error (m)"), ("heading_error_rms_deg", 1, "S1 heading error (deg)")]
     fig, axes = plt.subplots(len(metrics), len(columns), figsize=(6.0 * len(columns), 4.2 * len(metrics)), squeeze=False)
     line_styles = ["-o", "--s", ":^", "-.v"]
-    for j, column in enumerate(columns):
+    for j, rest in enumerate(columns):
         for i, (metric, sensor, title) in enumerate(metrics):
             ax = axes[i][j]
             plotted = []
             for n in pipelines:
-                if n == "uncalibrated":
-                    continue
-                for k, style in enumerate(styles):
-                    points = {first(p): p for p in run.points if second(p) == style and rest(p) == column}
+                for k, second in enumerate(seconds):
+                    levels = (lambda first: (first,)) if second is None else (lambda first: (first, second) + rest)
+                    points = [layout.point_at(levels(first)) for first in labels]
+                    if all(p is None for p in points):
+                        continue
                     med = []
-                    for x in xs_labels:
-                        rows = run.select("pipeline", n, metric, data, sensor, points.get(x))
-                        med.append(rows[0]["median"] if x in points and rows and rows[0]["n"] > 0 else math.nan)
-                    label = f"{n}, {run.axes[1]} {style}" if style else n
+                    for p in points:
+                        rows = run.select("pipeline", n, metric, data, sensor, p) if p is not None else []
+                        med.append(rows[0]["median"] if rows and rows[0]["n"] > 0 else math.nan)
+                    label = n if second is None else f"{n}, {layout.names[1]} {second}"
                     ax.plot(xs, med, line_styles[k % len(line_styles)], ms=3, color=palette[n], label=label)
                     plotted += med
             set_scale(ax, plotted)
-            ax.set_xticks(xs)
-            ax.set_xticklabels(xs_labels, fontsize=7)
-            ax.set_xlabel(run.axes[0], fontsize=8)
-            ax.set_title(f"{title}, median; {column}" if column else f"{title}, median", fontsize=9)
-            if i == 0 and j == 0:
+            x_axis(ax, d, xs, labels, log_x)
+            where = "; ".join(f"{layout.names[f + 2]} = {l}" for f, l in enumerate(rest))
+            ax.set_title(f"{title}, median" + (f"; {where}" if where else ""), fontsize=9)
+            if i == 0 and ax.get_legend_handles_labels()[0]:
                 ax.legend(fontsize=6)
-    save(fig, run, "user_errors.png", figures)
+    save(fig, d, "user_errors.png", f"What users see on '{data}': median over trials of the dipole's position error and "
+         "sensor 1's heading error")
 
 
-# ------------------------------------------------------------------------------------------
-# The report
-
-
-def stage_table(run, point=None):
-    lines = []
-    specs = [
-        ("intrinsic", [("offset nT", OFFSETS), ("scale ppm", SCALES), ("angles arcsec", ANGLES)]),
-        ("inter_sensor", [("rotation arcsec", ["rotation_error_arcsec"])]),
-        ("ins", [("rotation arcsec", ["rotation_error_arcsec"])]),
-    ]
-    for stage, columns in specs:
-        names = run.estimators(stage)
-        if not names:
-            continue
-        header = ["estimator", "failed"]
-        for label, _ in columns:
-            header += [f"{label} RMSE", "CRLB", "eff"]
-        lines.append(f"**{dict(STAGES)[stage]}** (errors against the truth; RMSE pooled over sensors and axes)\n")
-        lines.append("| " + " | ".join(header) + " |")
-        lines.append("|" + "---|" * len(header))
-        for n in names:
-            cells = [n]
-            first = run.pooled(stage, n, columns[0][1], "parameters", point)
-            cells.append(fmt(100 * first["failure_rate"], 1) + " %" if first else "-")
-            for _, metrics in columns:
-                p = run.pooled(stage, n, metrics, "parameters", point)
-                cells += [fmt(p["rmse"], 2), fmt(p["bound"], 2), fmt(p["efficiency"], 2)] if p else ["-"] * 3
-            lines.append("| " + " | ".join(cells) + " |")
-        lines.append("")
-    names = run.estimators("pipeline")
-    datas = [d for d in run.data_names("pipeline", "tensor_error_rms_nT_per_m")]
-    if names:
-        lines.append("**Whole calibration** (RMSE over trials: total-field error of sensor 1 in nT, tensor error "
-                     "in nT/m)\n")
-        header = ["pipeline", "failed"] + [f"{d}: field, tensor" for d in datas]
-        lines.append("| " + " | ".join(header) + " |")
-        lines.append("|" + "---|" * len(header))
-        for n in names:
-            cells = [n]
-            p0 = run.pooled("pipeline", n, ["rotation_error_arcsec"], "parameters", point)
-            cells.append(fmt(100 * p0["failure_rate"], 1) + " %" if p0 else "-")
-            for d in datas:
-                b = run.pooled("pipeline", n, ["total_field_error_rms_nT"], d, point, 1)
-                g = run.pooled("pipeline", n, ["tensor_error_rms_nT_per_m"], d, point, 0)
-                cells.append(f"{fmt(b['rmse'] if b else None, 2)}, {fmt(g['rmse'] if g else None, 2)}")
-            lines.append("| " + " | ".join(cells) + " |")
-        lines.append("")
-    return "\n".join(lines)
-
-
-def failure_table(run):
-    if not run.failures:
-        return "No estimator failed in any trial.\n"
-    lines = ["| point | stage | estimator | sensor | status | count | rate |", "|---|---|---|---|---|---|---|"]
-    for f in run.failures:
-        labels = ", ".join(run.labels.get(f["point"], ())) or "-"
-        lines.append(f"| {f['point']} ({labels}) | {f['stage']} | {f['estimator']} | {f['sensor']} | {f['status']} | "
-                     f"{f['count']} | {fmt(100 * float(f['rate']), 1)} % |")
-    return "\n".join(lines) + "\n"
-
-
-def report(run, figures):
-    m = run.manifest
-    r = m["run"]
-    lines = [f"# {run.name}", "", run.description, "",
-             f"- scenario: `{m['scenario']['file']}` (copy: `scenario.yaml`), seed {r['seed']}, {r['trials']} trials per point, "
-             f"{r['points']} point(s)",
-             f"- program: mgtcal {m['version']}, {m['threads']} thread(s), {fmt(m['point_wall_time_s_total'], 1)} s "
-             f"({fmt(m['trials_per_s'], 1)} trials/s)",
-             "- statistics: `summary.csv` (one row per point, estimator and metric), failures: `failures.csv`, "
-             "estimator run times: `timing.csv`",
-             "- each stage's estimators are scored with the true calibration of the earlier stages; the pipelines "
-             "end to end. `uncalibrated` and `truth` are the references (no calibration of that stage, the exact one).",
-             ""]
+def draw(run, ci, layout, out):
+    """Every figure of the run into out/figures; returns [(file, caption)] in the report's order."""
+    d = Drawing(run, ci, layout, out)
     if run.axes:
-        lines.append(f"Sweep over {', '.join('`' + a + '`' for a in run.axes)} ({r['mode']}).\n")
-        for p in run.points:
-            lines.append(f"## Point {p}: {', '.join(run.labels[p])}\n")
-            lines.append(stage_table(run, p))
-    else:
-        lines.append(stage_table(run))
-    lines.append("## Failures\n")
-    lines.append(failure_table(run))
-    lines.append("## Figures\n")
-    for f in figures:
-        lines.append(f"![{f}](figures/{f})\n")
-    with open(os.path.join(run.folder, "report.md"), "w") as f:
-        f.write("\n".join(lines))
-
-
-def main(args):
-    trials_csv = None
-    if args[:1] == ["--trials-csv"]:
-        trials_csv, args = args[1], args[2:]
-    for folder in args:
-        run = Run(folder, trials_csv)
-        figures = []
-        if run.axes:
-            sweep_figures(run, figures)
-            user_error_figures(run, figures)
+        if len(layout.names) == 1:
+            one_factor_figures(d)
         else:
-            paper_tables(run, figures)
-            errors_and_efficiency(run, figures)
-            rotation_distributions(run, figures)
-            pipeline_errors(run, figures)
-        report(run, figures)
-        print(f"{folder}: report.md and {len(figures)} figure(s)")
-
-
-if __name__ == "__main__":
-    if len(sys.argv) < 2:
-        sys.exit(__doc__)
-    main(sys.argv[1:])
+            faceted_figures(d)
+        paired_sweep(d)
+        user_error_figures(d)
+    else:
+        paper_tables(d)
+        errors_and_efficiency(d)
+        paired_forest(d)
+        rotation_distributions(d)
+        pipeline_errors(d)
+    return d.figures

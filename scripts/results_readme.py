@@ -14,19 +14,13 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from mgtcal_results import ANGLES, COMMON_SD, OFFSETS, REFERENCES, RMSD, Run, fmt, localisation_data, xyz  # noqa: E402
+from mgtcal_results import (COMMON_SD, JUDGED, OFFSETS, PAPER, RMSD, Run, fmt, localisation_data,  # noqa: E402
+                            xyz)
 from plot_results import PAPER_TABLE1, PAPER_TABLE2, PAPER_TABLE3  # noqa: E402
 
 # Table 2's static row: RMSD between the sensors with the rig at rest, per sensor (x, y, z), nT.
 PAPER_TABLE2_STATIC = {2: (19.66, 29.12, 13.48), 3: (8.47, 10.78, 8.83), 4: (2.76, 6.87, 10.52)}
 
-PAPER = {"intrinsic": "paper_ls", "inter_sensor": "paper_lm", "ins": "plane_normal", "pipeline": "paper"}
-# The error each stage is judged by: (metrics, data, sensor or None, unit, what).
-JUDGED = {
-    "intrinsic": (OFFSETS, "parameters", None, "nT", "offset error"),
-    "inter_sensor": (["rotation_error_arcsec"], "parameters", None, "arcsec", "rotation error"),
-    "ins": (["rotation_error_arcsec"], "parameters", None, "arcsec", "rotation error"),
-}
 WORSE = 2.0           # "does badly": at least this many times the best RMSE
 FAILURES = 0.05       # ... or failing in at least this fraction of the trials more than the best
 BIASED = 3.0          # the best estimator this many times its Cramer-Rao bound: a modelling error
@@ -251,6 +245,21 @@ def bad_cases(run):
     return out
 
 
+def failing_pipelines(run):
+    """Every pipeline that fails in at least FAILURES of a point's trials, with its statuses."""
+    out = []
+    for point in run.points:
+        for name in run.estimators("pipeline", references=False):
+            p = run.pooled("pipeline", name, ["rotation_error_arcsec"], "parameters", point)
+            if p is None or p["failure_rate"] < FAILURES:
+                continue
+            statuses = sorted({f["status"] for f in run.failures if f["point"] == point and f["estimator"] == name
+                               and f["stage"] == "pipeline"})
+            out.append(f"{point_title(run, point)}: the pipeline {name} fails in {fmt(100 * p['failure_rate'], 1)} % of "
+                       f"the trials" + (f" ({', '.join(statuses)})" if statuses else "") + ".")
+    return out
+
+
 USER_METRICS = [("target_error_rms_m", 0, "m", 3, "dipole position"), ("heading_error_rms_deg", 1, "deg", 4, "S1 heading"),
                 ("nav_field_error_rms_e_nT", 0, "nT", 1, "east field")]
 
@@ -389,6 +398,11 @@ def main(results):
     for run in runs:
         cases += [f"- {run.name}, {c}" for c in bad_cases(run)]
     lines += cases if cases else ["- none"]
+    lines += ["", "## Pipelines that fail", "",
+              f"Every pipeline failing in at least {100 * FAILURES:g} % of a point's trials (`failures.csv` of the run "
+              "has the counts per stage):", ""]
+    failing = [f"- {run.name}, {c}" for run in runs for c in failing_pipelines(run)]
+    lines += failing if failing else ["- none"]
     lines.append("")
     with open(os.path.join(results, "README.md"), "w") as f:
         f.write("\n".join(lines))

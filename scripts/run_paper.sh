@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs the main job: the paper's scenario end to end, with every estimator,
-# printing a short table of results. Extra arguments go to `mgtcal run` (e.g. --trials 200).
+# printing a short table of results, then its report (out/paper/report.md and report.html, with the
+# paper's tables side by side). Extra arguments go to `mgtcal run` (e.g. --trials 200).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/setup.sh"
@@ -11,4 +12,5 @@ replace=(--force)
 for argument in "$@"; do
   [[ $argument == --resume || $argument == --force ]] && replace=()
 done
-"$root/build/app/mgtcal" run "$root/scenarios/paper.yaml" --out "$root/out/paper" "${replace[@]}" "$@"
+"$root/build/app/mgtcal" run "$root/scenarios/paper.yaml" --out "$root/out/paper" --per-trial "${replace[@]}" "$@"
+"$root/build/app/mgtcal" report "$root/out/paper" --html

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages mgtcal needs (as root, idempotent). Nothing else: no daemon is
 # enabled or started (scripts/slurm/local_cluster.sh starts Slurm's and munge's by hand).
+# chromium: the report's browser test (tests/scripts/test_report_browser.py, CTest report.browser).
 # Usage: scripts/setup.sh [PACKAGE...]: also the packages named (a tool's own, such as fuzz.sh's).
 set -euo pipefail
 packages=("$@"
@@ -12,6 +13,7 @@ packages=("$@"
   pybind11-dev python3-dev python3-numpy python3-pytest python3-setuptools python3-pip
   libopenmpi-dev openmpi-bin
   slurm-wlm munge
+  chromium
 )
 missing=()
 for p in "${packages[@]}"; do

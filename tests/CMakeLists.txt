@@ -62,3 +62,16 @@ if(TARGET mgtcal_mpi AND MGTCAL_MPIRUN)
     set_tests_properties(mpi.${case} PROPERTIES TIMEOUT 300)
   endforeach()
 endif()
+
+# tests/scripts: the report (scripts/report.py). Its statistics and sweep layout with pytest; the
+# HTML of a shipped sweep in headless Chromium where Debian's chromium is installed (it leaves the
+# page's screenshot in the build folder, report_browser.png, to look at).
+add_test(NAME report.stats COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+         ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_report_stats.py)
+set_tests_properties(report.stats PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+find_program(MGTCAL_CHROMIUM chromium)
+if(MGTCAL_CHROMIUM)
+  add_test(NAME report.browser COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_report_browser.py
+           --chromium ${MGTCAL_CHROMIUM} --screenshot ${CMAKE_BINARY_DIR}/report_browser.png)
+  set_tests_properties(report.browser PROPERTIES TIMEOUT 300 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+endif()

@@ -33,7 +33,7 @@ const std::string kSmallScenario = "name: cli_small\ntrials: 3\nseed: 11\n" + mg
 
 TEST(Cli, EveryCommandHasHelp) {
   EXPECT_EQ(run_mgtcal("--help").exit_code, 0);
-  for (const char* command : {"field", "simulate", "run", "sweep", "validate", "merge", "calibrate", "apply"}) {
+  for (const char* command : {"field", "simulate", "run", "sweep", "validate", "merge", "calibrate", "apply", "report"}) {
     const Outcome help = run_mgtcal(std::string(command) + " --help");
     EXPECT_EQ(help.exit_code, 0) << command;
     EXPECT_NE(help.output.find("Usage"), std::string::npos) << command << ": " << help.output;
@@ -188,6 +188,47 @@ TEST(Cli, SweepCommandLineValuesReachEveryPoint) {
     EXPECT_EQ(trials.find("\n" + point + ",2,intrinsic,"), std::string::npos) << point;  // trial 2 of 0..1: none
     EXPECT_EQ(read_json(out / "points" / ("point_00000" + point + ".json"))["trials"], 2);
   }
+}
+
+// A grid of two axes with a pipeline: `sweep` prints one line per point, and `mgtcal report`
+// makes of the folder a report with bootstrap intervals (the run kept its trials), a faceted
+// figure per stage (two factors) and an HTML page holding its figures.
+TEST(Cli, SweepPrintsALinePerPointAndReportDrawsItsGrid) {
+  const fs::path dir = fresh_dir("report_grid");
+  const fs::path file = write(dir / "grid.yaml", kSmallScenario + R"(pipelines:
+  - {label: paper, intrinsic: paper_ls, inter_sensor: kabsch, ins: wahba}
+sweep:
+  axes:
+    - {key: fluxgates.noise_nT, values: [0.5, 2], labels: [quiet, noisy]}
+    - {key: ins.yaw_noise_deg, values: [0.1, 0.5]}
+)");
+  const fs::path out = dir / "out";
+  const Outcome sweep = run_mgtcal("sweep --quiet --per-trial --trials 6 --out " + out.string() + " " + file.string());
+  ASSERT_EQ(sweep.exit_code, 0) << sweep.output;
+  EXPECT_NE(sweep.output.find("One line per point"), std::string::npos) << sweep.output;
+  for (const std::string labels : {"quiet / 0.1:", "quiet / 0.5:", "noisy / 0.1:", "noisy / 0.5:"}) {
+    const std::size_t start = sweep.output.find("\n  " + labels);
+    ASSERT_NE(start, std::string::npos) << labels << "\n" << sweep.output;
+    const std::string line = sweep.output.substr(start + 1, sweep.output.find('\n', start + 1) - start - 1);
+    EXPECT_NE(line.find("  paper "), std::string::npos) << line;
+  }
+  const fs::path report = dir / "report";
+  const Outcome made = run_mgtcal("report " + out.string() + " --html --out " + report.string());
+  ASSERT_EQ(made.exit_code, 0) << made.output;
+  const std::string markdown = read_text(report / "report.md");
+  EXPECT_NE(markdown.find("bootstrap percentile intervals"), std::string::npos);
+  EXPECT_NE(markdown.find("## Who wins"), std::string::npos);
+  EXPECT_NE(markdown.find("| quiet | 0.1 |"), std::string::npos);  // the table across points, by factor
+  EXPECT_TRUE(fs::exists(report / "figures" / "sweep_intrinsic.png"));
+  const std::string html = read_text(report / "report.html");
+  EXPECT_NE(html.find("src=\"data:image/png;base64,"), std::string::npos);
+  EXPECT_EQ(html.find("src=\"figures/"), std::string::npos);  // self-contained
+  EXPECT_FALSE(fs::exists(out / "report.md"));                 // --out, not the run folder
+
+  EXPECT_EQ(run_mgtcal("report " + (dir / "missing").string()).exit_code, 2);
+  const Outcome not_a_run = run_mgtcal("report " + dir.string());
+  EXPECT_EQ(not_a_run.exit_code, 2);
+  EXPECT_NE(not_a_run.output.find("no manifest.json"), std::string::npos) << not_a_run.output;
 }
 
 // The joint pipeline's noise model follows the scenario's noise: at 5 nT of fluxgate noise a
