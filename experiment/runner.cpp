@@ -382,215 +382,236 @@ Scenario point_scenario(const Scenario& scenario, const SweepPoint& point, const
   return s;
 }
 
-RunReport run_scenario(const Scenario& file_scenario, const RunOptions& options) {
-  if (const std::string problem = options.validate(); !problem.empty()) throw RunError("run options: " + problem);
-  if (options.sweep && file_scenario.sweep.axes.empty()) throw RunError(file_scenario.file + " has no sweep section");
-  // The run copies the file's text into its folder and reads sweep points from it.
-  if (file_scenario.source == nullptr) throw RunError("a scenario to run must be read from text (parse_scenario)");
-  const auto start = Clock::now();
-  const std::string started_utc = utc_now();
-  const fs::path& out = options.out_dir;
-  // The scenario with the options' overrides, as every point gets them.
-  const Scenario scenario = point_scenario(file_scenario, SweepPoint{}, options);
-  const SweepSpec sweep = effective_sweep(scenario, options.sweep);
-  if (scenario.per_trial_csv) {
-    const std::string problem = limits::per_trial_problem(scenario.trials, point_count(sweep));
-    if (!problem.empty()) throw RunError(problem);
+namespace {
+
+/// One invocation of run or sweep on process 0, run one of three ways (local, a shard, or the
+/// coordinator of a distributed run) that share what is built here: the scenario with the
+/// options' overrides, the points and their scenarios (every point is read before anything runs,
+/// so a bad sweep value stops the run at once), the output folder, the report, and how a run ends
+/// (the combined files and the manifest).
+struct Run {
+  Run(const Scenario& file_scenario, const RunOptions& o, Scenario overridden, SweepSpec point_sweep)
+      : options(o),
+        scenario(std::move(overridden)),
+        sweep(std::move(point_sweep)),
+        keys(axis_keys(scenario, o.sweep)),
+        identity(shard_identity(scenario, o)),
+        // Every point is this run's (a shard takes every n-th unit of them).
+        mine(shard_points(point_count(sweep), 0, 1)),
+        scenarios(point_scenarios(file_scenario, o, sweep, mine)),
+        point_trials(trials_of(scenarios)),
+        out(o.out_dir),
+        run_folder(out) {
+    run_folder.prepare(identity, scenario.source->text, o.resume, o.force);
+    report.points_total = point_count(sweep);
   }
-  const bool distributed = options.transport != nullptr;
-  if (distributed && options.transport->rank() > 0) return run_worker(*options.transport, file_scenario, options, sweep);
 
-  const bool by_units = options.shards > 1;
-  const std::vector<std::string> keys = axis_keys(scenario, options.sweep);
-  const json identity = shard_identity(scenario, options);
-  // A shard takes every n-th unit of the whole run; otherwise every point is this run's.
-  const std::vector<std::size_t> all_points = shard_points(point_count(sweep), 0, 1);
-  const std::vector<std::size_t> mine = by_units ? all_points : shard_points(point_count(sweep), options.shard, options.shards);
+  /// A shard: its units, each written as it finishes; the merge folds them.
+  RunReport shard();
+  /// Process 0 of a distributed run: every unit of the unfinished points, those written to
+  /// units/ by an interrupted run excepted, handed out; the results folded in trial order.
+  RunReport coordinator(const std::function<bool(std::size_t)>& is_done);
+  /// A run on this process's threads alone, point by point.
+  RunReport local(const std::function<bool(std::size_t)>& is_done);
 
-  // Every point reads before anything runs, so a bad sweep value stops the run at once.
-  std::vector<Scenario> scenarios;
-  for (std::size_t p : mine) scenarios.push_back(point_scenario(file_scenario, sweep_point(sweep, p), options));
-  std::vector<std::size_t> point_trials;
-  for (const Scenario& s : scenarios) point_trials.push_back(static_cast<std::size_t>(s.trials));
-
-  RunFolder run_folder(out);
-  run_folder.prepare(identity, scenario.source->text, options.resume, options.force);
-  RunReport report;
-  report.points_total = point_count(sweep);
-  Progress* progress_ptr = nullptr;
-  const auto finish = [&](const std::vector<std::size_t>& points_in_folder, const json& threads) {
+  /// The manifest of the run so far, the combined files first unless `by_units` (a shard).
+  json finish(const std::vector<std::size_t>& points_in_folder, const json& threads, bool by_units) {
     if (!by_units) run_folder.write_combined(points_in_folder, scenario.per_trial_csv);
     report.wall_time_s = seconds_since(start);
     const Invocation invocation{options.command, started_utc, report.wall_time_s, threads, report.points_run,
                                 report.points_resumed};
-    json m = run_folder.manifest(scenario, identity, points_in_folder, invocation);
-    if (by_units) {
-      m["outputs"] = {kRunFile, kScenarioCopy, "units/"};
-      m["units_in_folder"] = all_unit_files(out).size();
-      m["units_run_now"] = report.units_run;
-      m["units_resumed"] = report.units_resumed;
+    return run_folder.manifest(scenario, identity, points_in_folder, invocation);
+  }
+
+  static std::vector<Scenario> point_scenarios(const Scenario& file_scenario, const RunOptions& o,
+                                               const SweepSpec& sweep, const std::vector<std::size_t>& points) {
+    std::vector<Scenario> scenarios;
+    for (std::size_t p : points) scenarios.push_back(point_scenario(file_scenario, sweep_point(sweep, p), o));
+    return scenarios;
+  }
+  static std::vector<std::size_t> trials_of(const std::vector<Scenario>& scenarios) {
+    std::vector<std::size_t> trials;
+    for (const Scenario& s : scenarios) trials.push_back(static_cast<std::size_t>(s.trials));
+    return trials;
+  }
+
+  const RunOptions& options;
+  const Clock::time_point start = Clock::now();
+  const std::string started_utc = utc_now();
+  const Scenario scenario;
+  const SweepSpec sweep;
+  const std::vector<std::string> keys;
+  const json identity;
+  const std::vector<std::size_t> mine;
+  const std::vector<Scenario> scenarios;
+  const std::vector<std::size_t> point_trials;
+  const fs::path out;
+  RunFolder run_folder;
+  RunReport report;
+};
+
+/// The threads of a local run's or a shard's arena: options.threads, or every core.
+int arena_threads(const RunOptions& options) {
+  return options.threads > 0 ? options.threads : tbb::info::default_concurrency();
+}
+
+RunReport Run::shard() {
+  run_folder.prepare_units();
+  const std::vector<Unit> units =
+      shard_units(plan_units(mine, point_trials, options.unit_trials), options.shard, options.shards);
+  std::vector<Unit> todo;
+  std::size_t total_trials = 0;
+  for (const Unit& u : units) {
+    if (options.resume && unit_written(out, u)) {
+      ++report.units_resumed;
+    } else {
+      todo.push_back(u);
+      total_trials += u.count;
     }
-    run_folder.write_manifest(m);
+  }
+  tbb::task_arena arena(arena_threads(options));
+  arena.initialize();
+  report.threads = arena.max_concurrency();
+  Progress progress(options.progress, options.log != nullptr ? options.log : &std::cerr, total_trials);
+  std::unique_ptr<PointEngine> engine;
+  std::size_t engine_point = std::numeric_limits<std::size_t>::max();
+  for (const Unit& u : todo) {
+    if (u.point != engine_point) engine = std::make_unique<PointEngine>(scenarios[u.point]), engine_point = u.point;
+    write_file_atomically(unit_file(out, u), compute_unit(scenarios[u.point], *engine, u, arena, &progress));
+    ++report.units_run;
+    report.trials_run += u.count;
+  }
+  json manifest = finish({}, report.threads, true);
+  manifest["outputs"] = {kRunFile, kScenarioCopy, "units/"};
+  manifest["units_in_folder"] = all_unit_files(out).size();
+  manifest["units_run_now"] = report.units_run;
+  manifest["units_resumed"] = report.units_resumed;
+  run_folder.write_manifest(manifest);
+  return report;
+}
+
+RunReport Run::coordinator(const std::function<bool(std::size_t)>& is_done) {
+  UnitTransport& transport = *options.transport;
+  run_folder.prepare_units();
+  std::vector<std::size_t> pending_points, pending_trials;
+  std::vector<const Scenario*> unit_scenarios;
+  for (std::size_t i = 0; i < mine.size(); ++i) {
+    if (!is_done(mine[i])) pending_points.push_back(mine[i]), pending_trials.push_back(point_trials[i]);
+  }
+  const std::vector<Unit> plan = plan_units(pending_points, pending_trials, options.unit_trials);
+  std::map<std::pair<std::size_t, std::size_t>, std::size_t> index_of;
+  std::vector<bool> arrived(plan.size(), false);
+  std::vector<std::size_t> order;
+  std::size_t total_trials = 0;
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    index_of[{plan[k].point, plan[k].first}] = k;
+    unit_scenarios.push_back(&scenarios[plan[k].point]);  // not sharded: mine[i] == i
+    total_trials += plan[k].count;
+    if (options.resume && unit_written(out, plan[k])) {
+      arrived[k] = true;
+      ++report.units_resumed;
+    } else {
+      order.push_back(k);
+    }
+  }
+  report.threads = transport.size() * distributed_threads(options);
+  Progress progress(options.progress, options.log != nullptr ? options.log : &std::cerr, total_trials);
+  Dispenser dispenser(order);
+  // Two units in flight per worker, so that it need not wait for the next.
+  const int workers = transport.size() - 1;
+  std::vector<int> in_flight(static_cast<std::size_t>(transport.size()), 0);
+  std::vector<bool> stopped(static_cast<std::size_t>(transport.size()), false);
+  const auto hand_out = [&](int worker) {
+    if (const std::optional<std::size_t> k = dispenser.next()) {
+      transport.send_unit(worker, plan[*k]);
+      ++in_flight[worker];
+    } else if (in_flight[worker] == 0 && !stopped[worker]) {
+      transport.send_unit(worker, std::nullopt);
+      stopped[worker] = true;
+    }
   };
+  for (int w = 1; w <= workers; ++w) hand_out(w), hand_out(w);
+  LocalWorker local(plan, unit_scenarios, dispenser, distributed_threads(options));
 
-  if (by_units) {
-    // A shard: its units, each written as it finishes; the merge folds them.
-    run_folder.prepare_units();
-    const std::vector<Unit> units =
-        shard_units(plan_units(mine, point_trials, options.unit_trials), options.shard, options.shards);
-    std::vector<Unit> todo;
-    std::size_t total_trials = 0;
-    for (const Unit& u : units) {
-      if (options.resume && unit_written(out, u)) {
-        ++report.units_resumed;
+  std::size_t cursor = 0;  // the next unit to fold
+  std::optional<PointFolder> folder;
+  std::size_t ordinal = 0;
+  const auto fold_ready = [&](const std::string* bytes_in_hand, std::size_t index_in_hand) {
+    while (cursor < plan.size() && arrived[cursor]) {
+      const Unit& u = plan[cursor];
+      const SweepPoint point = sweep_point(sweep, u.point);
+      if (u.first == 0) {
+        progress.start_point(point, ordinal++, pending_points.size());
+        folder.emplace(out, point, keys, unit_scenarios[cursor]->per_trial_csv);
+      }
+      const fs::path file = unit_file(out, u);
+      if (bytes_in_hand != nullptr && index_in_hand == cursor) {
+        folder->add_unit(*bytes_in_hand, file.string(), &progress);
       } else {
-        todo.push_back(u);
-        total_trials += u.count;
+        folder->add_unit(read_file(file), file.string(), &progress);
       }
+      if (u.first + u.count == u.point_trials) {
+        const double wall_s = folder->finish(0);
+        remove_units(out, u.point);
+        ++report.points_run;
+        report.trials_run += folder->trials();
+        progress.point_done(wall_s, folder->trials());
+        if (options.on_point) options.on_point(point, folder->accumulator());
+        folder.reset();
+      }
+      ++cursor;
     }
-    tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::info::default_concurrency());
-    arena.initialize();
-    report.threads = arena.max_concurrency();
-    Progress progress(options.progress, options.log != nullptr ? options.log : &std::cerr, total_trials);
-    progress_ptr = &progress;
-    std::unique_ptr<PointEngine> engine;
-    std::size_t engine_point = std::numeric_limits<std::size_t>::max();
-    for (const Unit& u : todo) {
-      if (u.point != engine_point) engine = std::make_unique<PointEngine>(scenarios[u.point]), engine_point = u.point;
-      write_file_atomically(unit_file(out, u), compute_unit(scenarios[u.point], *engine, u, arena, progress_ptr));
-      ++report.units_run;
-      report.trials_run += u.count;
+  };
+  std::vector<std::size_t> units_by_process(static_cast<std::size_t>(transport.size()), 0);
+  const auto receive = [&](const std::string& bytes, int from) {
+    ++units_by_process[static_cast<std::size_t>(from)];
+    const Unit u = UnitDecoder(bytes, "a unit received").unit();
+    const auto it = index_of.find({u.point, u.first});
+    if (it == index_of.end() || !(plan[it->second] == u) || arrived[it->second]) {
+      throw RunError("received a unit that was not handed out (point " + std::to_string(u.point) + ", trial " +
+                     std::to_string(u.first) + ")");
     }
-    finish({}, report.threads);
-    return report;
+    write_file_atomically(unit_file(out, u), bytes);
+    arrived[it->second] = true;
+    ++report.units_run;
+    fold_ready(&bytes, it->second);
+  };
+  fold_ready(nullptr, 0);  // units an interrupted run left
+  auto idle_wait = std::chrono::microseconds(50);
+  while (cursor < plan.size() || std::count(stopped.begin() + 1, stopped.end(), false) > 0) {
+    bool busy = false;
+    while (std::optional<std::pair<int, std::string>> r = transport.poll_result()) {
+      --in_flight[r->first];
+      receive(r->second, r->first);
+      hand_out(r->first);
+      busy = true;
+    }
+    while (std::optional<std::string> bytes = local.take()) {
+      receive(*bytes, 0);
+      busy = true;
+    }
+    for (int w = 1; w <= workers; ++w) {
+      if (!stopped[w] && in_flight[w] == 0) hand_out(w);
+    }
+    // Idle: wait a little longer each time (up to 2 ms), so that polling costs no CPU to speak
+    // of; the workers do not wait for it, having their next unit already.
+    idle_wait = busy ? std::chrono::microseconds(50) : std::min(2 * idle_wait, std::chrono::microseconds(2000));
+    if (!busy) std::this_thread::sleep_for(idle_wait);
   }
+  // How many units each process computed (process 0's second thread included), for the record.
+  const json threads = {{"processes", transport.size()},
+                        {"threads_per_process", distributed_threads(options)},
+                        {"units_by_process", units_by_process}};
+  run_folder.write_manifest(finish(mine, threads, false));
+  return report;
+}
 
-  const std::vector<std::size_t> done = options.resume ? run_folder.finished_points(mine) : std::vector<std::size_t>{};
-  const auto is_done = [&](std::size_t p) { return std::find(done.begin(), done.end(), p) != done.end(); };
-  report.points_resumed = done.size();
-
-  if (distributed) {
-    // Process 0 of a distributed run: every unit of the unfinished points, those written to
-    // units/ by an interrupted run excepted, handed out; the results folded in trial order.
-    UnitTransport& transport = *options.transport;
-    run_folder.prepare_units();
-    std::vector<std::size_t> pending_points, pending_trials;
-    std::vector<const Scenario*> unit_scenarios;
-    for (std::size_t i = 0; i < mine.size(); ++i) {
-      if (!is_done(mine[i])) pending_points.push_back(mine[i]), pending_trials.push_back(point_trials[i]);
-    }
-    const std::vector<Unit> plan = plan_units(pending_points, pending_trials, options.unit_trials);
-    std::map<std::pair<std::size_t, std::size_t>, std::size_t> index_of;
-    std::vector<bool> arrived(plan.size(), false);
-    std::vector<std::size_t> order;
-    std::size_t total_trials = 0;
-    for (std::size_t k = 0; k < plan.size(); ++k) {
-      index_of[{plan[k].point, plan[k].first}] = k;
-      unit_scenarios.push_back(&scenarios[plan[k].point]);  // not sharded: mine[i] == i
-      total_trials += plan[k].count;
-      if (options.resume && unit_written(out, plan[k])) {
-        arrived[k] = true;
-        ++report.units_resumed;
-      } else {
-        order.push_back(k);
-      }
-    }
-    report.threads = transport.size() * distributed_threads(options);
-    Progress progress(options.progress, options.log != nullptr ? options.log : &std::cerr, total_trials);
-    Dispenser dispenser(order);
-    // Two units in flight per worker, so that it need not wait for the next.
-    const int workers = transport.size() - 1;
-    std::vector<int> in_flight(static_cast<std::size_t>(transport.size()), 0);
-    std::vector<bool> stopped(static_cast<std::size_t>(transport.size()), false);
-    const auto hand_out = [&](int worker) {
-      if (const std::optional<std::size_t> k = dispenser.next()) {
-        transport.send_unit(worker, plan[*k]);
-        ++in_flight[worker];
-      } else if (in_flight[worker] == 0 && !stopped[worker]) {
-        transport.send_unit(worker, std::nullopt);
-        stopped[worker] = true;
-      }
-    };
-    for (int w = 1; w <= workers; ++w) hand_out(w), hand_out(w);
-    LocalWorker local(plan, unit_scenarios, dispenser, distributed_threads(options));
-
-    std::size_t cursor = 0;  // the next unit to fold
-    std::optional<PointFolder> folder;
-    std::size_t ordinal = 0;
-    const auto fold_ready = [&](const std::string* bytes_in_hand, std::size_t index_in_hand) {
-      while (cursor < plan.size() && arrived[cursor]) {
-        const Unit& u = plan[cursor];
-        const SweepPoint point = sweep_point(sweep, u.point);
-        if (u.first == 0) {
-          progress.start_point(point, ordinal++, pending_points.size());
-          folder.emplace(out, point, keys, unit_scenarios[cursor]->per_trial_csv);
-        }
-        const fs::path file = unit_file(out, u);
-        if (bytes_in_hand != nullptr && index_in_hand == cursor) {
-          folder->add_unit(*bytes_in_hand, file.string(), &progress);
-        } else {
-          folder->add_unit(read_file(file), file.string(), &progress);
-        }
-        if (u.first + u.count == u.point_trials) {
-          const double wall_s = folder->finish(0);
-          remove_units(out, u.point);
-          ++report.points_run;
-          report.trials_run += folder->trials();
-          progress.point_done(wall_s, folder->trials());
-          if (options.on_point) options.on_point(point, folder->accumulator());
-          folder.reset();
-        }
-        ++cursor;
-      }
-    };
-    std::vector<std::size_t> units_by_process(static_cast<std::size_t>(transport.size()), 0);
-    const auto receive = [&](const std::string& bytes, int from) {
-      ++units_by_process[static_cast<std::size_t>(from)];
-      const Unit u = UnitDecoder(bytes, "a unit received").unit();
-      const auto it = index_of.find({u.point, u.first});
-      if (it == index_of.end() || !(plan[it->second] == u) || arrived[it->second]) {
-        throw RunError("received a unit that was not handed out (point " + std::to_string(u.point) + ", trial " +
-                       std::to_string(u.first) + ")");
-      }
-      write_file_atomically(unit_file(out, u), bytes);
-      arrived[it->second] = true;
-      ++report.units_run;
-      fold_ready(&bytes, it->second);
-    };
-    fold_ready(nullptr, 0);  // units an interrupted run left
-    auto idle_wait = std::chrono::microseconds(50);
-    while (cursor < plan.size() || std::count(stopped.begin() + 1, stopped.end(), false) > 0) {
-      bool busy = false;
-      while (std::optional<std::pair<int, std::string>> r = transport.poll_result()) {
-        --in_flight[r->first];
-        receive(r->second, r->first);
-        hand_out(r->first);
-        busy = true;
-      }
-      while (std::optional<std::string> bytes = local.take()) {
-        receive(*bytes, 0);
-        busy = true;
-      }
-      for (int w = 1; w <= workers; ++w) {
-        if (!stopped[w] && in_flight[w] == 0) hand_out(w);
-      }
-      // Idle: wait a little longer each time (up to 2 ms), so that polling costs no CPU to speak
-      // of; the workers do not wait for it, having their next unit already.
-      idle_wait = busy ? std::chrono::microseconds(50) : std::min(2 * idle_wait, std::chrono::microseconds(2000));
-      if (!busy) std::this_thread::sleep_for(idle_wait);
-    }
-    // How many units each process computed (process 0's second thread included), for the record.
-    finish(mine, json{{"processes", transport.size()},
-                      {"threads_per_process", distributed_threads(options)},
-                      {"units_by_process", units_by_process}});
-    return report;
-  }
-
+RunReport Run::local(const std::function<bool(std::size_t)>& is_done) {
   std::size_t total_trials = 0;
   for (std::size_t i = 0; i < mine.size(); ++i) {
     if (!is_done(mine[i])) total_trials += point_trials[i];
   }
-  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::info::default_concurrency());
+  tbb::task_arena arena(arena_threads(options));
   arena.initialize();
   report.threads = arena.max_concurrency();
   Progress progress(options.progress, options.log != nullptr ? options.log : &std::cerr, total_trials);
@@ -603,8 +624,34 @@ RunReport run_scenario(const Scenario& file_scenario, const RunOptions& options)
     report.trials_run += acc.trials();
     if (options.on_point) options.on_point(point, acc);
   }
-  finish(mine, report.threads);
+  run_folder.write_manifest(finish(mine, report.threads, false));
   return report;
+}
+
+}  // namespace
+
+RunReport run_scenario(const Scenario& file_scenario, const RunOptions& options) {
+  if (const std::string problem = options.validate(); !problem.empty()) throw RunError("run options: " + problem);
+  if (options.sweep && file_scenario.sweep.axes.empty()) throw RunError(file_scenario.file + " has no sweep section");
+  // The run copies the file's text into its folder and reads sweep points from it.
+  if (file_scenario.source == nullptr) throw RunError("a scenario to run must be read from text (parse_scenario)");
+  // The scenario with the options' overrides, as every point gets them.
+  Scenario scenario = point_scenario(file_scenario, SweepPoint{}, options);
+  SweepSpec sweep = effective_sweep(scenario, options.sweep);
+  if (scenario.per_trial_csv) {
+    const std::string problem = limits::per_trial_problem(scenario.trials, point_count(sweep));
+    if (!problem.empty()) throw RunError(problem);
+  }
+  const bool distributed = options.transport != nullptr;
+  if (distributed && options.transport->rank() > 0) return run_worker(*options.transport, file_scenario, options, sweep);
+
+  Run run(file_scenario, options, std::move(scenario), std::move(sweep));
+  if (options.shards > 1) return run.shard();
+  const std::vector<std::size_t> done =
+      options.resume ? run.run_folder.finished_points(run.mine) : std::vector<std::size_t>{};
+  const auto is_done = [&](std::size_t p) { return std::find(done.begin(), done.end(), p) != done.end(); };
+  run.report.points_resumed = done.size();
+  return distributed ? run.coordinator(is_done) : run.local(is_done);
 }
 
 void merge_runs(const std::vector<fs::path>& shard_dirs, const fs::path& out, bool force) {
