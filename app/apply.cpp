@@ -1,12 +1,12 @@
 #include "app/apply.hpp"
 
 #include <cmath>
-#include <fstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
 #include "core/dataset_io.hpp"
+#include "core/input_file.hpp"
 
 namespace mgtcal::app {
 namespace {
@@ -90,9 +90,13 @@ Vec3 corrected(const Calibration& c, std::size_t v, const Sample& s, const std::
 }  // namespace
 
 Calibration read_calibration_file(const std::string& path, bool accept_identity, std::vector<std::string>* notices) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument("cannot open " + path);
-  const json file = json::parse(in, nullptr, false);
+  std::string text;
+  try {
+    text = read_input_file(path, kMaxCalibrationBytes);
+  } catch (const InputFileError& e) {
+    throw std::invalid_argument(e.what());
+  }
+  const json file = json::parse(text, nullptr, false);
   if (!file.is_object())
     throw std::invalid_argument(path + ": not a calibration (not valid JSON, a number out of range, or not an object)");
   Calibration c;

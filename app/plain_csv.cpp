@@ -4,12 +4,12 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <optional>
 #include <sstream>
 #include <string>
 
 #include "core/dataset_io.hpp"
+#include "core/input_file.hpp"
 #include "experiment/outputs.hpp"
 
 namespace mgtcal::app {
@@ -92,15 +92,25 @@ std::vector<int> column_positions(const std::vector<std::string>& requested, con
 }  // namespace
 
 PlainReadings read_plain_readings(const std::filesystem::path& file, const std::vector<std::string>& columns) {
-  std::ifstream in(file);
-  if (!in) throw DatasetError(file.string() + ": cannot open the file");
+  std::optional<InputLines> lines;
+  try {
+    lines.emplace(file, kMaxPlainTableBytes, kMaxPlainLineBytes);
+  } catch (const InputFileError& e) {
+    throw DatasetError(e.what());
+  }
   PlainReadings out;
   std::vector<std::string> header;
   std::vector<int> positions;
   char separator = 0;
   std::size_t width = 0;
   std::string raw;
-  for (int number_of_line = 1; std::getline(in, raw); ++number_of_line) {
+  for (;;) {
+    try {
+      if (!lines->next(&raw)) break;
+    } catch (const InputFileError& e) {
+      throw DatasetError(e.what());
+    }
+    const int number_of_line = static_cast<int>(lines->line_number());
     const std::string line = trimmed(raw);
     if (line.empty() || line[0] == '#') continue;
     const std::string where = file.string() + ":" + std::to_string(number_of_line);
@@ -123,15 +133,18 @@ PlainReadings read_plain_readings(const std::filesystem::path& file, const std::
     }
     if (cells.size() != width)
       throw DatasetError(where + ": " + std::to_string(cells.size()) + " cells, expected " + std::to_string(width) +
-                         " as on the first data row: '" + line + "'");
+                         " as on the first data row: '" + excerpt(line) + "'");
     Vec3 xyz;
     for (int j = 0; j < 3; ++j) {
       const std::optional<double> value = number(cells[static_cast<std::size_t>(positions[j])]);
       if (!value)
-        throw DatasetError(where + ": '" + cells[static_cast<std::size_t>(positions[j])] + "' in column " +
+        throw DatasetError(where + ": '" + excerpt(cells[static_cast<std::size_t>(positions[j])]) + "' in column " +
                            std::to_string(positions[j] + 1) + " is not a finite number");
       xyz(j) = *value;
     }
+    if (out.xyz.size() == kMaxPlainRows)
+      throw DatasetError(where + ": more than " + std::to_string(kMaxPlainRows) +
+                         " readings (the limit of a plain table; a subsample calibrates as well)");
     out.xyz.push_back(xyz);
     out.line.push_back(number_of_line);
   }

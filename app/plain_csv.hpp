@@ -4,6 +4,7 @@
 // semicolons or spaces (the first data row decides which), numbers with an optional leading '+'.
 // x, y, z are the only three columns, or those named or numbered (from 1) by `columns`. Any
 // unit works for stage 1 as long as the field magnitude is given in the same one.
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -11,6 +12,15 @@
 #include "core/frames.hpp"
 
 namespace mgtcal::app {
+
+/// What read_plain_readings reads at most (core/input_file.hpp): the file, a line and the rows.
+/// The file is read a line at a time and each row kept as 28 bytes (its reading and line number).
+/// Calibrating it takes about 560 bytes a row in all (`mgtcal calibrate` with paper_ls peaked at
+/// 0.49 GB for 10^6 rows and 1.13 GB for 2 x 10^6), so the row limit holds a plain table's
+/// calibration to about 1.1 GB.
+constexpr std::size_t kMaxPlainTableBytes = std::size_t{256} << 20;
+constexpr std::size_t kMaxPlainLineBytes = std::size_t{64} << 10;
+constexpr std::size_t kMaxPlainRows = 2000000;  ///< 5.5 hours at 100 Hz; a subsample calibrates as well
 
 struct PlainReadings {
   std::vector<Vec3> xyz;           ///< the readings, in the file's unit

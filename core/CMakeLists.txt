@@ -5,6 +5,7 @@ add_library(mgtcal_core
   tensor.cpp
   dataset_io.cpp
   file_write.cpp
+  input_file.cpp
 )
 target_include_directories(mgtcal_core PUBLIC ${MGTCAL_SOURCE_ROOT})
 target_link_libraries(mgtcal_core

@@ -1,5 +1,7 @@
 #include "core/dataset_io.hpp"
 
+#include "core/input_file.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -41,13 +43,13 @@ constexpr std::array<const char*, 3> kAttitudeNames = {"roll", "pitch", "yaw"};
   throw DatasetError(file.string() + ":" + std::to_string(line) + ": " + problem);
 }
 
-std::string read_text(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) fail(file, "cannot open file for reading (missing or unreadable)");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) fail(file, "read error");
-  return text.str();
+/// A dataset file through the bounded reader (core/input_file.hpp), its errors as DatasetError.
+std::string read_text(const fs::path& file, std::size_t max_bytes) {
+  try {
+    return read_input_file(file, max_bytes);
+  } catch (const InputFileError& e) {
+    throw DatasetError(e.what());
+  }
 }
 
 std::string_view trim(std::string_view s) {
@@ -90,7 +92,7 @@ std::vector<std::string_view> split_cells(std::string_view line) {
   }
 }
 
-std::string in_quotes(std::string_view s) { return "'" + std::string(s) + "'"; }
+std::string in_quotes(std::string_view s) { return "'" + excerpt(s) + "'"; }
 
 // ---------------------------------------------------------------------------------------------
 // CSV: one sample per row. The canonical column order is the order written; a reader finds
@@ -223,39 +225,47 @@ std::vector<std::size_t> csv_header(const std::vector<std::string_view>& header,
   return columns;
 }
 
+/// One line of a table: the header (the first line that is not blank) or a sample.
+void read_csv_line(const fs::path& file, const CsvSchema& schema, std::string_view line, std::size_t line_number,
+                   std::vector<std::size_t>* columns, std::vector<Sample>* samples) {
+  if (trim(line).empty()) return;
+  const std::vector<std::string_view> cells = split_cells(line);
+  if (columns->empty()) {
+    *columns = csv_header(cells, schema, file, line_number);
+    return;
+  }
+  if (cells.size() != columns->size()) {
+    fail_at(
+        file, line_number,
+        std::to_string(cells.size()) + " cells, but the header has " + std::to_string(columns->size()) + " columns");
+  }
+  std::vector<double> row = schema.defaults();
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const std::size_t c = (*columns)[i];
+    const std::string& name = schema.names()[c];
+    if (c == CsvSchema::kSweep) {
+      int sweep = 0;
+      if (!parse_int(cells[i], &sweep))
+        fail_at(file, line_number, "column 'sweep': " + in_quotes(cells[i]) + " is not an integer");
+      row[c] = sweep;
+    } else if (const std::string problem = parse_double(cells[i], &row[c]); !problem.empty()) {
+      fail_at(file, line_number, "column " + in_quotes(name) + ": " + in_quotes(cells[i]) + " " + problem);
+    }
+  }
+  if (samples->size() == kMaxDatasetRows)
+    fail_at(file, line_number, "more than " + std::to_string(kMaxDatasetRows) + " rows (the limit of a dataset table)");
+  samples->push_back(schema.from_row(row));
+}
+
 std::vector<Sample> read_csv(const fs::path& file, const CsvSchema& schema) {
-  const std::string text = read_text(file);
   std::vector<std::size_t> columns;  // canonical column of each cell, from the header
   std::vector<Sample> samples;
-  std::size_t line_number = 0;
-  for (std::size_t start = 0; start < text.size();) {
-    const std::size_t newline = std::min(text.find('\n', start), text.size());
-    const std::string_view line(text.data() + start, newline - start);
-    start = newline + 1;
-    ++line_number;
-    if (trim(line).empty()) continue;
-    const std::vector<std::string_view> cells = split_cells(line);
-    if (columns.empty()) {
-      columns = csv_header(cells, schema, file, line_number);
-      continue;
-    }
-    if (cells.size() != columns.size()) {
-      fail_at(file, line_number, std::to_string(cells.size()) + " cells, but the header has " +
-                                     std::to_string(columns.size()) + " columns");
-    }
-    std::vector<double> row = schema.defaults();
-    for (std::size_t i = 0; i < cells.size(); ++i) {
-      const std::size_t c = columns[i];
-      const std::string& name = schema.names()[c];
-      if (c == CsvSchema::kSweep) {
-        int sweep = 0;
-        if (!parse_int(cells[i], &sweep)) fail_at(file, line_number, "column 'sweep': " + in_quotes(cells[i]) + " is not an integer");
-        row[c] = sweep;
-      } else if (const std::string problem = parse_double(cells[i], &row[c]); !problem.empty()) {
-        fail_at(file, line_number, "column " + in_quotes(name) + ": " + in_quotes(cells[i]) + " " + problem);
-      }
-    }
-    samples.push_back(schema.from_row(row));
+  std::string line;
+  try {
+    InputLines lines(file, kMaxDatasetTableBytes, kMaxDatasetLineBytes);
+    while (lines.next(&line)) read_csv_line(file, schema, line, lines.line_number(), &columns, &samples);
+  } catch (const InputFileError& e) {
+    throw DatasetError(e.what());
   }
   if (columns.empty()) fail(file, "empty file: expected a header line with the column names");
   return samples;
@@ -309,7 +319,7 @@ class HeaderReader {
   Header read() const {
     YAML::Node root;
     try {
-      root = YAML::Load(read_text(file_));
+      root = YAML::Load(read_text(file_, kMaxDatasetHeaderBytes));
     } catch (const YAML::Exception& e) {
       fail(file_, std::string("bad YAML: ") + e.what());
     }
@@ -581,7 +591,7 @@ void check_truth_size(const Truth& truth, std::size_t sensors, const fs::path& f
 Truth read_truth(const fs::path& file, std::size_t sensors) {
   json j;
   try {
-    j = json::parse(read_text(file));
+    j = json::parse(read_text(file, kMaxTruthBytes));
   } catch (const json::exception& e) {  // a syntax error, or a number beyond double's range
     fail(file, std::string("bad JSON: ") + e.what());
   }

@@ -10,6 +10,7 @@
 // written (the file itself stays stable, and so do the values after their first trip).
 // Errors (unreadable file, missing or unknown column, bad value, bad YAML or JSON) throw
 // DatasetError, whose message starts "<file>:<line>: " (or "<file>: ") and names the problem.
+#include <cstddef>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -24,6 +25,20 @@ class DatasetError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// What read_dataset reads at most (core/input_file.hpp; a file beyond its limit is refused
+/// before it is read whole). A table is read a line at a time into one Sample per row, 104 bytes
+/// and 24 per sensor on the heap (some 220 bytes for the paper's four sensors), so the rows bound
+/// a table's memory: about 0.22 GB at the limit for four sensors, 1.7 GB for 64.
+constexpr std::size_t kMaxDatasetHeaderBytes = std::size_t{1} << 20;  ///< dataset.yaml, written by a person
+constexpr std::size_t kMaxTruthBytes = std::size_t{16} << 20;         ///< truth.json: a few kB per sensor
+constexpr std::size_t kMaxDatasetTableBytes = std::size_t{256} << 20;  ///< one experiment's CSV
+constexpr std::size_t kMaxDatasetLineBytes = std::size_t{64} << 10;    ///< a row: 64 sensors take about 5 kB
+/// Rows of one experiment's CSV: ten times a simulated experiment's largest (one row per pose),
+/// three hours of a 100 Hz recording.
+constexpr std::size_t kMaxDatasetRows = 1000000;
+/// A calibration JSON file (apply's input), the report calibrate writes with it included.
+constexpr std::size_t kMaxCalibrationBytes = std::size_t{64} << 20;
 
 /// Writes the dataset's files into `folder` (created if needed). Throws DatasetError for a dataset
 /// that cannot be written (no sensors, a bad experiment name), IoError (core/file_write.hpp)
