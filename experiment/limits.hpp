@@ -25,10 +25,10 @@ constexpr std::size_t kMaxAnomalies = 1000;
 constexpr std::size_t kMaxEstimatorsPerStage = 64;
 constexpr std::size_t kMaxPipelines = 1000;
 constexpr std::size_t kMaxSweepPoints = 10000;  ///< of the whole sweep (grid product or zip length)
-/// Sweep points times the file's values: each point is the whole file read again with its
-/// overrides (validate reads every point, a run keeps every point's settings), so this bounds
-/// that time and memory (validate at the limit: 6 to 9 s on the 2-core machine of 2026). A file
-/// of 500 values, twice the largest shipped scenario, may still have kMaxSweepPoints points.
+/// Sweep points times the values of the sections a point changes: each point reads again the
+/// top-level sections its overrides touch (and those read from them, experiment/scenario.cpp),
+/// so this bounds the time that validate and a run spend reading points. A sweep of a small
+/// section (the fluxgates' noise) may have kMaxSweepPoints points in a file at kMaxScenarioBytes.
 constexpr std::size_t kMaxSweepValueReads = 5000000;
 /// per_trial_csv writes one row per trial, estimator and metric: about 200 rows per trial of the
 /// paper's scenario, so kMaxPerTrialTrials trials (over all points) is some 20 GB of CSV at most.

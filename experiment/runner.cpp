@@ -5,7 +5,7 @@
 #include <chrono>
 #include <deque>
 #include <exception>
-#include <limits>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -94,6 +94,31 @@ struct PointEngine {
   sim::TrialGenerator generator;
   EstimatorSet estimators;
   TrialScorer scorer;
+};
+
+/// Reads a sweep point's scenario (point_scenario with the run's options).
+using PointReader = std::function<Scenario(std::size_t point)>;
+
+/// The scenario and engine of the point being computed, made again when a unit of another point
+/// comes: one point's at a time, so that a run's memory does not grow with its sweep's points.
+class CurrentPoint {
+ public:
+  explicit CurrentPoint(PointReader read) : read_(std::move(read)) {}
+  const Scenario& scenario(std::size_t point) { return load(point), *scenario_; }
+  PointEngine& engine(std::size_t point) { return load(point), *engine_; }
+
+ private:
+  void load(std::size_t point) {
+    if (scenario_ && point == point_) return;
+    engine_.reset();  // it refers to the scenario
+    scenario_ = std::make_unique<const Scenario>(read_(point));
+    engine_ = std::make_unique<PointEngine>(*scenario_);
+    point_ = point;
+  }
+  PointReader read_;
+  std::size_t point_ = 0;
+  std::unique_ptr<const Scenario> scenario_;
+  std::unique_ptr<PointEngine> engine_;
 };
 
 
@@ -269,9 +294,8 @@ class Dispenser {
 /// Computes units on this process's threads while the coordinator's thread talks to the others.
 class LocalWorker {
  public:
-  LocalWorker(const std::vector<Unit>& plan, const std::vector<const Scenario*>& scenarios, Dispenser& dispenser,
-              int threads)
-      : plan_(plan), scenarios_(scenarios), dispenser_(dispenser), arena_(threads) {
+  LocalWorker(const std::vector<Unit>& plan, const PointReader& read_point, Dispenser& dispenser, int threads)
+      : plan_(plan), point_(read_point), dispenser_(dispenser), arena_(threads) {
     thread_ = std::thread([this] { work(); });
   }
   ~LocalWorker() {
@@ -294,17 +318,11 @@ class LocalWorker {
  private:
   void work() {
     try {
-      std::size_t point = std::numeric_limits<std::size_t>::max();
-      std::unique_ptr<PointEngine> engine;
       while (!stop_) {
         const std::optional<std::size_t> index = dispenser_.next();
         if (!index) break;
         const Unit& unit = plan_[*index];
-        if (unit.point != point) {
-          engine = std::make_unique<PointEngine>(*scenarios_[*index]);
-          point = unit.point;
-        }
-        std::string bytes = compute_unit(*scenarios_[*index], *engine, unit, arena_, nullptr);
+        std::string bytes = compute_unit(point_.scenario(unit.point), point_.engine(unit.point), unit, arena_, nullptr);
         std::lock_guard<std::mutex> lock(mutex_);
         done_.push_back(std::move(bytes));
       }
@@ -315,7 +333,7 @@ class LocalWorker {
   }
 
   const std::vector<Unit>& plan_;
-  const std::vector<const Scenario*>& scenarios_;
+  CurrentPoint point_;
   Dispenser& dispenser_;
   tbb::task_arena arena_;
   std::atomic<bool> stop_{false};
@@ -386,9 +404,10 @@ namespace {
 
 /// One invocation of run or sweep on process 0, run one of three ways (local, a shard, or the
 /// coordinator of a distributed run) that share what is built here: the scenario with the
-/// options' overrides, the points and their scenarios (every point is read before anything runs,
-/// so a bad sweep value stops the run at once), the output folder, the report, and how a run ends
-/// (the combined files and the manifest).
+/// options' overrides, the points and what plans them (every point is read before anything runs,
+/// so a bad sweep value stops the run at once, and read again when it runs: only its trial count
+/// and per-trial flag are kept, so that memory does not grow with the points), the output folder,
+/// the report, and how a run ends (the combined files and the manifest).
 struct Run {
   Run(const Scenario& file_scenario, const RunOptions& o, Scenario overridden, SweepSpec point_sweep)
       : options(o),
@@ -398,8 +417,11 @@ struct Run {
         identity(shard_identity(scenario, o)),
         // Every point is this run's (a shard takes every n-th unit of them).
         mine(shard_points(point_count(sweep), 0, 1)),
-        scenarios(point_scenarios(file_scenario, o, sweep, mine)),
-        point_trials(trials_of(scenarios)),
+        read_point([&file_scenario, &o, this](std::size_t p) {
+          return point_scenario(file_scenario, sweep_point(sweep, p), o);
+        }),
+        shapes(point_shapes(read_point, mine)),
+        point_trials(trials_of(shapes)),
         out(o.out_dir),
         run_folder(out) {
     run_folder.prepare(identity, scenario.source->text, o.resume, o.force);
@@ -423,15 +445,22 @@ struct Run {
     return run_folder.manifest(scenario, identity, points_in_folder, invocation);
   }
 
-  static std::vector<Scenario> point_scenarios(const Scenario& file_scenario, const RunOptions& o,
-                                               const SweepSpec& sweep, const std::vector<std::size_t>& points) {
-    std::vector<Scenario> scenarios;
-    for (std::size_t p : points) scenarios.push_back(point_scenario(file_scenario, sweep_point(sweep, p), o));
-    return scenarios;
+  /// What plans a run from a point's scenario.
+  struct PointShape {
+    std::size_t trials;
+    bool per_trial_csv;
+  };
+  static std::vector<PointShape> point_shapes(const PointReader& read_point, const std::vector<std::size_t>& points) {
+    std::vector<PointShape> shapes;
+    for (std::size_t p : points) {
+      const Scenario s = read_point(p);
+      shapes.push_back({static_cast<std::size_t>(s.trials), s.per_trial_csv});
+    }
+    return shapes;
   }
-  static std::vector<std::size_t> trials_of(const std::vector<Scenario>& scenarios) {
+  static std::vector<std::size_t> trials_of(const std::vector<PointShape>& shapes) {
     std::vector<std::size_t> trials;
-    for (const Scenario& s : scenarios) trials.push_back(static_cast<std::size_t>(s.trials));
+    for (const PointShape& s : shapes) trials.push_back(s.trials);
     return trials;
   }
 
@@ -443,7 +472,8 @@ struct Run {
   const std::vector<std::string> keys;
   const json identity;
   const std::vector<std::size_t> mine;
-  const std::vector<Scenario> scenarios;
+  const PointReader read_point;
+  const std::vector<PointShape> shapes;  ///< of mine[i], which is point i
   const std::vector<std::size_t> point_trials;
   const fs::path out;
   RunFolder run_folder;
@@ -473,11 +503,10 @@ RunReport Run::shard() {
   arena.initialize();
   report.threads = arena.max_concurrency();
   Progress progress(options.progress, options.log != nullptr ? options.log : &std::cerr, total_trials);
-  std::unique_ptr<PointEngine> engine;
-  std::size_t engine_point = std::numeric_limits<std::size_t>::max();
+  CurrentPoint point(read_point);
   for (const Unit& u : todo) {
-    if (u.point != engine_point) engine = std::make_unique<PointEngine>(scenarios[u.point]), engine_point = u.point;
-    write_file_atomically(unit_file(out, u), compute_unit(scenarios[u.point], *engine, u, arena, &progress));
+    write_file_atomically(unit_file(out, u),
+                          compute_unit(point.scenario(u.point), point.engine(u.point), u, arena, &progress));
     ++report.units_run;
     report.trials_run += u.count;
   }
@@ -494,7 +523,6 @@ RunReport Run::coordinator(const std::function<bool(std::size_t)>& is_done) {
   UnitTransport& transport = *options.transport;
   run_folder.prepare_units();
   std::vector<std::size_t> pending_points, pending_trials;
-  std::vector<const Scenario*> unit_scenarios;
   for (std::size_t i = 0; i < mine.size(); ++i) {
     if (!is_done(mine[i])) pending_points.push_back(mine[i]), pending_trials.push_back(point_trials[i]);
   }
@@ -505,7 +533,6 @@ RunReport Run::coordinator(const std::function<bool(std::size_t)>& is_done) {
   std::size_t total_trials = 0;
   for (std::size_t k = 0; k < plan.size(); ++k) {
     index_of[{plan[k].point, plan[k].first}] = k;
-    unit_scenarios.push_back(&scenarios[plan[k].point]);  // not sharded: mine[i] == i
     total_trials += plan[k].count;
     if (options.resume && unit_written(out, plan[k])) {
       arrived[k] = true;
@@ -531,7 +558,7 @@ RunReport Run::coordinator(const std::function<bool(std::size_t)>& is_done) {
     }
   };
   for (int w = 1; w <= workers; ++w) hand_out(w), hand_out(w);
-  LocalWorker local(plan, unit_scenarios, dispenser, distributed_threads(options));
+  LocalWorker local(plan, read_point, dispenser, distributed_threads(options));
 
   std::size_t cursor = 0;  // the next unit to fold
   std::optional<PointFolder> folder;
@@ -542,7 +569,7 @@ RunReport Run::coordinator(const std::function<bool(std::size_t)>& is_done) {
       const SweepPoint point = sweep_point(sweep, u.point);
       if (u.first == 0) {
         progress.start_point(point, ordinal++, pending_points.size());
-        folder.emplace(out, point, keys, unit_scenarios[cursor]->per_trial_csv);
+        folder.emplace(out, point, keys, shapes[u.point].per_trial_csv);  // not sharded: mine[i] == i
       }
       const fs::path file = unit_file(out, u);
       if (bytes_in_hand != nullptr && index_in_hand == cursor) {
@@ -619,7 +646,7 @@ RunReport Run::local(const std::function<bool(std::size_t)>& is_done) {
     const SweepPoint point = sweep_point(sweep, mine[i]);
     if (is_done(mine[i])) continue;
     progress.start_point(point, i, mine.size());
-    const PointAccumulator acc = run_point(scenarios[i], point, keys, out, arena, &progress);
+    const PointAccumulator acc = run_point(read_point(mine[i]), point, keys, out, arena, &progress);
     ++report.points_run;
     report.trials_run += acc.trials();
     if (options.on_point) options.on_point(point, acc);

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
+#include <functional>
 #include <regex>
+#include <set>
 #include <sstream>
 
 #include "core/dataset_io.hpp"
+#include "core/input_file.hpp"
 #include "experiment/limits.hpp"
 #include "sim/generator.hpp"
 
@@ -330,47 +332,63 @@ std::string scenario_path_of(std::string sim_name) {
   return sim_name;
 }
 
+using Locations = std::map<std::string, SourceLocation>;
+
+/// Where the value at `path` is: in this reading, else in the file's own reading (a sweep point
+/// reads only what it changes), else the top of the file.
+SourceLocation where_is(const std::string& path, const ScenarioNode& root, const Locations& file_locations) {
+  for (const Locations* locations : {static_cast<const Locations*>(&root.context()->locations), &file_locations}) {
+    if (const auto it = locations->find(path); it != locations->end()) return it->second;
+  }
+  return root.where();
+}
+
+/// The longest key path that leads to `path` and was read (here or in the file's own reading).
+std::string read_prefix(std::string path, const ScenarioNode& root, const Locations& file_locations) {
+  const auto was_read = [&](const std::string& p) {
+    return root.context()->locations.count(p) != 0 || file_locations.count(p) != 0;
+  };
+  while (!path.empty() && !was_read(path)) {
+    const auto dot = path.rfind('.');
+    path = dot == std::string::npos ? std::string() : path.substr(0, dot);
+  }
+  return path;
+}
+
 /// SimConfig::validate() checks what the reader does not (ranges of the error spreads, dipoles
 /// near the sensors, duplicate names); its message starts with the field's name, which leads
 /// back to the value in the file.
-void check_simulation(const sim::SimConfig& c, const ScenarioNode& root) {
+void check_simulation(const sim::SimConfig& c, const ScenarioNode& root, const Locations& file_locations) {
   const std::string problem = c.validate();
   if (problem.empty()) return;
   static const std::regex named(R"(^([A-Za-z_][A-Za-z_0-9]*(?:\.[A-Za-z_][A-Za-z_0-9]*|\[\d+\])*)(?::)?\s*(.*)$)");
   static const std::regex experiment(R"(^experiment '([^']*)': ([A-Za-z_]+)?(.*)$)");
-  const auto& locations = root.context()->locations;
   std::smatch m;
   std::string path;
   if (std::regex_match(problem, m, experiment)) {
     path = "experiments." + m[1].str();
     for (const std::string& candidate : {path + ".poses." + m[2].str(), path + "." + m[2].str()}) {
-      if (locations.count(candidate) != 0) path = candidate;
+      if (read_prefix(candidate, root, file_locations) == candidate) path = candidate;
     }
   } else if (std::regex_match(problem, m, named)) {
     path = scenario_path_of(m[1].str());
   }
-  // The longest key path that was read and leads to the named field.
-  while (!path.empty() && locations.count(path) == 0) {
-    const auto dot = path.rfind('.');
-    path = dot == std::string::npos ? std::string() : path.substr(0, dot);
-  }
-  const SourceLocation where = path.empty() ? root.where() : locations.at(path);
-  throw ScenarioError(where, path, problem);
+  path = read_prefix(path, root, file_locations);
+  throw ScenarioError(where_is(path, root, file_locations), path, problem);
 }
 
 /// The geomagnetic model is loaded when a generator is made: an unknown model, or a date or
 /// height outside its validity, is found only then.
-void check_model(const sim::SimConfig& c, const ScenarioNode& root) {
+void check_model(const sim::SimConfig& c, const ScenarioNode& root, const Locations& file_locations) {
   try {
     const sim::TrialGenerator generator(c);
   } catch (const std::exception& e) {
     const std::string message = e.what();
-    const auto& locations = root.context()->locations;
     std::string path = "field.model";
     if (message.find("height") != std::string::npos) path = "site.height_m";
     if (message.find("date") != std::string::npos || message.find("year") != std::string::npos) path = "date";
-    if (locations.count(path) == 0) path = locations.count("field") != 0 ? "field" : "";
-    throw ScenarioError(path.empty() ? root.where() : locations.at(path), path, message);
+    if (read_prefix(path, root, file_locations) != path) path = read_prefix("field", root, file_locations);
+    throw ScenarioError(where_is(path, root, file_locations), path, message);
   }
 }
 
@@ -446,6 +464,7 @@ std::string read_stage_label(MapReader& map, const std::string& stage, const std
 }
 
 void read_pipelines(MapReader& root, Scenario* s) {
+  s->pipelines.clear();  // a sweep point reads them again over the file's
   const bool every_stage = !s->intrinsic.empty() && !s->inter_sensor.empty() && !s->ins.empty();
   const auto node = root.get("pipelines");
   if (!node) {
@@ -578,10 +597,8 @@ SweepAxis read_axis(const ScenarioNode& node) {
   return axis;
 }
 
-void read_sweep(MapReader& root, Scenario* s) {
-  const auto node = root.get("sweep");
-  if (!node) return;
-  MapReader map(*node);
+void read_sweep(const ScenarioNode& node, Scenario* s) {
+  MapReader map(node);
   std::string mode = "grid";
   map.read_choice("mode", &mode, {"grid", "zip"});
   s->sweep.mode = mode == "zip" ? SweepSpec::Mode::Zip : SweepSpec::Mode::Grid;
@@ -603,80 +620,179 @@ void read_sweep(MapReader& root, Scenario* s) {
     s->sweep.axes.push_back(axis);
   }
   if (s->sweep.axes.empty()) axes.fail("is empty");
-  const std::size_t reads = points * node->context()->document_values;
-  if (reads > limits::kMaxSweepValueReads)
-    axes.fail("reads the file's " + std::to_string(node->context()->document_values) + " values at each of " +
-              std::to_string(points) + " points, more than the limit of " +
-              std::to_string(limits::kMaxSweepValueReads) + " values in all");
   map.finish();
 }
 
-Scenario parse_root(const ScenarioNode& root, const std::shared_ptr<const ScenarioSource>& source) {
+void read_outputs(MapReader& root, Scenario* s) {
+  if (const auto outputs = root.get("outputs")) {
+    MapReader out(*outputs);
+    out.read("per_trial_csv", &s->per_trial_csv);
+    out.finish();
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The file and its points
+
+/// A top-level key and how it is read. A sweep point reads again the sections its overrides
+/// touch and those that read something of them (`reads_from`), each over the file's own values.
+struct Section {
+  std::string key;
+  std::vector<std::string> reads_from;
+  std::function<void(MapReader&, Scenario*)> read;
+};
+
+const std::vector<Section>& sections() {
+  static const std::vector<Section> table = {
+      {"name",
+       {},
+       [](MapReader& m, Scenario* s) {
+         if (const auto name = m.get("name")) s->name = read_name(*name);
+       }},
+      {"description", {}, [](MapReader& m, Scenario* s) { m.read("description", &s->description); }},
+      {"trials",
+       {},
+       [](MapReader& m, Scenario* s) {
+         m.read("trials", &s->trials, in_range(1, static_cast<double>(limits::kMaxTrials)));
+       }},
+      {"seed", {}, [](MapReader& m, Scenario* s) { m.read("seed", &s->seed); }},
+      // The array before the fluxgates, whose per-sensor lists are checked against its sensor
+      // count; the site before the anomalies placed by latitude and longitude.
+      {"array", {}, [](MapReader& m, Scenario* s) { read_array(m, &s->sim); }},
+      {"site", {}, [](MapReader& m, Scenario* s) { read_site(m, &s->sim); }},
+      {"date", {}, [](MapReader& m, Scenario* s) { read_date(m, &s->sim); }},
+      {"field", {}, [](MapReader& m, Scenario* s) { read_field(m, &s->sim); }},
+      {"anomalies", {"site"}, [](MapReader& m, Scenario* s) { read_anomalies(m, &s->sim); }},
+      {"fluxgates", {"array"}, [](MapReader& m, Scenario* s) { read_fluxgates(m, &s->sim); }},
+      {"ins", {}, [](MapReader& m, Scenario* s) { read_ins(m, &s->sim); }},
+      {"scalar", {}, [](MapReader& m, Scenario* s) { read_scalar(m, &s->sim); }},
+      {"experiments", {}, [](MapReader& m, Scenario* s) { read_experiments(m, &s->sim); }},
+      {"seconds_between_experiments",
+       {},
+       [](MapReader& m, Scenario* s) {
+         m.read("seconds_between_experiments", &s->sim.seconds_between_experiments,
+                in_range(0.0, limits::kMaxDurationSeconds));
+       }},
+      {"estimators", {}, read_estimators},
+      {"pipelines", {"estimators"}, read_pipelines},
+      {"outputs", {}, read_outputs},
+  };
+  return table;
+}
+
+/// The sections a point with overrides at `keys` reads again, in reading order.
+std::vector<const Section*> sections_to_reread(const std::vector<std::string>& keys) {
+  std::set<std::string> touched;
+  for (const std::string& key : keys) touched.insert(key.substr(0, key.find('.')));
+  std::vector<const Section*> reread;
+  for (const Section& section : sections()) {
+    const bool reads_touched = std::any_of(section.reads_from.begin(), section.reads_from.end(),
+                                           [&](const std::string& k) { return touched.count(k) != 0; });
+    if (touched.count(section.key) == 0 && !reads_touched) continue;
+    touched.insert(section.key);
+    reread.push_back(&section);
+  }
+  return reread;
+}
+
+/// The model's inputs are the site, the date and the field section.
+bool reads_model(const std::vector<const Section*>& sections) {
+  return std::any_of(sections.begin(), sections.end(),
+                     [](const Section* s) { return s->key == "site" || s->key == "date" || s->key == "field"; });
+}
+
+std::vector<std::string> axis_keys_of(const SweepSpec& sweep) {
+  std::vector<std::string> keys;
+  for (const auto& axis : sweep.axes) keys.push_back(axis.key);
+  return keys;
+}
+
+/// Each point reads its sections again: their values times the points bound a sweep's reading.
+void check_sweep_reads(const SweepSpec& sweep, const ScenarioSource& source, const ScenarioNode& sweep_node) {
+  if (sweep.axes.empty()) return;
+  std::size_t values = 0;
+  for (const Section* section : sections_to_reread(axis_keys_of(sweep))) {
+    const auto it = source.section_values.find(section->key);
+    values += it == source.section_values.end() ? 0 : it->second;
+  }
+  const std::size_t points = point_count(sweep);
+  if (points * values > limits::kMaxSweepValueReads)
+    sweep_node.fail("reads the " + std::to_string(values) + " values of the sections it changes at each of " +
+                    std::to_string(points) + " points, more than the limit of " +
+                    std::to_string(limits::kMaxSweepValueReads) + " values in all");
+}
+
+void check_per_trial(const Scenario& s, std::size_t points, const SourceLocation& outputs) {
+  if (!s.per_trial_csv) return;
+  const std::string problem = limits::per_trial_problem(s.trials, points);
+  if (!problem.empty()) throw ScenarioError(outputs, "outputs", problem);
+}
+
+/// The file read whole, without overrides.
+Scenario read_file_scenario(const ScenarioNode& root, const ScenarioSource* source) {
   if (!root.is_map() && !root.is_null()) root.fail("a scenario file must be a mapping of keys to values");
   Scenario s;
   s.file = source->document.file;
-  s.source = source;
   s.name = std::filesystem::path(s.file).stem().string();
   MapReader map(root);
-  if (const auto name = map.get("name")) s.name = read_name(*name);
-  map.read("description", &s.description);
-  map.read("trials", &s.trials, in_range(1, static_cast<double>(limits::kMaxTrials)));
-  map.read("seed", &s.seed);
-  // The array first: per-sensor lists are checked against its sensor count.
-  read_array(map, &s.sim);
-  read_site(map, &s.sim);
-  read_date(map, &s.sim);
-  read_field(map, &s.sim);
-  read_anomalies(map, &s.sim);
-  read_fluxgates(map, &s.sim);
-  read_ins(map, &s.sim);
-  read_scalar(map, &s.sim);
-  read_experiments(map, &s.sim);
-  map.read("seconds_between_experiments", &s.sim.seconds_between_experiments,
-           in_range(0.0, limits::kMaxDurationSeconds));
-  read_estimators(map, &s);
-  read_pipelines(map, &s);
-  const auto outputs = map.get("outputs");
-  if (outputs) {
-    MapReader out(*outputs);
-    out.read("per_trial_csv", &s.per_trial_csv);
-    out.finish();
+  for (const Section& section : sections()) section.read(map, &s);
+  if (const auto sweep = map.get("sweep")) {
+    read_sweep(*sweep, &s);
+    check_sweep_reads(s.sweep, *source, *sweep);
   }
-  read_sweep(map, &s);
-  if (s.per_trial_csv) {
-    const std::string problem = limits::per_trial_problem(s.trials, point_count(s.sweep));
-    if (!problem.empty()) outputs->fail(problem);
-  }
+  check_per_trial(s, point_count(s.sweep), where_is("outputs", root, {}));
   map.finish();
-  check_overrides_used(*root.context());
-  check_simulation(s.sim, root);
-  check_model(s.sim, root);
+  check_simulation(s.sim, root, {});
+  check_model(s.sim, root, {});
   return s;
 }
 
 }  // namespace
 
-Scenario parse_scenario(const std::string& text, const std::string& file_name, const Overrides& overrides) {
-  const auto source = std::make_shared<const ScenarioSource>(ScenarioSource{text, parse_document(text, file_name)});
-  Scenario s = parse_root(document_root(source->document, overrides), source);
-  // The file itself (no overrides): every sweep point must read too, so that a bad sweep key
-  // or value is found before anything runs.
-  if (overrides.empty() && !s.sweep.axes.empty()) {
+Scenario parse_scenario(const std::string& text, const std::string& file_name) {
+  auto source = std::make_shared<ScenarioSource>(ScenarioSource{text, parse_document(text, file_name), {}, {}, {}});
+  if (source->document.root.IsMap()) {
+    for (const auto& kv : source->document.root) source->section_values[kv.first.Scalar()] = value_count(kv.second);
+  }
+  const ScenarioNode root = document_root(source->document);
+  Scenario s = read_file_scenario(root, source.get());
+  source->locations = std::move(root.context()->locations);
+  source->asked_paths = std::move(root.context()->asked_paths);
+  s.source = std::move(source);
+  // Every sweep point must read too, so that a bad sweep key or value is found before anything runs.
+  if (!s.sweep.axes.empty()) {
     for (std::size_t p = 0; p < point_count(s.sweep); ++p) reread_scenario(s, sweep_point(s.sweep, p).overrides);
   }
   return s;
 }
 
 Scenario reread_scenario(const Scenario& scenario, const Overrides& overrides) {
-  return parse_root(document_root(scenario.source->document, overrides), scenario.source);
+  Scenario s;
+  static_cast<ScenarioSettings&>(s) = scenario;  // the file's settings; a point has no sweep
+  if (overrides.empty()) return s;
+  const ScenarioSource& source = *scenario.source;
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : overrides) keys.push_back(key);
+  const std::vector<const Section*> reread = sections_to_reread(keys);
+  const ScenarioNode root = document_root(source.document, overrides);
+  MapReader map(root);
+  for (const Section* section : reread) section->read(map, &s);
+  check_overrides_used(*root.context(), source.asked_paths);
+  check_per_trial(s, point_count(scenario.sweep), where_is("outputs", root, source.locations));
+  check_simulation(s.sim, root, source.locations);
+  // The model's inputs are the file's own unless the point changes them.
+  if (reads_model(reread)) check_model(s.sim, root, source.locations);
+  return s;
 }
 
-Scenario load_scenario(const std::string& file, const Overrides& overrides) {
-  std::ifstream in(file);
-  if (!in) throw ScenarioError({file, 0, 0}, "", "cannot open the file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_scenario(text.str(), file, overrides);
+Scenario load_scenario(const std::string& file) {
+  std::string text;
+  try {
+    text = read_input_file(file, limits::kMaxScenarioBytes);
+  } catch (const InputFileError& e) {
+    throw ScenarioError({file, 0, 0}, "", e.problem());
+  }
+  return parse_scenario(text, file);
 }
 
 namespace {

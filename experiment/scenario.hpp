@@ -3,9 +3,12 @@
 // The format is documented in scenarios/README.md; every key mirrors a field of sim::SimConfig
 // or of Scenario below, with units in the key names. Reading is an edge: every problem throws a
 // ScenarioError naming the file, line, column and key (experiment/scenario_reader.hpp).
+#include <cstddef>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -42,10 +45,17 @@ struct PipelineSpec {
 struct ScenarioSource {
   std::string text;   ///< the file's text, copied into the manifest
   Document document;  ///< the text parsed
+  /// The values (scalars, nulls, mappings, lists) below each top-level key: what a sweep point
+  /// reads again when its overrides touch that key.
+  std::map<std::string, std::size_t> section_values;
+  /// The file's own reading: where each value read is, and every key path asked for. A point
+  /// reads again only the sections its overrides touch and finds the rest here for its messages.
+  std::map<std::string, SourceLocation> locations;
+  std::set<std::string> asked_paths;
 };
 
-/// A parsed scenario: the simulation and everything the runner needs.
-struct Scenario {
+/// A scenario's settings: everything but its sweep.
+struct ScenarioSettings {
   std::string file;                 ///< the file it was read from
   std::string name;                 ///< default: the file's stem
   std::string description;          ///< default empty
@@ -63,10 +73,16 @@ struct Scenario {
   int trials = 100;                 ///< default 100, at least 1
   std::uint32_t seed = 1;           ///< master seed, default 1
   bool per_trial_csv = false;       ///< also write one row per trial, estimator and metric; default false
-  SweepSpec sweep;                  ///< default: no sweep
   /// The file as read (its text and parsed YAML), shared by every copy; null for a Scenario made
   /// in code, which run_scenario refuses (a run copies the text and reads sweep points from it).
   std::shared_ptr<const ScenarioSource> source;
+};
+
+/// A parsed scenario: the simulation and everything the runner needs. A sweep point's scenario
+/// (reread_scenario) has the settings of that point and no sweep of its own, so that a point
+/// costs what its settings do, whatever the length of the sweep.
+struct Scenario : ScenarioSettings {
+  SweepSpec sweep;                  ///< default: no sweep
 };
 
 /// The stage estimators made from a scenario's specs (each labelled).
@@ -77,13 +93,15 @@ struct EstimatorSet {
   std::vector<std::optional<JointEstimator>> joint;  ///< per pipeline of the scenario, in order
 };
 
-/// Reads and checks a scenario. `overrides` replace values by key path (a sweep point). Throws
-/// ScenarioError; also checks that each estimator can be made with its options.
-Scenario load_scenario(const std::string& file, const Overrides& overrides = {});
+/// Reads and checks a scenario file, every point of its sweep included. Throws ScenarioError;
+/// also checks that each estimator can be made with its options.
+Scenario load_scenario(const std::string& file);
 /// The same from text already in memory (`file_name` is used in messages).
-Scenario parse_scenario(const std::string& text, const std::string& file_name, const Overrides& overrides = {});
-/// The scenario read again from its file's parsed text with `overrides` (a sweep point): what
-/// parse_scenario(text, file, overrides) gives, without parsing the text again.
+Scenario parse_scenario(const std::string& text, const std::string& file_name);
+/// The scenario of a file (load_scenario, parse_scenario) with `overrides` (a sweep point): what
+/// the file would read as with those values spelled out, less its sweep. Only the sections the
+/// overrides touch (and those read from them) are read again from the file's parsed tree, so a
+/// point costs the size of what it changes, not of the file.
 Scenario reread_scenario(const Scenario& scenario, const Overrides& overrides);
 
 /// Makes the scenario's estimators through the registry. Throws std::invalid_argument (the

@@ -357,20 +357,30 @@ ScenarioNode document_root(const Document& document, Overrides overrides) {
   auto context = std::make_shared<DocumentContext>();
   context->file = document.file;
   context->overrides = std::move(overrides);
-  context->document_values = document.values;
   return ScenarioNode(document.root, "", context);
 }
 
-void check_overrides_used(const DocumentContext& context) {
-  const std::vector<std::string> known(context.asked_paths.begin(), context.asked_paths.end());
+void check_overrides_used(const DocumentContext& context, const std::set<std::string>& also_known) {
   for (const auto& [path, override] : context.overrides) {
     if (context.used_overrides.count(path) != 0) continue;
+    std::vector<std::string> known(context.asked_paths.begin(), context.asked_paths.end());
+    known.insert(known.end(), also_known.begin(), also_known.end());
     std::string message = "names no scenario setting";
     if (const auto near = nearest_word(path, known)) message += "; did you mean '" + *near + "'?";
     const SourceLocation where = override.value.Mark().is_null() ? override.where
                                                                  : location_of(override.value.Mark(), context.file);
     throw ScenarioError(where, path, message);
   }
+}
+
+std::size_t value_count(const YAML::Node& node) {
+  std::size_t count = 1;
+  if (node.IsMap()) {
+    for (const auto& kv : node) count += value_count(kv.second);
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) count += value_count(item);
+  }
+  return count;
 }
 
 }  // namespace mgtcal::experiment

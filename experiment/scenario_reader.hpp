@@ -67,7 +67,6 @@ struct DocumentContext {
   std::set<std::string> used_overrides;  ///< filled as the reader consumes them
   std::set<std::string> asked_paths;     ///< every key path a reader asked for (for suggestions)
   std::map<std::string, SourceLocation> locations;  ///< of every value read, by key path
-  std::size_t document_values = 0;  ///< the values in the file (Document::values)
 };
 
 class ScenarioNode {
@@ -173,7 +172,10 @@ Document parse_document(const std::string& text, const std::string& file_name);
 /// The root node of a document for one reading with `overrides` in force (a context of its own).
 ScenarioNode document_root(const Document& document, Overrides overrides = {});
 
-/// Every override that no reader consumed is an error at the override's own location.
-void check_overrides_used(const DocumentContext& context);
+/// Every override that no reader consumed is an error at the override's own location; the
+/// message suggests the nearest key path asked for in this reading or in `also_known`.
+void check_overrides_used(const DocumentContext& context, const std::set<std::string>& also_known = {});
+/// The values (scalars, nulls, mappings, lists) of a node and everything below it.
+std::size_t value_count(const YAML::Node& node);
 
 }  // namespace mgtcal::experiment

@@ -91,9 +91,31 @@ std::vector<BadInput> catalogue() {
        {{"s.yaml", "sweep: {axes: [{key: fluxgates.noise_nT, range: {from: 1, to: 2, count: 200}},\n"
                    "  {key: ins.roll_noise_deg, range: {from: 0.1, to: 1, count: 200}}]}\n"}},
        {}, v, 2, {"s.yaml:2:", "sweep.axes.1", "more than 10000 sweep points"}},
-      {"SweepTimesFileTooLarge", {{"s.yaml", many_attitudes(3000) +
-                                   "sweep: {axes: [{key: trials, range: {from: 1, to: 1000, count: 1000}}]}\n"}},
-       {}, v, 2, {"sweep.axes", "at each of 1000 points, more than the limit of 5000000 values"}},
+      // A point reads again the sections it changes: the experiments' 12,006 values here.
+      {"SweepTimesSectionTooLarge",
+       {{"s.yaml", many_attitudes(3000) + "sweep: {axes: [{key: experiments.intrinsic.seconds_per_pose, "
+                                          "range: {from: 1, to: 1000, count: 1000}}]}\n"}},
+       {}, v, 2, {"s.yaml:2:", "sweep", "at each of 1000 points, more than the limit of 5000000 values"}},
+      // ... and only those: the same sweep of the trials reads one value a point.
+      {"SweepOfASmallSectionInALargeFile",
+       {{"s.yaml", many_attitudes(3000) + "sweep: {axes: [{key: trials, range: {from: 1, to: 1000, step: 1}}]}\n"}},
+       {}, v, 0, {"1000 sweep point(s)"}},
+      // Inputs that are not regular files, or too large: refused before they are read.
+      {"ScenarioIsAFolder", {{"sdir/s.yaml", kSmall}}, {}, "validate {d}/sdir", 2, {"{d}/sdir", "is a folder, not a file"}},
+      {"SimulateScenarioIsAFolder", {{"sdir/s.yaml", kSmall}}, {}, "simulate --scenario {d}/sdir --out {d}/o", 2,
+       {"{d}/sdir", "is a folder, not a file"}},
+      {"ScenarioIsADevice", {}, {}, "validate /dev/zero", 2, {"/dev/zero", "not a regular file"}},
+      {"PlainTableIsADevice", {}, {}, "calibrate /dev/zero --field-magnitude 50000", 2,
+       {"/dev/zero", "not a regular file"}},
+      {"CalibrationIsADevice", {{"r.csv", "1,2,3\n"}}, {}, "apply /dev/zero {d}/r.csv --out {d}/o.csv", 2,
+       {"/dev/zero", "not a regular file"}},
+      {"DatasetTableIsAFolder", {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv/x", "1"}}, {},
+       "calibrate {d}/ds", 2, {"intrinsic.csv", "is a folder, not a file"}},
+      {"PlainTableLongLine", {{"r.csv", "1,2,3\n" + std::string(100000, '7') + "\n"}}, {},
+       "calibrate {d}/r.csv --field-magnitude 50000", 2, {"r.csv", "line 2 is longer than the limit of 65536 bytes"}},
+      // A long bad cell is quoted in part, with its length.
+      {"PlainTableLongCellQuoted", {{"r.csv", "1,2,3\n1,2," + std::string(60000, 'x') + "\n"}}, {},
+       "calibrate {d}/r.csv --field-magnitude 50000", 2, {"r.csv:2", "'" + std::string(60, 'x') + "... (60000 bytes)'"}},
       {"RandomPosesHuge", {{"s.yaml", "experiments: {intrinsic: {poses: {random: 1e9}}}\n"}}, {}, v, 2,
        {"s.yaml:1:", "experiments.intrinsic.poses.random", "must be in [1, 100000]"}},
       {"RandomPosesFraction", {{"s.yaml", "experiments: {intrinsic: {poses: {random: 2.5}}}\n"}}, {}, v, 2,

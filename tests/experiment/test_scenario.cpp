@@ -1,12 +1,16 @@
 // Scenario files: every documented error (scenarios/README.md, "Errors") from a bad file, with
 // its file, line, column and key; and the values a good file sets.
+#include <chrono>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "experiment/limits.hpp"
 #include "experiment/runner.hpp"
 #include "experiment/scenario.hpp"
+#include "large_sweep.hpp"
 
 namespace mgtcal::experiment {
 namespace {
@@ -14,9 +18,9 @@ namespace {
 constexpr const char* kFile = "bad.yaml";
 
 /// The ScenarioError that parsing `text` throws (fails the test if none).
-ScenarioError error_of(const std::string& text, const Overrides& overrides = {}) {
+ScenarioError error_of(const std::string& text) {
   try {
-    parse_scenario(text, kFile, overrides);
+    parse_scenario(text, kFile);
   } catch (const ScenarioError& e) {
     return e;
   }
@@ -213,6 +217,79 @@ sweep:
   ASSERT_EQ(point_count(zip.sweep), 3u);
   EXPECT_EQ(sweep_point(zip.sweep, 2).labels, (std::vector<std::string>{"0.4", "high"}));
   EXPECT_DOUBLE_EQ(point_scenario(zip, sweep_point(zip.sweep, 1), RunOptions{}).sim.ins.pitch_noise_deg.a, 0.2);
+}
+
+/// Point `p` of `file`'s sweep, and the same file with the point's values spelled out instead
+/// of the sweep (`spelled_out`): a point reads only the sections it changes, which must give what
+/// reading the whole file gives.
+void expect_point_reads_as_spelled_out(const std::string& file, std::size_t p, const std::string& spelled_out,
+                                       const std::function<void(const Scenario&, const Scenario&)>& expect_same) {
+  const Scenario swept = parse_scenario(file, "swept.yaml");
+  const Scenario point = point_scenario(swept, sweep_point(swept.sweep, p), RunOptions{});
+  EXPECT_TRUE(point.sweep.axes.empty());  // a point has no sweep of its own
+  expect_same(point, parse_scenario(spelled_out, "spelled_out.yaml"));
+}
+
+TEST(Scenario, APointReadsWhatItsValuesChangeAndWhatDependsOnThem) {
+  // The site places the anomalies given by latitude and longitude.
+  const std::string anomaly =
+      "anomalies: [{latitude_deg: 30.0001, longitude_deg: 114, height_m: 0, moment_nav_Am2: [1, 2, 3]}]\n";
+  expect_point_reads_as_spelled_out(anomaly +
+                                        "site: {latitude_deg: 30, longitude_deg: 114}\nsweep: {axes: [{key: "
+                                        "site.longitude_deg, values: [114, 113.9999]}]}\n",
+                                    1, anomaly + "site: {latitude_deg: 30, longitude_deg: 113.9999}\n",
+                                    [](const Scenario& a, const Scenario& b) {
+                                      ASSERT_EQ(a.sim.dipoles.size(), 1u);
+                                      EXPECT_EQ(a.sim.dipoles[0].position_nav_m, b.sim.dipoles[0].position_nav_m);
+                                      EXPECT_NE(a.sim.dipoles[0].position_nav_m.x(), 0.0);
+                                    });
+  // The array's sensor count checks the fluxgates' per-sensor lists.
+  const std::string noise = "fluxgates: {noise_nT: [0.1, 0.2, 0.3]}\n";
+  expect_point_reads_as_spelled_out(noise +
+                                        "array: {positions_m: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}\n"
+                                        "sweep: {axes: [{key: array.positions_m, values: [[[1, 0, 0], [0, 1, 0], [0, "
+                                        "0, 1]], [[2, 0, 0], [0, 2, 0], [0, 0, 2]]]}]}\n",
+                                    1, noise + "array: {positions_m: [[2, 0, 0], [0, 2, 0], [0, 0, 2]]}\n",
+                                    [](const Scenario& a, const Scenario& b) {
+                                      EXPECT_EQ(a.sim.geometry.position_array_m, b.sim.geometry.position_array_m);
+                                      EXPECT_DOUBLE_EQ(a.sim.fluxgates.noise_nT[2].a, 0.3);
+                                    });
+  // The estimators make the default pipeline.
+  expect_point_reads_as_spelled_out("sweep: {axes: [{key: estimators.intrinsic, values: [[paper_ls], [ml]]}]}\n", 1,
+                                    "estimators: {intrinsic: [ml]}\n", [](const Scenario& a, const Scenario& b) {
+                                      ASSERT_EQ(a.pipelines.size(), 1u);
+                                      EXPECT_EQ(a.pipelines[0].label, b.pipelines[0].label);
+                                      EXPECT_EQ(a.pipelines[0].intrinsic, "ml");
+                                    });
+}
+
+TEST(Scenario, APointsErrorInWhatItDidNotReadAgainIsPlacedInTheFile) {
+  // The second point moves an experiment next to the anomaly, which the point does not read again.
+  const ScenarioError e = error_of(
+      "trials: 1\nanomalies:\n  - {position_nav_m: [100, 0, 0], moment_nav_Am2: [1, 0, 0]}\n"
+      "sweep: {axes: [{key: experiments.validation_anomaly.center_nav_m, values: [[0, 0, 0], [100, 0, 0]]}]}\n");
+  EXPECT_EQ(e.key(), "anomalies.0") << e.what();
+  EXPECT_EQ(e.where().line, 3) << e.what();
+  EXPECT_NE(e.problem().find("within reach"), std::string::npos) << e.what();
+}
+
+TEST(Scenario, ATenThousandPointSweepOfAOneMegabyteFileReadsInSeconds) {
+  // Each point reads only the fluxgates again, not the file's 80,000 attitudes: the cost of a
+  // point is what it changes. (Reading the whole file at every point took minutes.) The target,
+  // under 2 s, is measured by BM_Scenario_ValidateLargeSweep; this bound leaves room for a
+  // loaded machine and still fails a reading that grows with points times file.
+  const std::string text = test::large_sweep_scenario(limits::kMaxSweepPoints);
+  EXPECT_GT(text.size(), limits::kMaxScenarioBytes * 9 / 10);
+  EXPECT_LE(text.size(), limits::kMaxScenarioBytes);
+  const auto start = std::chrono::steady_clock::now();
+  const Scenario s = parse_scenario(text, "large.yaml");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(point_count(s.sweep), limits::kMaxSweepPoints);
+  EXPECT_LT(seconds, 30.0);
+  const std::size_t last = limits::kMaxSweepPoints - 1;
+  const Scenario point = point_scenario(s, sweep_point(s.sweep, last), RunOptions{});
+  EXPECT_DOUBLE_EQ(point.sim.fluxgates.noise_nT[0].a, std::stod(test::large_sweep_noise(last)));
+  EXPECT_EQ(point.sim.experiments[0].pose_count(), test::kLargeSweepAttitudes);
 }
 
 TEST(Scenario, RangesIncludeTheirEnds) {
