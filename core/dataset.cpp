@@ -68,11 +68,13 @@ std::vector<Vec3> Calibration::to_array(const std::vector<Vec3>& raw_nT) const {
   return out;
 }
 
-Vec3 Calibration::array_mean(const std::vector<Vec3>& raw_nT) const {
+Vec3 centroid_field_nT(const std::vector<Vec3>& B_array_nT) {
   Vec3 sum = Vec3::Zero();
-  for (std::size_t v = 0; v < raw_nT.size(); ++v) sum += to_array(v, raw_nT[v]);
-  return sum / static_cast<double>(raw_nT.size());
+  for (const Vec3& b : B_array_nT) sum += b;
+  return sum / static_cast<double>(B_array_nT.size());
 }
+
+Vec3 Calibration::array_mean(const std::vector<Vec3>& raw_nT) const { return centroid_field_nT(to_array(raw_nT)); }
 
 Vec3 Calibration::to_ins(std::size_t v, const Vec3& raw_nT) const { return R_ins_array * to_array(v, raw_nT); }
 

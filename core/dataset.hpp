@@ -44,6 +44,10 @@ struct ArrayGeometry {
   double cross_baseline_m() const;
 };
 
+/// Mean over sensors of their array-frame readings: the field at the array's centroid, where a
+/// linear gradient cancels.
+Vec3 centroid_field_nT(const std::vector<Vec3>& B_array_nT);
+
 /// A whole calibration of the system.
 /// B_ins = R_ins_array * R_array_sensor[v] * intrinsic[v].apply(raw_v).
 struct Calibration {
@@ -57,8 +61,7 @@ struct Calibration {
   Vec3 to_array(std::size_t v, const Vec3& raw_nT) const;
   /// Every sensor's reading in the array frame.
   std::vector<Vec3> to_array(const std::vector<Vec3>& raw_nT) const;
-  /// Mean over sensors of the array-frame readings: the field at the array's centroid, where a
-  /// linear gradient cancels.
+  /// centroid_field_nT of the array-frame readings.
   Vec3 array_mean(const std::vector<Vec3>& raw_nT) const;
   /// Sensor v's reading in the ins frame.
   Vec3 to_ins(std::size_t v, const Vec3& raw_nT) const;

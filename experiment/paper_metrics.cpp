@@ -81,12 +81,10 @@ Vec3 rmsd_to_sensor1_nT(const Experiment& e, const Calibration& c, std::size_t v
 Vec3 common_frame_sd_nT(const CalibratedReadings& readings, const std::vector<Mat3>& C_nav_ins,
                         const Mat3& R_ins_array) {
   const std::size_t sensors = readings.array_nT.size();
-  std::vector<Vec3> B_nav(C_nav_ins.size());
+  std::vector<Vec3> B_nav(C_nav_ins.size()), B_array_nT(sensors);
   for (std::size_t i = 0; i < B_nav.size(); ++i) {
-    // As Calibration::array_mean: the sum over the sensors in order, over their count.
-    Vec3 sum = Vec3::Zero();
-    for (std::size_t v = 0; v < sensors; ++v) sum += readings.array_nT[v][i];
-    B_nav[i] = C_nav_ins[i] * R_ins_array * (sum / static_cast<double>(sensors));
+    for (std::size_t v = 0; v < sensors; ++v) B_array_nT[v] = readings.array_nT[v][i];
+    B_nav[i] = C_nav_ins[i] * R_ins_array * centroid_field_nT(B_array_nT);
   }
   return sample_sd(B_nav);
 }

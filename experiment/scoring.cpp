@@ -56,15 +56,6 @@ std::optional<Vec3> nearest_dipole_nav_m(const sim::MagneticEnvironment& environ
   return nearest;
 }
 
-/// The field at the array's centre from one sample's array-frame readings (the cross's centroid is
-/// the origin): each reading over their count, summed in sensor order, for the true readings and
-/// the calibrated ones alike.
-Vec3 centre_field_nT(const std::vector<Vec3>& B_array_nT) {
-  Vec3 centre = Vec3::Zero();
-  for (const Vec3& b : B_array_nT) centre += b / static_cast<double>(B_array_nT.size());
-  return centre;
-}
-
 ExperimentTruth experiment_truth(const Experiment& experiment, const sim::ExperimentPlan& plan,
                                  const sim::TrialErrors& errors, const ArrayGeometry& geometry,
                                  const sim::MagneticEnvironment& environment) {
@@ -91,7 +82,7 @@ ExperimentTruth experiment_truth(const Experiment& experiment, const sim::Experi
     if (validation) {
       truth.B_background_nav_nT.push_back(B_background_nav_nT);
       const std::vector<Vec3>& B_sensors = truth.B_array_nT.back();
-      truth.B_center_nav_nT.push_back(C_nav_array * centre_field_nT(B_sensors));
+      truth.B_center_nav_nT.push_back(C_nav_array * centroid_field_nT(B_sensors));
       truth.heading_rad.push_back(magnetic_heading_rad(errors.R_ins_array * B_sensors[0], true_deg));
     }
   }
@@ -143,7 +134,7 @@ double tensor_error_rms(const CalibratedReadings& r, const ArrayGeometry& g, con
 ///                true field and attitude give;
 ///   nav_field_nT the field at the centre turned into nav by the reported attitude against the
 ///                true one, per ENU axis (what geomagnetic matching navigation consumes).
-/// The field at the centre is centre_field_nT of the sensors' array-frame readings.
+/// The field at the centre is centroid_field_nT of the sensors' array-frame readings.
 struct UserErrors {
   double target_m = kNaN;
   double heading_deg = kNaN;
@@ -160,7 +151,7 @@ UserErrors user_errors(const Experiment& x, const CalibratedReadings& r, const C
   std::vector<Vec3> B_array_nT(sensors);
   for (std::size_t i = 0; i < samples; ++i) {
     for (std::size_t v = 0; v < sensors; ++v) B_array_nT[v] = r.array_nT[v][i];
-    const Vec3 B_center_nT = centre_field_nT(B_array_nT);
+    const Vec3 B_center_nT = centroid_field_nT(B_array_nT);
     const Mat3 C_nav_array = C_nav_ins_reported[i] * c.R_ins_array;
     nav_ss += (C_nav_array * B_center_nT - t.B_center_nav_nT[i]).cwiseAbs2();
     const Vec3 B_anomaly_nT = B_center_nT - C_nav_array.transpose() * t.B_background_nav_nT[i];

@@ -31,7 +31,6 @@
 #include <cmath>
 #include <memory>
 #include <string>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -100,13 +99,6 @@ class Objective {
   virtual double cost(const double* x) const = 0;
 };
 
-/// Whether Model has half_squared_sum(const Point&): its cost computed its own (faster) way.
-template <class Model, class = void>
-struct HasHalfSquaredSum : std::false_type {};
-template <class Model>
-struct HasHalfSquaredSum<Model, std::void_t<decltype(std::declval<const Model&>().half_squared_sum(
-                                    std::declval<const typename Model::Point&>()))>> : std::true_type {};
-
 /// Every block of a model at once: the plain residuals (m = kBlockSize * num_blocks) and, on
 /// request, the m x kParameters Jacobian, from the analytic derivatives (one Point per
 /// evaluation) unless automatic ones are asked for or the model has no others. Holds a
@@ -170,16 +162,11 @@ class DenseModel final : public Objective {
   }
 
   /// Without a robust loss or automatic derivatives, block by block without keeping the
-  /// residuals (no allocation): the same sums in the same order as linearize(), so the same bits.
-  /// A model's own half_squared_sum(point), where it has one, must give these bits.
+  /// residuals (no allocation): the same sums as linearize().
   double cost(const double* x) const override {
     if constexpr (Model::kHasAnalyticJacobian) {
       if (!automatic_ && !robust()) {
         const auto p = model_.point(x);
-        if constexpr (HasHalfSquaredSum<Model>::value) {
-          const double cost = model_.half_squared_sum(p);
-          return std::isfinite(cost) ? cost : HUGE_VAL;
-        }
         Eigen::Matrix<double, kR, 1> r;
         double cost = 0.0;
         for (int i = 0; i < blocks(); ++i) {

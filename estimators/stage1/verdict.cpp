@@ -38,14 +38,10 @@ Eigen::MatrixXd magnitude_jacobian(const IntrinsicParams& p, const std::vector<V
 /// First-order covariance sigma^2 T (T^T J^T J T)^-1 T^T in units of F, T = parameter_basis(model);
 /// +inf where J T is singular. From the Gram matrix where J T is well conditioned (gram_inverse),
 /// as accurate there as the covariance's own first-order approximation; else from the SVD of J T.
-/// The full model's T is the identity, whose products are skipped: they would give the same bits.
 Eigen::MatrixXd covariance_in_field_units(const Eigen::MatrixXd& J, ModelOrder model, const Eigen::VectorXd& r) {
-  const bool full = model == ModelOrder::Full;
-  const Eigen::MatrixXd T = full ? Eigen::MatrixXd() : parameter_basis(model);
-  const Eigen::MatrixXd JT = full ? J : Eigen::MatrixXd(J * T);
-  const auto in_nine_parameters = [&](const Eigen::MatrixXd& X) -> Eigen::MatrixXd {
-    return full ? X : Eigen::MatrixXd(T * X * T.transpose());
-  };
+  const Eigen::MatrixXd T = parameter_basis(model);
+  const Eigen::MatrixXd JT = J * T;
+  const auto in_nine_parameters = [&](const Eigen::MatrixXd& X) -> Eigen::MatrixXd { return T * X * T.transpose(); };
   const Eigen::Index k = JT.cols();
   const double dof = static_cast<double>(std::max<Eigen::Index>(J.rows() - k, 1));
   const double sigma2 = std::max(r.squaredNorm() / dof, kEps * kEps);
@@ -338,9 +334,7 @@ FitVerdict fit_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT
   // surround the centre, while a column that the poses leave at the noise level must stay small.
   const Eigen::MatrixXd design = ten_term_design(centred);
   // The k strongest directions decide the verdict: from the Gram matrix unless they are too weak.
-  // The full model's columns are the design's own (design_columns is the identity).
-  const bool full = model == ModelOrder::Full;
-  const Eigen::MatrixXd model_design = full ? design : Eigen::MatrixXd(design * design_columns(model));
+  const Eigen::MatrixXd model_design = design * design_columns(model);
   const Eigen::VectorXd s = leading_svd(model_design, k, false).singular_values;
   std::string figures;
   out.status = rank_verdict(s, static_cast<Eigen::Index>(raw_nT.size()), k, limits.max_condition, &figures);

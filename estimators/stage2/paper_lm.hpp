@@ -9,7 +9,6 @@
 // as for kabsch); the back-end's status otherwise, IllConditioned when the Jacobian's condition
 // number exceeds max_condition_number. Summary: cost = F (nT^2) at the solver's start and end;
 // covariance of the left rotation vector (rad^2), converted from the Euler angles' covariance.
-#include <array>
 #include <string>
 #include <vector>
 
@@ -20,13 +19,6 @@
 #include "estimators/stage2/rotation_fit.hpp"
 
 namespace mgtcal::paper_lm {
-
-/// (R B)_k with the bits of Eigen's fixed-size product R * B (as the first suite computed it):
-/// rows 0 and 1, one SIMD packet, add their products from the first; row 2, a scalar
-/// reduction, adds the last two first.
-inline double rotated(const Mat3& R, int k, double x, double y, double z) {
-  return k < 2 ? (R(k, 0) * x + R(k, 1) * y) + R(k, 2) * z : R(k, 0) * x + (R(k, 1) * y + R(k, 2) * z);
-}
 
 /// Objective (17) as residual blocks: block s is sqrt(2/N) (R(e) B_v^s - B_1^s) / S, so the
 /// back-end's cost 1/2 sum ||r_s||^2 equals F / S^2, S the RMS norm of the readings (see
@@ -56,9 +48,7 @@ class Objective17 {
   Point point(const double* euler) const { return rotation_fit::euler_point(euler); }
   /// dr/de_k = weight (G_k x R B_v) with G the Euler left Jacobian (rotation_fit.hpp).
   bool jacobian(const Point& p, int block, double* r, double* J_row_major) const {
-    const Vec3& B = data_.B_sensor_nT[block];
-    const Vec3 c(rotated(p.R, 0, B.x(), B.y(), B.z()), rotated(p.R, 1, B.x(), B.y(), B.z()),
-                 rotated(p.R, 2, B.x(), B.y(), B.z()));
+    const Vec3 c = p.R * data_.B_sensor_nT[block];
     Eigen::Map<Vec3> residual(r);
     residual = weight_ * (c - data_.B_reference_nT[block]);
     if (J_row_major == nullptr) return true;
@@ -66,17 +56,11 @@ class Objective17 {
     for (int k = 0; k < 3; ++k) J.col(k) = weight_ * p.G.col(k).cross(c);
     return true;
   }
-  /// The back-end's cost 1/2 sum ||r_s||^2 at p, the blocks' terms added in block order: the bits
-  /// of summing jacobian()'s residuals. The derivative-free solvers ask for it at every step, so
-  /// the readings are held by coordinate (one array each), which lets the compiler evaluate
-  /// several blocks' terms at once.
-  double half_squared_sum(const Point& p) const;
 
  private:
   const InterSensorData& data_;
   double scale_nT_;
   double weight_;  ///< sqrt(2/N) / S
-  std::array<std::vector<double>, 6> coordinates_;  ///< B_v's x, y, z, then B_1's, of every block
 };
 
 /// rank_tolerance and max_condition_number as kabsch's (rotation_fit.hpp; the condition is the

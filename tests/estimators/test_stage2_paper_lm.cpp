@@ -32,31 +32,6 @@ TEST(Stage2PaperLm, AnalyticJacobianMatchesNumericAndAutomatic) {
     synthetic::expect_jacobians_agree(objective, Eigen::VectorXd(e));
 }
 
-// The derivative-free solvers' cost, all blocks at once by coordinate, must give the bits of the
-// block-by-block sum (the answers of the NLopt back-ends depend on every bit of it), and each
-// block's residual the bits of the first suite's Eigen expression weight (R B_v - B_1).
-TEST(Stage2PaperLm, CostOfAllBlocksAtOnceHasTheBitsOfTheBlockSum) {
-  std::mt19937_64 rng(11);
-  for (double step_deg : {15.0, 3.0}) {  // 72 and 360 blocks: over one chunk of blocks and several
-    const InterSensorData data =
-        synthetic::inter_sensor(synthetic::sweeps("xyz", step_deg), synthetic::true_R_array_sensor(), 5.0, rng);
-    const paper_lm::Objective17 objective(data);
-    for (const Vec3& e : {Vec3(0.0, 0.0, 0.0), Vec3(0.3, -0.7, 1.9), Vec3(-2.5, 1.2, -0.4)}) {
-      const auto point = objective.point(e.data());
-      double block_sum = 0.0;
-      for (int s = 0; s < objective.num_blocks(); ++s) {
-        Vec3 r;
-        ASSERT_TRUE(objective.jacobian(point, s, r.data(), nullptr));
-        const auto i = static_cast<std::size_t>(s);
-        const Vec3 eigen_r = objective.residual_per_nT(s) * (point.R * data.B_sensor_nT[i] - data.B_reference_nT[i]);
-        for (int k = 0; k < 3; ++k) EXPECT_EQ(r(k), eigen_r(k)) << "block " << s << ", row " << k;
-        block_sum += 0.5 * r.squaredNorm();
-      }
-      EXPECT_EQ(objective.half_squared_sum(point), block_sum) << data.B_sensor_nT.size() << " blocks";
-    }
-  }
-}
-
 TEST(Stage2PaperLm, RecoversTruthFromNoiselessData) {
   std::mt19937_64 rng(2);
   const Mat3 R_true = synthetic::true_R_array_sensor();
