@@ -119,6 +119,7 @@ struct Workload {
       : scenario(experiment::load_scenario(file)),
         generator(scenario.sim),
         estimators(experiment::make_estimators(scenario)),
+        handed(experiment::handed_starts(scenario)),
         scorer(scenario, estimators, generator) {
     if (scenario.ins_reference_field) known.B_nav_nT = generator.environment().background().B_nav_nT();
     for (const auto& spec : scenario.pipelines) {
@@ -140,6 +141,7 @@ struct Workload {
   experiment::Scenario scenario;
   sim::TrialGenerator generator;
   experiment::EstimatorSet estimators;
+  std::vector<experiment::HandedStart> handed;  ///< as the scorer hands ml its start
   experiment::TrialScorer scorer;
   KnownField known;                       ///< the reference field if the scenario hands it to stage 3
   std::vector<PipelineChoice> pipelines;  ///< the scenario's, in order
@@ -156,11 +158,11 @@ void simulate_trial(const Workload& w, const TrialCase& t) {
 
 void estimate_intrinsic(const Workload& w, const TrialCase& t) {
   for (const IntrinsicData& data : t.intrinsic) {
-    IntrinsicStarts starts(w.estimators.intrinsic);
-    for (const auto& estimator : w.estimators.intrinsic) {
-      const IntrinsicResult r = starts.estimate(estimator, data);
-      starts.keep(estimator, r, 0.0);
-      benchmark::DoNotOptimize(r);
+    std::vector<IntrinsicResult> results;
+    for (std::size_t i = 0; i < w.estimators.intrinsic.size(); ++i) {
+      const experiment::HandedStart& h = w.handed[i];
+      results.push_back(h.estimate ? h.estimate(data, results[h.from]) : w.estimators.intrinsic[i].estimate(data));
+      benchmark::DoNotOptimize(results.back());
     }
   }
 }
@@ -180,7 +182,7 @@ void estimate_ins(const Workload& w, const TrialCase& t) {
 
 void run_pipelines(const Workload& w, const TrialCase& t) {
   for (std::size_t k = 0; k < w.pipelines.size(); ++k) {
-    benchmark::DoNotOptimize(run_pipeline(t.data, w.pipelines[k], w.known, &t.pipeline_stage1[k]));
+    benchmark::DoNotOptimize(run_pipeline(t.data, t.pipeline_stage1[k], w.pipelines[k], w.known));
   }
 }
 

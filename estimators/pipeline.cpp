@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace mgtcal {
 namespace {
@@ -11,24 +12,6 @@ SolveSummary missing_experiment(ExperimentKind kind) {
   s.status = Status::BadInput;
   s.reason = "the dataset has no " + to_string(kind) + " experiment";
   return s;
-}
-
-void run_intrinsic(const Dataset& dataset, const IntrinsicEstimator& estimator, const KnownField& known,
-                   const std::vector<IntrinsicResult>* done, PipelineResult* out) {
-  const std::size_t sensors = dataset.geometry.sensor_count();
-  const Experiment* experiment = dataset.find(ExperimentKind::Intrinsic);
-  for (std::size_t v = 0; v < sensors; ++v) {
-    IntrinsicResult r;
-    if (experiment == nullptr) {
-      r.summary = missing_experiment(ExperimentKind::Intrinsic);
-    } else if (done != nullptr && v < done->size()) {
-      r = (*done)[v];
-    } else {
-      r = estimator.estimate(intrinsic_data(*experiment, v, known));
-    }
-    if (r.summary.usable()) out->calibration.intrinsic[v] = r.params;
-    out->intrinsic.push_back(r);
-  }
 }
 
 void run_inter_sensor(const Dataset& dataset, const InterSensorEstimator& estimator, PipelineResult* out) {
@@ -91,11 +74,28 @@ bool PipelineResult::usable() const {
          std::all_of(inter_sensor.begin(), inter_sensor.end(), ok) && ins.summary.usable();
 }
 
-PipelineResult run_pipeline(const Dataset& dataset, const PipelineChoice& choice, const KnownField& known,
-                            const std::vector<IntrinsicResult>* stage1) {
+std::vector<IntrinsicResult> run_intrinsic(const Dataset& dataset, const IntrinsicEstimator& estimator,
+                                           const KnownField& known) {
+  const Experiment* experiment = dataset.find(ExperimentKind::Intrinsic);
+  std::vector<IntrinsicResult> out(dataset.geometry.sensor_count());
+  for (std::size_t v = 0; v < out.size(); ++v) {
+    if (experiment == nullptr) {
+      out[v].summary = missing_experiment(ExperimentKind::Intrinsic);
+    } else {
+      out[v] = estimator.estimate(intrinsic_data(*experiment, v, known));
+    }
+  }
+  return out;
+}
+
+PipelineResult run_pipeline(const Dataset& dataset, std::vector<IntrinsicResult> intrinsic, const PipelineChoice& choice,
+                            const KnownField& known) {
   PipelineResult out;
   out.calibration = Calibration::identity(dataset.geometry.sensor_count());
-  run_intrinsic(dataset, choice.intrinsic, known, stage1, &out);
+  out.intrinsic = std::move(intrinsic);
+  for (std::size_t v = 0; v < out.intrinsic.size(); ++v) {
+    if (out.intrinsic[v].summary.usable()) out.calibration.intrinsic[v] = out.intrinsic[v].params;
+  }
   run_inter_sensor(dataset, choice.inter_sensor, &out);
   run_ins(dataset, choice.ins, known, &out);
   if (choice.joint) {
@@ -104,6 +104,10 @@ PipelineResult run_pipeline(const Dataset& dataset, const PipelineChoice& choice
     if (r.summary.usable()) out.calibration = r.calibration;
   }
   return out;
+}
+
+PipelineResult run_pipeline(const Dataset& dataset, const PipelineChoice& choice, const KnownField& known) {
+  return run_pipeline(dataset, run_intrinsic(dataset, choice.intrinsic, known), choice, known);
 }
 
 }  // namespace mgtcal

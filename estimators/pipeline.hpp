@@ -41,12 +41,17 @@ struct KnownField {
 /// Stage 1's data for one sensor, missing scalar readings filled from the known magnitude.
 IntrinsicData intrinsic_data(const Experiment& experiment, std::size_t sensor, const KnownField& known);
 
-/// With choice.joint, the joint estimate starts from the staged calibration (stages that failed
-/// at identity) and replaces it when usable.
-/// stage1 (optional): stage 1's results per sensor, already computed by choice.intrinsic on the
-/// data intrinsic_data(experiment, v, known) gives; the pipeline then starts from them (the
-/// runner has scored the same estimator on the same data, and an estimator is a pure function).
-PipelineResult run_pipeline(const Dataset& dataset, const PipelineChoice& choice, const KnownField& known = {},
-                            const std::vector<IntrinsicResult>* stage1 = nullptr);
+/// Stage 1 of `estimator` on each sensor's data (intrinsic_data with the known field); BadInput
+/// for every sensor when the dataset has no intrinsic experiment.
+std::vector<IntrinsicResult> run_intrinsic(const Dataset& dataset, const IntrinsicEstimator& estimator,
+                                           const KnownField& known = {});
+
+/// The pipeline from stage 1's results per sensor (choice.intrinsic's, run_intrinsic): stages 2
+/// and 3 and, with choice.joint, the joint estimate, which starts from the staged calibration
+/// (stages that failed at identity) and replaces it when usable.
+PipelineResult run_pipeline(const Dataset& dataset, std::vector<IntrinsicResult> intrinsic, const PipelineChoice& choice,
+                            const KnownField& known = {});
+/// The whole pipeline: run_intrinsic, then the above.
+PipelineResult run_pipeline(const Dataset& dataset, const PipelineChoice& choice, const KnownField& known = {});
 
 }  // namespace mgtcal

@@ -1,6 +1,5 @@
 #include "estimators/registry.hpp"
 
-#include <algorithm>
 #include <map>
 #include <stdexcept>
 
@@ -68,34 +67,17 @@ InterSensorEstimator::Fn integrated_inter_sensor(const nlohmann::json& settings,
   };
 }
 
-/// An estimator that starts from no other's answer.
 template <class Options>
 IntrinsicFactory intrinsic(IntrinsicResult (*estimate)(const IntrinsicData&, const Options&)) {
   return [estimate](const nlohmann::json& settings, const std::string& name) {
-    IntrinsicEstimator e;
-    e.estimate = bind(estimate, settings, name);
-    return e;
+    return IntrinsicEstimator{name, bind(estimate, settings, name)};
   };
-}
-
-/// ml names its start (its registry name is ml::to_string's) where that runs at its defaults.
-IntrinsicEstimator ml_estimator(const nlohmann::json& settings, const std::string& name) {
-  const ml::Options options = options_from_json<ml::Options>(settings, name);
-  IntrinsicEstimator e;
-  e.estimate = [options](const IntrinsicData& data) { return ml::estimate(data, options); };
-  if (ml::start_at_defaults(options)) {
-    e.start = ml::to_string(options.start);
-    e.estimate_from_start = [options](const IntrinsicData& data, const IntrinsicResult& start) {
-      return ml::estimate(data, options, start);
-    };
-  }
-  return e;
 }
 
 const std::map<std::string, Entry<IntrinsicFactory>>& intrinsic_table() {
   static const std::map<std::string, Entry<IntrinsicFactory>> table = {
       {"paper_ls", {intrinsic(&paper_ls::estimate), {}}},   {"ellipsoid", {intrinsic(&ellipsoid::estimate), {}}},
-      {"ml", {ml_estimator, {}}},                            {"twostep", {intrinsic(&twostep::estimate), {}}},
+      {"ml", {intrinsic(&ml::estimate), {}}},               {"twostep", {intrinsic(&twostep::estimate), {}}},
       {"diagonal", {intrinsic(&diagonal::estimate), {}}},   {"sphere", {intrinsic(&sphere::estimate), {}}},
   };
   return table;
@@ -160,38 +142,7 @@ std::vector<std::string> joint_estimator_names() { return names_of(joint_table()
 
 IntrinsicEstimator make_intrinsic_estimator(const std::string& name, const nlohmann::json& settings) {
   const auto& entry = lookup(intrinsic_table(), name, "intrinsic");
-  const nlohmann::json all = merged(entry.preset, settings);
-  IntrinsicEstimator e = entry.make(all, name);
-  e.name = name;
-  if (all.is_null() || (all.is_object() && all.empty())) e.defaults_of = name;
-  return e;
-}
-
-IntrinsicStarts::IntrinsicStarts(const std::vector<IntrinsicEstimator>& estimators) {
-  for (const IntrinsicEstimator& e : estimators) {
-    if (!e.start.empty()) wanted_.push_back(e.start);
-  }
-}
-
-const IntrinsicStarts::Kept* IntrinsicStarts::kept_start(const IntrinsicEstimator& e) const {
-  if (e.start.empty()) return nullptr;
-  const auto it = kept_.find(e.start);
-  return it == kept_.end() ? nullptr : &it->second;
-}
-
-IntrinsicResult IntrinsicStarts::estimate(const IntrinsicEstimator& e, const IntrinsicData& data) const {
-  const Kept* start = kept_start(e);
-  return start != nullptr ? e.estimate_from_start(data, start->result) : e.estimate(data);
-}
-
-double IntrinsicStarts::start_time_s(const IntrinsicEstimator& e) const {
-  const Kept* start = kept_start(e);
-  return start != nullptr ? start->time_s : 0.0;
-}
-
-void IntrinsicStarts::keep(const IntrinsicEstimator& e, const IntrinsicResult& r, double time_s) {
-  if (e.defaults_of.empty() || std::find(wanted_.begin(), wanted_.end(), e.defaults_of) == wanted_.end()) return;
-  kept_[e.defaults_of] = Kept{r, time_s};
+  return entry.make(merged(entry.preset, settings), name);
 }
 
 InterSensorEstimator make_inter_sensor_estimator(const std::string& name, const nlohmann::json& settings) {

@@ -4,7 +4,6 @@
 // (unknown keys are errors). Making an estimator is an edge and throws std::invalid_argument;
 // running one never throws.
 #include <functional>
-#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,40 +26,8 @@ struct InterSensorOutcome {
 
 struct IntrinsicEstimator {
   using Fn = std::function<IntrinsicResult(const IntrinsicData&)>;
-  using StartedFn = std::function<IntrinsicResult(const IntrinsicData&, const IntrinsicResult& start)>;
   std::string name;  ///< the registry name (a scenario may relabel a configured variant)
   Fn estimate;
-  /// The registry name when made with no settings (its defaults), else empty.
-  std::string defaults_of;
-  /// For an estimator started from another's answer (ml) whose start runs at that estimator's
-  /// defaults: its registry name, and estimate given its answer on the same data (the same
-  /// result as estimate, the start not computed again). Empty and null otherwise.
-  std::string start;
-  StartedFn estimate_from_start;
-};
-
-/// The answers of the stage-1 estimators run so far on one sensor's data, so that one started
-/// from another's answer (IntrinsicEstimator::start) is handed it instead of computing it again.
-/// A scorer running several estimators on the same data makes one per sensor.
-class IntrinsicStarts {
- public:
-  /// Keeps the answers of the estimators that one of `estimators` starts from.
-  explicit IntrinsicStarts(const std::vector<IntrinsicEstimator>& estimators);
-  /// e's answer on data: e.estimate_from_start from a kept start, else e.estimate.
-  IntrinsicResult estimate(const IntrinsicEstimator& e, const IntrinsicData& data) const;
-  /// The time the kept start of e took (0 if e has none kept): e's own time leaves it out.
-  double start_time_s(const IntrinsicEstimator& e) const;
-  /// Keeps e's answer on the data and the time it took, if another estimator starts from it.
-  void keep(const IntrinsicEstimator& e, const IntrinsicResult& r, double time_s);
-
- private:
-  struct Kept {
-    IntrinsicResult result;
-    double time_s = 0.0;
-  };
-  const Kept* kept_start(const IntrinsicEstimator& e) const;
-  std::vector<std::string> wanted_;   ///< registry names some estimator starts from
-  std::map<std::string, Kept> kept_;  ///< by registry name
 };
 
 struct InterSensorEstimator {

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <map>
 #include <cmath>
 #include <exception>
 #include <memory>
@@ -16,6 +15,8 @@
 #include "core/tensor.hpp"
 #include "estimators/pipeline.hpp"
 #include "experiment/crlb.hpp"
+#include "estimators/options_reader.hpp"
+#include "estimators/stage1/ml.hpp"
 #include "experiment/paper_metrics.hpp"
 
 namespace mgtcal::experiment {
@@ -265,12 +266,13 @@ double timed(const Call& call, Result* result, bool* threw = nullptr) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+/// The index of the estimator with that label.
 template <class Estimator>
-const Estimator& find_estimator(const std::vector<Estimator>& all, const std::string& label) {
-  for (const auto& e : all) {
-    if (e.name == label) return e;
+std::size_t index_of_label(const std::vector<Estimator>& all, const std::string& label) {
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (all[i].name == label) return i;
   }
-  return all.front();  // the scenario reader has checked every pipeline's labels
+  return 0;  // the scenario reader has checked every pipeline's labels
 }
 
 /// What every scoring step of one trial reads.
@@ -327,19 +329,24 @@ void score_intrinsic_one(const Trial& t, const Experiment& own, std::size_t v, s
   }
 }
 
-/// Each stage-1 estimator's results of the trial per sensor, and their time, for the pipelines
-/// that run the same estimator on the same data (an estimator is a pure function of its data).
+/// Each stage-1 estimator's results of the trial per sensor (in the order of the scenario's
+/// estimators), and their time, for the pipelines that run the same estimator on the same data
+/// (an estimator is a pure function of its data).
 struct StageOneRuns {
-  std::map<std::string, std::vector<IntrinsicResult>> results;
-  std::map<std::string, double> time_s;
+  std::vector<std::vector<IntrinsicResult>> results;  ///< [estimator][sensor]
+  std::vector<double> time_s;                         ///< [estimator], over the sensors
   /// The pipelines' data are these: no scalar reading is missing, so none is filled in from the
   /// known field (pipeline.hpp).
   bool same_data = true;
 };
 
-void score_intrinsic(const Trial& t, const EstimatorSet& estimators, Sheet* sheet, StageOneRuns* runs) {
+void score_intrinsic(const Trial& t, const EstimatorSet& estimators, const std::vector<HandedStart>& handed,
+                     Sheet* sheet, StageOneRuns* runs) {
   const Experiment* own = t.data.find(ExperimentKind::Intrinsic);
   if (own == nullptr) return;
+  const std::size_t count = estimators.intrinsic.size();
+  runs->results.assign(count, {});
+  runs->time_s.assign(count, 0.0);
   for (std::size_t v = 0; v < t.sensors; ++v) {
     const int sensor = static_cast<int>(v + 1);
     const IntrinsicData data = intrinsic_data(*own, v);
@@ -350,18 +357,23 @@ void score_intrinsic(const Trial& t, const EstimatorSet& estimators, Sheet* shee
                         IntrinsicParams{}, std::nullopt, sheet);
     score_intrinsic_one(t, *own, v, sheet->solve("intrinsic", kTruth, sensor, Status::Converged, 0.0),
                         t.truth.intrinsic[v], std::nullopt, sheet);
-    IntrinsicStarts starts(estimators.intrinsic);
-    for (const auto& estimator : estimators.intrinsic) {
+    std::vector<double> time_s(count, 0.0);  // this sensor's, for the starts handed over
+    std::vector<bool> threw(count, false);
+    for (std::size_t i = 0; i < count; ++i) {
+      const IntrinsicEstimator& estimator = estimators.intrinsic[i];
+      const HandedStart& h = handed[i];
+      const bool from_start = h.estimate && !threw[h.from];
       IntrinsicResult r;
-      bool threw = false;
+      bool failed = false;
       // A start handed over counts in the time of the estimator that starts from it.
-      const double time_s = timed([&] { return starts.estimate(estimator, data); }, &r, &threw) +
-                            starts.start_time_s(estimator);
-      if (!threw) starts.keep(estimator, r, time_s);
-      const std::size_t solve = sheet->solve("intrinsic", estimator.name, sensor, r.summary.status, time_s);
+      time_s[i] = from_start ? timed([&] { return h.estimate(data, runs->results[h.from].back()); }, &r, &failed) +
+                                   time_s[h.from]
+                             : timed([&] { return estimator.estimate(data); }, &r, &failed);
+      threw[i] = failed;
+      const std::size_t solve = sheet->solve("intrinsic", estimator.name, sensor, r.summary.status, time_s[i]);
       score_intrinsic_one(t, *own, v, solve, r.params, bound, sheet);
-      runs->results[estimator.name].push_back(std::move(r));
-      runs->time_s[estimator.name] += time_s;
+      runs->results[i].push_back(std::move(r));
+      runs->time_s[i] += time_s[i];
     }
   }
 }
@@ -620,33 +632,57 @@ void score_pipelines(const Trial& t, const Scenario& scenario, const EstimatorSe
                      Calibration::identity(t.sensors), sheet);
   score_pipeline_one(t, sheet->solve("pipeline", kTruth, 0, Status::Converged, 0.0), t.truth, sheet);
   const PipelineBounds bounds = scenario.system_bound ? pipeline_bounds(t) : PipelineBounds{};
+  const KnownField known{t.reference_field, std::nullopt};
   for (std::size_t k = 0; k < scenario.pipelines.size(); ++k) {
     const PipelineSpec& spec = scenario.pipelines[k];
-    const PipelineChoice choice{find_estimator(estimators.intrinsic, spec.intrinsic),
-                                find_estimator(estimators.inter_sensor, spec.inter_sensor),
-                                find_estimator(estimators.ins, spec.ins),
+    const std::size_t intrinsic = index_of_label(estimators.intrinsic, spec.intrinsic);
+    const PipelineChoice choice{estimators.intrinsic[intrinsic],
+                                estimators.inter_sensor[index_of_label(estimators.inter_sensor, spec.inter_sensor)],
+                                estimators.ins[index_of_label(estimators.ins, spec.ins)],
                                 k < estimators.joint.size() ? estimators.joint[k] : std::nullopt};
-    const auto done = stage1.results.find(spec.intrinsic);
-    const bool reuse = stage1.same_data && done != stage1.results.end();
+    const bool reuse = stage1.same_data && intrinsic < stage1.results.size();
     PipelineResult r;
     Status status = Status::BadInput;
     const auto start = std::chrono::steady_clock::now();
     try {
-      r = run_pipeline(t.data, choice, KnownField{t.reference_field, std::nullopt}, reuse ? &done->second : nullptr);
+      r = reuse ? run_pipeline(t.data, stage1.results[intrinsic], choice, known) : run_pipeline(t.data, choice, known);
       status = pipeline_status(r);
     } catch (const std::exception&) {
       r.calibration = Calibration::identity(t.sensors);
     }
     const double time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() +
-                          (reuse ? stage1.time_s.at(spec.intrinsic) : 0.0);
+                          (reuse ? stage1.time_s[intrinsic] : 0.0);
     score_pipeline_one(t, sheet->solve("pipeline", spec.label, 0, status, time_s), r.calibration, sheet, &bounds);
   }
 }
 
+/// Whether a stage-1 estimator of the scenario is the registry's `name` with exactly `settings`.
+bool is_made_as(const EstimatorSpec& spec, const std::string& name, const nlohmann::json& settings) {
+  return spec.name == name && (spec.options.is_null() ? nlohmann::json::object() : spec.options) == settings;
+}
+
 }  // namespace
 
+std::vector<HandedStart> handed_starts(const Scenario& scenario) {
+  std::vector<HandedStart> out(scenario.intrinsic.size());
+  for (std::size_t i = 0; i < scenario.intrinsic.size(); ++i) {
+    const EstimatorSpec& spec = scenario.intrinsic[i];
+    if (spec.name != "ml") continue;
+    const ml::StartSpec start = ml::start_of(spec.options);
+    for (std::size_t j = 0; j < i; ++j) {
+      if (!is_made_as(scenario.intrinsic[j], start.name, start.settings)) continue;
+      const ml::Options options = options_from_json<ml::Options>(spec.options, spec.label);
+      out[i] = HandedStart{j, [options](const IntrinsicData& data, const IntrinsicResult& given) {
+                             return ml::estimate(data, options, given);
+                           }};
+      break;
+    }
+  }
+  return out;
+}
+
 TrialScorer::TrialScorer(const Scenario& scenario, const EstimatorSet& estimators, const sim::TrialGenerator& generator)
-    : scenario_(scenario), estimators_(estimators), generator_(generator) {}
+    : scenario_(scenario), estimators_(estimators), generator_(generator), handed_(handed_starts(scenario)) {}
 
 TrialResult TrialScorer::score(const sim::StreamId& id) const {
   const sim::TrialErrors errors = generator_.draw_errors(id);
@@ -662,7 +698,7 @@ TrialResult TrialScorer::score(const sim::StreamId& id) const {
   const std::shared_ptr<const std::vector<MetricKey>> layout = std::atomic_load(&layout_);
   Sheet sheet(&result, layout);
   StageOneRuns stage1;
-  score_intrinsic(t, estimators_, &sheet, &stage1);
+  score_intrinsic(t, estimators_, handed_, &sheet, &stage1);
   score_inter_sensor(t, estimators_, &sheet);
   score_ins(t, estimators_, &sheet);
   score_pipelines(t, scenario_, estimators_, stage1, &sheet);

@@ -38,10 +38,12 @@
 // squared error in the trial plus the calibration's part (validation noise and calibration
 // errors are independent).
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "estimators/inputs.hpp"
 #include "estimators/result.hpp"
 #include "experiment/scenario.hpp"
 #include "sim/generator.hpp"
@@ -83,6 +85,18 @@ struct TrialResult {
   std::vector<double> bound_variance;  ///< Cramer-Rao bound of the metric's variance, NaN if none
 };
 
+/// For a stage-1 estimator of the scenario that starts from another's answer on the same data (ml
+/// from the ellipsoid at its defaults): the index of that estimator, scored before it, and the
+/// estimate from its answer (the same answer, the start not computed twice). Empty otherwise.
+struct HandedStart {
+  std::size_t from = 0;
+  std::function<IntrinsicResult(const IntrinsicData&, const IntrinsicResult& start)> estimate;
+};
+
+/// Per stage-1 estimator of the scenario, in order: ml is handed its start's answer where the
+/// scenario scores that estimator (ml::start_of) before it.
+std::vector<HandedStart> handed_starts(const Scenario& scenario);
+
 /// Const-callable from any number of threads. The first trial scored sets the metric layout,
 /// which later trials are checked against and share.
 class TrialScorer {
@@ -99,6 +113,7 @@ class TrialScorer {
   const Scenario& scenario_;
   const EstimatorSet& estimators_;
   const sim::TrialGenerator& generator_;
+  std::vector<HandedStart> handed_;  ///< per stage-1 estimator of the scenario
   mutable std::shared_ptr<const std::vector<MetricKey>> layout_;  ///< read and set with std::atomic_load/store
 };
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <optional>
 #include <stdexcept>
+#include <utility>
 
 #include "estimators/stage1/ellipsoid.hpp"
 #include "estimators/stage1/paper_ls.hpp"
@@ -57,7 +58,7 @@ void Options::read(OptionReader& reader) {
 
 namespace {
 
-/// The start's options are its defaults but for the two settings ml hands it (start_at_defaults).
+/// The start's options are its defaults but for the settings ml hands it (start_of).
 IntrinsicResult start_point(const IntrinsicData& data, const Options& options) {
   if (options.start == Start::PaperLs) {
     paper_ls::Options start;
@@ -97,7 +98,8 @@ IntrinsicResult fit(const IntrinsicData& data, const std::vector<double>& F_nT, 
   return result;
 }
 
-/// `start_on_data`: the start's answer on `data` itself, or null.
+/// `start_on_data`: the start's answer on `data` itself, or null. fit_rejecting_outliers fits
+/// `data` first, so only its first fit takes that start.
 IntrinsicResult estimate_from(const IntrinsicData& data, const Options& options, const IntrinsicResult* start_on_data) {
   const stage1::Stopwatch clock;
   IntrinsicResult result;
@@ -109,11 +111,12 @@ IntrinsicResult estimate_from(const IntrinsicData& data, const Options& options,
                                            &result.summary)) {
     result.summary.reason = "ml: " + result.summary.reason;
   } else {
+    const IntrinsicResult* start = start_on_data;
     result = stage1::fit_rejecting_outliers(data, F, options.outliers, stage1::kParameters, [&](const IntrinsicData& d) {
       std::vector<double> F_d;
       SolveSummary unused;
       stage1::reference_magnitudes(d, options.field_source, options.field_magnitude_nT, &F_d, &unused);
-      return fit(d, F_d, options, &d == &data ? start_on_data : nullptr);
+      return fit(d, F_d, options, std::exchange(start, nullptr));
     });
   }
   result.summary.wall_time_s = clock.seconds();
@@ -126,8 +129,18 @@ IntrinsicResult estimate(const IntrinsicData& data, const Options& options) {
   return estimate_from(data, options, nullptr);
 }
 
-bool start_at_defaults(const Options& options) {
-  return options.conditioning == stage1::ConditioningLimits{} && options.field_source != stage1::FieldSource::Option;
+StartSpec start_of(const nlohmann::json& ml_settings) {
+  const Options options = options_from_json<Options>(ml_settings, "ml");
+  StartSpec spec{to_string(options.start), nlohmann::json::object()};
+  // What start_point hands the start: the conditioning limits and a given field.
+  for (const char* key : {"max_condition", "max_parameter_sd", "max_misfit"}) {
+    if (ml_settings.is_object() && ml_settings.contains(key)) spec.settings[key] = ml_settings[key];
+  }
+  if (options.field_source == stage1::FieldSource::Option) {
+    spec.settings["field_source"] = stage1::to_string(options.field_source);
+    spec.settings["field_magnitude_nT"] = options.field_magnitude_nT;
+  }
+  return spec;
 }
 
 IntrinsicResult estimate(const IntrinsicData& data, const Options& options, const IntrinsicResult& start) {

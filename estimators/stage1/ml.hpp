@@ -23,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "estimators/inputs.hpp"
 #include "estimators/options_reader.hpp"
 #include "estimators/result.hpp"
@@ -71,13 +73,20 @@ struct Options {
 
 IntrinsicResult estimate(const IntrinsicData& data, const Options& options = {});
 
-/// Whether the start runs at its own default options: with ml's default conditioning limits and
-/// a field source other than Option (the two settings ml hands it).
-bool start_at_defaults(const Options& options);
+/// The estimator ml starts from, as the registry makes it: its name (to_string(Options::start))
+/// and the settings ml hands it, those of `ml_settings` among the conditioning limits' keys and,
+/// with field_source option, the field. A caller that has run that estimator on the same data
+/// can hand its answer to estimate() below instead of having it computed again. Throws
+/// std::invalid_argument as options_from_json does.
+struct StartSpec {
+  std::string name;
+  nlohmann::json settings;  ///< an object, empty when the start runs at its defaults
+};
+StartSpec start_of(const nlohmann::json& ml_settings);
 
-/// estimate, given the start's answer on these data (options.start's estimator at its default
-/// options, which start_at_defaults(options) must hold), for a caller that has computed it: the
-/// same answer without computing the start again. Refits without outliers compute their own.
+/// estimate from `start`, the answer on these data of the estimator start_of(the settings of
+/// `options`) names: the same answer, the start not computed again. Refits without outliers
+/// compute their own starts.
 IntrinsicResult estimate(const IntrinsicData& data, const Options& options, const IntrinsicResult& start);
 
 }  // namespace mgtcal::ml

@@ -65,9 +65,6 @@ struct ConditioningLimits {
   double max_misfit = 0.1;
   std::string validate() const;
   void read(OptionReader& reader);  ///< keys "max_condition", "max_parameter_sd", "max_misfit"
-  bool operator==(const ConditioningLimits& o) const {
-    return max_condition == o.max_condition && max_parameter_sd == o.max_parameter_sd && max_misfit == o.max_misfit;
-  }
 };
 
 /// How the calibrated directions Q (Bm - h) / |Q (Bm - h)| cover the sphere.

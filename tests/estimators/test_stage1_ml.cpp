@@ -208,7 +208,6 @@ TEST(Ml, GivenStartGivesTheAnswerOfComputingIt) {
   from_paper_ls.start = ml::Start::PaperLs;
   for (const IntrinsicData* data : std::vector<const IntrinsicData*>{&paper, &outliers, &one_axis, &nine}) {
     for (const ml::Options& o : {ml::Options{}, rejecting, from_paper_ls}) {
-      ASSERT_TRUE(ml::start_at_defaults(o));
       const IntrinsicResult start =
           o.start == ml::Start::PaperLs ? paper_ls::estimate(*data) : ellipsoid::estimate(*data);
       expect_identical(ml::estimate(*data, o, start), ml::estimate(*data, o));
@@ -220,21 +219,6 @@ TEST(Ml, GivenStartGivesTheAnswerOfComputingIt) {
   EXPECT_FALSE(ml::estimate(outliers, rejecting).rejected.empty());
   EXPECT_TRUE(contains(ml::estimate(one_axis).summary.reason, "ml from ellipsoid (IllConditioned)"));
   EXPECT_TRUE(contains(ml::estimate(nine, from_paper_ls).summary.reason, "the start failed"));
-}
-
-TEST(Ml, StartIsAtItsDefaultsOnlyWithMlsDefaultConditioningAndNoGivenField) {
-  EXPECT_TRUE(ml::start_at_defaults({}));
-  ml::Options o;
-  o.conditioning.max_condition = 1e10;
-  EXPECT_FALSE(ml::start_at_defaults(o));
-  o = {};
-  o.field_source = stage1::FieldSource::Option;
-  o.field_magnitude_nT = 5e4;
-  EXPECT_FALSE(ml::start_at_defaults(o));
-  o = {};
-  o.field_source = stage1::FieldSource::ScalarMean;  // the ellipsoid's own default
-  o.solver.backend = Backend::NloptLbfgs;            // ml's own settings
-  EXPECT_TRUE(ml::start_at_defaults(o));
 }
 
 TEST(Ml, ReadsOptionsByName) {

@@ -1,5 +1,6 @@
 // TrialScorer: later trials share the first trial's metric layout, with the values they would
-// have had building their own.
+// have had building their own; ml is handed its start's answer where the scenario scores that
+// estimator first, with the values of computing it.
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -41,6 +42,50 @@ TEST(TrialScorer, LaterTrialsShareTheFirstTrialsLayoutAndGetTheirOwnValues) {
   EXPECT_TRUE(identical(alone.values, second.values));
   EXPECT_TRUE(identical(alone.bound_variance, second.bound_variance));
   EXPECT_FALSE(identical(first.values, second.values));  // two trials, two sets of values
+}
+
+Scenario with_estimators(const std::string& intrinsic) {
+  return parse_scenario("name: starts\ntrials: 1\nseed: 7\n" + test::kSmallExperiments + "estimators: {intrinsic: " +
+                            intrinsic + ", inter_sensor: [kabsch], ins: [wahba]}\npipelines: []\n",
+                        "starts.yaml");
+}
+
+TEST(HandedStarts, MlIsHandedTheAnswerOfItsStartMadeAsMlMakesIt) {
+  const auto from = [](const std::string& intrinsic) {
+    std::vector<int> out;
+    for (const HandedStart& h : handed_starts(with_estimators(intrinsic)))
+      out.push_back(h.estimate ? static_cast<int>(h.from) : -1);
+    return out;
+  };
+  EXPECT_EQ(from("[paper_ls, ellipsoid, ml]"), (std::vector<int>{-1, -1, 1}));
+  EXPECT_EQ(from("[ml, ellipsoid]"), (std::vector<int>{-1, -1}));  // the start is scored after ml
+  EXPECT_EQ(from("[{name: ellipsoid, options: {outlier_rounds: 1}}, ml]"), (std::vector<int>{-1, -1}));
+  EXPECT_EQ(from("[ellipsoid, {name: ml, options: {max_condition: 1e10}}]"), (std::vector<int>{-1, -1}));
+  EXPECT_EQ(from("[{name: ellipsoid, options: {max_condition: 1e10}}, {name: ml, options: {max_condition: 1e10}}]"),
+            (std::vector<int>{-1, 0}));
+  EXPECT_EQ(from("[paper_ls, ellipsoid, {name: ml, options: {start: paper_ls, solver: nlopt_lbfgs}}]"),
+            (std::vector<int>{-1, -1, 0}));
+}
+
+/// The values of the metrics of one stage-1 estimator's solves.
+std::vector<double> values_of(const TrialResult& r, const std::string& estimator) {
+  std::vector<double> out;
+  for (std::size_t i = 0; i < r.keys->size(); ++i) {
+    const EstimatorKey& key = r.solves[(*r.keys)[i].solve].key;
+    if (key.stage == "intrinsic" && key.estimator == estimator) out.push_back(r.values[i]);
+  }
+  return out;
+}
+
+TEST(TrialScorer, MlHandedItsStartScoresAsMlComputingIt) {
+  const Scenario handed = with_estimators("[ellipsoid, ml]"), alone = with_estimators("[ml]");
+  ASSERT_TRUE(handed_starts(handed)[1].estimate);
+  const sim::TrialGenerator generator(handed.sim);
+  const EstimatorSet handed_estimators = make_estimators(handed), alone_estimators = make_estimators(alone);
+  const TrialResult a = TrialScorer(handed, handed_estimators, generator).score(sim::StreamId{7, 0, 0});
+  const TrialResult b = TrialScorer(alone, alone_estimators, generator).score(sim::StreamId{7, 0, 0});
+  ASSERT_FALSE(values_of(a, "ml").empty());
+  EXPECT_TRUE(identical(values_of(a, "ml"), values_of(b, "ml")));
 }
 
 }  // namespace
