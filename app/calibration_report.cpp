@@ -6,7 +6,8 @@
 
 #include "app/calibrate_inputs.hpp"
 #include "core/dataset_io.hpp"
-#include "estimators/stage1/common.hpp"
+#include "estimators/stage1/parameters.hpp"
+#include "estimators/stage1/verdict.hpp"
 
 namespace mgtcal::app {
 namespace {

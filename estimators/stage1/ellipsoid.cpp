@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include "estimators/stage1/design.hpp"
+
 namespace mgtcal::ellipsoid {
 
 namespace {
@@ -77,13 +79,13 @@ IntrinsicResult fit(const IntrinsicData& data, double F, const Options& options)
   std::string why;
   if (stage1::rank_verdict(s, n, 9, options.conditioning.max_condition, &why) == Status::Unobservable) {
     summary.status = Status::Unobservable;
-    summary.reason = "ellipsoid: ten-term design of the normalised readings " + why;
+    summary.reason = "ten-term design of the normalised readings " + why;
     return result;
   }
   Vec10 v;
   if (!fit_quadric(D, &v)) {
     summary.status = Status::NotPositiveDefinite;
-    summary.reason = "ellipsoid: no eigenvector satisfies 4 J - I^2 > 0: the readings are not on an ellipsoid";
+    summary.reason = "no eigenvector satisfies 4 J - I^2 > 0: the readings are not on an ellipsoid";
     return result;
   }
   // (y - c)^T A_y (y - c) = rho_y, then Bm = scale y + mean.
@@ -92,14 +94,11 @@ IntrinsicResult fit(const IntrinsicData& data, double F, const Options& options)
   const double rho_y = c.dot(A_y * c) - v(9);
   const Mat3 A = A_y * (F * F / (rho_y * scale * scale));
   IntrinsicParams params;
-  if (!stage1::params_from_quadric(A, scale * c + mean, &params, &summary)) {
-    summary.reason = "ellipsoid: " + summary.reason;
-    return result;
-  }
+  if (!stage1::params_from_quadric(A, scale * c + mean, &params, &summary)) return result;
   summary.iterations = 1;
   summary.initial_cost = cost(D, sphere(mean, scale, F));
   summary.final_cost = cost(D, v);
-  summary.reason = "ellipsoid: field magnitude " + format(F) + " nT (" + to_string(options.field_source) + ")";
+  summary.reason = "field magnitude " + format(F) + " nT (" + to_string(options.field_source) + ")";
   const std::vector<double> F_all(data.raw_nT.size(), F);
   summary.condition_number =
       stage1::judge(params, data.raw_nT, F_all, stage1::ModelOrder::Full, options.conditioning, &result).condition;
@@ -125,21 +124,10 @@ void Options::read(OptionReader& reader) {
 }
 
 IntrinsicResult estimate(const IntrinsicData& data, const Options& options) {
-  const stage1::Stopwatch clock;
-  IntrinsicResult result;
-  std::vector<double> F;
-  if (const std::string problem = options.validate(); !problem.empty()) {
-    result = stage1::failure(Status::BadInput, "ellipsoid: " + problem);
-  } else if (!stage1::check_raw(data, kMinSamples, &result.summary) ||
-             !stage1::reference_magnitudes(data, options.field_source, options.field_magnitude_nT, &F,
-                                           &result.summary)) {
-    result.summary.reason = "ellipsoid: " + result.summary.reason;
-  } else {
-    result = stage1::fit_rejecting_outliers(data, F, options.outliers, kMinSamples,
-                                            [&](const IntrinsicData& d) { return fit(d, F.front(), options); });
-  }
-  result.summary.wall_time_s = clock.seconds();
-  return result;
+  return stage1::estimate("ellipsoid", data, options.validate(), options.field_source, options.field_magnitude_nT,
+                          options.outliers, kMinSamples, [&](const IntrinsicData& d, const std::vector<double>& F) {
+                            return fit(d, F.front(), options);  // one magnitude for every sample
+                          });
 }
 
 }  // namespace mgtcal::ellipsoid

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "estimators/stage1/design.hpp"
+
 namespace mgtcal::stage1 {
 
 namespace {
@@ -112,14 +114,6 @@ IntrinsicResult refine_lower_order(const IntrinsicData& data, const std::vector<
                            data.raw_nT, F_nT, options.conditioning, model);
 }
 
-IntrinsicResult fit(const IntrinsicData& data, ModelOrder model, const LowerOrderOptions& options) {
-  std::vector<double> F;
-  SolveSummary unused;  // the magnitudes were checked on all the data
-  reference_magnitudes(data, options.field_source, options.field_magnitude_nT, &F, &unused);
-  return model == ModelOrder::Sphere ? refine_lower_order<4>(data, F, model, options)
-                                     : refine_lower_order<6>(data, F, model, options);
-}
-
 }  // namespace
 
 std::string LowerOrderOptions::validate() const {
@@ -140,20 +134,12 @@ void LowerOrderOptions::read(OptionReader& reader) {
 
 IntrinsicResult estimate_lower_order(const IntrinsicData& data, ModelOrder model, const LowerOrderOptions& options,
                                      const std::string& name) {
-  const Stopwatch clock;
-  IntrinsicResult result;
-  std::vector<double> F;
   const auto min_samples = static_cast<std::size_t>(parameter_count(model) + 1);  // the quadric has k + 1 terms
-  if (const std::string problem = options.validate(); !problem.empty()) {
-    result = failure(Status::BadInput, problem);
-  } else if (check_raw(data, min_samples, &result.summary) &&
-             reference_magnitudes(data, options.field_source, options.field_magnitude_nT, &F, &result.summary)) {
-    result = fit_rejecting_outliers(data, F, options.outliers, min_samples,
-                                    [&](const IntrinsicData& d) { return fit(d, model, options); });
-  }
-  result.summary.reason = name + ": " + result.summary.reason;
-  result.summary.wall_time_s = clock.seconds();
-  return result;
+  return estimate(name, data, options.validate(), options.field_source, options.field_magnitude_nT, options.outliers,
+                  min_samples, [&](const IntrinsicData& d, const std::vector<double>& F) {
+                    return model == ModelOrder::Sphere ? refine_lower_order<4>(d, F, model, options)
+                                                       : refine_lower_order<6>(d, F, model, options);
+                  });
 }
 
 }  // namespace mgtcal::stage1

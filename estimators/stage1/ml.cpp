@@ -86,41 +86,27 @@ IntrinsicResult fit(const IntrinsicData& data, const std::vector<double>& F_nT, 
   std::optional<IntrinsicResult> computed;
   const IntrinsicResult& start = given != nullptr ? *given : computed.emplace(start_point(data, options));
   if (!has_start(start)) {
-    IntrinsicResult failed = stage1::failure(start.summary.status, "ml: the start failed: " + start.summary.reason);
+    IntrinsicResult failed = stage1::failure(start.summary.status, "the start failed: " + start.summary.reason);
     failed.summary.condition_number = start.summary.condition_number;
     failed.advice = start.advice;
     return failed;
   }
   const MagnitudeModel model{&data.raw_nT, &F_nT, stage1::rms(F_nT)};
   IntrinsicResult result = stage1::refine(model, start.params, options.solver, options.conditioning, data.raw_nT, F_nT);
-  result.summary.reason = "ml from " + to_string(options.start) + " (" + to_string(start.summary.status) +
+  result.summary.reason = "from " + to_string(options.start) + " (" + to_string(start.summary.status) +
                           "): " + result.summary.reason;
   return result;
 }
 
-/// `start_on_data`: the start's answer on `data` itself, or null. fit_rejecting_outliers fits
+/// `start_on_data`: the start's answer on `data` itself, or null. The shared estimate fits
 /// `data` first, so only its first fit takes that start.
 IntrinsicResult estimate_from(const IntrinsicData& data, const Options& options, const IntrinsicResult* start_on_data) {
-  const stage1::Stopwatch clock;
-  IntrinsicResult result;
-  std::vector<double> F;
-  if (const std::string problem = options.validate(); !problem.empty()) {
-    result = stage1::failure(Status::BadInput, "ml: " + problem);
-  } else if (!stage1::check_raw(data, stage1::kParameters, &result.summary) ||
-             !stage1::reference_magnitudes(data, options.field_source, options.field_magnitude_nT, &F,
-                                           &result.summary)) {
-    result.summary.reason = "ml: " + result.summary.reason;
-  } else {
-    const IntrinsicResult* start = start_on_data;
-    result = stage1::fit_rejecting_outliers(data, F, options.outliers, stage1::kParameters, [&](const IntrinsicData& d) {
-      std::vector<double> F_d;
-      SolveSummary unused;
-      stage1::reference_magnitudes(d, options.field_source, options.field_magnitude_nT, &F_d, &unused);
-      return fit(d, F_d, options, std::exchange(start, nullptr));
-    });
-  }
-  result.summary.wall_time_s = clock.seconds();
-  return result;
+  const IntrinsicResult* start = start_on_data;
+  return stage1::estimate("ml", data, options.validate(), options.field_source, options.field_magnitude_nT,
+                          options.outliers, stage1::kParameters,
+                          [&](const IntrinsicData& d, const std::vector<double>& F) {
+                            return fit(d, F, options, std::exchange(start, nullptr));
+                          });
 }
 
 }  // namespace

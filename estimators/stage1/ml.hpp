@@ -29,7 +29,7 @@
 #include "estimators/options_reader.hpp"
 #include "estimators/result.hpp"
 #include "estimators/solver/least_squares.hpp"
-#include "estimators/stage1/common.hpp"
+#include "estimators/stage1/refinement.hpp"
 
 namespace mgtcal::ml {
 

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <limits>
 
+#include "estimators/stage1/design.hpp"
+
 namespace mgtcal::paper_ls {
 
 namespace {
@@ -88,7 +90,7 @@ IntrinsicResult plain_fit(const Design& design, const IntrinsicData& data, const
       evaluate(design, 10, ls.rank_deficient(10) ? Eigen::VectorXd() : ls.solve(10), data, options, diagnosis);
   std::string bound;
   *holds = ten_directions_hold(plain, ls, data, options, &bound);
-  plain.summary.reason = "paper_ls: ten-term design with raw condition number " + format(ls.raw_condition()) +
+  plain.summary.reason = "ten-term design with raw condition number " + format(ls.raw_condition()) +
                          ", scaled " + format(ls.condition(10)) + "; eq. (14): " + plain.summary.reason +
                          (bound.empty() ? "" : "; " + bound);
   return plain;
@@ -142,19 +144,8 @@ void Options::read(OptionReader& reader) {
 }
 
 IntrinsicResult estimate(const IntrinsicData& data, const Options& options) {
-  const stage1::Stopwatch clock;
-  IntrinsicResult result;
-  if (const std::string problem = options.validate(); !problem.empty()) {
-    result = stage1::failure(Status::BadInput, "paper_ls: " + problem);
-  } else if (!stage1::check_raw(data, kMinSamples, &result.summary) ||
-             !stage1::check_scalars(data, &result.summary)) {
-    result.summary.reason = "paper_ls: " + result.summary.reason;
-  } else {
-    result = stage1::fit_rejecting_outliers(data, data.scalar_nT, options.outliers, kMinSamples,
-                                            [&](const IntrinsicData& d) { return fit(d, options); });
-  }
-  result.summary.wall_time_s = clock.seconds();
-  return result;
+  return stage1::estimate("paper_ls", data, options.validate(), stage1::FieldSource::Scalar, 0.0, options.outliers,
+                          kMinSamples, [&](const IntrinsicData& d, const std::vector<double>&) { return fit(d, options); });
 }
 
 DesignConditioning design_conditioning(const IntrinsicData& data) {

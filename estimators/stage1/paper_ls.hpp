@@ -32,7 +32,7 @@
 #include "estimators/inputs.hpp"
 #include "estimators/options_reader.hpp"
 #include "estimators/result.hpp"
-#include "estimators/stage1/common.hpp"
+#include "estimators/stage1/refinement.hpp"
 
 namespace mgtcal::paper_ls {
 

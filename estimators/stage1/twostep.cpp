@@ -3,6 +3,8 @@
 #include <Eigen/LU>
 #include <cmath>
 
+#include "estimators/stage1/design.hpp"
+
 namespace mgtcal::twostep {
 
 bool SquaredMagnitudeModel::jacobian(const Point& p, int k, double* r, double* J) const {
@@ -128,30 +130,19 @@ StepOne step_one(const IntrinsicData& data, const stage1::ConditioningLimits& li
 /// Steps 1 and 2 on data with scalar readings.
 IntrinsicResult fit(const IntrinsicData& data, const Options& options) {
   const StepOne start = step_one(data, options.conditioning);
-  if (start.status != Status::Converged) return stage1::failure(start.status, "twostep: " + start.reason);
+  if (start.status != Status::Converged) return stage1::failure(start.status, start.reason);
   const SquaredMagnitudeModel model{&data.raw_nT, &data.scalar_nT, stage1::rms(data.scalar_nT)};
   IntrinsicResult result =
       stage1::refine(model, start.params, options.solver, options.conditioning, data.raw_nT, data.scalar_nT);
-  result.summary.reason = "twostep: " + start.reason + "; step 2: " + result.summary.reason;
+  result.summary.reason = start.reason + "; step 2: " + result.summary.reason;
   return result;
 }
 
 }  // namespace
 
 IntrinsicResult estimate(const IntrinsicData& data, const Options& options) {
-  const stage1::Stopwatch clock;
-  IntrinsicResult result;
-  if (const std::string problem = options.validate(); !problem.empty()) {
-    result = stage1::failure(Status::BadInput, "twostep: " + problem);
-  } else if (!stage1::check_raw(data, kMinSamples, &result.summary) ||
-             !stage1::check_scalars(data, &result.summary)) {
-    result.summary.reason = "twostep: " + result.summary.reason;
-  } else {
-    result = stage1::fit_rejecting_outliers(data, data.scalar_nT, options.outliers, kMinSamples,
-                                            [&](const IntrinsicData& d) { return fit(d, options); });
-  }
-  result.summary.wall_time_s = clock.seconds();
-  return result;
+  return stage1::estimate("twostep", data, options.validate(), stage1::FieldSource::Scalar, 0.0, options.outliers,
+                          kMinSamples, [&](const IntrinsicData& d, const std::vector<double>&) { return fit(d, options); });
 }
 
 }  // namespace mgtcal::twostep

@@ -9,7 +9,8 @@
 #include <limits>
 
 #include "estimators/solver/tall_svd.hpp"
-#include "estimators/stage1/common.hpp"
+#include "estimators/stage1/design.hpp"
+#include "estimators/stage1/parameters.hpp"
 
 namespace mgtcal::stage1 {
 

@@ -12,7 +12,7 @@
 #include "core/intrinsic.hpp"
 #include "estimators/inputs.hpp"
 #include "estimators/result.hpp"
-#include "estimators/stage1/common.hpp"
+#include "estimators/stage1/parameters.hpp"
 
 namespace mgtcal::stage1_test {
 

@@ -15,7 +15,7 @@
 
 #include "estimators/inputs.hpp"
 #include "estimators/registry.hpp"
-#include "estimators/stage1/common.hpp"
+#include "estimators/stage1/parameters.hpp"
 #include "sim/generator.hpp"
 #include "synthetic.hpp"
 

@@ -137,7 +137,7 @@ TEST(Ml, StartFromPaperLsReachesTheSameMinimum) {
   const Eigen::VectorXd sigma = a.summary.covariance->diagonal().cwiseSqrt();
   const Eigen::VectorXd difference = (stage1::to_vector(a.params) - stage1::to_vector(b.params)).cwiseQuotient(sigma);
   EXPECT_LT(difference.cwiseAbs().maxCoeff(), 1e-3);
-  EXPECT_TRUE(contains(b.summary.reason, "ml from paper_ls"));
+  EXPECT_TRUE(contains(b.summary.reason, "ml: from paper_ls"));
 }
 
 TEST(Ml, NaNScalarIsBadInput) {
@@ -217,7 +217,7 @@ TEST(Ml, GivenStartGivesTheAnswerOfComputingIt) {
   // a failed one.
   EXPECT_TRUE(ml::estimate(paper).summary.usable());
   EXPECT_FALSE(ml::estimate(outliers, rejecting).rejected.empty());
-  EXPECT_TRUE(contains(ml::estimate(one_axis).summary.reason, "ml from ellipsoid (IllConditioned)"));
+  EXPECT_TRUE(contains(ml::estimate(one_axis).summary.reason, "ml: from ellipsoid (IllConditioned)"));
   EXPECT_TRUE(contains(ml::estimate(nine, from_paper_ls).summary.reason, "the start failed"));
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "estimators/registry.hpp"
+#include "estimators/stage1/design.hpp"
 #include "estimators/stage1/verdict.hpp"
 #include "stage1_data.hpp"
 
@@ -236,6 +237,42 @@ TEST(Stage1Verdict, LimitsValidateAndReadByName) {
   EXPECT_TRUE(contains(limits.validate(), "max_condition"));
   EXPECT_THROW(make_intrinsic_estimator("ellipsoid", {{"max_parameter_sd", -1.0}}), std::invalid_argument);
   EXPECT_THROW(make_intrinsic_estimator("ml", {{"max_error_bound", 10.0}}), std::invalid_argument);
+}
+
+
+TEST(Stage1Verdict, FitVerdictSeesASingleAxis) {
+  std::mt19937_64 rng(64);
+  const IntrinsicParams p = to_params(typical_errors());
+  const auto full = stage1::ModelOrder::Full;
+  const IntrinsicData one_axis = generate(typical_errors(), paper_plan(1, 36, 10.0), {}, rng);
+  EXPECT_EQ(stage1::fit_verdict(p, one_axis.raw_nT, one_axis.scalar_nT, full, {}).status, Status::Unobservable);
+  const IntrinsicData three_axes = generate(typical_errors(), paper_plan(), {0.5, 0.0}, rng);
+  const stage1::FitVerdict v = stage1::fit_verdict(p, three_axes.raw_nT, three_axes.scalar_nT, full, {});
+  EXPECT_EQ(v.status, Status::Converged) << v.reason;
+  // At the paper's 0.5 nT the parameters' sd is of order noise / (F sqrt(36 / 9)) = 5e-6 times a
+  // geometry factor of a few: two orders below the limit.
+  EXPECT_LT(v.max_relative_sd, stage1::ConditioningLimits{}.max_parameter_sd / 100.0) << v.reason;
+}
+
+// With noise, one sweep's readings lie on an ellipse up to the noise. A solver can run off along
+// the free direction until its centre lies in the ellipse's plane (a 37,000 nT offset error seen
+// in the coverage sweep); about that centre the readings' offset across the plane is noise, which
+// column scaling of the design would blow up to look like a determined direction.
+TEST(Stage1Verdict, FitVerdictSeesASingleAxisAboutACentreInItsPlane) {
+  std::mt19937_64 rng(65);
+  // An ideal sensor: its readings lie on a circle, and a centre at the circle's centre with a
+  // uniform scale up to the field fits them to the noise (a small noise floor).
+  const IntrinsicData one_axis = generate(IntrinsicErrors{}, paper_plan(1, 36, 10.0), {0.5, 0.05}, rng);
+  IntrinsicParams p;
+  p.h_nT = Vec3::Zero();
+  for (const Vec3& b : one_axis.raw_nT) p.h_nT += b / static_cast<double>(one_axis.raw_nT.size());
+  double radius_nT = 0.0;
+  for (const Vec3& b : one_axis.raw_nT) radius_nT += (b - p.h_nT).norm() / static_cast<double>(one_axis.raw_nT.size());
+  p.Q = Mat3::Identity() * (field_nT().norm() / radius_nT);
+  ASSERT_LT(stage1::noise_floor(p, one_axis.raw_nT, one_axis.scalar_nT), 1e-4);
+  const stage1::FitVerdict v = stage1::fit_verdict(p, one_axis.raw_nT, one_axis.scalar_nT, stage1::ModelOrder::Full, {});
+  EXPECT_NE(v.status, Status::Converged) << v.reason;
+  EXPECT_GT(v.max_relative_sd, 10 * stage1::ConditioningLimits{}.max_parameter_sd) << v.reason;
 }
 
 }  // namespace

@@ -1,0 +1,48 @@
+// The estimate() every stage-1 method shares around its fit: one rule for reasons, and the
+// iterations of a fit kept after outlier rejection.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <string>
+#include <vector>
+
+#include "estimators/registry.hpp"
+#include "estimators/stage1/refinement.hpp"
+#include "stage1_data.hpp"
+
+namespace mgtcal {
+namespace {
+
+using namespace stage1_test;
+
+TEST(Stage1Refinement, EveryReasonOfEveryMethodBeginsWithItsName) {
+  std::mt19937_64 rng(71);
+  const IntrinsicData good = generate(typical_errors(), paper_plan(), {0.5, 0.2}, rng);
+  IntrinsicData few = good;
+  few.raw_nT.resize(3);
+  few.scalar_nT.resize(3);
+  for (const std::string& name : intrinsic_estimator_names()) {
+    const IntrinsicEstimator e = make_intrinsic_estimator(name);
+    for (const IntrinsicData* data : std::vector<const IntrinsicData*>{&good, &few}) {  // a fit's, the checks'
+      const IntrinsicResult r = e.estimate(*data);
+      EXPECT_EQ(r.summary.reason.rfind(name + ": ", 0), 0u) << r.summary.reason;
+      EXPECT_EQ(r.summary.reason.find(name + ": ", 1), std::string::npos) << r.summary.reason;
+    }
+  }
+}
+
+TEST(Stage1Refinement, IterationsAreTheKeptFitsPlusOnePerAcceptedRefit) {
+  std::mt19937_64 rng(72);
+  IntrinsicData data = generate(typical_errors(), random_attitudes(60, rng), {0.5, 0.2}, rng);
+  for (int i : {5, 31}) data.raw_nT[i] += Vec3(300.0, -200.0, 100.0);
+  const IntrinsicEstimator once = make_intrinsic_estimator("paper_ls");
+  const IntrinsicEstimator rejecting = make_intrinsic_estimator("paper_ls", {{"outlier_rounds", 1}});
+  const IntrinsicResult r = rejecting.estimate(data);
+  ASSERT_GE(r.rejected.size(), 2u) << r.summary.reason;
+  // paper_ls is one closed-form fit, and the one refit allowed, without the outliers, is accepted.
+  EXPECT_EQ(once.estimate(data).summary.iterations, 1);
+  EXPECT_EQ(r.summary.iterations, 2);
+}
+
+}  // namespace
+}  // namespace mgtcal
