@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <stdexcept>
+#include <string>
 #include <string_view>
 #include <utility>
 
@@ -179,35 +180,24 @@ Mat3 sensor_to_array(const Calibration& c, std::size_t v) { return c.R_array_sen
 // ---------------------------------------------------------------------------------------------
 // The result sheet of one trial
 
-/// A metric's name: `stem`, or for one axis of a vector metric stem_<axis>_<unit>, compared with
-/// a key and built without an intermediate string.
-struct MetricName {
-  std::string_view stem;
-  char axis = '\0';
-  std::string_view unit;
+}  // namespace
 
-  bool operator==(const std::string& name) const {
-    if (axis == '\0') return name == stem;
-    const std::size_t n = stem.size();
-    return name.size() == n + 3 + unit.size() && name.compare(0, n, stem) == 0 && name[n] == '_' &&
-           name[n + 1] == axis && name[n + 2] == '_' && name.compare(n + 3, std::string::npos, unit) == 0;
-  }
-  std::string str() const {
-    if (axis == '\0') return std::string(stem);
-    std::string name;
-    name.reserve(stem.size() + 3 + unit.size());
-    return name.append(stem).append(1, '_').append(1, axis).append(1, '_').append(unit);
-  }
-};
-
-/// One trial's result. The metric layout (the keys, in order) is the same for every trial of a
-/// scenario, so a sheet given an earlier trial's layout only compares each key with it (building
-/// no string) and the trial shares it; without one it builds the layout.
+/// One trial's result sheet. The metric layout (the keys, in order) depends only on the scenario:
+/// TrialScorer lays it out once, scoring a trial without running any estimator (the sheet of
+/// laying_out()), and every trial then writes its values by index into that layout, building
+/// and comparing no key.
 class Sheet {
  public:
-  Sheet(TrialResult* result, std::shared_ptr<const std::vector<MetricKey>> layout)
-      : result_(result), layout_(std::move(layout)) {}
+  /// A sheet that lays out the metrics' keys into *keys as they come; estimators are not run.
+  Sheet(TrialResult* result, std::vector<MetricKey>* keys) : result_(result), keys_(keys) {}
+  /// A sheet that writes a trial's values into `layout`.
+  Sheet(TrialResult* result, std::shared_ptr<const std::vector<MetricKey>> layout) : result_(result) {
+    result_->values.resize(layout->size());
+    result_->bound_variance.resize(layout->size());
+    result_->keys = std::move(layout);
+  }
 
+  bool laying_out() const { return keys_ != nullptr; }
   std::size_t solve(const std::string& stage, const std::string& estimator, int sensor, Status status,
                     double wall_time_s) {
     result_->solves.push_back(SolveRecord{EstimatorKey{stage, estimator, sensor}, status, wall_time_s});
@@ -216,45 +206,51 @@ class Sheet {
   /// A failed solve's values are NaN; its bounds are kept (they do not depend on the estimate).
   void put(std::size_t solve, int sensor, std::string_view metric, std::string_view data, double value,
            double bound_variance = kNaN) {
-    put_named(solve, sensor, MetricName{metric, '\0', {}}, data, value, bound_variance);
+    if (keys_) keys_->push_back(MetricKey{solve, sensor, std::string(metric), std::string(data)});
+    write(solve, value, bound_variance);
   }
+  /// Three metrics stem_<axis>_<unit>.
   void put_xyz(std::size_t solve, int sensor, std::string_view stem, std::string_view unit, std::string_view data,
                const Vec3& value, const Vec3& bound_variance = Vec3::Constant(kNaN), const char* axes = "xyz") {
-    for (int k = 0; k < 3; ++k) put_named(solve, sensor, MetricName{stem, axes[k], unit}, data, value(k), bound_variance(k));
+    for (int k = 0; k < 3; ++k) {
+      if (keys_) {
+        std::string name(stem);
+        keys_->push_back(MetricKey{solve, sensor, name.append(1, '_').append(1, axes[k]).append(1, '_').append(unit),
+                                   std::string(data)});
+      }
+      write(solve, value(k), bound_variance(k));
+    }
   }
-  /// Sets the result's keys: the shared layout, or the one built.
-  void finish() {
-    if (layout_ && result_->values.size() != layout_->size()) throw_layout_differs();
-    result_->keys = layout_ ? layout_ : std::make_shared<const std::vector<MetricKey>>(std::move(built_));
+  /// std::logic_error unless the trial wrote every value of its layout (a defect of the scorer:
+  /// the layout depends only on the scenario).
+  void finish() const {
+    if (!keys_ && next_ != result_->keys->size()) {
+      throw std::logic_error("a trial wrote " + std::to_string(next_) + " metrics into a layout of " +
+                             std::to_string(result_->keys->size()));
+    }
   }
 
  private:
-  void put_named(std::size_t solve, int sensor, const MetricName& metric, std::string_view data, double value,
-                 double bound_variance) {
-    const std::size_t i = result_->values.size();
-    if (!layout_) {
-      built_.push_back(MetricKey{solve, sensor, metric.str(), std::string(data)});
-    } else if (!(i < layout_->size() && (*layout_)[i].solve == solve && (*layout_)[i].sensor == sensor &&
-                 metric == (*layout_)[i].metric && (*layout_)[i].data == data)) {
-      throw_layout_differs();
-    }
+  void write(std::size_t solve, double value, double bound_variance) {
+    if (keys_) return;
     const bool usable = result_->solves[solve].status == Status::Converged;
-    result_->values.push_back(usable ? value : kNaN);
-    result_->bound_variance.push_back(bound_variance);
-  }
-  [[noreturn]] static void throw_layout_differs() {
-    throw std::logic_error("a trial's metrics differ in layout from the first trial's");
+    result_->values.at(next_) = usable ? value : kNaN;
+    result_->bound_variance.at(next_) = bound_variance;
+    ++next_;
   }
 
   TrialResult* result_;
-  std::shared_ptr<const std::vector<MetricKey>> layout_;  ///< an earlier trial's, or null
-  std::vector<MetricKey> built_;                          ///< without a layout
+  std::vector<MetricKey>* keys_ = nullptr;  ///< while laying out
+  std::size_t next_ = 0;                    ///< the index of the next value
 };
 
+namespace {
+
 /// Runs an estimator, timing it; an exception (which estimators should not throw) is a BadInput,
-/// and sets *threw if given.
+/// and sets *threw if given. A sheet laying out runs nothing (the layout depends on no estimate).
 template <class Call, class Result>
-double timed(const Call& call, Result* result, bool* threw = nullptr) {
+double timed(const Sheet& sheet, const Call& call, Result* result, bool* threw = nullptr) {
+  if (sheet.laying_out()) return 0.0;
   const auto start = std::chrono::steady_clock::now();
   try {
     *result = call();
@@ -366,9 +362,9 @@ void score_intrinsic(const Trial& t, const EstimatorSet& estimators, const std::
       IntrinsicResult r;
       bool failed = false;
       // A start handed over counts in the time of the estimator that starts from it.
-      time_s[i] = from_start ? timed([&] { return h.estimate(data, runs->results[h.from].back()); }, &r, &failed) +
-                                   time_s[h.from]
-                             : timed([&] { return estimator.estimate(data); }, &r, &failed);
+      time_s[i] = from_start ? timed(*sheet, [&] { return h.estimate(data, runs->results[h.from].back()); }, &r,
+                                     &failed) + time_s[h.from]
+                             : timed(*sheet, [&] { return estimator.estimate(data); }, &r, &failed);
       threw[i] = failed;
       const std::size_t solve = sheet->solve("intrinsic", estimator.name, sensor, r.summary.status, time_s[i]);
       score_intrinsic_one(t, *own, v, solve, r.params, bound, sheet);
@@ -418,7 +414,7 @@ void score_inter_sensor(const Trial& t, const EstimatorSet& estimators, Sheet* s
                            sheet->solve("inter_sensor", kTruth, sensor, Status::Converged, 0.0), exact, kNaN, sheet);
     for (const auto& estimator : estimators.inter_sensor) {
       InterSensorOutcome r;
-      const double time_s = timed([&] { return estimator.estimate(*own, intrinsic_only, v); }, &r);
+      const double time_s = timed(*sheet, [&] { return estimator.estimate(*own, intrinsic_only, v); }, &r);
       Calibration c = intrinsic_only;
       c.R_array_sensor[v] = r.R_array_sensor;
       if (r.replaces_intrinsic) c.intrinsic[v] = *r.replaces_intrinsic;
@@ -475,7 +471,7 @@ void score_ins(const Trial& t, const EstimatorSet& estimators, Sheet* sheet) {
                 sheet);
   for (const auto& estimator : estimators.ins) {
     RotationResult r;
-    const double time_s = timed([&] { return estimator.estimate(data); }, &r);
+    const double time_s = timed(*sheet, [&] { return estimator.estimate(data); }, &r);
     score_ins_one(t, *own, readings, sheet->solve("ins", estimator.name, 0, r.summary.status, time_s), r.R, bound,
                   sheet);
   }
@@ -642,13 +638,16 @@ void score_pipelines(const Trial& t, const Scenario& scenario, const EstimatorSe
                                 k < estimators.joint.size() ? estimators.joint[k] : std::nullopt};
     const bool reuse = stage1.same_data && intrinsic < stage1.results.size();
     PipelineResult r;
+    r.calibration = Calibration::identity(t.sensors);
     Status status = Status::BadInput;
     const auto start = std::chrono::steady_clock::now();
     try {
-      r = reuse ? run_pipeline(t.data, stage1.results[intrinsic], choice, known) : run_pipeline(t.data, choice, known);
-      status = pipeline_status(r);
+      if (!sheet->laying_out()) {
+        r = reuse ? run_pipeline(t.data, stage1.results[intrinsic], choice, known) : run_pipeline(t.data, choice, known);
+        status = pipeline_status(r);
+      }
     } catch (const std::exception&) {
-      r.calibration = Calibration::identity(t.sensors);
+      // r keeps the identity calibration: a pipeline that throws is scored as a failure
     }
     const double time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() +
                           (reuse ? stage1.time_s[intrinsic] : 0.0);
@@ -682,9 +681,23 @@ std::vector<HandedStart> handed_starts(const Scenario& scenario) {
 }
 
 TrialScorer::TrialScorer(const Scenario& scenario, const EstimatorSet& estimators, const sim::TrialGenerator& generator)
-    : scenario_(scenario), estimators_(estimators), generator_(generator), handed_(handed_starts(scenario)) {}
+    : scenario_(scenario), estimators_(estimators), generator_(generator), handed_(handed_starts(scenario)) {
+  TrialResult unused;
+  std::vector<MetricKey> keys;
+  Sheet sheet(&unused, &keys);
+  score(sim::StreamId{scenario.seed, 0, 0}, &sheet);
+  layout_ = std::make_shared<const std::vector<MetricKey>>(std::move(keys));
+}
 
 TrialResult TrialScorer::score(const sim::StreamId& id) const {
+  TrialResult result;
+  Sheet sheet(&result, layout_);
+  score(id, &sheet);
+  sheet.finish();
+  return result;
+}
+
+void TrialScorer::score(const sim::StreamId& id, Sheet* sheet) const {
   const sim::TrialErrors errors = generator_.draw_errors(id);
   const Dataset data = generator_.simulate(errors, id);
   Trial t{data, errors, errors.calibration(), {}, {}, std::nullopt, data.geometry.sensor_count()};
@@ -694,17 +707,17 @@ TrialResult TrialScorer::score(const sim::StreamId& id) const {
     t.reported_C_nav_ins.push_back(reported_attitudes(data.experiments[i]));
   }
   if (scenario_.ins_reference_field) t.reference_field = generator_.environment().background().B_nav_nT();
-  TrialResult result;
-  const std::shared_ptr<const std::vector<MetricKey>> layout = std::atomic_load(&layout_);
-  Sheet sheet(&result, layout);
   StageOneRuns stage1;
-  score_intrinsic(t, estimators_, handed_, &sheet, &stage1);
-  score_inter_sensor(t, estimators_, &sheet);
-  score_ins(t, estimators_, &sheet);
-  score_pipelines(t, scenario_, estimators_, stage1, &sheet);
-  sheet.finish();
-  if (!layout) std::atomic_store(&layout_, result.keys);  // the first trial's, for the later ones
-  return result;
+  score_intrinsic(t, estimators_, handed_, sheet, &stage1);
+  score_inter_sensor(t, estimators_, sheet);
+  score_ins(t, estimators_, sheet);
+  score_pipelines(t, scenario_, estimators_, stage1, sheet);
+}
+
+std::shared_ptr<const std::vector<MetricKey>> metric_layout(const Scenario& scenario) {
+  const sim::TrialGenerator generator(scenario.sim);
+  const EstimatorSet estimators = make_estimators(scenario);
+  return TrialScorer(scenario, estimators, generator).layout();
 }
 
 }  // namespace mgtcal::experiment

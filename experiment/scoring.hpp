@@ -77,7 +77,8 @@ struct SolveRecord {
 };
 
 /// Everything measured in one trial. The layout (keys, in order) depends only on the scenario,
-/// never on the trial's outcome, so trials share it; values of a failed solve are NaN.
+/// never on the trial's outcome, so trials share it (TrialScorer::layout); values of a failed
+/// solve are NaN.
 struct TrialResult {
   std::vector<SolveRecord> solves;
   std::shared_ptr<const std::vector<MetricKey>> keys = std::make_shared<const std::vector<MetricKey>>();
@@ -97,24 +98,32 @@ struct HandedStart {
 /// scenario scores that estimator (ml::start_of) before it.
 std::vector<HandedStart> handed_starts(const Scenario& scenario);
 
-/// Const-callable from any number of threads. The first trial scored sets the metric layout,
-/// which later trials are checked against and share.
+class Sheet;
+
+/// Const-callable from any number of threads.
 class TrialScorer {
  public:
-  /// The generator and estimators must outlive the scorer.
+  /// The generator and estimators must outlive the scorer. Lays out the scenario's metrics
+  /// (layout()): one trial scored without running any estimator.
   TrialScorer(const Scenario& scenario, const EstimatorSet& estimators, const sim::TrialGenerator& generator);
 
-  /// Simulates trial `id` and scores every estimator on it. An estimator that throws counts as a
-  /// BadInput failure; std::logic_error if the trial's metric layout differs from the first's
-  /// (a defect of the scorer: the layout depends only on the scenario).
+  /// Simulates trial `id` and scores every estimator on it, its values in layout(). An estimator
+  /// that throws counts as a BadInput failure.
   TrialResult score(const sim::StreamId& id) const;
+  /// The metric keys, in order, of every trial: they depend only on the scenario.
+  const std::shared_ptr<const std::vector<MetricKey>>& layout() const { return layout_; }
 
  private:
+  void score(const sim::StreamId& id, Sheet* sheet) const;
+
   const Scenario& scenario_;
   const EstimatorSet& estimators_;
   const sim::TrialGenerator& generator_;
   std::vector<HandedStart> handed_;  ///< per stage-1 estimator of the scenario
-  mutable std::shared_ptr<const std::vector<MetricKey>> layout_;  ///< read and set with std::atomic_load/store
+  std::shared_ptr<const std::vector<MetricKey>> layout_;
 };
+
+/// The metric layout of the scenario's trials (TrialScorer::layout), for a caller without a scorer.
+std::shared_ptr<const std::vector<MetricKey>> metric_layout(const Scenario& scenario);
 
 }  // namespace mgtcal::experiment

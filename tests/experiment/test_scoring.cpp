@@ -1,6 +1,6 @@
-// TrialScorer: later trials share the first trial's metric layout, with the values they would
-// have had building their own; ml is handed its start's answer where the scenario scores that
-// estimator first, with the values of computing it.
+// TrialScorer: every trial writes its values into the scenario's metric layout, built once; ml
+// is handed its start's answer where the scenario scores that estimator first, with the values of
+// computing it.
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -26,22 +26,28 @@ bool identical(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
-TEST(TrialScorer, LaterTrialsShareTheFirstTrialsLayoutAndGetTheirOwnValues) {
+TEST(TrialScorer, EveryTrialWritesItsValuesIntoTheScenariosLayout) {
   const Scenario s = parse_scenario(kScenario, "layout.yaml");
   const sim::TrialGenerator generator(s.sim);
   const EstimatorSet estimators = make_estimators(s);
   const TrialScorer scorer(s, estimators, generator);
   const TrialResult first = scorer.score(sim::StreamId{7, 0, 0}), second = scorer.score(sim::StreamId{7, 0, 1});
-  EXPECT_EQ(second.keys, first.keys);  // one layout, not a copy
+  EXPECT_EQ(first.keys, scorer.layout());  // one layout, not a copy
+  EXPECT_EQ(second.keys, scorer.layout());
   ASSERT_GT(first.keys->size(), 100u);
-  // A scorer that has seen no trial builds the second trial's layout itself: the same keys, values
-  // and bounds.
-  const TrialResult alone = TrialScorer(s, estimators, generator).score(sim::StreamId{7, 0, 1});
-  EXPECT_NE(alone.keys, first.keys);
-  EXPECT_TRUE(*alone.keys == *first.keys);
-  EXPECT_TRUE(identical(alone.values, second.values));
-  EXPECT_TRUE(identical(alone.bound_variance, second.bound_variance));
+  EXPECT_EQ(first.values.size(), first.keys->size());
+  EXPECT_EQ(first.bound_variance.size(), first.keys->size());
+  // The layout of the scenario alone is the scorer's, and another scorer gives a trial the same
+  // values and bounds.
+  EXPECT_TRUE(*metric_layout(s) == *scorer.layout());
+  const TrialResult again = TrialScorer(s, estimators, generator).score(sim::StreamId{7, 0, 1});
+  EXPECT_TRUE(identical(again.values, second.values));
+  EXPECT_TRUE(identical(again.bound_variance, second.bound_variance));
   EXPECT_FALSE(identical(first.values, second.values));  // two trials, two sets of values
+  // Every key names a solve of the trial, and the solves are the same in every trial.
+  for (const MetricKey& k : *first.keys) ASSERT_LT(k.solve, first.solves.size());
+  ASSERT_EQ(first.solves.size(), second.solves.size());
+  for (std::size_t i = 0; i < first.solves.size(); ++i) EXPECT_TRUE(first.solves[i].key == second.solves[i].key);
 }
 
 Scenario with_estimators(const std::string& intrinsic) {
