@@ -59,6 +59,11 @@ void add_run_options(CLI::App* cmd, RunCommandOptions* o) {
                   "Trials per unit of work for --shard and mpirun (default " + std::to_string(experiment::kDefaultUnitTrials) +
                       "; the results do not depend on it, but every shard of a run must use the same)")
       ->check(whole_number_in_range(1, experiment::kMaxUnitTrials));
+  cmd->add_option("--unit-timeout", o->unit_timeout_s,
+                  "Under mpirun: a process that has not answered for this many seconds (and ten times the longest "
+                  "a unit has taken) is presumed stopped and its units go to the others (default 60; the results "
+                  "do not depend on it)")
+      ->check(finite_in_range(1e-3, experiment::kMaxUnitTimeout_s));
 }
 
 RunSetup run_setup(const RunCommandOptions& o, bool sweep) {
@@ -73,6 +78,7 @@ RunSetup run_setup(const RunCommandOptions& o, bool sweep) {
   run.sweep = sweep;
   run.resume = o.resume;
   run.unit_trials = o.unit_trials;
+  run.unit_timeout_s = o.unit_timeout_s;
   run.transport = experiment::process_transport();
   run.command = sweep ? "sweep" : "run";
   run.progress = o.quiet ? experiment::ProgressStyle::Quiet : experiment::ProgressStyle::Auto;
@@ -120,6 +126,8 @@ void execute_run(const RunCommandOptions& o, bool sweep) {
   } catch (const experiment::ScenarioError& e) {
     throw CommandError{kExitBadInput, e.what()};
   } catch (const experiment::RunError& e) {
+    throw CommandError{kExitBadInput, e.what()};
+  } catch (const experiment::UnitError& e) {  // a damaged unit or one of another run in --out
     throw CommandError{kExitBadInput, e.what()};
   } catch (const std::runtime_error& e) {
     throw CommandError{kExitFailure, e.what()};

@@ -22,6 +22,7 @@ struct RunCommandOptions {
   bool resume = false;              ///< continue the run in `out`
   std::string shard;                ///< "i/n", 0 <= i < n: every n-th unit of the run
   std::size_t unit_trials = experiment::kDefaultUnitTrials;  ///< trials per unit (shards, mpirun)
+  double unit_timeout_s = experiment::RunOptions{}.unit_timeout_s;  ///< mpirun: a silent process's units go on after it
 };
 
 /// Adds FILE, --trials, --threads, --seed, --out, --quiet, --per-trial, --force, --resume,

@@ -3,8 +3,14 @@
 # the aggregates and the result files; also the allocator settings of programs that run many
 # solves (process.hpp). It knows nothing of the command line (app/ builds on it, never the reverse).
 file(GLOB MGTCAL_EXPERIMENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# The unit codec (units.cpp) is a library of its own: it uses only the types of the other
+# libraries' headers (a trial's results), so that the unit fuzz harness builds without them.
+list(REMOVE_ITEM MGTCAL_EXPERIMENT_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/units.cpp)
+add_library(mgtcal_units STATIC units.cpp)
+target_include_directories(mgtcal_units PRIVATE $<TARGET_PROPERTY:mgtcal_sim,INTERFACE_INCLUDE_DIRECTORIES>)
+target_link_libraries(mgtcal_units PUBLIC mgtcal_core PRIVATE mgtcal_warnings)
 add_library(mgtcal_experiment ${MGTCAL_EXPERIMENT_SOURCES})
 target_link_libraries(mgtcal_experiment
-  PUBLIC mgtcal_estimators mgtcal_sim yaml-cpp TBB::tbb
+  PUBLIC mgtcal_units mgtcal_estimators mgtcal_sim yaml-cpp TBB::tbb
   PRIVATE mgtcal_warnings)
 target_compile_definitions(mgtcal_experiment PUBLIC MGTCAL_VERSION="${PROJECT_VERSION}")

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/dataset_io.hpp"
+#include "experiment/fnv.hpp"
 
 namespace mgtcal::experiment {
 
@@ -165,13 +166,8 @@ void combine_point_files(const fs::path& out, const std::vector<std::size_t>& po
 }
 
 std::string text_hash(const std::string& text) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
   std::ostringstream out;
-  out << std::hex << std::setw(16) << std::setfill('0') << h;
+  out << std::hex << std::setw(16) << std::setfill('0') << fnv1a_64(text);
   return out.str();
 }
 

@@ -21,6 +21,7 @@
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
 
+#include "experiment/fnv.hpp"
 #include "experiment/limits.hpp"
 #include "experiment/outputs.hpp"
 #include "experiment/progress.hpp"
@@ -83,6 +84,33 @@ json shard_identity(const Scenario& s, const RunOptions& o) {
   json identity = run_identity(s, o);
   if (o.shards > 1) identity["unit_trials"] = o.unit_trials;
   return identity;
+}
+
+/// The identity of the whole run that a shard's identity is part of: what every shard, rank and
+/// unit of one run share.
+json whole_run_identity(json identity) {
+  identity["shard"] = 0;
+  identity["shards"] = 1;
+  identity.erase("unit_trials");
+  return identity;
+}
+
+/// The stamp of the units of the run of `identity` (run.json's, read from `file`). Throws RunError
+/// naming the file for an identity without a scenario hash or seed.
+RunStamp run_stamp(const json& identity, const fs::path& file) {
+  const json whole = whole_run_identity(identity);
+  RunStamp stamp;
+  stamp.run_hash = fnv1a_64(whole.dump());
+  try {
+    const std::string hash = whole.at("scenario_hash").get<std::string>();
+    std::size_t used = 0;
+    stamp.scenario_hash = std::stoull(hash, &used, 16);
+    if (used != hash.size()) throw std::invalid_argument(hash);
+    stamp.seed = whole.at("seed").get<std::uint64_t>();
+  } catch (const std::exception& e) {
+    throw RunError(file.string() + ": not the identity of an mgtcal run (scenario_hash, seed): " + e.what());
+  }
+  return stamp;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -161,7 +189,7 @@ void score_trials(const Scenario& s, const TrialScorer& scorer, std::size_t poin
   tbb_hand_off::acquire();
 }
 
-/// One unit's results, encoded (app/units.hpp).
+/// One unit's results, encoded (experiment/units.hpp).
 std::string compute_unit(const Scenario& s, const PointEngine& engine, const Unit& unit, tbb::task_arena& arena,
                          Progress* progress) {
   const auto start = Clock::now();
@@ -170,15 +198,16 @@ std::string compute_unit(const Scenario& s, const PointEngine& engine, const Uni
     encoder.add(trial, r);
     if (progress != nullptr) progress->trial_done();
   });
-  encoder.set_timing(seconds_since(start), arena.max_concurrency());
-  return encoder.bytes();
+  return encoder.finish(seconds_since(start), arena.max_concurrency());
 }
 
 /// Folds a point's trials in trial order and writes its files; the .json marker last.
 class PointFolder {
  public:
-  PointFolder(const fs::path& out, const SweepPoint& point, const std::vector<std::string>& keys, bool per_trial)
-      : out_(out), point_(point), keys_(keys), start_(Clock::now()) {
+  /// Folds units of the run `run` alone.
+  PointFolder(const fs::path& out, const SweepPoint& point, const std::vector<std::string>& keys, bool per_trial,
+              const RunStamp& run)
+      : out_(out), point_(point), keys_(keys), run_(run), start_(Clock::now()) {
     if (per_trial) {
       trials_file_.emplace(point_file(out, point.index, kTrialsCombined.first));
       trials_file_->stream() << trials_csv_header();
@@ -190,13 +219,20 @@ class PointFolder {
     if (trials_file_) trials_file_->stream() << trials_csv_rows(point_.index, trial, r);
   }
 
-  /// Folds an encoded unit, which must hold the point's next trials. Throws UnitError.
+  /// Folds an encoded unit, which must be of the folder's run, hold the point's next trials and
+  /// have the layout of the units before it. Throws UnitError.
   void add_unit(const std::string& bytes, const std::string& where, Progress* progress) {
     UnitDecoder decoder(bytes, where);
-    if (decoder.unit().point != point_.index || decoder.unit().first != acc_.trials()) {
+    const Unit& u = decoder.unit();
+    if (const std::string why = run_mismatch(u, run_); !why.empty()) throw UnitError(where + ": " + why);
+    if (u.point != point_.index || u.first != acc_.trials()) {
       throw UnitError(where + ": not the unit that follows trial " + std::to_string(acc_.trials()) + " of point " +
                       std::to_string(point_.index));
     }
+    if (acc_.trials() > 0 && u.layout_hash != layout_hash_) {
+      throw UnitError(where + ": a unit of another metric layout than the point's units before it");
+    }
+    layout_hash_ = u.layout_hash;
     std::size_t trial = 0;
     TrialResult r;
     while (decoder.next(&trial, &r)) {
@@ -229,6 +265,8 @@ class PointFolder {
   fs::path out_;
   SweepPoint point_;
   std::vector<std::string> keys_;
+  RunStamp run_;
+  std::uint64_t layout_hash_ = 0;
   Clock::time_point start_;
   PointAccumulator acc_;
   std::optional<AtomicFile> trials_file_;
@@ -244,14 +282,14 @@ void remove_units(const fs::path& out, std::size_t point) {
 /// One point on this process's threads. Units of the point that an interrupted distributed run
 /// wrote (trials 0 .. k in order) are folded first, and only the trials after them are scored.
 PointAccumulator run_point(const Scenario& s, const SweepPoint& point, const std::vector<std::string>& keys,
-                           const fs::path& out, tbb::task_arena& arena, Progress* progress) {
+                           const fs::path& out, const RunStamp& run, tbb::task_arena& arena, Progress* progress) {
   const PointEngine engine(s);
-  PointFolder folder(out, point, keys, s.per_trial_csv);
+  PointFolder folder(out, point, keys, s.per_trial_csv, run);
   const auto trials = static_cast<std::size_t>(s.trials);
   for (const fs::path& f : point_unit_files(out, point.index)) {
-    const Unit u = read_unit_file_header(f);
-    if (u.first != folder.trials() || u.point_trials != trials) break;
-    folder.add_unit(read_file(f), f.string(), progress);
+    const std::string bytes = read_unit_bytes(f);
+    if (UnitDecoder(bytes, f.string()).unit().first != folder.trials()) break;
+    folder.add_unit(bytes, f.string(), progress);  // refuses a unit of another run
   }
   score_trials(s, engine.scorer, point.index, folder.trials(), trials - folder.trials(), arena,
                [&](std::size_t trial, const TrialResult& r) {
@@ -264,32 +302,86 @@ PointAccumulator run_point(const Scenario& s, const SweepPoint& point, const std
   return folder.accumulator();
 }
 
-/// True if `file` is the finished unit `unit` (a unit file of another unit size does not count).
+/// True if the finished unit `unit` is in `out` (a unit file of another unit size does not count,
+/// its trials are computed again). Throws UnitError for a damaged unit or one of another run.
 bool unit_written(const fs::path& out, const Unit& unit) {
   const fs::path f = unit_file(out, unit);
   if (!fs::exists(f)) return false;
-  const Unit found = read_unit_file_header(f);
-  return found == unit;
+  const Unit found = read_unit_file(f);
+  if (!(found.run == unit.run) || found.point_trials != unit.point_trials) {
+    throw UnitError(f.string() + ": " + unit_mismatch(found, unit) + "; not resuming from it");
+  }
+  return found.count == unit.count;
+}
+
+/// Throws UnitError for a unit file in `out` that is not one of a shard's `units` (copied in from
+/// another shard or run: the merge would find its trials twice).
+void refuse_foreign_unit_files(const fs::path& out, const std::vector<Unit>& units) {
+  std::vector<fs::path> mine;
+  for (const Unit& u : units) mine.push_back(unit_file(out, u));
+  std::sort(mine.begin(), mine.end());
+  for (const fs::path& f : all_unit_files(out)) {
+    if (!std::binary_search(mine.begin(), mine.end(), f)) {
+      throw UnitError(f.string() + ": not a unit of this shard; not resuming a folder that holds it");
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
 // The distributed run's coordinator (process 0)
 
-/// Units handed out in plan order, to the processes and the local thread alike.
+/// Units handed out in plan order, to the processes and the local thread alike; a unit handed out
+/// again (its process is presumed stopped) goes before the plan's next.
 class Dispenser {
  public:
-  explicit Dispenser(std::vector<std::size_t> order) : order_(std::move(order)) {}
+  /// `order`: the plan indices (below `units`) of the units to compute.
+  Dispenser(std::vector<std::size_t> order, std::size_t units)
+      : order_(std::move(order)), arrived_(units, false), queued_(units, false) {}
+  /// The next unit to compute, or nullopt when none is waiting.
   std::optional<std::size_t> next() {
     std::lock_guard<std::mutex> lock(mutex_);
+    while (!again_.empty()) {
+      const std::size_t k = again_.front();
+      again_.pop_front();
+      queued_[k] = false;
+      if (!arrived_[k]) return k;
+    }
     if (next_ == order_.size()) return std::nullopt;
     return order_[next_++];
+  }
+  /// Hands unit k out again, unless it has arrived or waits already.
+  void again(std::size_t k) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (arrived_[k] || queued_[k]) return;
+    again_.push_back(k);
+    queued_[k] = true;
+  }
+  /// Unit k (one of `order`) has arrived.
+  void arrived(std::size_t k) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    arrived_[k] = true;
+    ++arrivals_;
+  }
+  /// Every unit of `order` has arrived.
+  bool finished() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return arrivals_ == order_.size();
   }
 
  private:
   std::mutex mutex_;
   std::vector<std::size_t> order_;
   std::size_t next_ = 0;
+  std::deque<std::size_t> again_;
+  std::vector<bool> arrived_;
+  std::vector<bool> queued_;
+  std::size_t arrivals_ = 0;
 };
+
+/// Pauses of process 0 between polls while nothing arrives, growing from the first to the last:
+/// polling then costs no CPU to speak of, and the workers do not wait for it (each has its next unit).
+constexpr auto kFirstPause = std::chrono::microseconds(50);
+constexpr auto kLastPause = std::chrono::microseconds(2000);
 
 /// Computes units on this process's threads while the coordinator's thread talks to the others.
 class LocalWorker {
@@ -318,9 +410,16 @@ class LocalWorker {
  private:
   void work() {
     try {
-      while (!stop_) {
+      // Until every unit has arrived: a unit may be handed out again (a process presumed stopped).
+      auto pause = kFirstPause;
+      while (!stop_ && !dispenser_.finished()) {
         const std::optional<std::size_t> index = dispenser_.next();
-        if (!index) break;
+        if (!index) {
+          std::this_thread::sleep_for(pause);
+          pause = std::min(2 * pause, kLastPause);
+          continue;
+        }
+        pause = kFirstPause;
         const Unit& unit = plan_[*index];
         std::string bytes = compute_unit(point_.scenario(unit.point), point_.engine(unit.point), unit, arena_, nullptr);
         std::lock_guard<std::mutex> lock(mutex_);
@@ -343,13 +442,56 @@ class LocalWorker {
   std::thread thread_;
 };
 
+/// What process 0 knows of a worker process.
+struct WorkerState {
+  std::vector<std::size_t> held;  ///< plan indices of the units handed to it and not returned
+  Clock::time_point owing_since;  ///< since when it has held units without answering
+  bool silent = false;            ///< presumed stopped: its units handed out again, no more for it
+  bool stopped = false;           ///< told there are no more units
+};
+
+/// A worker that has owed a unit for this many times the longest any unit has taken (and at least
+/// RunOptions::unit_timeout_s) is presumed stopped. Units of one run take about the same time,
+/// but a machine shared with other work can slow one process several times over.
+constexpr double kSilenceFactor = 10.0;
+
+/// What differs between two run identities, in words ("seed: 7 against 3; ..."), or "".
+std::string identity_difference(const json& theirs, const json& ours) {
+  if (!theirs.is_object()) return "it sent no run identity";
+  std::string text;
+  for (const auto& [key, value] : ours.items()) {
+    const json other = theirs.contains(key) ? theirs.at(key) : json();
+    if (other != value) text += (text.empty() ? "" : "; ") + key + ": " + other.dump() + " against " + value.dump();
+  }
+  for (const auto& [key, value] : theirs.items()) {
+    if (!ours.contains(key)) text += (text.empty() ? "" : "; ") + key + ": " + value.dump() + " against none";
+  }
+  return text;
+}
+
+/// Process 0: every worker computes the run of `identity` (the same scenario text, trials, seed,
+/// sweep and program version), or the run is refused naming the first that does not.
+void check_processes(UnitTransport& transport, const json& identity) {
+  for (int worker = 1; worker < transport.size(); ++worker) {
+    const json theirs = json::parse(transport.receive_identity(worker), nullptr, false);
+    if (const std::string difference = identity_difference(theirs, identity); !difference.empty()) {
+      throw RunError("process " + std::to_string(worker) + " of " + std::to_string(transport.size()) +
+                     " runs another run than process 0 (" + difference +
+                     "): every process must read the same scenario file with the same options");
+    }
+  }
+}
+
 /// Threads per process of a distributed run: the option, or 1 (a process per core is the usual
 /// layout; several processes on one machine would otherwise each take every core).
 int distributed_threads(const RunOptions& o) { return o.threads > 0 ? o.threads : 1; }
 
-/// Worker: computes the units it is given until told there are no more.
+/// Worker: tells process 0 which run it computes, then computes the units it is given, stamped
+/// with that run, until told there are no more.
 RunReport run_worker(UnitTransport& transport, const Scenario& file_scenario, const RunOptions& options,
-                     const SweepSpec& sweep) {
+                     const SweepSpec& sweep, const json& identity) {
+  transport.send_identity(identity.dump());
+  const RunStamp stamp = run_stamp(identity, "process " + std::to_string(transport.rank()) + "'s run");
   RunReport report;
   report.worker = true;
   tbb::task_arena arena(distributed_threads(options));
@@ -367,7 +509,9 @@ RunReport run_worker(UnitTransport& transport, const Scenario& file_scenario, co
     if (static_cast<std::size_t>(it->second.first.trials) != unit->point_trials) {
       throw RunError("a unit of another trial count than this process's scenario (different files on the ranks?)");
     }
-    transport.send_result(compute_unit(it->second.first, *it->second.second, *unit, arena, nullptr));
+    Unit stamped = *unit;
+    stamped.run = stamp;
+    transport.send_result(compute_unit(it->second.first, *it->second.second, stamped, arena, nullptr));
     ++report.units_run;
     report.trials_run += unit->count;
   }
@@ -415,6 +559,7 @@ struct Run {
         sweep(std::move(point_sweep)),
         keys(axis_keys(scenario, o.sweep)),
         identity(shard_identity(scenario, o)),
+        stamp(run_stamp(identity, o.out_dir / kRunFile)),
         // Every point is this run's (a shard takes every n-th unit of them).
         mine(shard_points(point_count(sweep), 0, 1)),
         read_point([&file_scenario, &o, this](std::size_t p) {
@@ -471,6 +616,7 @@ struct Run {
   const SweepSpec sweep;
   const std::vector<std::string> keys;
   const json identity;
+  const RunStamp stamp;  ///< of every unit of the run
   const std::vector<std::size_t> mine;
   const PointReader read_point;
   const std::vector<PointShape> shapes;  ///< of mine[i], which is point i
@@ -488,7 +634,8 @@ int arena_threads(const RunOptions& options) {
 RunReport Run::shard() {
   run_folder.prepare_units();
   const std::vector<Unit> units =
-      shard_units(plan_units(mine, point_trials, options.unit_trials), options.shard, options.shards);
+      shard_units(plan_units(mine, point_trials, options.unit_trials, stamp), options.shard, options.shards);
+  if (options.resume) refuse_foreign_unit_files(out, units);
   std::vector<Unit> todo;
   std::size_t total_trials = 0;
   for (const Unit& u : units) {
@@ -526,7 +673,7 @@ RunReport Run::coordinator(const std::function<bool(std::size_t)>& is_done) {
   for (std::size_t i = 0; i < mine.size(); ++i) {
     if (!is_done(mine[i])) pending_points.push_back(mine[i]), pending_trials.push_back(point_trials[i]);
   }
-  const std::vector<Unit> plan = plan_units(pending_points, pending_trials, options.unit_trials);
+  const std::vector<Unit> plan = plan_units(pending_points, pending_trials, options.unit_trials, stamp);
   std::map<std::pair<std::size_t, std::size_t>, std::size_t> index_of;
   std::vector<bool> arrived(plan.size(), false);
   std::vector<std::size_t> order;
@@ -542,19 +689,23 @@ RunReport Run::coordinator(const std::function<bool(std::size_t)>& is_done) {
     }
   }
   report.threads = transport.size() * distributed_threads(options);
-  Progress progress(options.progress, options.log != nullptr ? options.log : &std::cerr, total_trials);
-  Dispenser dispenser(order);
-  // Two units in flight per worker, so that it need not wait for the next.
+  std::ostream& log = options.log != nullptr ? *options.log : std::cerr;
+  Progress progress(options.progress, &log, total_trials);
+  Dispenser dispenser(order, plan.size());
+  // Two units in flight per worker, so that it need not wait for the next. A worker is told to
+  // stop once every unit has arrived: until then a unit may be handed out again.
   const int workers = transport.size() - 1;
-  std::vector<int> in_flight(static_cast<std::size_t>(transport.size()), 0);
-  std::vector<bool> stopped(static_cast<std::size_t>(transport.size()), false);
+  std::vector<WorkerState> state(static_cast<std::size_t>(transport.size()));
   const auto hand_out = [&](int worker) {
+    WorkerState& w = state[static_cast<std::size_t>(worker)];
+    if (w.silent || w.stopped) return;
     if (const std::optional<std::size_t> k = dispenser.next()) {
       transport.send_unit(worker, plan[*k]);
-      ++in_flight[worker];
-    } else if (in_flight[worker] == 0 && !stopped[worker]) {
+      if (w.held.empty()) w.owing_since = Clock::now();
+      w.held.push_back(*k);
+    } else if (w.held.empty() && dispenser.finished()) {
       transport.send_unit(worker, std::nullopt);
-      stopped[worker] = true;
+      w.stopped = true;
     }
   };
   for (int w = 1; w <= workers; ++w) hand_out(w), hand_out(w);
@@ -569,13 +720,13 @@ RunReport Run::coordinator(const std::function<bool(std::size_t)>& is_done) {
       const SweepPoint point = sweep_point(sweep, u.point);
       if (u.first == 0) {
         progress.start_point(point, ordinal++, pending_points.size());
-        folder.emplace(out, point, keys, shapes[u.point].per_trial_csv);  // not sharded: mine[i] == i
+        folder.emplace(out, point, keys, shapes[u.point].per_trial_csv, stamp);  // not sharded: mine[i] == i
       }
       const fs::path file = unit_file(out, u);
       if (bytes_in_hand != nullptr && index_in_hand == cursor) {
         folder->add_unit(*bytes_in_hand, file.string(), &progress);
       } else {
-        folder->add_unit(read_file(file), file.string(), &progress);
+        folder->add_unit(read_unit_bytes(file), file.string(), &progress);
       }
       if (u.first + u.count == u.point_trials) {
         const double wall_s = folder->finish(0);
@@ -590,25 +741,57 @@ RunReport Run::coordinator(const std::function<bool(std::size_t)>& is_done) {
     }
   };
   std::vector<std::size_t> units_by_process(static_cast<std::size_t>(transport.size()), 0);
+  double slowest_unit_s = 0.0;  // the longest any unit has taken to compute
   const auto receive = [&](const std::string& bytes, int from) {
-    ++units_by_process[static_cast<std::size_t>(from)];
-    const Unit u = UnitDecoder(bytes, "a unit received").unit();
+    const std::string where = "a unit from process " + std::to_string(from);
+    Unit u;
+    try {
+      u = UnitDecoder(bytes, where).unit();
+    } catch (const UnitError& e) {
+      throw RunError(e.what());
+    }
     const auto it = index_of.find({u.point, u.first});
-    if (it == index_of.end() || !(plan[it->second] == u) || arrived[it->second]) {
-      throw RunError("received a unit that was not handed out (point " + std::to_string(u.point) + ", trial " +
+    if (it == index_of.end()) {
+      throw RunError(where + " that no process was given (point " + std::to_string(u.point) + ", trial " +
                      std::to_string(u.first) + ")");
     }
+    const std::size_t k = it->second;
+    if (const std::string why = unit_mismatch(u, plan[k]); !why.empty()) throw RunError(where + ": " + why);
+    if (from > 0) {
+      WorkerState& w = state[static_cast<std::size_t>(from)];
+      const auto held = std::find(w.held.begin(), w.held.end(), k);
+      if (held == w.held.end()) throw RunError(where + ": a unit it was not given");
+      w.held.erase(held);
+      w.owing_since = Clock::now();
+      w.silent = false;
+    }
+    slowest_unit_s = std::max(slowest_unit_s, u.wall_time_s);
+    if (arrived[k]) return;  // a unit handed out twice: the first result is the one kept
+    ++units_by_process[static_cast<std::size_t>(from)];
     write_file_atomically(unit_file(out, u), bytes);
-    arrived[it->second] = true;
+    arrived[k] = true;
+    dispenser.arrived(k);
     ++report.units_run;
-    fold_ready(&bytes, it->second);
+    fold_ready(&bytes, k);
   };
-  fold_ready(nullptr, 0);  // units an interrupted run left
-  auto idle_wait = std::chrono::microseconds(50);
-  while (cursor < plan.size() || std::count(stopped.begin() + 1, stopped.end(), false) > 0) {
+  // A worker that has owed a unit for much longer than any unit takes is presumed stopped (a
+  // SIGSTOP, a hung node): its units go to the others. Not before a unit has come back, which
+  // gives the measure; a worker that answers later is one again, its late units ignored.
+  const auto hand_on_units_of_silent = [&] {
+    if (slowest_unit_s <= 0.0) return;
+    const double timeout = std::max(options.unit_timeout_s, kSilenceFactor * slowest_unit_s);
+    for (int worker = 1; worker <= workers; ++worker) {
+      WorkerState& w = state[static_cast<std::size_t>(worker)];
+      if (w.silent || w.held.empty() || seconds_since(w.owing_since) < timeout) continue;
+      w.silent = true;
+      log << "mgtcal: process " << worker << " has not answered for " << std::lround(seconds_since(w.owing_since))
+          << " s; its " << w.held.size() << " unit(s) go to the other processes\n" << std::flush;
+      for (std::size_t k : w.held) dispenser.again(k);
+    }
+  };
+  const auto poll = [&] {
     bool busy = false;
     while (std::optional<std::pair<int, std::string>> r = transport.poll_result()) {
-      --in_flight[r->first];
       receive(r->second, r->first);
       hand_out(r->first);
       busy = true;
@@ -617,19 +800,36 @@ RunReport Run::coordinator(const std::function<bool(std::size_t)>& is_done) {
       receive(*bytes, 0);
       busy = true;
     }
+    hand_on_units_of_silent();
     for (int w = 1; w <= workers; ++w) {
-      if (!stopped[w] && in_flight[w] == 0) hand_out(w);
+      if (state[static_cast<std::size_t>(w)].held.empty()) hand_out(w);
     }
-    // Idle: wait a little longer each time (up to 2 ms), so that polling costs no CPU to speak
-    // of; the workers do not wait for it, having their next unit already.
-    idle_wait = busy ? std::chrono::microseconds(50) : std::min(2 * idle_wait, std::chrono::microseconds(2000));
+    return busy;
+  };
+  fold_ready(nullptr, 0);  // units an interrupted run left
+  auto idle_wait = kFirstPause;
+  const auto pause_unless = [&](bool busy) {
+    idle_wait = busy ? kFirstPause : std::min(2 * idle_wait, kLastPause);
     if (!busy) std::this_thread::sleep_for(idle_wait);
-  }
+  };
+  while (cursor < plan.size()) pause_unless(poll());
   // How many units each process computed (process 0's second thread included), for the record.
   const json threads = {{"processes", transport.size()},
                         {"threads_per_process", distributed_threads(options)},
                         {"units_by_process", units_by_process}};
   run_folder.write_manifest(finish(mine, threads, false));
+  // The run is written; each worker is told to stop once it has sent what it holds (ignored now).
+  bool told = false;
+  while (std::any_of(state.begin() + 1, state.end(), [](const WorkerState& w) { return !w.stopped; })) {
+    for (int w = 1; w <= workers && !told; ++w) {
+      if (state[static_cast<std::size_t>(w)].silent) {
+        log << "mgtcal: every unit is written (results in " << out.string() << "); waiting for process " << w
+            << ", presumed stopped, to end (the results do not change)\n" << std::flush;
+        told = true;
+      }
+    }
+    pause_unless(poll());
+  }
   return report;
 }
 
@@ -646,7 +846,7 @@ RunReport Run::local(const std::function<bool(std::size_t)>& is_done) {
     const SweepPoint point = sweep_point(sweep, mine[i]);
     if (is_done(mine[i])) continue;
     progress.start_point(point, i, mine.size());
-    const PointAccumulator acc = run_point(read_point(mine[i]), point, keys, out, arena, &progress);
+    const PointAccumulator acc = run_point(read_point(mine[i]), point, keys, out, stamp, arena, &progress);
     ++report.points_run;
     report.trials_run += acc.trials();
     if (options.on_point) options.on_point(point, acc);
@@ -670,7 +870,12 @@ RunReport run_scenario(const Scenario& file_scenario, const RunOptions& options)
     if (!problem.empty()) throw RunError(problem);
   }
   const bool distributed = options.transport != nullptr;
-  if (distributed && options.transport->rank() > 0) return run_worker(*options.transport, file_scenario, options, sweep);
+  if (distributed) {
+    const json identity = shard_identity(scenario, options);
+    if (options.transport->rank() > 0) return run_worker(*options.transport, file_scenario, options, sweep, identity);
+    // Every process computes this run, checked before the folder is touched.
+    check_processes(*options.transport, identity);
+  }
 
   Run run(file_scenario, options, std::move(scenario), std::move(sweep));
   if (options.shards > 1) return run.shard();
@@ -688,23 +893,25 @@ void merge_runs(const std::vector<fs::path>& shard_dirs, const fs::path& out, bo
   for (const fs::path& dir : shard_dirs) {
     if (fs::exists(out) && fs::equivalent(dir, out)) throw RunError("the merged output cannot be one of the shards");
   }
-  const auto whole_run = [](json identity) {
-    identity["shard"] = 0;
-    identity["shards"] = 1;
-    identity.erase("unit_trials");
-    return identity;
-  };
   const fs::path first_run_file = shard_dirs.front() / kRunFile;
-  const json identity = whole_run(read_json(first_run_file));
+  const json identity = whole_run_identity(read_json(first_run_file));
+  const RunStamp stamp = run_stamp(identity, first_run_file);
   const auto points = json_value<std::size_t>(identity, "points", first_run_file);
   if (points > limits::kMaxSweepPoints) throw RunError(first_run_file.string() + ": points: too many");
   std::vector<fs::path> owner(points);
   std::vector<std::vector<fs::path>> units(points);
   json threads = json::array();
   for (const fs::path& dir : shard_dirs) {
-    if (whole_run(read_json(dir / kRunFile)) != identity) {
+    if (whole_run_identity(read_json(dir / kRunFile)) != identity) {
       throw RunError(dir.string() + " is a shard of another run than " + shard_dirs.front().string() +
                      " (scenario, trials, seed or sweep differ)");
+    }
+    // The merge reads the scenario from the first folder: each copy must be the text its run.json names.
+    const fs::path scenario_copy = dir / kScenarioCopy;
+    if (!fs::is_regular_file(scenario_copy)) throw RunError(scenario_copy.string() + " is missing: not an mgtcal run");
+    if (text_hash(read_file(scenario_copy)) != json_value<std::string>(identity, "scenario_hash", dir / kRunFile)) {
+      throw RunError(scenario_copy.string() + " is not the scenario of its run (its hash is not run.json's "
+                     "scenario_hash): edited after the run?");
     }
     threads.push_back(json_value<json>(read_json(dir / kManifestFile), "threads", dir / kManifestFile));
     for (std::size_t p = 0; p < points; ++p) {
@@ -736,15 +943,19 @@ void merge_runs(const std::vector<fs::path>& shard_dirs, const fs::path& out, bo
     std::sort(units[p].begin(), units[p].end(),
               [](const fs::path& a, const fs::path& b) { return a.filename() < b.filename(); });
     std::size_t next = 0, total = 0;
+    std::uint64_t layout_hash = 0;
     for (const fs::path& f : units[p]) {
+      // Each unit checked whole before anything is written: a refused merge leaves --out alone.
       Unit u;
       try {
-        u = read_unit_file_header(f);
+        u = read_unit_file(f);
       } catch (const UnitError& e) {
         throw RunError(e.what());
       }
-      if (next == 0) total = u.point_trials;
+      if (const std::string why = run_mismatch(u, stamp); !why.empty()) throw RunError(f.string() + ": " + why);
+      if (next == 0) total = u.point_trials, layout_hash = u.layout_hash;
       if (u.point != p || u.point_trials != total) throw RunError(f.string() + ": a unit of another point or trial count");
+      if (u.layout_hash != layout_hash) throw RunError(f.string() + ": a unit of another metric layout than " + units[p].front().string());
       if (u.first < next) throw RunError("trials " + std::to_string(u.first) + ".. of sweep point " + std::to_string(p) +
                                          " are in more than one unit (" + f.string() + ")");
       if (u.first > next) throw RunError("trials " + std::to_string(next) + ".." + std::to_string(u.first - 1) +
@@ -768,9 +979,9 @@ void merge_runs(const std::vector<fs::path>& shard_dirs, const fs::path& out, bo
   for (std::size_t p = 0; p < points; ++p) {
     all[p] = p;
     if (!units[p].empty()) {
-      PointFolder folder(out, sweep_point(sweep, p), keys, scenario.per_trial_csv);
+      PointFolder folder(out, sweep_point(sweep, p), keys, scenario.per_trial_csv, stamp);
       try {
-        for (const fs::path& f : units[p]) folder.add_unit(read_file(f), f.string(), nullptr);
+        for (const fs::path& f : units[p]) folder.add_unit(read_unit_bytes(f), f.string(), nullptr);
       } catch (const UnitError& e) {
         throw RunError(e.what());
       }

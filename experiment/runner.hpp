@@ -18,6 +18,10 @@
 // process 0 hands units out one or two at a time to whichever process asks, computes units
 // itself on a second thread, writes each result it receives to units/ (so that --resume
 // continues from them), folds them in trial order and writes the folder a local run would write.
+// Each worker first sends its run identity, and process 0 refuses a run whose processes read
+// another scenario or options; every unit carries its run's stamp and a checksum, which every
+// reader checks (merge, resume, process 0), and a worker presumed stopped has its units handed to
+// the others (RunOptions::unit_timeout_s).
 // Every path folds the same TrialResults in the same order through PointAccumulator::add, so the
 // statistics files are the same bytes.
 #include <cstdint>
@@ -64,7 +68,14 @@ class UnitTransport {
   virtual std::optional<Unit> receive_unit() = 0;
   /// Worker: a computed unit's bytes (experiment/units.hpp).
   virtual void send_result(const std::string& bytes) = 0;
+  /// Worker: tells process 0 which run it computes (its run identity, JSON text), before any unit.
+  virtual void send_identity(const std::string& identity) = 0;
+  /// Coordinator: the run identity that `worker` sent, waiting for it.
+  virtual std::string receive_identity(int worker) = 0;
 };
+
+/// The longest RunOptions::unit_timeout_s: a week.
+constexpr double kMaxUnitTimeout_s = 7 * 24 * 3600.0;
 
 /// The transport of this process when it was started by mpirun (set by main), else null.
 UnitTransport*& process_transport();
@@ -88,6 +99,10 @@ struct RunOptions {
   std::size_t unit_trials = kDefaultUnitTrials;
   /// Non-null: a distributed run over the transport's processes; default null: this process.
   UnitTransport* transport = nullptr;
+  /// A distributed run's worker that has held a unit for this long, and for ten times the longest
+  /// any unit has taken, is presumed stopped and its units are handed to the other processes (the
+  /// first result of a unit is kept: the same bytes); default 60 s.
+  double unit_timeout_s = 60.0;
   ProgressStyle progress = ProgressStyle::Auto;
   std::ostream* log = nullptr;           ///< progress goes here; default null: std::cerr
   std::string command = "run";           ///< recorded in the manifest

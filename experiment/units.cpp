@@ -1,10 +1,14 @@
 #include "experiment/units.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cstring>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <sstream>
+
+#include "experiment/fnv.hpp"
 
 namespace mgtcal::experiment {
 
@@ -12,30 +16,72 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr char kMagic[8] = {'M', 'G', 'T', 'U', 'N', 'I', 'T', '1'};
+constexpr char kMagic[8] = {'M', 'G', 'T', 'U', 'N', 'I', 'T', '2'};
+/// The magic without its format digit: a unit of another format is told apart from other files.
+constexpr std::size_t kFamilyBytes = 7;
 constexpr std::uint32_t kByteOrder = 0x01020304u;
 constexpr const char* kUnitsFolder = "units";
 constexpr const char* kUnitSuffix = ".unit";
-/// Caps what a damaged header can make the decoder allocate.
-constexpr std::uint64_t kMaxLayout = 1u << 24;
-/// Where the wall time and threads are: after the magic, the byte-order mark and four u64.
-constexpr std::size_t kTimingOffset = 8 + 4 + 4 * 8;
+/// After the magic and the byte-order mark: eight u64 (run hash, scenario hash, seed, point,
+/// first, count, point trials, layout hash), then the wall time (f64) and threads (u32).
+constexpr std::size_t kIdentityOffset = 8 + 4;
+constexpr std::size_t kLayoutHashOffset = kIdentityOffset + 7 * 8;
+constexpr std::size_t kTimingOffset = kLayoutHashOffset + 8;
 constexpr std::size_t kHeaderBytes = kTimingOffset + 8 + 4;
+constexpr std::size_t kChecksumBytes = 8;
+/// The fewest bytes a solve key (two empty strings and a sensor) and a metric key take.
+constexpr std::size_t kMinSolveKeyBytes = 4 + 4 + 4;
+constexpr std::size_t kMinMetricKeyBytes = 8 + 4 + 4 + 4;
 
-/// The fixed part of a header.
-Unit parse_header(const char* bytes, std::size_t size, const std::string& where) {
-  if (size < kHeaderBytes || std::memcmp(bytes, kMagic, sizeof kMagic) != 0) {
-    throw UnitError(where + ": not an mgtcal unit (or one of another version)");
+/// The bytes of one trial: its index, S statuses and wall times, M values and bound variances.
+std::size_t trial_bytes(std::size_t solves, std::size_t metrics) { return 8 + solves * (1 + 8) + metrics * 2 * 8; }
+
+/// Copies n doubles' bytes; nothing for n = 0, when an empty vector's data() may be null (which
+/// memcpy must not be given, even for no bytes: UBSan's finding in the unit fuzzer).
+void copy_doubles(const void* from, std::size_t n, void* to) {
+  if (n > 0) std::memcpy(to, from, n * sizeof(double));
+}
+
+template <class T>
+T get(const std::string& bytes, std::size_t at) {
+  T value;
+  std::memcpy(&value, bytes.data() + at, sizeof(T));
+  return value;
+}
+
+/// The header of a whole unit, once its magic, size and checksum are checked. Throws UnitError.
+Unit parse_header(const std::string& bytes, const std::string& where) {
+  if (bytes.size() < kFamilyBytes || std::memcmp(bytes.data(), kMagic, kFamilyBytes) != 0) {
+    throw UnitError(where + ": not an mgtcal unit");
   }
-  std::uint32_t order;
-  std::memcpy(&order, bytes + 8, 4);
-  if (order != kByteOrder) throw UnitError(where + ": a unit written on a machine of another byte order");
-  std::uint64_t v[4];
-  std::memcpy(v, bytes + 12, sizeof v);
-  Unit unit{v[0], v[1], v[2], v[3]};
-  std::memcpy(&unit.wall_time_s, bytes + kTimingOffset, 8);
-  std::memcpy(&unit.threads, bytes + kTimingOffset + 8, 4);
-  if (unit.count == 0 || unit.first + unit.count > unit.point_trials) throw UnitError(where + ": bad trial range");
+  if (bytes.size() < kHeaderBytes + kChecksumBytes) throw UnitError(where + ": truncated unit");
+  if (const char format = bytes[kFamilyBytes]; format != kMagic[kFamilyBytes]) {
+    const std::string found = std::string(kMagic, kFamilyBytes) + (std::isprint(static_cast<unsigned char>(format)) ? format : '?');
+    throw UnitError(where + ": a unit of another format (" + found + "; this mgtcal reads " +
+                    std::string(kMagic, sizeof kMagic) + "), written by another mgtcal version: run its shard again");
+  }
+  if (bytes.size() > kMaxUnitBytes) throw UnitError(where + ": larger than a unit can be");
+  if (get<std::uint32_t>(bytes, 8) != kByteOrder) {
+    throw UnitError(where + ": a unit written on a machine of another byte order");
+  }
+  const std::size_t end = bytes.size() - kChecksumBytes;
+  if (get<std::uint64_t>(bytes, end) != unit_checksum(std::string_view(bytes).substr(0, end))) {
+    throw UnitError(where + ": a damaged unit (its checksum does not match its bytes)");
+  }
+  std::uint64_t v[8];
+  for (std::size_t i = 0; i < 8; ++i) v[i] = get<std::uint64_t>(bytes, kIdentityOffset + 8 * i);
+  Unit unit;
+  unit.run = RunStamp{v[0], v[1], v[2]};
+  unit.point = v[3], unit.first = v[4], unit.count = v[5], unit.point_trials = v[6], unit.layout_hash = v[7];
+  unit.wall_time_s = get<double>(bytes, kTimingOffset);
+  unit.threads = get<std::int32_t>(bytes, kTimingOffset + 8);
+  if (unit.count == 0 || unit.count > unit.point_trials || unit.first > unit.point_trials - unit.count) {
+    throw UnitError(where + ": bad trial range");
+  }
+  if (unit.run.seed > std::numeric_limits<std::uint32_t>::max()) throw UnitError(where + ": bad seed");
+  if (!(unit.wall_time_s >= 0.0 && unit.wall_time_s <= std::numeric_limits<double>::max()) || unit.threads < 0) {
+    throw UnitError(where + ": bad timing");
+  }
   return unit;
 }
 
@@ -61,12 +107,15 @@ std::string name_of(std::size_t point, std::size_t first) {
 }  // namespace
 
 std::vector<Unit> plan_units(const std::vector<std::size_t>& points, const std::vector<std::size_t>& trials,
-                             std::size_t unit_trials) {
+                             std::size_t unit_trials, const RunStamp& run) {
   if (unit_trials == 0) throw std::logic_error("plan_units: unit_trials is 0");
   std::vector<Unit> units;
   for (std::size_t i = 0; i < points.size(); ++i) {
     for (std::size_t first = 0; first < trials[i]; first += unit_trials) {
-      units.push_back(Unit{points[i], first, std::min(unit_trials, trials[i] - first), trials[i]});
+      Unit unit;
+      unit.point = points[i], unit.first = first, unit.count = std::min(unit_trials, trials[i] - first);
+      unit.point_trials = trials[i], unit.run = run;
+      units.push_back(unit);
     }
   }
   return units;
@@ -80,22 +129,63 @@ std::vector<Unit> shard_units(const std::vector<Unit>& units, std::size_t shard,
 
 // ---------------------------------------------------------------------------------------------
 
-UnitEncoder::UnitEncoder(const Unit& unit) : unit_(unit) {
-  bytes_.append(kMagic, sizeof kMagic);
-  put<std::uint32_t>(&bytes_, kByteOrder);
-  for (std::size_t v : {unit.point, unit.first, unit.count, unit.point_trials}) put<std::uint64_t>(&bytes_, v);
-  put<double>(&bytes_, 0.0);
-  put<std::int32_t>(&bytes_, 0);
+std::string unit_mismatch(const Unit& found, const Unit& expected) {
+  const auto hex = [](std::uint64_t h) {
+    std::ostringstream out;
+    out << std::hex << std::setw(16) << std::setfill('0') << h;
+    return out.str();
+  };
+  if (found.run.scenario_hash != expected.run.scenario_hash) {
+    return "a unit of another scenario (scenario hash " + hex(found.run.scenario_hash) + "; this run's " +
+           hex(expected.run.scenario_hash) + ")";
+  }
+  if (found.run.seed != expected.run.seed) {
+    return "a unit of another seed (" + std::to_string(found.run.seed) + "; this run's " +
+           std::to_string(expected.run.seed) + ")";
+  }
+  if (found.point_trials != expected.point_trials) {
+    return "a unit of another trial count (" + std::to_string(found.point_trials) + " trials at sweep point " +
+           std::to_string(found.point) + "; this run's " + std::to_string(expected.point_trials) + ")";
+  }
+  if (found.run.run_hash != expected.run.run_hash) {
+    return "a unit of another run (its sweep, trial count or mgtcal version differ)";
+  }
+  if (!(found == expected)) {
+    return "not the unit of sweep point " + std::to_string(expected.point) + ", trials " +
+           std::to_string(expected.first) + ".." + std::to_string(expected.first + expected.count - 1) +
+           " (it holds point " + std::to_string(found.point) + ", trials " + std::to_string(found.first) + ".." +
+           std::to_string(found.first + found.count - 1) + ")";
+  }
+  return {};
 }
 
-void UnitEncoder::set_timing(double wall_time_s, int threads) {
-  std::memcpy(bytes_.data() + kTimingOffset, &wall_time_s, sizeof wall_time_s);
-  std::memcpy(bytes_.data() + kTimingOffset + 8, &threads, sizeof threads);
+std::string run_mismatch(const Unit& found, const RunStamp& run) {
+  Unit expected = found;
+  expected.run = run;
+  return unit_mismatch(found, expected);
+}
+
+std::uint64_t unit_checksum(std::string_view bytes) { return fnv1a_64(bytes); }
+
+// ---------------------------------------------------------------------------------------------
+
+UnitEncoder::UnitEncoder(const Unit& unit) : unit_(unit) {
+  if (unit.count == 0) throw std::logic_error("UnitEncoder: a unit of no trials");
+  bytes_.append(kMagic, sizeof kMagic);
+  put<std::uint32_t>(&bytes_, kByteOrder);
+  for (std::uint64_t v : {unit.run.run_hash, unit.run.scenario_hash, unit.run.seed, std::uint64_t{unit.point},
+                          std::uint64_t{unit.first}, std::uint64_t{unit.count}, std::uint64_t{unit.point_trials},
+                          std::uint64_t{0}}) {
+    put<std::uint64_t>(&bytes_, v);
+  }
+  put<double>(&bytes_, 0.0);
+  put<std::int32_t>(&bytes_, 0);
 }
 
 void UnitEncoder::add(std::size_t trial, const TrialResult& r) {
   if (trial != unit_.first + added_ || added_ == unit_.count) throw std::logic_error("UnitEncoder: trial out of order");
   if (added_ == 0) {
+    const std::size_t layout_start = bytes_.size();
     solves_ = r.solves.size();
     metrics_ = r.keys->size();
     put<std::uint64_t>(&bytes_, solves_);
@@ -111,6 +201,21 @@ void UnitEncoder::add(std::size_t trial, const TrialResult& r) {
       put_string(&bytes_, k.metric);
       put_string(&bytes_, k.data);
     }
+    unit_.layout_hash = fnv1a_64(std::string_view(bytes_).substr(layout_start));
+    std::memcpy(bytes_.data() + kLayoutHashOffset, &unit_.layout_hash, sizeof unit_.layout_hash);
+    // The first trial gives every trial's size: the whole unit's is known before it is computed.
+    const std::size_t per_trial = trial_bytes(solves_, metrics_);
+    const std::size_t fixed = bytes_.size() + kChecksumBytes;
+    if (fixed > kMaxUnitBytes || (kMaxUnitBytes - fixed) / per_trial < unit_.count) {
+      const std::size_t most = fixed > kMaxUnitBytes ? 0 : (kMaxUnitBytes - fixed) / per_trial;
+      std::ostringstream message;
+      message << "a unit of " << unit_.count << " trials of this scenario would take "
+              << (static_cast<double>(fixed) + static_cast<double>(per_trial) * static_cast<double>(unit_.count)) / 1e6
+              << " MB (" << per_trial << " bytes a trial), more than the limit of " << (kMaxUnitBytes >> 20)
+              << " MiB a unit; use --unit-trials " << std::max<std::size_t>(most, 1) << " or fewer";
+      throw UnitError(message.str());
+    }
+    bytes_.reserve(fixed + per_trial * unit_.count);
   } else if (r.solves.size() != solves_ || r.keys->size() != metrics_) {
     throw std::logic_error("UnitEncoder: a trial's layout differs from the first trial's");
   }
@@ -122,47 +227,56 @@ void UnitEncoder::add(std::size_t trial, const TrialResult& r) {
   for (const SolveRecord& s : r.solves) put<double>(&bytes_, s.wall_time_s);
   const std::size_t at = bytes_.size();
   bytes_.resize(at + 2 * metrics_ * sizeof(double));
-  std::memcpy(bytes_.data() + at, r.values.data(), metrics_ * sizeof(double));
-  std::memcpy(bytes_.data() + at + metrics_ * sizeof(double), r.bound_variance.data(), metrics_ * sizeof(double));
+  copy_doubles(r.values.data(), metrics_, bytes_.data() + at);
+  copy_doubles(r.bound_variance.data(), metrics_, bytes_.data() + at + metrics_ * sizeof(double));
   ++added_;
 }
 
-const std::string& UnitEncoder::bytes() const {
+std::string UnitEncoder::finish(double wall_time_s, int threads) {
   if (added_ != unit_.count) throw std::logic_error("UnitEncoder: the unit is not complete");
-  return bytes_;
+  std::memcpy(bytes_.data() + kTimingOffset, &wall_time_s, sizeof wall_time_s);
+  std::memcpy(bytes_.data() + kTimingOffset + 8, &threads, sizeof threads);
+  put<std::uint64_t>(&bytes_, unit_checksum(bytes_));
+  return std::move(bytes_);
 }
 
 // ---------------------------------------------------------------------------------------------
 
+void UnitDecoder::need(std::size_t n, std::size_t item_bytes) const {
+  if (n > (end_ - pos_) / item_bytes) throw UnitError(where_ + ": truncated unit");
+}
+
 template <class T>
 T UnitDecoder::read() {
-  if (bytes_.size() - pos_ < sizeof(T)) throw UnitError(where_ + ": truncated unit");
-  T value;
-  std::memcpy(&value, bytes_.data() + pos_, sizeof(T));
+  need(sizeof(T));
+  const T value = get<T>(bytes_, pos_);
   pos_ += sizeof(T);
   return value;
 }
 
 std::string UnitDecoder::read_string() {
   const auto n = read<std::uint32_t>();
-  if (bytes_.size() - pos_ < n) throw UnitError(where_ + ": truncated unit");
+  need(n);
   std::string s = bytes_.substr(pos_, n);
   pos_ += n;
   return s;
 }
 
 UnitDecoder::UnitDecoder(const std::string& bytes, std::string where) : bytes_(bytes), where_(std::move(where)) {
-  unit_ = parse_header(bytes_.data(), bytes_.size(), where_);
+  unit_ = parse_header(bytes_, where_);
   pos_ = kHeaderBytes;
+  end_ = bytes_.size() - kChecksumBytes;
   const auto solves = read<std::uint64_t>();
   const auto metrics = read<std::uint64_t>();
-  if (solves > kMaxLayout || metrics > kMaxLayout) throw UnitError(where_ + ": bad layout");
+  // Sizes are checked against the bytes left before anything is allocated for them.
+  need(solves, kMinSolveKeyBytes);
   solves_.resize(solves);
   for (SolveRecord& s : solves_) {
     s.key.stage = read_string();
     s.key.estimator = read_string();
     s.key.sensor = read<std::int32_t>();
   }
+  need(metrics, kMinMetricKeyBytes);
   std::vector<MetricKey> keys(metrics);
   for (MetricKey& k : keys) {
     k.solve = read<std::uint64_t>();
@@ -171,9 +285,13 @@ UnitDecoder::UnitDecoder(const std::string& bytes, std::string where) : bytes_(b
     k.data = read_string();
     if (k.solve >= solves) throw UnitError(where_ + ": bad layout");
   }
+  if (fnv1a_64(std::string_view(bytes_).substr(kHeaderBytes, pos_ - kHeaderBytes)) != unit_.layout_hash) {
+    throw UnitError(where_ + ": bad layout hash");
+  }
   keys_ = std::make_shared<const std::vector<MetricKey>>(std::move(keys));
-  const std::size_t per_trial = 8 + solves * 9 + metrics * 16;
-  if ((bytes_.size() - pos_) != per_trial * unit_.count) throw UnitError(where_ + ": truncated or overlong unit");
+  const std::size_t per_trial = trial_bytes(solves, metrics);
+  const std::size_t left = end_ - pos_;
+  if (left % per_trial != 0 || left / per_trial != unit_.count) throw UnitError(where_ + ": truncated or overlong unit");
 }
 
 bool UnitDecoder::next(std::size_t* trial, TrialResult* r) {
@@ -190,20 +308,34 @@ bool UnitDecoder::next(std::size_t* trial, TrialResult* r) {
   for (SolveRecord& s : r->solves) s.wall_time_s = read<double>();
   r->keys = keys_;
   const std::size_t m = keys_->size();
+  need(m, 2 * sizeof(double));
   r->values.resize(m);
   r->bound_variance.resize(m);
-  std::memcpy(r->values.data(), bytes_.data() + pos_, m * sizeof(double));
-  std::memcpy(r->bound_variance.data(), bytes_.data() + pos_ + m * sizeof(double), m * sizeof(double));
+  copy_doubles(bytes_.data() + pos_, m, r->values.data());
+  copy_doubles(bytes_.data() + pos_ + m * sizeof(double), m, r->bound_variance.data());
   pos_ += 2 * m * sizeof(double);
   ++decoded_;
   return true;
 }
 
-Unit read_unit_file_header(const fs::path& file) {
+std::string read_unit_bytes(const fs::path& file) {
+  std::error_code error;
+  const fs::file_status status = fs::status(file, error);
+  if (error || !fs::is_regular_file(status)) throw UnitError(file.string() + ": not a regular file");
+  const std::uintmax_t size = fs::file_size(file, error);
+  if (error) throw UnitError(file.string() + ": " + error.message());
+  if (size > kMaxUnitBytes) throw UnitError(file.string() + ": larger than a unit can be");
+  std::string bytes(static_cast<std::size_t>(size), '\0');
   std::ifstream in(file, std::ios::binary);
-  char header[kHeaderBytes];
-  if (!in.read(header, sizeof header)) throw UnitError(file.string() + ": not an mgtcal unit (too short or unreadable)");
-  return parse_header(header, sizeof header, file.string());
+  if (!in.read(bytes.data(), static_cast<std::streamsize>(bytes.size())) || in.peek() != EOF) {
+    throw UnitError(file.string() + ": cannot be read whole (changed while read?)");
+  }
+  return bytes;
+}
+
+Unit read_unit_file(const fs::path& file) {
+  const std::string bytes = read_unit_bytes(file);
+  return UnitDecoder(bytes, file.string()).unit();
 }
 
 // ---------------------------------------------------------------------------------------------

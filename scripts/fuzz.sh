@@ -6,12 +6,12 @@
 # timeouts (over 20 s) and running out of memory to build-fuzz/findings/. Prints the executions
 # and findings per harness; exits 1 if any. Inputs slower than libFuzzer's 10 s report are saved
 # there too (slow-unit-*) and counted apart: a loaded machine makes them (the time is wall time).
-# Usage: scripts/fuzz.sh [SECONDS [HARNESS...]]   harnesses: dataset json plain_csv scenario
+# Usage: scripts/fuzz.sh [SECONDS [HARNESS...]]   harnesses: dataset json plain_csv scenario unit
 # MGTCAL_FUZZ_RUNS=N runs each harness for N executions instead (no time limit), as the 10^6
 # goal of issue 11 asks: MGTCAL_FUZZ_RUNS=1000000 scripts/fuzz.sh 0 scenario.
 # MGTCAL_FUZZ_MAX_LEN sets libFuzzer's -max_len (default 8192 bytes).
-# The dataset and JSON harnesses need only the core library; plain_csv and scenario build the
-# estimators too (a long clang build on 2 cores the first time).
+# The dataset and JSON harnesses need only the core library and unit only the unit decoder;
+# plain_csv and scenario build the estimators too (a long clang build on 2 cores the first time).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${MGTCAL_FUZZ_BUILD_DIR:-$root/build-fuzz}
@@ -21,7 +21,7 @@ max_len=${MGTCAL_FUZZ_MAX_LEN:-8192}
 if [[ -n "$runs" ]]; then limit=(-runs="$runs"); else limit=(-max_total_time="$seconds"); fi
 shift || true
 harnesses=("$@")
-((${#harnesses[@]})) || harnesses=(dataset json plain_csv scenario)
+((${#harnesses[@]})) || harnesses=(dataset json plain_csv scenario unit)
 
 "$root/scripts/configure_asan.sh" "$build"
 # The harnesses' scratch folders (the dataset and plain CSV readers take paths, so every input is

@@ -35,8 +35,10 @@ endif()
 # The fuzz harnesses (tests/fuzz/fuzz_<name>.cpp) replay their seed corpora
 # (tests/fuzz/corpus/<name>/) as ordinary tests in every build; with MGTCAL_FUZZ (clang) each is
 # also a libFuzzer program fuzz_<name> (scripts/fuzz.sh). The dataset and JSON readers need only
-# the core library, so their fuzzers build without the estimators.
-set(MGTCAL_FUZZ_HARNESSES scenario:mgtcal_experiment plain_csv:mgtcal_app_lib dataset:mgtcal_core json:mgtcal_core)
+# the core library, and the unit decoder only its own (mgtcal_units), so their fuzzers build without
+# the estimators.
+set(MGTCAL_FUZZ_HARNESSES scenario:mgtcal_experiment plain_csv:mgtcal_app_lib dataset:mgtcal_core json:mgtcal_core
+    unit:mgtcal_units)
 foreach(entry IN LISTS MGTCAL_FUZZ_HARNESSES)
   string(REPLACE ":" ";" parts ${entry})
   list(GET parts 0 harness)
@@ -57,7 +59,7 @@ endforeach()
 # tests/mpi: mpirun against one process (when mgtcal is built with MPI and mpirun is there).
 find_program(MGTCAL_MPIRUN mpirun)
 if(TARGET mgtcal_mpi AND MGTCAL_MPIRUN)
-  foreach(case same_bytes dying_rank)
+  foreach(case same_bytes dying_rank other_rank stopped_rank)
     add_test(NAME mpi.${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_mpirun.sh $<TARGET_FILE:mgtcal> ${case})
     set_tests_properties(mpi.${case} PROPERTIES TIMEOUT 300)
   endforeach()

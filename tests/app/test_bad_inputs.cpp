@@ -54,6 +54,13 @@ std::string truth_json(const std::string& B_nav_background_nT) {
          ", \"description\": \"damaged\"}";
 }
 
+// Two shards of kSmall's two trials, a unit of one trial each.
+const std::vector<std::string> kTwoShards = {"run --quiet --shard 0/2 --unit-trials 1 {d}/s.yaml --out {d}/a",
+                                             "run --quiet --shard 1/2 --unit-trials 1 {d}/s.yaml --out {d}/b"};
+const std::string kFirstUnit = "point_000000.trials_0000000000.unit";
+/// A unit's magic and byte-order mark, then bytes that do not fit its checksum.
+const std::string kDamagedUnit = std::string("MGTUNIT2") + std::string("\x04\x03\x02\x01") + std::string(200, 'x');
+
 std::string nested_lists(int depth) { return "trials: " + std::string(depth, '[') + std::string(depth, ']') + "\n"; }
 
 std::string alias_bomb() {
@@ -165,6 +172,26 @@ std::vector<BadInput> catalogue() {
       {"MergeCorruptMarker", {{"s.yaml", kSmall}}, {"run --quiet {d}/s.yaml --out {d}/a"},
        "merge {d}/a --out {d}/m", 2, {"point_000000.json is not a JSON object"},
        {{"a/points/point_000000.json", "{\"point\": 0, \"tri"}}},
+      // Units of shards: whatever is not exactly the run's own refused, naming the file.
+      {"MergeDamagedUnit", {{"s.yaml", kSmall}}, kTwoShards, "merge {d}/a {d}/b --out {d}/m", 2,
+       {"{d}/a/units/" + kFirstUnit + ": a damaged unit (its checksum does not match its bytes)"},
+       {{"a/units/" + kFirstUnit, kDamagedUnit}}},
+      {"MergeUnitOfOldFormat", {{"s.yaml", kSmall}}, kTwoShards, "merge {d}/a {d}/b --out {d}/m", 2,
+       {"{d}/b/units/point_000000.trials_0000000001.unit: a unit of another format (MGTUNIT1"},
+       {{"b/units/point_000000.trials_0000000001.unit", "MGTUNIT1" + std::string(200, '\0')}}},
+      {"MergeNotAUnit", {{"s.yaml", kSmall}}, kTwoShards, "merge {d}/a {d}/b --out {d}/m", 2,
+       {"{d}/a/units/" + kFirstUnit + ": not an mgtcal unit"}, {{"a/units/" + kFirstUnit, "point,trial\n0,0\n"}}},
+      {"MergeEditedScenarioCopy", {{"s.yaml", kSmall}}, kTwoShards, "merge {d}/a {d}/b --out {d}/m", 2,
+       {"{d}/a/scenario.yaml is not the scenario of its run"},
+       {{"a/scenario.yaml", "name: small\ntrials: 2\nseed: 6\n" + kSmallExperiments}}},
+      {"ShardResumeDamagedUnit", {{"s.yaml", kSmall}}, kTwoShards,
+       "run --quiet --resume --shard 0/2 --unit-trials 1 {d}/s.yaml --out {d}/a", 2,
+       {"{d}/a/units/" + kFirstUnit + ": a damaged unit"}, {{"a/units/" + kFirstUnit, kDamagedUnit}}},
+      // 10^6 trials of about 1 kB or more in one unit: over 256 MiB, refused at its first trial.
+      {"UnitTooLarge", {{"s.yaml", kSmall}}, {},
+       "run --quiet --trials 2000000 --unit-trials 1000000 --shard 0/2 {d}/s.yaml --out {d}/o", 2,
+       {"a unit of 1000000 trials of this scenario would take", "more than the limit of 256 MiB a unit",
+        "use --unit-trials "}},
       // An output equal to an input (compared resolved: "{d}/./a" is "{d}/a"), or a folder holding one.
       {"MergeIntoShard", {{"s.yaml", kSmall}}, {"run --quiet {d}/s.yaml --out {d}/a"}, "merge {d}/a --out {d}/./a", 2,
        {"merge: --out " + std::string("{d}/./a"), "is the shard folder {d}/a"}},

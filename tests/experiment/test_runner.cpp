@@ -168,6 +168,105 @@ TEST_F(RunnerTest, AShardResumesUnitByUnitAndRefusesAnotherUnitSize) {
   EXPECT_THROW(run_scenario(*scenario_, o), RunError);
 }
 
+/// The message of the RunError or UnitError that `f` throws, or "" if it throws none.
+template <class F>
+std::string refusal(F&& f) {
+  try {
+    f();
+  } catch (const RunError& e) {
+    return e.what();
+  } catch (const UnitError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+/// The unit of trials [first, first + count) of `point`: its file's name is all the tests use.
+Unit place(std::size_t point, std::size_t first, std::size_t count) {
+  Unit unit;
+  unit.point = point, unit.first = first, unit.count = count;
+  return unit;
+}
+
+void flip_a_bit(const fs::path& file, std::size_t byte) {
+  std::string bytes = read_file(file);
+  bytes[byte % bytes.size()] ^= 0x10;
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << bytes;
+}
+
+// Nothing foreign is folded in: merge and a shard --resume refuse a unit of another seed, another
+// scenario (estimator set) or another trial count, a damaged unit and an edited scenario.yaml,
+// naming the file and what differs; a refused merge writes nothing.
+TEST_F(RunnerTest, MergeAndResumeRefuseUnitsOfAnotherRunAndDamagedOnes) {
+  const auto shard = [&](const std::string& name, std::size_t i, const Scenario& s, RunOptions o) {
+    o.out_dir = fresh_dir(name);
+    o.unit_trials = 2;
+    o.shard = i;
+    o.shards = 2;
+    run_scenario(s, o);
+    return o.out_dir;
+  };
+  const RunOptions base = options(fs::path(), 1, true);
+  const fs::path a0 = shard("foreign_a0", 0, *scenario_, base), a1 = shard("foreign_a1", 1, *scenario_, base);
+  RunOptions seeded = base, more_trials = base;
+  seeded.seed = 99;
+  more_trials.trials = 6;
+  std::string other_text = kScenario;
+  other_text.replace(other_text.find("[plane_normal]"), 14, "[wahba]");
+  const Scenario other = parse_scenario(other_text, "other.yaml");
+  const Unit first = place(0, 0, 2);  // in shard 0 of every run here
+  const fs::path unit = unit_file(a0, first);
+  const std::string original = read_file(unit);
+  int merges = 0;
+  const auto merge_refusal = [&] {
+    const fs::path merged = fresh_dir("foreign_merged" + std::to_string(++merges));
+    const std::string message = refusal([&] { merge_runs({a0, a1}, merged); });
+    EXPECT_FALSE(message.empty() || fs::exists(merged / "run.json")) << message;
+    return message;
+  };
+  const auto resume_refusal = [&] {
+    RunOptions resume = base;
+    resume.out_dir = a0;
+    resume.unit_trials = 2;
+    resume.shards = 2;
+    resume.resume = true;
+    return refusal([&] { run_scenario(*scenario_, resume); });
+  };
+  const std::vector<std::pair<fs::path, std::string>> foreign = {
+      {shard("foreign_seed", 0, *scenario_, seeded), "a unit of another seed (99; this run's 3)"},
+      {shard("foreign_trials", 0, *scenario_, more_trials), "a unit of another run"},
+      {shard("foreign_scenario", 0, other, base), "a unit of another scenario"}};
+  for (const auto& [folder, words] : foreign) {
+    fs::copy_file(unit_file(folder, first), unit, fs::copy_options::overwrite_existing);
+    EXPECT_NE(merge_refusal().find(unit.string() + ": " + words), std::string::npos) << merge_refusal();
+  }
+  std::ofstream(unit, std::ios::binary | std::ios::trunc) << original;
+  flip_a_bit(unit, 1000);
+  EXPECT_NE(merge_refusal().find(unit.string() + ": a damaged unit"), std::string::npos) << merge_refusal();
+  std::ofstream(unit, std::ios::binary | std::ios::trunc) << original;
+  EXPECT_EQ(refusal([&] { merge_runs({a0, a1}, fresh_dir("foreign_merged")); }), "");
+
+  // scenario.yaml edited after the run: the merge would read another scenario than the units'.
+  const std::string text = read_file(a1 / "scenario.yaml");
+  std::ofstream(a1 / "scenario.yaml", std::ios::app) << "# edited\n";
+  EXPECT_NE(merge_refusal().find((a1 / "scenario.yaml").string() + " is not the scenario of its run"), std::string::npos)
+      << merge_refusal();
+  std::ofstream(a1 / "scenario.yaml", std::ios::trunc) << text;
+
+  // A shard's resume checks every unit it has whole: a damaged one, one of another run, and one
+  // of another shard (whose trials the merge would then find twice).
+  flip_a_bit(unit, 1000);
+  EXPECT_NE(resume_refusal().find(unit.string() + ": a damaged unit"), std::string::npos) << resume_refusal();
+  fs::copy_file(unit_file(foreign[0].first, first), unit, fs::copy_options::overwrite_existing);
+  EXPECT_NE(resume_refusal().find(unit.string() + ": " + foreign[0].second), std::string::npos) << resume_refusal();
+  std::ofstream(unit, std::ios::binary | std::ios::trunc) << original;
+  const fs::path copied = unit_file(a0, place(0, 2, 2));
+  fs::copy_file(unit_file(a1, place(0, 2, 2)), copied);
+  EXPECT_NE(resume_refusal().find(copied.string() + ": not a unit of this shard"), std::string::npos) << resume_refusal();
+  fs::remove(copied);
+  EXPECT_EQ(resume_refusal(), "");
+}
+
 TEST_F(RunnerTest, RefusesAScenarioNotReadFromText) {
   const fs::path dir = fresh_dir("made_in_code");
   EXPECT_THROW(run_scenario(Scenario{}, options(dir, 1, false)), RunError);
@@ -184,6 +283,11 @@ class OneProcess : public UnitTransport {
   std::optional<std::pair<int, std::string>> poll_result() override { return std::nullopt; }
   std::optional<Unit> receive_unit() override { return std::nullopt; }
   void send_result(const std::string&) override { ADD_FAILURE() << "not a worker"; }
+  void send_identity(const std::string&) override { ADD_FAILURE() << "not a worker"; }
+  std::string receive_identity(int) override {
+    ADD_FAILURE() << "no workers";
+    return {};
+  }
 };
 
 TEST_F(RunnerTest, DistributedRunEqualsOneRunAndResumesFromItsUnits) {
@@ -223,6 +327,87 @@ TEST_F(RunnerTest, DistributedRunEqualsOneRunAndResumesFromItsUnits) {
     EXPECT_EQ(report.points_resumed, 1u);
     expect_same_outputs(cut, *reference_, 3);
   }
+}
+
+// Process 0 and one worker that says it runs `identity` and then takes units without answering
+// until process 0 has written the run; then it sends them (from `unit_folders`), late.
+class SilentWorker : public UnitTransport {
+ public:
+  SilentWorker(std::string identity, fs::path out, std::vector<fs::path> unit_folders)
+      : identity_(std::move(identity)), out_(std::move(out)), unit_folders_(std::move(unit_folders)) {}
+  int rank() const override { return 0; }
+  int size() const override { return 2; }
+  void send_unit(int, const std::optional<Unit>& unit) override {
+    if (unit) {
+      held_.push_back(*unit);
+    } else {
+      stopped_ = true;
+    }
+  }
+  std::optional<std::pair<int, std::string>> poll_result() override {
+    if (held_.empty() || !fs::exists(out_ / "manifest.json")) return std::nullopt;
+    const Unit unit = held_.front();
+    held_.erase(held_.begin());
+    for (const fs::path& folder : unit_folders_) {
+      if (fs::exists(unit_file(folder, unit))) return std::make_pair(1, read_file(unit_file(folder, unit)));
+    }
+    ADD_FAILURE() << "no unit file for point " << unit.point << " trial " << unit.first;
+    return std::nullopt;
+  }
+  std::optional<Unit> receive_unit() override { return std::nullopt; }
+  void send_result(const std::string&) override { ADD_FAILURE() << "not a worker"; }
+  void send_identity(const std::string&) override { ADD_FAILURE() << "not a worker"; }
+  std::string receive_identity(int) override { return identity_; }
+  bool stopped() const { return stopped_; }
+
+ private:
+  std::string identity_;
+  fs::path out_;
+  std::vector<fs::path> unit_folders_;
+  std::vector<Unit> held_;
+  bool stopped_ = false;
+};
+
+// A worker of another run (here: another seed) is refused, naming it, before the folder is touched;
+// a worker that stops answering has its units handed on after the timeout, and the run is the same
+// bytes, its late results ignored.
+TEST_F(RunnerTest, DistributedRunRefusesAWorkerOfAnotherRunAndGoesOnWithoutASilentOne) {
+  const std::string identity = read_file(*reference_ / "run.json");
+  std::vector<fs::path> shards;
+  for (std::size_t i = 0; i < 2; ++i) {
+    RunOptions o = options(fresh_dir("silent_shard" + std::to_string(i)), 1, true);
+    o.unit_trials = 1;
+    o.shard = i;
+    o.shards = 2;
+    run_scenario(*scenario_, o);
+    shards.push_back(o.out_dir);
+  }
+  const fs::path dir = fresh_dir("silent");
+  RunOptions o = options(dir, 1, true);
+  o.unit_trials = 1;
+  o.unit_timeout_s = 0.01;
+  std::ostringstream log;
+  o.log = &log;
+
+  nlohmann::json seeded = nlohmann::json::parse(identity);
+  seeded["seed"] = 99;
+  SilentWorker other_seed(seeded.dump(), dir, shards);
+  o.transport = &other_seed;
+  const std::string refused = refusal([&] { run_scenario(*scenario_, o); });
+  EXPECT_NE(refused.find("process 1 of 2 runs another run than process 0 (seed: 99 against 3)"), std::string::npos)
+      << refused;
+  EXPECT_FALSE(fs::exists(dir));
+
+  SilentWorker silent(identity, dir, shards);
+  o.transport = &silent;
+  const RunReport report = run_scenario(*scenario_, o);
+  expect_same_outputs(dir, *reference_, 3);
+  EXPECT_TRUE(silent.stopped());
+  EXPECT_NE(log.str().find("mgtcal: process 1 has not answered for"), std::string::npos) << log.str();
+  EXPECT_EQ(report.units_run, 12u);  // each unit once: the worker's late ones are ignored
+  const nlohmann::json manifest = nlohmann::json::parse(read_file(dir / "manifest.json"));
+  EXPECT_EQ(manifest["threads"]["units_by_process"], nlohmann::json({12, 0}));
+  EXPECT_TRUE(fs::is_empty(dir / "units"));
 }
 
 TEST_F(RunnerTest, ResumeOfADifferentRunIsRefused) {

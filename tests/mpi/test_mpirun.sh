@@ -4,6 +4,10 @@
 #               mgtcal run` write what `mgtcal sweep` / `mgtcal run` write (timing aside)
 #   dying_rank  a process killed mid-run fails the run with a message; --resume under mpirun
 #               then finishes it from the units written, with the same bytes
+#   other_rank  a process that reads another seed or another scenario file than process 0: the
+#               run is refused (exit 2) naming the process, before anything is written
+#   stopped_rank a process stopped (SIGSTOP) mid-run: after --unit-timeout its units go to the
+#               others and the run is written, the same bytes; continued, it ends with the run
 set -euo pipefail
 mgtcal=${1:?usage: test_mpirun.sh MGTCAL CASE}
 case_name=${2:?usage: test_mpirun.sh MGTCAL CASE}
@@ -19,6 +23,21 @@ mpirun=(mpirun --oversubscribe)
 
 # The reproducible files of two output folders are the same bytes (timing aside).
 same() { "$here/../../scripts/compare_runs.sh" "$1" "$2"; }
+
+# Once mpirun LAUNCHER has written units into OUT, the process id of its process 2 (found by its
+# rank in its environment); fails, showing LOG, if there is none.
+process_2_once_units_are_written() {
+  local launcher=$1 out=$2 log=$3 victim=
+  for _ in $(seq 600); do
+    compgen -G "$out/units/*.unit" >/dev/null && break
+    sleep 0.05
+  done
+  for pid in $(pgrep -P "$launcher" || true); do
+    if tr '\0' '\n' <"/proc/$pid/environ" 2>/dev/null | grep -qx 'OMPI_COMM_WORLD_RANK=2'; then victim=$pid; fi
+  done
+  [[ -n $victim ]] || { echo "no process 2 found" >&2; cat "$log" >&2; return 1; }
+  echo "$victim"
+}
 
 case $case_name in
   same_bytes)
@@ -47,16 +66,7 @@ case $case_name in
     "${mpirun[@]}" -n 3 "$mgtcal" sweep "$here/small.yaml" --trials $trials --unit-trials 3 --out "$work/cut" \
       >"$work/cut.log" 2>&1 &
     launcher=$!
-    # Once units are written, kill process 2 (found by its rank in its environment).
-    for _ in $(seq 600); do
-      compgen -G "$work/cut/units/*.unit" >/dev/null && break
-      sleep 0.05
-    done
-    victim=
-    for pid in $(pgrep -P "$launcher" || true); do
-      if tr '\0' '\n' <"/proc/$pid/environ" 2>/dev/null | grep -qx 'OMPI_COMM_WORLD_RANK=2'; then victim=$pid; fi
-    done
-    [[ -n $victim ]] || { echo "no process 2 found"; cat "$work/cut.log"; exit 1; }
+    victim=$(process_2_once_units_are_written "$launcher" "$work/cut" "$work/cut.log")
     kill -9 "$victim"
     if wait "$launcher"; then echo "the run with a killed process succeeded"; cat "$work/cut.log"; exit 1; fi
     grep -Ei 'signal 9|killed' "$work/cut.log" >/dev/null || { echo "no message names the killed process:"; cat "$work/cut.log"; exit 1; }
@@ -71,6 +81,41 @@ case $case_name in
     same "$work/cut" "$work/local"
     grep -E 'resumed' "$work/resume.log" | tail -1
     echo "resumed under mpirun: same bytes"
+    ;;
+  other_rank)
+    sed 's/^seed: 3$/seed: 4/' "$here/small.yaml" >"$work/other.yaml"
+    for other in "$here/small.yaml --seed 9" "$work/other.yaml"; do
+      status=0
+      # shellcheck disable=SC2086  # $other is a file and options
+      "${mpirun[@]}" -n 1 "$mgtcal" sweep "$here/small.yaml" --trials 4 --out "$work/mixed" --quiet : \
+        -n 1 "$mgtcal" sweep $other --trials 4 --out "$work/mixed" --quiet >"$work/mixed.log" 2>&1 || status=$?
+      [[ $status == 2 ]] || { echo "exit $status, not 2:"; cat "$work/mixed.log"; exit 1; }
+      grep -F 'process 1 of 2 runs another run than process 0 (' "$work/mixed.log" | grep -F 'seed: ' |
+        grep -F ' against 3' >/dev/null || { echo "no message names process 1 and the seeds:"; cat "$work/mixed.log"; exit 1; }
+      [[ ! -e $work/mixed ]] || { echo "the refused run wrote into its --out"; exit 1; }
+      echo "process 1 with $other: refused with:"
+      grep -F 'process 1 of 2 runs another run' "$work/mixed.log" | head -1
+    done
+    ;;
+  stopped_rank)
+    trials=60
+    "$mgtcal" sweep "$here/small.yaml" --trials $trials --out "$work/local" --quiet >/dev/null
+    "${mpirun[@]}" -n 3 "$mgtcal" sweep "$here/small.yaml" --trials $trials --unit-trials 3 --unit-timeout 1 \
+      --out "$work/stop" --quiet >"$work/stop.log" 2>&1 &
+    launcher=$!
+    victim=$(process_2_once_units_are_written "$launcher" "$work/stop" "$work/stop.log")
+    kill -STOP "$victim"
+    # Without process 2, the run is written (its manifest last); then process 2 goes on and ends.
+    for _ in $(seq 2400); do
+      [[ -f $work/stop/manifest.json ]] && break
+      sleep 0.05
+    done
+    [[ -f $work/stop/manifest.json ]] || { kill -CONT "$victim"; echo "no run without process 2:"; cat "$work/stop.log"; exit 1; }
+    kill -CONT "$victim"
+    wait "$launcher" || { echo "the run failed:"; cat "$work/stop.log"; exit 1; }
+    grep -F 'process 2 has not answered for' "$work/stop.log" || { echo "no message names process 2:"; cat "$work/stop.log"; exit 1; }
+    same "$work/stop" "$work/local"
+    echo "stopped process 2: its units went to the others; same bytes"
     ;;
   *) echo "unknown case $case_name" >&2; exit 2 ;;
 esac
