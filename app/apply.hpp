@@ -1,20 +1,31 @@
 #pragma once
 // Correcting readings with a calibration, shared by `mgtcal apply` and the Python module. These
 // are edges: a problem throws std::invalid_argument with the message the command line prints
-// after "apply: ".
+// after "apply: ". Every corrected reading must be finite (a Q or h too large for the readings
+// overflows), else the apply_calibration functions throw, naming the reading and the keys.
 #include <cstddef>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "core/dataset.hpp"
 
 namespace mgtcal::app {
 
-/// A calibration JSON file (as `mgtcal calibrate` writes it). A stage that failed (a "status"
-/// other than Converged under its "stages" report) or holds nulls is refused, or with
-/// accept_identity replaced by the identity; `notices` (if given) then gets a line for each.
+/// A calibration JSON file (as `mgtcal calibrate` writes it; a key given twice is refused), read
+/// by calibration_from_document.
 Calibration read_calibration_file(const std::string& path, bool accept_identity = false,
                                   std::vector<std::string>* notices = nullptr);
+/// A calibration from its JSON document; `source` names it in messages. A stage that failed (a
+/// "status" other than Converged under its "stages" report) or holds nulls is refused, or with
+/// accept_identity replaced by the identity; `notices` (if given) then gets a line for each. A
+/// rotation that is absent is refused, unless its stage's report says it was not run
+/// ("stages": {"ins": {"status": "NotRun"}}, as calibrate writes for a plain table): then it is
+/// the identity, with a notice. Every R_inter and R_ins must be a rotation to 7 significant
+/// digits and every Q well-conditioned (condition number at most 1/sqrt(epsilon), 6.7e7).
+Calibration calibration_from_document(const nlohmann::json& document, const std::string& source,
+                                      bool accept_identity = false, std::vector<std::string>* notices = nullptr);
 
 /// The dataset with every reading corrected into `frame` ("array", "ins" or "nav"; nav needs
 /// every sample's INS attitude). The truth is dropped: it described the raw readings' errors,

@@ -149,6 +149,9 @@ PlainCalibration calibrate_plain_readings(const PlainReadings& input, double fie
   ordered_json report = intrinsic_fit_report(r, data.raw_nT, data.scalar_nT, &input.line);
   ordered_json sensor = report["estimate"].is_null() ? ordered_json{{"Q", nullptr}, {"h", nullptr}} : report["estimate"];
   ordered_json columns = {{"positions", input.columns}, {"names", input.names}};
+  // `apply` takes the identity for the rotations of a stage that says it was not run, and refuses
+  // a calibration that leaves them out without saying so.
+  const ordered_json not_run = {{"status", "NotRun"}, {"reason", "a plain table holds one sensor's readings"}};
   out.text = intrinsic_fit_text(report);
   for (const std::string& w : out.warnings) out.text += "warning: " + w + "\n";
   out.json = {{"sensors", ordered_json::array({sensor})},
@@ -157,7 +160,8 @@ PlainCalibration calibrate_plain_readings(const PlainReadings& input, double fie
               {"input", {{"samples", input.xyz.size()}, {"columns", columns}}},
               {"warnings", out.warnings},
               {"stages", {{"intrinsic", {{"estimator", estimator.name}, {"experiment", "readings"},
-                                         {"sensors", ordered_json::array({report})}}}}}};
+                                         {"sensors", ordered_json::array({report})}}},
+                          {"inter_sensor", not_run}, {"ins", not_run}}}};
   return out;
 }
 

@@ -5,11 +5,11 @@
 #include <charconv>
 #include <cmath>
 #include <optional>
-#include <sstream>
 #include <string>
 
 #include "core/dataset_io.hpp"
 #include "core/input_file.hpp"
+#include "core/text.hpp"
 #include "experiment/outputs.hpp"
 
 namespace mgtcal::app {
@@ -19,26 +19,6 @@ std::string trimmed(const std::string& text) {
   const auto first = text.find_first_not_of(" \t\r");
   if (first == std::string::npos) return {};
   return text.substr(first, text.find_last_not_of(" \t\r") - first + 1);
-}
-
-/// The first of ',', ';', '\t' in the line, else ' ' (runs of white space).
-char separator_of(const std::string& line) {
-  for (char c : {',', ';', '\t'})
-    if (line.find(c) != std::string::npos) return c;
-  return ' ';
-}
-
-std::vector<std::string> cells_of(const std::string& line, char separator) {
-  std::vector<std::string> cells;
-  if (separator == ' ') {
-    std::istringstream in(line);
-    for (std::string cell; in >> cell;) cells.push_back(cell);
-    return cells;
-  }
-  std::stringstream in(line);
-  for (std::string cell; std::getline(in, cell, separator);) cells.push_back(trimmed(cell));
-  if (!line.empty() && line.back() == separator) cells.emplace_back();
-  return cells;
 }
 
 std::optional<double> number(const std::string& text) {
@@ -85,6 +65,9 @@ std::vector<int> column_positions(const std::vector<std::string>& requested, con
                          (header.empty() ? "no header row; " : "header: " + joined(header) + "; ") + "positions 1 to " +
                          std::to_string(width) + ")");
     }
+    if (std::count(positions.begin(), positions.end(), positions.back()) > 1)
+      throw DatasetError(where + ": --columns '" + joined(requested) + "' names column " +
+                         std::to_string(positions.back() + 1) + " twice (x, y and z are three different columns)");
   }
   return positions;
 }
@@ -104,6 +87,7 @@ PlainReadings read_plain_readings(const std::filesystem::path& file, const std::
   char separator = 0;
   std::size_t width = 0;
   std::string raw;
+  std::vector<std::string> cells;  // of the current line
   for (;;) {
     try {
       if (!lines->next(&raw)) break;
@@ -114,8 +98,9 @@ PlainReadings read_plain_readings(const std::filesystem::path& file, const std::
     const std::string line = trimmed(raw);
     if (line.empty() || line[0] == '#') continue;
     const std::string where = file.string() + ":" + std::to_string(number_of_line);
-    if (separator == 0) separator = separator_of(line);
-    const std::vector<std::string> cells = cells_of(line, separator);
+    if (separator == 0) separator = separator_in(line, ",;\t");
+    if (const std::string problem = split_cells(line, separator, &cells); !problem.empty())
+      throw DatasetError(where + ": " + problem);
     if (width == 0 && header.empty() && is_header(cells)) {
       header = cells;  // the header row: names, not numbers
       continue;

@@ -1,7 +1,8 @@
 #pragma once
 // One sensor's raw readings as a plain text table, the way people record them: an optional
 // header row of column names, comment lines starting with '#', cells separated by commas, tabs,
-// semicolons or spaces (the first data row decides which), numbers with an optional leading '+'.
+// semicolons or spaces (the first data row decides which), numbers with an optional leading '+',
+// any cell quoted as RFC 4180 says (core/text.hpp).
 // x, y, z are the only three columns, or those named or numbered (from 1) by `columns`. Any
 // unit works for stage 1 as long as the field magnitude is given in the same one.
 #include <cstddef>
@@ -31,7 +32,8 @@ struct PlainReadings {
 
 /// columns: three header names or positions from 1 (empty: the file must have exactly three).
 /// Throws DatasetError naming the file and the line for unreadable files and rows: more than three
-/// numeric columns without `columns`, a row of another width, a cell that is not a number.
+/// numeric columns without `columns`, a column that `columns` names twice, a row of another width,
+/// a cell that is not a number.
 PlainReadings read_plain_readings(const std::filesystem::path& file, const std::vector<std::string>& columns = {});
 /// The readings of read_plain_readings with its default columns.
 std::vector<Vec3> read_plain_xyz(const std::filesystem::path& file);

@@ -15,9 +15,6 @@ namespace mgtcal::cli {
 
 namespace {
 
-/// Far above any machine's cores: a larger count is a typo, and each thread costs a stack.
-constexpr int kMaxThreads = 1024;
-
 /// "i/n" with 0 <= i < n <= the sweep point limit (more shards than points would be empty).
 void parse_shard(const std::string& text, experiment::RunOptions* run) {
   std::smatch m;
@@ -39,7 +36,7 @@ void add_run_options(CLI::App* cmd, RunCommandOptions* o) {
   cmd->add_option("--trials", o->trials, "Trials per point (default: the scenario's)")
       ->check(whole_number_in_range(1, experiment::limits::kMaxTrials));
   cmd->add_option("--threads", o->threads, "Worker threads (default 0: every core)")
-      ->check(whole_number_in_range(0, kMaxThreads));
+      ->check(whole_number_in_range(0, experiment::limits::kMaxThreads));
   cmd->add_option_function<std::uint32_t>(
       "--seed", [o](const std::uint32_t& s) { o->seed = s, o->seed_given = true; },
       "Master seed (default: the scenario's)")

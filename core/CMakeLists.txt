@@ -1,6 +1,7 @@
 add_library(mgtcal_core
   frames.cpp
   intrinsic.cpp
+  text.cpp
   dataset.cpp
   tensor.cpp
   dataset_io.cpp

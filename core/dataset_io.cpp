@@ -1,6 +1,7 @@
 #include "core/dataset_io.hpp"
 
 #include "core/input_file.hpp"
+#include "core/text.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -43,10 +44,11 @@ constexpr std::array<const char*, 3> kAttitudeNames = {"roll", "pitch", "yaw"};
   throw DatasetError(file.string() + ":" + std::to_string(line) + ": " + problem);
 }
 
-/// A dataset file through the bounded reader (core/input_file.hpp), its errors as DatasetError.
+/// A dataset file through the bounded reader (core/input_file.hpp), its errors as DatasetError;
+/// without a byte-order mark and with LF line ends (core/text.hpp).
 std::string read_text(const fs::path& file, std::size_t max_bytes) {
   try {
-    return read_input_file(file, max_bytes);
+    return normalized_text(read_input_file(file, max_bytes));
   } catch (const InputFileError& e) {
     throw DatasetError(e.what());
   }
@@ -79,17 +81,6 @@ bool parse_int(std::string_view text, int* value) {
   if (text.size() > 1 && text.front() == '+' && text[1] != '-') text.remove_prefix(1);
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), *value);
   return !text.empty() && error == std::errc() && end == text.data() + text.size();
-}
-
-std::vector<std::string_view> split_cells(std::string_view line) {
-  std::vector<std::string_view> cells;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    cells.push_back(trim(line.substr(start, comma - start)));
-    if (comma == std::string_view::npos) return cells;
-    start = comma + 1;
-  }
 }
 
 std::string in_quotes(std::string_view s) { return "'" + excerpt(s) + "'"; }
@@ -198,13 +189,13 @@ std::string csv_text(const Experiment& experiment, const CsvSchema& schema) {
 }
 
 /// Maps each header cell to its canonical column; checks for unknown, duplicate and missing ones.
-std::vector<std::size_t> csv_header(const std::vector<std::string_view>& header, const CsvSchema& schema,
+std::vector<std::size_t> csv_header(const std::vector<std::string>& header, const CsvSchema& schema,
                                     const fs::path& file, std::size_t line) {
   std::unordered_map<std::string_view, std::size_t> canonical;
   for (std::size_t c = 0; c < schema.names().size(); ++c) canonical.emplace(schema.names()[c], c);
   std::vector<std::size_t> columns;
   std::vector<bool> present(schema.names().size(), false);
-  for (std::string_view name : header) {
+  for (const std::string& name : header) {
     const auto it = canonical.find(name);
     if (it == canonical.end()) {
       fail_at(file, line,
@@ -226,10 +217,14 @@ std::vector<std::size_t> csv_header(const std::vector<std::string_view>& header,
 }
 
 /// One line of a table: the header (the first line that is not blank) or a sample.
+/// `cells` holds the line's cells (kept between lines, so that a row allocates nothing).
 void read_csv_line(const fs::path& file, const CsvSchema& schema, std::string_view line, std::size_t line_number,
-                   std::vector<std::size_t>* columns, std::vector<Sample>* samples) {
+                   std::vector<std::string>* cells_of_line, std::vector<std::size_t>* columns,
+                   std::vector<Sample>* samples) {
   if (trim(line).empty()) return;
-  const std::vector<std::string_view> cells = split_cells(line);
+  if (const std::string problem = split_cells(line, ',', cells_of_line); !problem.empty())
+    fail_at(file, line_number, problem);
+  const std::vector<std::string>& cells = *cells_of_line;
   if (columns->empty()) {
     *columns = csv_header(cells, schema, file, line_number);
     return;
@@ -260,10 +255,11 @@ void read_csv_line(const fs::path& file, const CsvSchema& schema, std::string_vi
 std::vector<Sample> read_csv(const fs::path& file, const CsvSchema& schema) {
   std::vector<std::size_t> columns;  // canonical column of each cell, from the header
   std::vector<Sample> samples;
+  std::vector<std::string> cells;  // of the current line
   std::string line;
   try {
     InputLines lines(file, kMaxDatasetTableBytes, kMaxDatasetLineBytes);
-    while (lines.next(&line)) read_csv_line(file, schema, line, lines.line_number(), &columns, &samples);
+    while (lines.next(&line)) read_csv_line(file, schema, line, lines.line_number(), &cells, &columns, &samples);
   } catch (const InputFileError& e) {
     throw DatasetError(e.what());
   }
@@ -420,9 +416,30 @@ class HeaderReader {
         fail_here(e["kind"], error.what());
       }
       entry.file = e["file"] ? scalar(e, "file") : entry.name + ".csv";
+      if (const std::string problem = outside_problem(entry.file); !problem.empty()) {
+        fail_here(e["file"] ? e["file"] : e["name"], "file " + in_quotes(entry.file) + " " + problem);
+      }
       entries.push_back(entry);
     }
     return entries;
+  }
+
+  /// Empty if `file` names a file inside the dataset's folder, else what is wrong: a dataset is
+  /// its folder, so that reading one never reads (or `apply` over it never compares) another's files.
+  /// Symbolic links are followed: one inside the folder that points out of it leaves it too.
+  std::string outside_problem(const std::string& file) const {
+    const fs::path path(file);
+    if (path.empty() || path.has_root_path()) return "must be a path relative to the dataset's folder";
+    if (std::any_of(path.begin(), path.end(), [](const fs::path& part) { return part == ".."; })) {
+      return "must not leave the dataset's folder ('..')";
+    }
+    std::error_code error;
+    const fs::path parent = file_.has_parent_path() ? file_.parent_path() : fs::path(".");
+    const fs::path folder = fs::weakly_canonical(fs::absolute(parent), error);
+    const fs::path resolved = error ? fs::path() : fs::weakly_canonical(fs::absolute(parent / path), error);
+    if (error) return "cannot be resolved: " + error.message();
+    if (std::mismatch(folder.begin(), folder.end(), resolved.begin(), resolved.end()).first != folder.end()) return "leaves the dataset's folder (a symbolic link to " + resolved.string() + ")";
+    return {};
   }
 
   fs::path file_;
@@ -490,11 +507,9 @@ Calibration calibration_at(const json& j, const std::string& where) {
     p.Q = mat3(member(sensors[v], "Q", at), at + ".Q");
     p.h_nT = vec3(member(sensors[v], "h", at), at + ".h");
     c.intrinsic.push_back(p);
-    // A calibration of the earlier stages only (one sensor's stage 1, say) leaves the rest at identity.
-    const bool has_inter = sensors[v].is_object() && sensors[v].contains("R_inter");
-    c.R_array_sensor.push_back(has_inter ? mat3(sensors[v]["R_inter"], at + ".R_inter") : Mat3::Identity());
+    c.R_array_sensor.push_back(mat3(member(sensors[v], "R_inter", at), at + ".R_inter"));
   }
-  c.R_ins_array = j.contains("R_ins") ? mat3(j["R_ins"], where + ".R_ins") : Mat3::Identity();
+  c.R_ins_array = mat3(member(j, "R_ins", where), where + ".R_ins");
   return c;
 }
 
@@ -560,6 +575,59 @@ void append_json(const json& j, const std::string& indent, std::string* out) {
   *out += "\n" + indent + (j.is_array() ? "]" : "}");
 }
 
+/// A parser callback that refuses a key given twice in one object, which nlohmann's parser would
+/// let the last one win silently: it keeps the keys of each open object and the path down to the
+/// value being read, to name the duplicate ("sensors[1].Q").
+class DuplicateKeyCheck {
+ public:
+  explicit DuplicateKeyCheck(std::string source) : source_(std::move(source)) {}
+
+  bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start:
+        open_.push_back(Open{event == json::parse_event_t::array_start, 0, {}, {}});
+        break;
+      case json::parse_event_t::key:
+        open_.back().key = parsed.get<std::string>();
+        if (!open_.back().keys.insert(open_.back().key).second) {
+          throw DatasetError(source_ + ": duplicate key \"" + open_.back().key + "\" at " + path());
+        }
+        break;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        open_.pop_back();
+        value_done();
+        break;
+      case json::parse_event_t::value:
+        value_done();
+        break;
+    }
+    return true;
+  }
+
+ private:
+  struct Open {
+    bool is_array;
+    std::size_t index = 0;      ///< of an array: the element being read
+    std::string key;            ///< of an object: the member being read
+    std::set<std::string> keys;
+  };
+
+  void value_done() {
+    if (!open_.empty() && open_.back().is_array) ++open_.back().index;
+  }
+
+  std::string path() const {
+    std::string out;
+    for (const Open& o : open_) out += o.is_array ? "[" + std::to_string(o.index) + "]" : (out.empty() ? "" : ".") + o.key;
+    return out;
+  }
+
+  std::string source_;
+  std::vector<Open> open_;
+};
+
 // ---------------------------------------------------------------------------------------------
 // Whole dataset
 
@@ -589,12 +657,7 @@ void check_truth_size(const Truth& truth, std::size_t sensors, const fs::path& f
 }
 
 Truth read_truth(const fs::path& file, std::size_t sensors) {
-  json j;
-  try {
-    j = json::parse(read_text(file, kMaxTruthBytes));
-  } catch (const json::exception& e) {  // a syntax error, or a number beyond double's range
-    fail(file, std::string("bad JSON: ") + e.what());
-  }
+  const json j = parse_json(read_text(file, kMaxTruthBytes), file.string());
   Truth truth;
   try {
     truth = truth_at(j, "truth");
@@ -661,6 +724,17 @@ json matrix_to_json(const Mat3& m) {
 }
 
 Mat3 matrix_from_json(const json& j) { return mat3(j, "matrix"); }
+
+json parse_json(std::string_view text, const std::string& source) {
+  DuplicateKeyCheck check(source);
+  try {
+    return json::parse(text, [&check](int depth, json::parse_event_t event, json& parsed) {
+      return check(depth, event, parsed);
+    });
+  } catch (const json::exception& e) {  // a syntax error, or a number beyond double's range
+    throw DatasetError(source + ": bad JSON: " + e.what());
+  }
+}
 
 std::string json_text(const json& j) {
   std::string text;

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
@@ -55,10 +56,16 @@ std::vector<std::filesystem::path> dataset_files(const std::filesystem::path& fo
 /// Shortest round-trip text of a double ("nan" for NaN).
 std::string format_double(double value);
 
+/// JSON text as every reader here takes it: a syntax error, a number beyond a double's range and
+/// a key given twice in one object (which nlohmann's parser lets the last one win silently) throw
+/// DatasetError "<source>: <problem>", a duplicate named with its path: `duplicate key "Q" at
+/// sensors[1].Q`.
+nlohmann::json parse_json(std::string_view text, const std::string& source);
+
 /// Calibration as JSON: {"sensors": [{"Q": 3x3, "h": [3] (nT), "R_inter": 3x3}, ...],
 /// "R_ins": 3x3}. Matrices are row-major nested lists; R_inter is R_array_sensor[v]. Reading,
-/// an absent "R_inter" or "R_ins" is the identity (a calibration of stage 1 only).
-/// JSON has no NaN: a NaN entry is written as null and null reads back as NaN. The readers
+/// every key is required: an absent rotation is an error, never the identity (a calibration that
+/// did not run a stage says so, see app/apply.hpp). JSON has no NaN: a NaN entry is written as null and null reads back as NaN. The readers
 /// (*_from_json) throw DatasetError naming the key path, e.g. "calibration.sensors[1]: missing
 /// key \"Q\"".
 nlohmann::json to_json(const Calibration& calibration);

@@ -8,6 +8,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "core/text.hpp"
+
 namespace mgtcal {
 namespace {
 
@@ -111,26 +113,34 @@ bool InputLines::next(std::string* line) {
   for (;;) {
     const char* first = buffer_.data() + begin_;
     const char* last = buffer_.data() + end_;
-    const char* newline = std::find(first, last, '\n');
-    line->append(first, newline);
-    begin_ = static_cast<std::size_t>(newline - buffer_.data());
+    const char* line_end = std::find_if(first, last, [](char c) { return c == '\n' || c == '\r'; });
+    line->append(first, line_end);
+    begin_ = static_cast<std::size_t>(line_end - buffer_.data());
     if (line->size() > max_line_bytes_) {
       throw InputFileError(file_,
                            "line " + std::to_string(line_number_ + 1) + " is longer than the limit of " +
                                std::to_string(max_line_bytes_) + " bytes",
                            false);
     }
-    if (newline != last) {
+    if (line_end != last) {
       ++begin_;
-      ++line_number_;
-      return true;
+      if (*line_end == '\r') skip_line_feed();
+      return finished(line);
     }
-    if (!fill()) {
-      if (line->empty()) return false;
-      ++line_number_;  // the last line, without a final newline
-      return true;
-    }
+    if (!fill()) return !line->empty() && finished(line);  // the last line may lack its end
   }
+}
+
+// After a CR: the LF of a CR LF, which may be the first byte of the next chunk.
+void InputLines::skip_line_feed() {
+  if (begin_ == end_ && !fill()) return;
+  if (buffer_[begin_] == '\n') ++begin_;
+}
+
+bool InputLines::finished(std::string* line) {
+  if (++line_number_ == 1 && std::string_view(*line).substr(0, kByteOrderMark.size()) == kByteOrderMark)
+    line->erase(0, kByteOrderMark.size());
+  return true;
 }
 
 std::string excerpt(std::string_view text) {

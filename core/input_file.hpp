@@ -33,7 +33,8 @@ class InputFileError : public std::runtime_error {
 std::string read_input_file(const std::filesystem::path& file, std::size_t max_bytes);
 
 /// A file read one line at a time, in memory of one line: for tables of any length. A line ends
-/// at '\n' (which is not part of it); the last line may lack one.
+/// at LF, CR LF or a lone CR (none of them part of it); the last line may lack an end, and a
+/// UTF-8 byte-order mark before the first line is dropped (core/text.hpp reads whole files so).
 class InputLines {
  public:
   /// Opens `file` (a regular file of at most `max_bytes`) whose lines are at most
@@ -51,6 +52,9 @@ class InputLines {
 
  private:
   bool fill();
+  void skip_line_feed();
+  /// Counts the line just read, without a byte-order mark if it is the first; true.
+  bool finished(std::string* line);
   std::filesystem::path file_;
   int fd_ = -1;
   std::size_t max_bytes_;

@@ -18,6 +18,7 @@ constexpr std::size_t kMaxYamlNodes = 100000;       ///< values in one file
 
 // Counts that size work or memory.
 constexpr std::int64_t kMaxTrials = 10000000;           ///< trials per sweep point
+constexpr int kMaxThreads = 1024;  ///< far above any machine's cores: more is a typo, and each costs a stack
 constexpr std::size_t kMaxPosesPerExperiment = 100000;  ///< random attitudes, listed attitudes, sweep poses
 constexpr std::size_t kMaxExperiments = 100;
 constexpr std::size_t kMaxSensors = 64;

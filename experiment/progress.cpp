@@ -27,8 +27,8 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-Progress::Progress(ProgressStyle style, std::ostream* out, std::size_t total_trials)
-    : style_(style), out_(out), total_(total_trials), start_(Clock::now()), last_(start_) {
+Progress::Progress(ProgressStyle style, std::ostream* out, std::size_t total_trials, const std::atomic<bool>* stop)
+    : style_(style), out_(out), total_(total_trials), stop_(stop), start_(Clock::now()), last_(start_) {
   if (style_ == ProgressStyle::Auto) {
     style_ = out_ == &std::cerr && ::isatty(::fileno(stderr)) ? ProgressStyle::Bar : ProgressStyle::Lines;
   }
@@ -44,6 +44,7 @@ void Progress::start_point(const SweepPoint& point, std::size_t ordinal, std::si
 }
 
 void Progress::trial_done() {
+  if (stop_ != nullptr && stop_->load(std::memory_order_relaxed)) throw RunInterrupted("the run was interrupted");
   ++done_;
   const double since_last = seconds_since(last_);
   const bool due =

@@ -649,7 +649,7 @@ RunReport Run::shard() {
   tbb::task_arena arena(arena_threads(options));
   arena.initialize();
   report.threads = arena.max_concurrency();
-  Progress progress(options.progress, options.log != nullptr ? options.log : &std::cerr, total_trials);
+  Progress progress(options.progress, options.log != nullptr ? options.log : &std::cerr, total_trials, options.stop);
   CurrentPoint point(read_point);
   for (const Unit& u : todo) {
     write_file_atomically(unit_file(out, u),
@@ -690,7 +690,7 @@ RunReport Run::coordinator(const std::function<bool(std::size_t)>& is_done) {
   }
   report.threads = transport.size() * distributed_threads(options);
   std::ostream& log = options.log != nullptr ? *options.log : std::cerr;
-  Progress progress(options.progress, &log, total_trials);
+  Progress progress(options.progress, &log, total_trials, options.stop);
   Dispenser dispenser(order, plan.size());
   // Two units in flight per worker, so that it need not wait for the next. A worker is told to
   // stop once every unit has arrived: until then a unit may be handed out again.
@@ -841,7 +841,7 @@ RunReport Run::local(const std::function<bool(std::size_t)>& is_done) {
   tbb::task_arena arena(arena_threads(options));
   arena.initialize();
   report.threads = arena.max_concurrency();
-  Progress progress(options.progress, options.log != nullptr ? options.log : &std::cerr, total_trials);
+  Progress progress(options.progress, options.log != nullptr ? options.log : &std::cerr, total_trials, options.stop);
   for (std::size_t i = 0; i < mine.size(); ++i) {
     const SweepPoint point = sweep_point(sweep, mine[i]);
     if (is_done(mine[i])) continue;

@@ -24,6 +24,7 @@
 // the others (RunOptions::unit_timeout_s).
 // Every path folds the same TrialResults in the same order through PointAccumulator::add, so the
 // statistics files are the same bytes.
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -42,6 +43,12 @@ namespace mgtcal::experiment {
 
 /// A problem with the output folder (a resume of a different run, shards that do not fit).
 class RunError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A run stopped because RunOptions::stop was set.
+class RunInterrupted : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
@@ -109,6 +116,10 @@ struct RunOptions {
   /// Called after each point is written, with its statistics (a callback that throws
   /// interrupts the run, as a kill would: finished points stay written).
   std::function<void(const SweepPoint&, const PointAccumulator&)> on_point;
+  /// Non-null: set it (from another thread: the Python module's on Ctrl-C) to stop the run after
+  /// the trial being folded; run_scenario then throws RunInterrupted, the points finished stay
+  /// written, as after a kill, and a --resume continues. Default null.
+  const std::atomic<bool>* stop = nullptr;
   std::string validate() const;
 };
 

@@ -5,9 +5,12 @@
 // raises ValueError with the command line's message (the text after "mgtcal: " or
 // "mgtcal: error: "), a file system failure (exit 1) raises OSError with its errno; the GIL is
 // released while the C++ code solves, simulates or runs.
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <future>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -24,6 +27,7 @@
 #include "core/file_write.hpp"
 #include "estimators/solver/least_squares.hpp"
 #include "experiment/atomic_output.hpp"
+#include "experiment/limits.hpp"
 #include "experiment/process.hpp"
 #include "experiment/trial_source.hpp"
 #include "python/convert.hpp"
@@ -228,12 +232,7 @@ py::dict calibrate(const py::object& data, const std::string& intrinsic, const s
 
 Calibration calibration_of(const py::object& calibration) {
   if (is_path(calibration)) return app::read_calibration_file(path_of(calibration));
-  const std::string text = json_text_of(calibration);
-  try {
-    return calibration_from_json(nlohmann::json::parse(text));
-  } catch (const std::exception& e) {
-    throw std::invalid_argument(e.what());
-  }
+  return app::calibration_from_document(nlohmann::json::parse(json_text_of(calibration)), "calibration");
 }
 
 py::object apply(const py::object& calibration, const py::object& data, const std::string& frame, std::size_t sensor) {
@@ -260,10 +259,45 @@ Dataset simulate(const py::object& scenario, std::optional<std::uint32_t> seed, 
       sim::StreamId{source.seed, static_cast<std::uint32_t>(point), trial});
 }
 
+/// Runs the scenario on a thread of its own while this (the main) thread, where alone Python
+/// handles signals, looks at them: Ctrl-C stops the run cleanly (RunOptions::stop) and raises
+/// KeyboardInterrupt here, or whatever the signal's Python handler raised.
+experiment::RunReport run_interruptibly(const experiment::Scenario& scenario, experiment::RunOptions options) {
+  constexpr auto kSignalCheck = std::chrono::milliseconds(50);
+  std::atomic<bool> stop{false};
+  options.stop = &stop;
+  bool interrupted = false;
+  std::future<experiment::RunReport> report;
+  {
+    py::gil_scoped_release release;
+    report = std::async(std::launch::async, [&] { return experiment::run_scenario(scenario, options); });
+    while (report.wait_for(kSignalCheck) != std::future_status::ready) {
+      py::gil_scoped_acquire acquire;
+      if (PyErr_CheckSignals() != 0) {
+        interrupted = true;
+        stop = true;
+        break;
+      }
+    }
+    report.wait();
+  }
+  if (!interrupted) return report.get();
+  try {
+    report.get();
+  } catch (const experiment::RunInterrupted&) {  // as asked: the Python error is the one to raise
+  }
+  throw py::error_already_set();
+}
+
 py::dict run(const py::object& scenario, std::optional<int> trials, int threads, std::optional<std::uint32_t> seed,
              const py::object& out, bool sweep, bool per_trial) {
-  if (trials && *trials < 1) throw py::value_error("trials must be at least 1, got " + std::to_string(*trials));
-  if (threads < 0) throw py::value_error("threads must be 0 (every core) or more, got " + std::to_string(threads));
+  // The command line's limits (experiment/limits.hpp), with its option names' words.
+  if (trials && (*trials < 1 || *trials > experiment::limits::kMaxTrials))
+    throw py::value_error("trials must be in [1, " + std::to_string(experiment::limits::kMaxTrials) + "], got " +
+                          std::to_string(*trials));
+  if (threads < 0 || threads > experiment::limits::kMaxThreads)
+    throw py::value_error("threads must be in [0, " + std::to_string(experiment::limits::kMaxThreads) +
+                          "] (0: every core), got " + std::to_string(threads));
   cli::RunCommandOptions o;
   o.file = path_of(scenario);
   o.trials = trials.value_or(0);
@@ -274,11 +308,7 @@ py::dict run(const py::object& scenario, std::optional<int> trials, int threads,
   o.quiet = true;
   o.per_trial = per_trial;
   const cli::RunSetup setup = cli::run_setup(o, sweep);
-  experiment::RunReport report;
-  {
-    py::gil_scoped_release release;
-    report = experiment::run_scenario(setup.scenario, setup.run);
-  }
+  const experiment::RunReport report = run_interruptibly(setup.scenario, setup.run);
   return py::dict("out_dir"_a = setup.run.out_dir.string(), "points_total"_a = report.points_total,
                   "points_run"_a = report.points_run, "points_resumed"_a = report.points_resumed,
                   "trials_run"_a = report.trials_run, "threads"_a = report.threads,

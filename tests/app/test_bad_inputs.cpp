@@ -1,6 +1,7 @@
 // The catalogue of bad inputs: every input that once crashed, hung, exhausted memory, wrapped a
 // number or was silently accepted, each with the exit code and the words of the message that a
 // user must get. One test per entry, running the built program, so a regression names itself.
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <ostream>
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "cli_helpers.hpp"
 #include "core/dataset_io.hpp"
@@ -61,6 +63,33 @@ const std::string kFirstUnit = "point_000000.trials_0000000000.unit";
 /// A unit's magic and byte-order mark, then bytes that do not fit its checksum.
 const std::string kDamagedUnit = std::string("MGTUNIT2") + std::string("\x04\x03\x02\x01") + std::string(200, 'x');
 
+/// A one-sensor calibration (kOneSensorCalibration) with the given keys (Q, h, R_inter, R_ins) set.
+std::string calibration_with(const std::map<std::string, std::string>& values) {
+  nlohmann::json c = nlohmann::json::parse(kOneSensorCalibration + "}");
+  for (const auto& [key, value] : values) (key == "R_ins" ? c[key] : c["sensors"][0][key]) = nlohmann::json::parse(value);
+  return c.dump();
+}
+
+/// kOneSensorCalibration without `key` (R_inter or R_ins).
+std::string calibration_without(const std::string& key) {
+  nlohmann::json c = nlohmann::json::parse(kOneSensorCalibration + "}");
+  (key == "R_ins" ? c : c["sensors"][0]).erase(key);
+  return c.dump();
+}
+
+std::string not_run_stage(const std::string& stage) { return "\"" + stage + "\": {\"status\": \"NotRun\"}"; }
+
+/// The files of a case applying the calibration `c.json` to a one-sensor dataset `ds`.
+std::map<std::string, std::string> one_sensor_apply(const std::string& calibration) {
+  return {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv}, {"c.json", calibration}};
+}
+
+/// `text` with each line ending in a lone CR, as old Mac editors and some loggers write.
+std::string cr_only(std::string text) {
+  std::replace(text.begin(), text.end(), '\n', '\r');
+  return text;
+}
+
 std::string nested_lists(int depth) { return "trials: " + std::string(depth, '[') + std::string(depth, ']') + "\n"; }
 
 std::string alias_bomb() {
@@ -81,6 +110,7 @@ std::string many_attitudes(int n) {
 
 std::vector<BadInput> catalogue() {
   const std::string v = "validate {d}/s.yaml";
+  const std::string sensor = "{\"Q\": " + kIdentity + ", \"h\": [0, 0, 0], \"R_inter\": " + kIdentity + "}";
   return {
       // Scenario files: structure.
       {"AliasCycle", {{"s.yaml", "estimators: {intrinsic: [{name: paper_ls, options: &o {a: [*o]}}]}\n"}}, {}, v, 2,
@@ -278,12 +308,12 @@ std::vector<BadInput> catalogue() {
        {}, "apply {d}/c.json {d}/ds --accept-identity --out {d}/o", 0, {"stage ins", "using the identity"}},
       {"ApplyNullStage",
        {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv},
-        {"c.json", "{\"sensors\": [{\"Q\": [[null, 0, 0], [0, 1, 0], [0, 0, 1]], \"h\": [0, 0, 0]}]}"}},
+        {"c.json", "{\"sensors\": [{\"Q\": [[null, 0, 0], [0, 1, 0], [0, 0, 1]], \"h\": [0, 0, 0], \"R_inter\": " +
+                       kIdentity + "}], \"R_ins\": " + kIdentity + "}"}},
        {}, "apply {d}/c.json {d}/ds --frame array --out {d}/o", 2, {"stage intrinsic is not usable", "null"}},
       {"ApplySensorCount",
        {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv},
-        {"c.json", "{\"sensors\": [{\"Q\": " + kIdentity + ", \"h\": [0, 0, 0]}, {\"Q\": " + kIdentity +
-                       ", \"h\": [0, 0, 0]}]}"}},
+        {"c.json", "{\"sensors\": [" + sensor + ", " + sensor + "], \"R_ins\": " + kIdentity + "}"}},
        {}, "apply {d}/c.json {d}/ds --out {d}/o", 2, {"calibration has 2 sensors, the dataset 1"}},
       {"ApplyOutIsInput",
        {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv}, {"c.json", kOneSensorCalibration + "}"}},
@@ -299,10 +329,85 @@ std::vector<BadInput> catalogue() {
        {}, "c.json"},
       {"ApplyCorruptCalibration", {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv},
                                    {"c.json", "{\"sensors\": [{\"Q\""}},
-       {}, "apply {d}/c.json {d}/ds --out {d}/o", 2, {"c.json", "not a calibration (not valid JSON"}},
+       {}, "apply {d}/c.json {d}/ds --out {d}/o", 2, {"c.json: bad JSON", "(not a calibration)"}},
       {"ApplyCalibrationOutOfRange", {{"ds/dataset.yaml", kOneSensorYaml}, {"ds/intrinsic.csv", kNoAttitudeCsv},
                                       {"c.json", "{\"sensors\": [{\"Q\": " + kIdentity + ", \"h\": [1e400, 0, 0]}]}"}},
-       {}, "apply {d}/c.json {d}/ds --out {d}/o", 2, {"c.json", "a number out of range"}},
+       {}, "apply {d}/c.json {d}/ds --out {d}/o", 2, {"c.json: bad JSON", "number overflow"}},
+      // Calibrations that are no calibration of a sensor, and their readings.
+      {"ApplyHugeQ", one_sensor_apply(calibration_with({{"Q", "[[1e307, 0, 0], [0, 1e307, 0], [0, 0, 1e307]]"}})),
+       {}, "apply {d}/c.json {d}/ds --frame array --out {d}/o", 2,
+       {"experiment 'intrinsic' sample 1", "sensor 1's corrected reading is not finite", "sensors[0].Q", "sensors[0].h"},
+       {}, "c.json"},
+      {"ApplyHugeOffsetPlain", {{"r.csv", "1,2,3\n"}, {"c.json", calibration_with({{"Q", "[[1, 1, 0], [0, 1, 0], [0, 0, 1]]"}, {"h", "[1.7e308, 1.7e308, 0]"}})}}, {},
+       "apply {d}/c.json {d}/r.csv --frame array --out {d}/o.csv", 2, {"reading 1", "sensors[0].h"}},
+      {"ApplySingularQ", one_sensor_apply(calibration_with({{"Q", "[[1, 0, 0], [0, 1, 0], [0, 0, 0]]"}})), {},
+       "apply {d}/c.json {d}/ds --out {d}/o", 2, {"c.json: sensors[0].Q is singular or nearly so", "condition number"}},
+      {"ApplyIllConditionedQ", one_sensor_apply(calibration_with({{"Q", "[[1, 0, 0], [0, 1, 0], [0, 0, 1e-9]]"}})), {},
+       "apply {d}/c.json {d}/ds --out {d}/o", 2, {"sensors[0].Q is singular or nearly so", "condition number 1e+09"}},
+      {"ApplyInterNotRotation", one_sensor_apply(calibration_with({{"R_inter", "[[2, 0, 0], [0, 2, 0], [0, 0, 2]]"}})), {},
+       "apply {d}/c.json {d}/ds --out {d}/o", 2, {"c.json: sensors[0].R_inter is not a rotation", "7 significant digits"}},
+      {"ApplyInsReflection", one_sensor_apply(calibration_with({{"R_ins", "[[1, 0, 0], [0, 1, 0], [0, 0, -1]]"}})), {},
+       "apply {d}/c.json {d}/ds --out {d}/o", 2, {"c.json: R_ins is a reflection"}},
+      {"ApplyInsRotationTo7Digits",
+       one_sensor_apply(calibration_with({{"R_ins", "[[0.8660254, -0.5, 0], [0.5, 0.8660254, 0], [0, 0, 1]]"}})), {},
+       "apply {d}/c.json {d}/ds --out {d}/o", 0, {}},
+      {"ApplyInsRotationTo4Digits",
+       one_sensor_apply(calibration_with({{"R_ins", "[[0.8660, -0.5, 0], [0.5, 0.8660, 0], [0, 0, 1]]"}})), {},
+       "apply {d}/c.json {d}/ds --out {d}/o", 2, {"R_ins is not a rotation"}},
+      {"ApplyMissingInsRotation", one_sensor_apply(calibration_without("R_ins")), {},
+       "apply {d}/c.json {d}/ds --out {d}/o", 2,
+       {"c.json: missing R_ins", "\"stages\": {\"ins\": {\"status\": \"NotRun\"}}"}},
+      {"ApplyMissingInterRotation", one_sensor_apply(calibration_without("R_inter")), {},
+       "apply {d}/c.json {d}/ds --accept-identity --out {d}/o", 2, {"c.json: missing sensors[0].R_inter"}},
+      {"ApplyStagesNotRun",
+       one_sensor_apply("{\"sensors\": [{\"Q\": " + kIdentity + ", \"h\": [1, 2, 3]}], \"stages\": {" + not_run_stage("inter_sensor") +
+                        ", " + not_run_stage("ins") + "}}"),
+       {}, "apply {d}/c.json {d}/ds --out {d}/o", 0,
+       {"stage inter_sensor was not run", "stage ins was not run", "using the identity"}},
+      {"ApplyNotRunButGiven",
+       one_sensor_apply(kOneSensorCalibration + ", \"stages\": {" + not_run_stage("ins") + "}}"), {},
+       "apply {d}/c.json {d}/ds --out {d}/o", 2, {"c.json: R_ins is given, but stages.ins.status is NotRun"}},
+      {"ApplyDuplicateKey", one_sensor_apply(kOneSensorCalibration + ", \"R_ins\": " + kIdentity + "}"), {},
+       "apply {d}/c.json {d}/ds --out {d}/o", 2, {"c.json: duplicate key \"R_ins\" at R_ins"}},
+      {"ApplyDuplicateNestedKey",
+       one_sensor_apply("{\"sensors\": [{\"Q\": " + kIdentity + ", \"h\": [0, 0, 0], \"h\": [1, 1, 1], \"R_inter\": " +
+                        kIdentity + "}], \"R_ins\": " + kIdentity + "}"),
+       {}, "apply {d}/c.json {d}/ds --out {d}/o", 2, {"c.json: duplicate key \"h\" at sensors[0].h"}},
+      {"TruthDuplicateKey", {}, {"simulate --out {d}/ds"}, "calibrate {d}/ds --out {d}/c.json", 2,
+       {"truth.json: duplicate key \"description\" at description"},
+       {{"ds/truth.json", truth_json("[1, 0, 0], \"description\": \"twice\"")}}},
+      // A dataset is its folder.
+      {"DatasetFileLeavesFolder",
+       {{"ds/dataset.yaml", kOneSensorYaml + "  - {name: other, kind: validation, file: ../x.csv}\n"},
+        {"ds/intrinsic.csv", kNoAttitudeCsv}, {"x.csv", kNoAttitudeCsv}},
+       {}, "calibrate {d}/ds", 2, {"dataset.yaml:7", "file '../x.csv' must not leave the dataset's folder"}},
+      {"DatasetFileAbsolute",
+       {{"ds/dataset.yaml", kOneSensorYaml + "  - {name: other, kind: validation, file: /etc/hostname}\n"},
+        {"ds/intrinsic.csv", kNoAttitudeCsv}},
+       {}, "calibrate {d}/ds", 2, {"dataset.yaml:7", "must be a path relative to the dataset's folder"}},
+      {"DatasetFileDotDotInside",  // '..' is refused even where the path comes back
+       {{"ds/dataset.yaml", kOneSensorYaml + "  - {name: other, kind: validation, file: sub/../sub/x.csv}\n"},
+        {"ds/intrinsic.csv", kNoAttitudeCsv}, {"ds/sub/x.csv", kNoAttitudeCsv}, {"c.json", kOneSensorCalibration + "}"}},
+       {}, "apply {d}/c.json {d}/ds --frame array --out {d}/o", 2, {"must not leave the dataset's folder ('..')"}},
+      {"DatasetFileInSubfolder",
+       {{"ds/dataset.yaml", kOneSensorYaml + "  - {name: other, kind: validation, file: sub/x.csv}\n"},
+        {"ds/intrinsic.csv", kNoAttitudeCsv}, {"ds/sub/x.csv", kNoAttitudeCsv}, {"c.json", kOneSensorCalibration + "}"}},
+       {}, "apply {d}/c.json {d}/ds --frame array --out {d}/o", 0, {}},
+      // Plain tables.
+      {"ColumnsTwice", {{"r.csv", "x,y,z,t\n1,2,3,4\n"}}, {}, "calibrate {d}/r.csv --field-magnitude 5 --columns x,x,z", 2,
+       {"r.csv:2", "--columns 'x,x,z' names column 1 twice"}},
+      {"ColumnsTwiceByNameAndPosition", {{"r.csv", "x,y,z,t\n1,2,3,4\n"}}, {},
+       "calibrate {d}/r.csv --field-magnitude 5 --columns 3,y,z", 2, {"names column 3 twice"}},
+      {"PlainUnclosedQuote", {{"r.csv", "x,y,z\n1,\"2,3\n"}}, {}, "calibrate {d}/r.csv --field-magnitude 5", 2,
+       {"r.csv:2", "the quote opened in column 3 does not close on its line"}},
+      {"PlainQuotedCellsByteOrderMarkAndCr",
+       {{"r.csv", "\xEF\xBB\xBF\"x\";\"y\";\"z\"\r\"1.5\";2;3\r4;\"5\";6\r"}, {"c.json", kOneSensorCalibration + "}"}},
+       {}, "apply {d}/c.json {d}/r.csv --frame array --out {d}/o.csv", 0, {}},
+      {"DatasetQuotedCellsByteOrderMarkAndCr",
+       {{"ds/dataset.yaml", "\xEF\xBB\xBF" + cr_only(kOneSensorYaml)},
+        {"ds/intrinsic.csv", "\xEF\xBB\xBF\"s1_x_nT\",s1_y_nT,\"s1_z_nT\"\r\"100\",200,300\r-100, \"50\" ,300\r"},
+        {"c.json", kOneSensorCalibration + "}"}},
+       {}, "apply {d}/c.json {d}/ds --frame array --out {d}/o", 0, {}},
       {"SimulateOverNonDataset", {{"x/mine.txt", "keep me"}}, {}, "simulate --out {d}/x", 2,
        {"not a dataset folder"}, {}, "x/mine.txt"},
   };
@@ -346,5 +451,26 @@ TEST_P(BadInputs, ExitCodeAndMessage) {
 
 INSTANTIATE_TEST_SUITE_P(Catalogue, BadInputs, testing::ValuesIn(catalogue()),
                          [](const testing::TestParamInfo<BadInput>& info) { return info.param.name; });
+
+}  // namespace
+
+namespace {
+
+// A symbolic link inside the dataset's folder that points out of it leaves the folder as much as
+// '../' does (the catalogue writes files only).
+TEST(BadInputs, DatasetFileLinkLeavesFolder) {
+  const fs::path dir = fresh_dir("bad_DatasetFileLinkLeavesFolder");
+  fs::create_directories(dir / "ds");
+  write(dir / "ds/dataset.yaml", kOneSensorYaml + "  - {name: other, kind: validation, file: link.csv}\n");
+  write(dir / "ds/intrinsic.csv", kNoAttitudeCsv);
+  write(dir / "x.csv", kNoAttitudeCsv);
+  fs::create_symlink("../x.csv", dir / "ds/link.csv");
+  const Outcome outcome = run_mgtcal("calibrate " + (dir / "ds").string());
+  EXPECT_EQ(outcome.exit_code, 2) << outcome.output;
+  EXPECT_NE(outcome.output.find("file 'link.csv' leaves the dataset's folder (a symbolic link to " +
+                                fs::canonical(dir / "x.csv").string() + ")"),
+            std::string::npos)
+      << outcome.output;
+}
 
 }  // namespace

@@ -79,5 +79,34 @@ TEST(PlainCsv, BadRowsAreRefusedNamingTheLine) {
   EXPECT_TRUE(contains(error_of(fs::path(testing::TempDir()) / "no_such_file.csv"), "cannot open"));
 }
 
+TEST(PlainCsv, QuotedCellsByteOrderMarkAndEveryLineEnd) {
+  // As spreadsheets and old editors write: quoted cells (a comma inside one, a quote doubled), a
+  // UTF-8 byte-order mark, CR LF and lone CR line ends; the same readings as the plain file.
+  const std::string files[] = {"\xEF\xBB\xBFx,y,z\n1,2,3\n4,5,-60\n", "\"x\",\"y\",\"z\"\r\n\"1\",\"+2\",3\r\n4, \"5\" ,-6e1\r\n",
+                               "x;y;z\r1;2;3\r\r4;5;-60\r", "\xEF\xBB\xBF\"x axis\" \"y axis\" z\r1 \"2\" 3\n4 5 -60",
+                               "\"t, s\";\"x\"\"\";y;z\r0;1;2;3\r0;4;5;-60\r"};
+  for (const std::string& text : files) {
+    const fs::path path = file_with("quoted.csv", text);
+    const std::vector<std::string> columns = text.find("t, s") == std::string::npos ? std::vector<std::string>{}
+                                                                                     : std::vector<std::string>{"x\"", "y", "z"};
+    const PlainReadings r = read_plain_readings(path, columns);
+    ASSERT_EQ(r.xyz.size(), 2u) << text;
+    EXPECT_EQ(r.xyz[0], Vec3(1, 2, 3)) << text;
+    EXPECT_EQ(r.xyz[1], Vec3(4, 5, -60)) << text;
+  }
+  const PlainReadings lines = read_plain_readings(file_with("cr.csv", "# c\rx;y;z\r1;2;3\r\r4;5;6\r"));
+  EXPECT_EQ(lines.line, std::vector<int>({3, 5}));  // a lone CR ends a line
+  const fs::path open_quote = file_with("open.csv", "x,y,z\r1,\"2,3\r");
+  EXPECT_TRUE(contains(error_of(open_quote), open_quote.string() + ":2: the quote opened in column 3 does not close"))
+      << error_of(open_quote);
+}
+
+TEST(PlainCsv, ColumnsMustBeThreeDifferentOnes) {
+  const fs::path path = file_with("txyz.csv", "t,x,y,z\n0,1,2,3\n");
+  EXPECT_TRUE(contains(error_of(path, {"x", "x", "z"}), ":2: --columns 'x,x,z' names column 2 twice")) << error_of(path, {"x", "x", "z"});
+  EXPECT_TRUE(contains(error_of(path, {"x", "2", "z"}), "names column 2 twice")) << error_of(path, {"x", "2", "z"});
+  EXPECT_EQ(read_plain_readings(path, {"z", "y", "x"}).xyz[0], Vec3(3, 2, 1));
+}
+
 }  // namespace
 }  // namespace mgtcal::app

@@ -14,6 +14,8 @@
 
 #include <unistd.h>
 
+#include "core/input_file.hpp"
+
 namespace mgtcal {
 namespace {
 
@@ -340,6 +342,52 @@ TEST_F(DatasetIo, HandWrittenMinimalCsvReads) {
   EXPECT_EQ(t.raw_nT[1].z(), -6.0);
 }
 
+TEST_F(DatasetIo, QuotedCellsByteOrderMarksAndCrLineEndsRead) {
+  // As a spreadsheet exports: quoted cells (a quote inside one doubled), a byte-order mark, and the
+  // header's dataset.yaml with lone CR line ends as old Mac editors write.
+  const fs::path plain = hand_written("s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT\n1,2,3,4,5,6\n-1,2.5,3,4,5,6\n");
+  const Dataset expected = read_dataset(plain);
+  write_file(plain / "turntable.csv",
+             "\xEF\xBB\xBF\"s1_x_nT\",s1_y_nT, \"s1_z_nT\" ,s2_x_nT,s2_y_nT,s2_z_nT\r\"1\",2,3,4,5,\"6\"\r-1,\"2.5\",3,4,5,6\r");
+  std::string header = file_text(plain / "dataset.yaml");
+  std::replace(header.begin(), header.end(), '\n', '\r');
+  write_file(plain / "dataset.yaml", "\xEF\xBB\xBF" + header);
+  const Dataset quoted = read_dataset(plain);
+  ASSERT_EQ(quoted.experiments.size(), 1u);
+  ASSERT_EQ(quoted.experiments[0].samples.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    for (std::size_t v = 0; v < 2; ++v) {
+      EXPECT_EQ(quoted.experiments[0].samples[i].raw_nT[v], expected.experiments[0].samples[i].raw_nT[v]);
+    }
+  }
+  write_file(plain / "turntable.csv", "s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT\r1,2,3,4,5,6\r\"-1,2.5,3,4,5,6\r");
+  EXPECT_CONTAINS(read_error(plain), "turntable.csv:3: the quote opened in column 1 does not close on its line");
+}
+
+TEST_F(DatasetIo, AnExperimentFileMustBeInsideTheFolder) {
+  const fs::path folder = hand_written("s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT\n1,2,3,4,5,6\n");
+  const std::string header = file_text(folder / "dataset.yaml");
+  for (const std::string& file : {std::string("../turntable.csv"), std::string("/etc/hostname"), std::string("a/../turntable.csv")}) {
+    write_file(folder / "dataset.yaml", header + "    file: " + file + "\n");
+    EXPECT_CONTAINS(read_error(folder), "dataset.yaml:9: file '" + file + "' must");
+  }
+  // The default file, <name>.csv, is checked too: a name too long for a file (found by fuzz_dataset,
+  // which crashed on the missing file key the message pointed at).
+  std::string too_long = header;
+  too_long.replace(too_long.find("name: turntable"), 15, "name: " + std::string(300, 't'));
+  write_file(folder / "dataset.yaml", too_long);
+  EXPECT_CONTAINS(read_error(folder),
+                  "dataset.yaml:7: file '" + excerpt(std::string(300, 't') + ".csv") + "' cannot be resolved");
+  fs::create_directories(folder / "sub");
+  fs::copy_file(folder / "turntable.csv", folder / "sub" / "t.csv");
+  write_file(folder / "dataset.yaml", header + "    file: sub/t.csv\n");
+  EXPECT_EQ(read_dataset(folder).experiments[0].samples.size(), 1u);
+  fs::copy_file(folder / "turntable.csv", root_ / "outside.csv");
+  fs::create_symlink("../outside.csv", folder / "link.csv");
+  write_file(folder / "dataset.yaml", header + "    file: link.csv\n");
+  EXPECT_CONTAINS(read_error(folder), "dataset.yaml:9: file 'link.csv' leaves the dataset's folder (a symbolic link to ");
+}
+
 TEST_F(DatasetIo, HandWrittenTruthColumnsGiveTrueAttitude) {
   const fs::path folder = hand_written(
       "true_yaw_deg,true_pitch_deg,true_roll_deg,sweep,s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT\n"
@@ -525,18 +573,34 @@ std::string calibration_error(const json& j) {
   return {};
 }
 
-TEST(CalibrationJson, AbsentRotationsReadAsIdentity) {
-  Calibration c = Calibration::identity(2);
-  c.intrinsic[1].h_nT = Vec3(1.0, 2.0, 3.0);
-  json j = to_json(c);
-  j.erase("R_ins");
+TEST(CalibrationJson, AbsentRotationsAreErrorsNotTheIdentity) {
+  json j = to_json(Calibration::identity(2));
   j["sensors"][1].erase("R_inter");
-  j["sensors"][0]["R_inter"][0][1] = 0.5;
-  const Calibration back = calibration_from_json(j);
-  EXPECT_EQ(back.R_ins_array, Mat3::Identity());
-  EXPECT_EQ(back.R_array_sensor[1], Mat3::Identity());
-  EXPECT_EQ(back.R_array_sensor[0](0, 1), 0.5);
-  EXPECT_EQ(back.intrinsic[1].h_nT, c.intrinsic[1].h_nT);
+  EXPECT_CONTAINS(calibration_error(j), "calibration.sensors[1]: missing key \"R_inter\"");
+  j = to_json(Calibration::identity(2));
+  j.erase("R_ins");
+  EXPECT_CONTAINS(calibration_error(j), "calibration: missing key \"R_ins\"");
+}
+
+TEST(ParseJson, RefusesAKeyGivenTwiceNamingItsPath) {
+  const auto error = [](const std::string& text) {
+    try {
+      parse_json(text, "c.json");
+    } catch (const DatasetError& e) {
+      return std::string(e.what());
+    }
+    ADD_FAILURE() << "parse_json did not throw for " << text;
+    return std::string();
+  };
+  EXPECT_EQ(error(R"({"a": 1, "b": 2, "a": 3})"), "c.json: duplicate key \"a\" at a");
+  EXPECT_EQ(error(R"({"s": [{"Q": 1}, {"Q": 1, "h": [1, {"x": 1, "x": 2}]}]})"),
+            "c.json: duplicate key \"x\" at s[1].h[1].x");
+  EXPECT_EQ(error(R"([[], {"k": {}}, {"k": 1, "k": 2}])"), "c.json: duplicate key \"k\" at [2].k");
+  EXPECT_CONTAINS(error(R"({"a": 1e400})"), "c.json: bad JSON: ");
+  EXPECT_CONTAINS(error(R"({"a": )"), "c.json: bad JSON: ");
+  // The same key in different objects is no duplicate; a byte-order mark and CR line ends are read.
+  const json j = parse_json("\xEF\xBB\xBF{\"a\": {\"k\": 1},\r\"b\": [{\"k\": 2}, {\"k\": 3}]}\r", "c.json");
+  EXPECT_EQ(j["b"][1]["k"], 3);
 }
 
 TEST(CalibrationJson, BadJsonNamesTheProblem) {

@@ -89,6 +89,29 @@ TEST_F(InputFileTest, ReadsLinesWithAndWithoutAFinalNewline) {
   }
 }
 
+TEST_F(InputFileTest, LinesEndAtLfCrLfOrALoneCrAndTheByteOrderMarkGoes) {
+  // A BOM only before the first line is dropped; a CR LF is one line end, a lone CR one too.
+  InputLines lines(write("crlf.txt", "\xEF\xBB\xBF" "one\r\ntwo\rthree\n\r\n\xEF\xBB\xBF" "six\r"), 100, 10);
+  std::string line;
+  std::vector<std::string> seen;
+  while (lines.next(&line)) seen.push_back(line);
+  EXPECT_EQ(seen, (std::vector<std::string>{"one", "two", "three", "", "\xEF\xBB\xBF" "six"}));
+  EXPECT_EQ(lines.line_number(), 5u);
+}
+
+TEST_F(InputFileTest, ACrLfSplitByTheReadBufferIsOneLineEnd) {
+  // The CR the last byte of the reader's first 64 kB chunk, its LF the first of the next.
+  const std::string first(65535, 'a');
+  InputLines lines(write("split.txt", first + "\r\nb\n"), 1 << 20, 100000);
+  std::string line;
+  ASSERT_TRUE(lines.next(&line));
+  EXPECT_EQ(line, first);
+  ASSERT_TRUE(lines.next(&line));
+  EXPECT_EQ(line, "b");
+  EXPECT_FALSE(lines.next(&line));
+  EXPECT_EQ(lines.line_number(), 2u);
+}
+
 TEST_F(InputFileTest, LinesAcrossTheReadBufferComeBackWhole) {
   // Lines longer than the reader's 64 kB chunks, and a newline right at a chunk's end.
   const std::string first(65535, 'a');

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import mgtcal
-from conftest import SMALL_SCENARIO, cli_error, write_xyz
+from conftest import SMALL_SCENARIO, cli, cli_error, write_xyz
 
 
 def raises(message, call, *args, **kwargs):
@@ -70,7 +70,13 @@ def test_apply_messages_are_the_command_lines(trial, readings, csv, tmp_path):
            raw_nT, sensor=5)
     path.write_text('{"sensors": [{"h": [0, 0, 0]}]}')
     raises(cli_error("apply", path, csv, "--out", tmp_path / "x.csv"), mgtcal.apply, path, raw_nT)
-    raises("apply: calibration.sensors[0]: missing key \"Q\"", mgtcal.apply, {"sensors": [{"h": [0, 0, 0]}]}, raw_nT)
+    no_q = {"sensors": [{"h": [0, 0, 0], "R_inter": np.eye(3)}], "R_ins": np.eye(3)}
+    raises("apply: calibration: calibration.sensors[0]: missing key \"Q\"", mgtcal.apply, no_q, raw_nT)
+    raises("apply: calibration: missing R_ins (a calibration that did not run stage ins says so: "
+           "\"stages\": {\"ins\": {\"status\": \"NotRun\"}})", mgtcal.apply,
+           {"sensors": [{"Q": np.eye(3), "h": [0, 0, 0], "R_inter": np.eye(3)}]}, raw_nT)
+    path.write_text('{"sensors": [{"Q": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "h": [0, 0, 0], "h": [1, 2, 3]}]}')
+    raises(cli_error("apply", path, csv, "--out", tmp_path / "x.csv"), mgtcal.apply, path, raw_nT)
 
 
 @pytest.mark.parametrize("bad, message", [
@@ -90,7 +96,9 @@ def test_non_finite_values(readings):
         bad = raw_nT.copy()
         bad[7, 1] = value
         raises("raw_nT[7] is not finite", mgtcal.calibrate_intrinsic, bad, field_magnitude_nT=F)
-        raises("raw_nT[7] is not finite", mgtcal.apply, {"sensors": [{"Q": np.eye(3), "h": [0, 0, 0]}]}, bad)
+        stage_1 = {"sensors": [{"Q": np.eye(3), "h": [0, 0, 0]}],
+                   "stages": {"inter_sensor": {"status": "NotRun"}, "ins": {"status": "NotRun"}}}
+        raises("raw_nT[7] is not finite", mgtcal.apply, stage_1, bad)
     raises("field_magnitude_nT is not finite", mgtcal.calibrate_intrinsic, raw_nT, field_magnitude_nT=np.nan)
     raises("B_sensor_nT[0] is not finite", mgtcal.calibrate_inter_sensor, raw_nT, np.full_like(raw_nT, np.nan))
 
@@ -109,8 +117,15 @@ def test_mismatched_lengths(readings):
 
 
 def test_bad_run_arguments(tmp_path):
-    raises("trials must be at least 1, got 0", mgtcal.run, SMALL_SCENARIO, trials=0, out=tmp_path)
-    raises("threads must be 0 (every core) or more, got -1", mgtcal.run, SMALL_SCENARIO, threads=-1, out=tmp_path)
+    """The command line's limits on trials and threads (experiment/limits.hpp), checked before the run starts."""
+    for trials in (0, 10_000_001):
+        raises(f"trials must be in [1, 10000000], got {trials}", mgtcal.run, SMALL_SCENARIO, trials=trials, out=tmp_path)
+        assert "[1, 10000000]" in cli("run", SMALL_SCENARIO, "--trials", trials, "--out", tmp_path / "cli", exit_code=2).stderr
+    for threads in (-1, 1025):
+        raises(f"threads must be in [0, 1024] (0: every core), got {threads}", mgtcal.run, SMALL_SCENARIO,
+               threads=threads, out=tmp_path)
+        assert "[0, 1024]" in cli("run", SMALL_SCENARIO, "--threads", threads, "--out", tmp_path / "cli", exit_code=2).stderr
+    assert not any(tmp_path.iterdir())
 
 
 def test_dataset_write_replaces_a_dataset_whole_and_nothing_else(trial, tmp_path):

@@ -29,7 +29,8 @@ def truth_calibration(trial, rotations=True):
     c = trial.truth["calibration"]
     if rotations:
         return c
-    return {"sensors": [{"Q": s["Q"], "h": s["h"]} for s in c["sensors"]]}
+    return {"sensors": [{"Q": s["Q"], "h": s["h"]} for s in c["sensors"]],
+            "stages": {"inter_sensor": {"status": "NotRun"}, "ins": {"status": "NotRun"}}}
 
 
 FULL_MODELS = ["paper_ls", "ellipsoid", "ml", "twostep"]
