@@ -21,6 +21,12 @@ struct Sample {
   std::optional<InsAttitudeDeg> true_deg;  ///< true attitude of the ins frame, where known
   std::vector<Vec3> raw_nT;                ///< raw triaxial reading of each fluxgate, raw frame v
   double scalar_nT = kNaN;                 ///< scalar reference (total field) reading, NaN if none
+  /// Moving recordings (format version 2): the INS's gyro rates in the ins frame (rad/s) at time_s,
+  /// where recorded.
+  std::optional<Vec3> gyro_ins_rad_s;
+  /// Moving recordings (format version 2): each fluxgate's own time stamp (s), where the logger
+  /// stamps them apart from time_s; empty otherwise.
+  std::vector<double> sensor_time_s;
 };
 
 enum class ExperimentKind { Intrinsic, InterSensor, InsAlignment, Validation };
@@ -69,12 +75,22 @@ struct Calibration {
   Vec3 to_nav(std::size_t v, const Vec3& raw_nT, const InsAttitudeDeg& ins) const;
 };
 
+/// The timing and gyro errors of a synthetic dataset with moving experiments.
+struct TimingTruth {
+  double ins_latency_s = 0.0;           ///< how late the INS records are stamped
+  std::vector<double> sensor_skew_s;    ///< per sensor: its sampling instant after the row's epoch
+  double jitter_s = 0.0;                ///< sd of the logger's time stamps
+  Vec3 gyro_bias_rad_s = Vec3::Zero();  ///< at the start of each moving experiment (it may walk)
+  Vec3 gyro_scale_error = Vec3::Zero();
+};
+
 /// What a synthetic dataset was made from. Absent for real recordings.
 struct Truth {
   std::vector<IntrinsicErrors> intrinsic_errors;  ///< per sensor
   Calibration calibration;                        ///< the exact inverse of the injected errors
   Vec3 B_nav_background_nT = Vec3::Zero();        ///< background field at the site at the start
   std::string description;                        ///< site, date and model, for people
+  std::optional<TimingTruth> timing;              ///< datasets with moving experiments only
 };
 
 struct Dataset {

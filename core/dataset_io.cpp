@@ -24,7 +24,10 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 constexpr const char* kFormatName = "mgtcal-dataset";
-constexpr int kFormatVersion = 1;
+/// Version 2 adds the moving recordings' columns (gyro rates, per-sensor stamps); the writer
+/// writes version 1 when no sample has them, so static datasets are what they were.
+constexpr int kFormatVersion = 2;
+constexpr int kFirstVersion = 1;
 constexpr const char* kHeaderFile = "dataset.yaml";
 constexpr const char* kTruthFile = "truth.json";
 
@@ -93,7 +96,7 @@ class CsvSchema {
  public:
   static constexpr std::size_t kTime = 0, kSweep = 1, kIns = 2, kFirstRaw = 5;
 
-  explicit CsvSchema(std::size_t sensors) : sensors_(sensors) {
+  CsvSchema(std::size_t sensors, int version) : sensors_(sensors), version_(version) {
     names_ = {"time_s", "sweep"};
     for (const char* angle : kAttitudeNames) names_.push_back(std::string("ins_") + angle + "_deg");
     for (std::size_t v = 0; v < sensors; ++v) {
@@ -101,16 +104,40 @@ class CsvSchema {
     }
     names_.push_back("scalar_nT");
     for (const char* angle : kAttitudeNames) names_.push_back(std::string("true_") + angle + "_deg");
+    if (version < 2) return;
+    for (const char* axis : kAxisNames) names_.push_back(std::string("gyro_") + axis + "_deg_s");
+    for (std::size_t v = 0; v < sensors; ++v) names_.push_back("s" + std::to_string(v + 1) + "_time_s");
   }
 
   std::size_t raw(std::size_t v, std::size_t axis) const { return kFirstRaw + 3 * v + axis; }
   std::size_t scalar() const { return kFirstRaw + 3 * sensors_; }
   std::size_t truth() const { return scalar() + 1; }
+  std::size_t gyro() const { return truth() + 3; }
+  std::size_t sensor_time(std::size_t v) const { return gyro() + 3 + v; }
   bool is_raw(std::size_t column) const { return column >= kFirstRaw && column < scalar(); }
-  /// Columns written: the truth columns only when some sample carries the true attitude.
-  std::size_t written_count(bool with_truth) const { return with_truth ? names_.size() : truth(); }
+  /// Columns written: the true attitude, the gyro rates and the sensors' stamps only when some
+  /// sample of the experiment carries them.
+  std::vector<std::size_t> written(const Experiment& e) const {
+    const auto any = [&](auto has) { return std::any_of(e.samples.begin(), e.samples.end(), has); };
+    std::vector<std::size_t> columns(truth());
+    for (std::size_t c = 0; c < columns.size(); ++c) columns[c] = c;
+    const auto add = [&](std::size_t first, std::size_t count) {
+      for (std::size_t c = first; c < first + count; ++c) columns.push_back(c);
+    };
+    if (any([](const Sample& s) { return s.true_deg.has_value(); })) add(truth(), 3);
+    if (any([](const Sample& s) { return s.gyro_ins_rad_s.has_value(); })) add(gyro(), 3);
+    if (any([](const Sample& s) { return !s.sensor_time_s.empty(); })) add(sensor_time(0), sensors_);
+    return columns;
+  }
+  /// Whether a column is empty in a row of a sample without that optional group.
+  bool absent_in(std::size_t column, const Sample& s) const {
+    if (column >= truth() && column < gyro()) return !s.true_deg;
+    if (column >= gyro() && column < sensor_time(0)) return !s.gyro_ins_rad_s;
+    return column >= sensor_time(0) && s.sensor_time_s.empty();
+  }
   const std::vector<std::string>& names() const { return names_; }
   std::size_t sensors() const { return sensors_; }
+  int version() const { return version_; }
 
   /// What a column holds when a file leaves it out (raw columns are never left out).
   std::vector<double> defaults() const {
@@ -130,6 +157,11 @@ class CsvSchema {
     }
     row[scalar()] = s.scalar_nT;
     if (s.true_deg) put_attitude(*s.true_deg, truth(), &row);
+    if (version_ < 2) return row;
+    if (s.gyro_ins_rad_s) {
+      for (std::size_t a = 0; a < 3; ++a) row[gyro() + a] = rad_to_deg((*s.gyro_ins_rad_s)(static_cast<Eigen::Index>(a)));
+    }
+    for (std::size_t v = 0; v < s.sensor_time_s.size() && v < sensors_; ++v) row[sensor_time(v)] = s.sensor_time_s[v];
     return row;
   }
 
@@ -142,10 +174,17 @@ class CsvSchema {
     s.raw_nT.resize(sensors_);
     for (std::size_t v = 0; v < sensors_; ++v) s.raw_nT[v] = Vec3(row[raw(v, 0)], row[raw(v, 1)], row[raw(v, 2)]);
     s.scalar_nT = row[scalar()];
-    // A row whose true attitude cells are all empty has no true attitude.
-    const bool has_truth = std::any_of(row.begin() + static_cast<std::ptrdiff_t>(truth()), row.end(),
-                                       [](double x) { return !std::isnan(x); });
-    if (has_truth) s.true_deg = get_attitude(row, truth());
+    // A row whose true attitude cells are all empty has no true attitude; so for the gyro rates
+    // and the sensors' stamps.
+    if (any_number(row, truth(), 3)) s.true_deg = get_attitude(row, truth());
+    if (version_ < 2) return s;
+    if (any_number(row, gyro(), 3)) {
+      s.gyro_ins_rad_s = Vec3(deg_to_rad(row[gyro()]), deg_to_rad(row[gyro() + 1]), deg_to_rad(row[gyro() + 2]));
+    }
+    if (any_number(row, sensor_time(0), sensors_)) {
+      s.sensor_time_s.assign(row.begin() + static_cast<std::ptrdiff_t>(sensor_time(0)),
+                             row.begin() + static_cast<std::ptrdiff_t>(sensor_time(0) + sensors_));
+    }
     return s;
   }
 
@@ -161,31 +200,45 @@ class CsvSchema {
   static InsAttitudeDeg get_attitude(const std::vector<double>& row, std::size_t first) {
     return InsAttitudeDeg{row[first], row[first + 1], row[first + 2]};
   }
+  static bool any_number(const std::vector<double>& row, std::size_t first, std::size_t count) {
+    return std::any_of(row.begin() + static_cast<std::ptrdiff_t>(first),
+                       row.begin() + static_cast<std::ptrdiff_t>(first + count), [](double x) { return !std::isnan(x); });
+  }
 
   std::size_t sensors_;
+  int version_;
   std::vector<std::string> names_;
 };
 
 std::string csv_text(const Experiment& experiment, const CsvSchema& schema) {
-  const bool with_truth = std::any_of(experiment.samples.begin(), experiment.samples.end(),
-                                      [](const Sample& s) { return s.true_deg.has_value(); });
-  const std::size_t columns = schema.written_count(with_truth);
+  const std::vector<std::size_t> columns = schema.written(experiment);
   std::string text;
-  for (std::size_t c = 0; c < columns; ++c) text += (c ? "," : "") + schema.names()[c];
+  for (std::size_t i = 0; i < columns.size(); ++i) text += (i ? "," : "") + schema.names()[columns[i]];
   text += '\n';
   for (const Sample& s : experiment.samples) {
     const std::vector<double> row = schema.to_row(s);
-    for (std::size_t c = 0; c < columns; ++c) {
-      if (c) text += ',';
+    for (std::size_t i = 0; i < columns.size(); ++i) {
+      const std::size_t c = columns[i];
+      if (i) text += ',';
       if (c == CsvSchema::kSweep) {
         text += std::to_string(s.sweep);
-      } else if (c < schema.truth() || s.true_deg) {  // no true attitude: empty cells
+      } else if (!schema.absent_in(c, s)) {  // an optional group the sample lacks: empty cells
         text += format_double(row[c]);
       }
     }
     text += '\n';
   }
   return text;
+}
+
+/// The lowest version that holds the dataset: 1 unless a sample has gyro rates or sensor stamps.
+int version_needed(const Dataset& dataset) {
+  for (const Experiment& e : dataset.experiments) {
+    for (const Sample& s : e.samples) {
+      if (s.gyro_ins_rad_s || !s.sensor_time_s.empty()) return kFormatVersion;
+    }
+  }
+  return kFirstVersion;
 }
 
 /// Maps each header cell to its canonical column; checks for unknown, duplicate and missing ones.
@@ -200,7 +253,8 @@ std::vector<std::size_t> csv_header(const std::vector<std::string>& header, cons
     if (it == canonical.end()) {
       fail_at(file, line,
               "unknown column " + in_quotes(name) + " (dataset.yaml declares " + std::to_string(schema.sensors()) +
-                  " sensors; columns are time_s, sweep, ins_*_deg, s<v>_<x|y|z>_nT, scalar_nT, true_*_deg)");
+                  " sensors; columns are time_s, sweep, ins_*_deg, s<v>_<x|y|z>_nT, scalar_nT, true_*_deg" +
+                  (schema.version() < 2 ? std::string(", and from version 2 gyro_*_deg_s, s<v>_time_s)") : std::string(", gyro_*_deg_s, s<v>_time_s)")));
     }
     if (present[it->second]) fail_at(file, line, "duplicate column " + in_quotes(name));
     present[it->second] = true;
@@ -209,9 +263,23 @@ std::vector<std::size_t> csv_header(const std::vector<std::string>& header, cons
   for (std::size_t c = 0; c < present.size(); ++c) {
     if (schema.is_raw(c) && !present[c]) fail_at(file, line, "missing column " + in_quotes(schema.names()[c]));
   }
-  const auto truth_columns = std::count(present.begin() + static_cast<std::ptrdiff_t>(schema.truth()), present.end(), true);
+  const auto count_present = [&](std::size_t first, std::size_t count) {
+    return static_cast<std::size_t>(std::count(present.begin() + static_cast<std::ptrdiff_t>(first),
+                                               present.begin() + static_cast<std::ptrdiff_t>(first + count), true));
+  };
+  const auto truth_columns = count_present(schema.truth(), 3);
   if (truth_columns != 0 && truth_columns != 3) {
     fail_at(file, line, "the true attitude needs all three columns true_roll_deg, true_pitch_deg, true_yaw_deg");
+  }
+  if (schema.version() < 2) return columns;
+  const auto gyro_columns = count_present(schema.gyro(), 3);
+  if (gyro_columns != 0 && gyro_columns != 3) {
+    fail_at(file, line, "the gyro rates need all three columns gyro_x_deg_s, gyro_y_deg_s, gyro_z_deg_s");
+  }
+  const auto time_columns = count_present(schema.sensor_time(0), schema.sensors());
+  if (time_columns != 0 && time_columns != schema.sensors()) {
+    fail_at(file, line, "the sensors' own time stamps need one column s<v>_time_s per sensor (" +
+                            std::to_string(time_columns) + " of " + std::to_string(schema.sensors()) + " given)");
   }
   return columns;
 }
@@ -274,11 +342,11 @@ bool valid_experiment_name(const std::string& name) {
   return !name.empty() && name != "." && name != ".." && name.find_first_of("/\\") == std::string::npos;
 }
 
-std::string header_text(const Dataset& dataset) {
+std::string header_text(const Dataset& dataset, int version) {
   YAML::Emitter out;
   out << YAML::BeginMap;
   out << YAML::Key << "format" << YAML::Value << kFormatName;
-  out << YAML::Key << "version" << YAML::Value << kFormatVersion;
+  out << YAML::Key << "version" << YAML::Value << version;
   out << YAML::Key << "sensor_positions_array_m" << YAML::Value << YAML::BeginSeq;
   for (const Vec3& p : dataset.geometry.position_array_m) {
     out << YAML::Flow << YAML::BeginSeq << format_double(p.x()) << format_double(p.y()) << format_double(p.z())
@@ -306,6 +374,7 @@ struct Header {
   };
   std::vector<Entry> experiments;
   bool has_truth = false;
+  int version = kFormatVersion;
 };
 
 class HeaderReader {
@@ -324,11 +393,12 @@ class HeaderReader {
     const std::string format = scalar(root, "format");
     if (format != kFormatName) fail_here(root["format"], "format is " + in_quotes(format) + ", expected " + in_quotes(kFormatName));
     int version = 0;
-    if (!parse_int(scalar(root, "version"), &version) || version != kFormatVersion) {
-      fail_here(root["version"], "unsupported version " + in_quotes(scalar(root, "version")) + " (this build reads version " +
-                                     std::to_string(kFormatVersion) + ")");
+    if (!parse_int(scalar(root, "version"), &version) || version < kFirstVersion || version > kFormatVersion) {
+      fail_here(root["version"], "unsupported version " + in_quotes(scalar(root, "version")) + " (this build reads versions " +
+                                     std::to_string(kFirstVersion) + " to " + std::to_string(kFormatVersion) + ")");
     }
     Header header;
+    header.version = version;
     header.geometry = geometry(required(root, "sensor_positions_array_m"));
     header.experiments = experiments(required(root, "experiments"));
     if (root["has_truth"]) header.has_truth = boolean(root["has_truth"], "has_truth");
@@ -533,6 +603,31 @@ IntrinsicErrors errors_at(const json& j, const std::string& where) {
   return e;
 }
 
+// Gyro rates are deg/h in the file, like a gyro's data sheet; rad/s in memory.
+constexpr double kSecondsPerHour = 3600.0;
+
+json timing_json(const TimingTruth& t) {
+  return json{{"ins_latency_s", t.ins_latency_s},
+              {"sensor_skew_s", t.sensor_skew_s},
+              {"jitter_s", t.jitter_s},
+              {"gyro_bias_deg_per_h", vec3_json(rad_to_deg(kSecondsPerHour) * t.gyro_bias_rad_s)},
+              {"gyro_scale_error", vec3_json(t.gyro_scale_error)}};
+}
+
+TimingTruth timing_at(const json& j, const std::string& where) {
+  TimingTruth t;
+  t.ins_latency_s = number(member(j, "ins_latency_s", where), where + ".ins_latency_s");
+  const json& skews = list(j, "sensor_skew_s", where);
+  for (std::size_t v = 0; v < skews.size(); ++v) {
+    t.sensor_skew_s.push_back(number(skews[v], where + ".sensor_skew_s[" + std::to_string(v) + "]"));
+  }
+  t.jitter_s = number(member(j, "jitter_s", where), where + ".jitter_s");
+  t.gyro_bias_rad_s =
+      vec3(member(j, "gyro_bias_deg_per_h", where), where + ".gyro_bias_deg_per_h") / rad_to_deg(kSecondsPerHour);
+  t.gyro_scale_error = vec3(member(j, "gyro_scale_error", where), where + ".gyro_scale_error");
+  return t;
+}
+
 Truth truth_at(const json& j, const std::string& where) {
   Truth t;
   const json& errors = list(j, "intrinsic_errors", where);
@@ -544,6 +639,7 @@ Truth truth_at(const json& j, const std::string& where) {
   const json& description = member(j, "description", where);
   if (!description.is_string()) json_fail(where + ".description", "expected a string");
   t.description = description.get<std::string>();
+  if (j.contains("timing")) t.timing = timing_at(j["timing"], where + ".timing");
   return t;
 }
 
@@ -649,6 +745,10 @@ void check_writable(const Dataset& dataset, const fs::path& folder) {
 }
 
 void check_truth_size(const Truth& truth, std::size_t sensors, const fs::path& file) {
+  if (truth.timing && truth.timing->sensor_skew_s.size() != sensors) {
+    fail(file, "truth.timing has " + std::to_string(truth.timing->sensor_skew_s.size()) +
+                   " sensor_skew_s entries, the dataset has " + std::to_string(sensors) + " sensors");
+  }
   if (truth.intrinsic_errors.size() != sensors || truth.calibration.sensor_count() != sensors) {
     fail(file, "truth has " + std::to_string(truth.intrinsic_errors.size()) + " intrinsic_errors and " +
                    std::to_string(truth.calibration.sensor_count()) + " calibration sensors, the dataset has " +
@@ -692,17 +792,18 @@ void write_dataset(const Dataset& dataset, const fs::path& folder) {
   fs::create_directories(folder, error);
   if (error) throw IoError("cannot create " + folder.string(), error.value());
   if (dataset.truth) write_text_file(folder / kTruthFile, json_text(to_json(*dataset.truth)));
-  const CsvSchema schema(dataset.geometry.sensor_count());
+  const int version = version_needed(dataset);
+  const CsvSchema schema(dataset.geometry.sensor_count(), version);
   for (const Experiment& e : dataset.experiments) write_text_file(folder / csv_file_name(e), csv_text(e, schema));
   // The header goes last: a folder with a dataset.yaml has all the files it lists.
-  write_text_file(folder / kHeaderFile, header_text(dataset));
+  write_text_file(folder / kHeaderFile, header_text(dataset, version));
 }
 
 Dataset read_dataset(const fs::path& folder) {
   const Header header = HeaderReader(folder / kHeaderFile).read();
   Dataset dataset;
   dataset.geometry = header.geometry;
-  const CsvSchema schema(header.geometry.sensor_count());
+  const CsvSchema schema(header.geometry.sensor_count(), header.version);
   for (const Header::Entry& entry : header.experiments) {
     dataset.experiments.push_back(Experiment{entry.kind, entry.name, read_csv(folder / entry.file, schema)});
   }
@@ -761,10 +862,12 @@ Calibration calibration_from_json(const json& j) { return calibration_at(j, "cal
 json to_json(const Truth& t) {
   json errors = json::array();
   for (const IntrinsicErrors& e : t.intrinsic_errors) errors.push_back(errors_json(e));
-  return json{{"intrinsic_errors", errors},
-              {"calibration", to_json(t.calibration)},
-              {"B_nav_background_nT", vec3_json(t.B_nav_background_nT)},
-              {"description", t.description}};
+  json j{{"intrinsic_errors", errors},
+         {"calibration", to_json(t.calibration)},
+         {"B_nav_background_nT", vec3_json(t.B_nav_background_nT)},
+         {"description", t.description}};
+  if (t.timing) j["timing"] = timing_json(*t.timing);
+  return j;
 }
 
 Truth truth_from_json(const json& j) { return truth_at(j, "truth"); }

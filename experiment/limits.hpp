@@ -20,6 +20,9 @@ constexpr std::size_t kMaxYamlNodes = 100000;       ///< values in one file
 constexpr std::int64_t kMaxTrials = 10000000;           ///< trials per sweep point
 constexpr int kMaxThreads = 1024;  ///< far above any machine's cores: more is a typo, and each costs a stack
 constexpr std::size_t kMaxPosesPerExperiment = 100000;  ///< random attitudes, listed attitudes, sweep poses
+/// A moving experiment's fluxgate samples, and its INS records: a day at 10 Hz (some 200 MB of
+/// samples for the four-sensor cross, per thread).
+constexpr std::size_t kMaxSamplesPerExperiment = 1000000;
 constexpr std::size_t kMaxExperiments = 100;
 constexpr std::size_t kMaxSensors = 64;
 constexpr std::size_t kMaxAnomalies = 1000;
@@ -49,6 +52,9 @@ constexpr double kMaxDipoleMoment_Am2 = 1.0e12;      ///< per component; a large
 constexpr double kMaxDistance_m = 1.0e7;             ///< positions in nav or array frame (per component)
 constexpr double kMaxFieldRate_nT_per_h = 1.0e6;     ///< drift; diurnal amplitude in nT
 constexpr double kMaxDiurnalPeriod_h = 1.0e6;
+constexpr double kMaxRate_Hz = 1.0e4;                    ///< sample rates and bandwidths
+constexpr double kMaxRotationRate_deg_per_s = 3600.0;    ///< ten turns a second
+constexpr double kMaxSpeed_m_per_s = 1000.0;             ///< three times an airliner's
 /// Any other number of a scenario that scales a physical quantity (a spread's parameters, a
 /// sweep range's ends): far beyond any meaning, and still far from overflowing when squared.
 constexpr double kMaxSpreadValue = 1.0e12;

@@ -202,6 +202,28 @@ void read_fluxgates(MapReader& root, sim::SimConfig* c) {
   read_sensor_spread(map, "misalignment_deg", n, &f.misalignment_deg);
   map.read("outlier_probability", &f.outlier_probability, in_range(0.0, 1.0));
   read_spread(map, "outlier_nT", &f.outlier_nT);
+  read_sensor_spread(map, "skew_s", n, &f.skew_s);
+  map.read("bandwidth_Hz", &f.bandwidth_Hz, in_range(0.0, limits::kMaxRate_Hz));
+  map.finish();
+}
+
+void read_gyro(MapReader& ins, sim::GyroSpec* g) {
+  const auto node = ins.get("gyro");
+  if (!node) return;
+  MapReader map(*node);
+  read_spread(map, "bias_deg_per_h", &g->bias_deg_per_h);
+  read_spread(map, "scale_error", &g->scale_error);
+  read_spread(map, "noise_deg_per_sqrt_h", &g->noise_deg_per_sqrt_h);
+  read_spread(map, "bias_walk_deg_per_h_per_sqrt_h", &g->bias_walk_deg_per_h_per_sqrt_h);
+  map.finish();
+}
+
+void read_logger(MapReader& root, sim::SimConfig* c) {
+  const auto node = root.get("logger");
+  if (!node) return;
+  MapReader map(*node);
+  read_spread(map, "jitter_s", &c->logger.jitter_s);
+  map.read("stamp_channels", &c->logger.stamp_channels);
   map.finish();
 }
 
@@ -213,6 +235,9 @@ void read_ins(MapReader& root, sim::SimConfig* c) {
   read_spread(map, "roll_noise_deg", &c->ins.roll_noise_deg);
   read_spread(map, "pitch_noise_deg", &c->ins.pitch_noise_deg);
   read_spread(map, "yaw_noise_deg", &c->ins.yaw_noise_deg);
+  read_spread(map, "latency_s", &c->ins.latency_s);
+  map.read("rate_Hz", &c->ins.rate_Hz, in_range(1e-3, limits::kMaxRate_Hz));
+  read_gyro(map, &c->ins.gyro);
   map.finish();
 }
 
@@ -277,6 +302,57 @@ sim::PoseSource read_poses(const ScenarioNode& node, const sim::PoseSource& defa
 }
 
 const std::vector<std::string> kExperimentKinds = {"intrinsic", "inter_sensor", "ins_alignment", "validation"};
+const std::vector<std::string> kMotionKinds = {"continuous", "tumble", "manoeuvres"};
+
+sim::MotionKind read_motion_kind(MapReader& map, const std::string& kind) {
+  const Check angle = in_range(-80.0, 80.0), duration = in_range(1e-6, limits::kMaxDurationSeconds);
+  if (kind == "continuous") {
+    sim::ContinuousMotion m;
+    map.read("rate_deg_per_s", &m.rate_deg_per_s, in_range(1e-9, limits::kMaxRotationRate_deg_per_s));
+    return m;
+  }
+  if (kind == "tumble") {
+    sim::TumbleMotion m;
+    map.read("rms_rate_deg_per_s", &m.rms_rate_deg_per_s, in_range(1e-9, limits::kMaxRotationRate_deg_per_s));
+    map.read("bandwidth_Hz", &m.bandwidth_Hz, in_range(1e-9, limits::kMaxRate_Hz));
+    return m;
+  }
+  sim::ManoeuvreMotion m;
+  map.read("roll_amplitude_deg", &m.roll_amplitude_deg, angle);
+  map.read("pitch_amplitude_deg", &m.pitch_amplitude_deg, angle);
+  map.read("yaw_amplitude_deg", &m.yaw_amplitude_deg, angle);
+  map.read("roll_period_s", &m.roll_period_s, duration);
+  map.read("pitch_period_s", &m.pitch_period_s, duration);
+  map.read("yaw_period_s", &m.yaw_period_s, duration);
+  map.read("cycles", &m.cycles, in_range(1, 1e6));
+  map.read("turn_s", &m.turn_s, duration);
+  map.read("speed_m_per_s", &m.speed_m_per_s, in_range(0.0, limits::kMaxSpeed_m_per_s));
+  map.read("track_azimuth_deg", &m.track_azimuth_deg, in_range(-360.0, 360.0));
+  return m;
+}
+
+/// {kind: continuous | tumble | manoeuvres, sample_rate_Hz, duration_s, and the kind's own keys}.
+sim::MotionPlan read_motion(const ScenarioNode& node) {
+  MapReader map(node);
+  std::string kind;
+  map.require("kind");
+  map.read_choice("kind", &kind, kMotionKinds);
+  sim::MotionPlan plan;
+  plan.kind = read_motion_kind(map, kind);
+  map.read("sample_rate_Hz", &plan.sample_rate_Hz, in_range(1e-3, limits::kMaxRate_Hz));
+  if (kind == "manoeuvres") {
+    if (const auto given = map.get("duration_s")) given->fail("a manoeuvre pattern's duration follows from its periods");
+  } else {
+    map.read("duration_s", &plan.duration_s, in_range(1e-6, limits::kMaxDurationSeconds));
+  }
+  map.finish();
+  const double samples = plan.duration() * plan.sample_rate_Hz;
+  if (samples > static_cast<double>(limits::kMaxSamplesPerExperiment))
+    node.fail(std::to_string(static_cast<std::int64_t>(samples)) + " samples (duration times sample_rate_Hz); at most " +
+              std::to_string(limits::kMaxSamplesPerExperiment) + " per experiment");
+  if (const std::string problem = plan.validate(); !problem.empty()) node.fail(problem);
+  return plan;
+}
 
 /// The experiments, keyed by name in file order. Given, they replace the defaults; each
 /// entry's unset fields come from the default experiment of the same name, if there is one.
@@ -313,6 +389,15 @@ void read_experiments(MapReader& root, sim::SimConfig* c) {
     if (const auto poses = map.get("poses")) plan.poses = read_poses(*poses, plan.poses);
     if (const auto center = map.get("center_nav_m")) plan.center_nav_m = read_position(*center);
     map.read("seconds_per_pose", &plan.seconds_per_pose, in_range(0.0, limits::kMaxDurationSeconds));
+    if (const auto motion = map.get("motion")) {
+      plan.motion = read_motion(*motion);
+      // The INS records cover the experiment at their own rate (sim/timing.hpp).
+      const double records = plan.motion->duration() * c->ins.rate_Hz;
+      if (records > static_cast<double>(limits::kMaxSamplesPerExperiment))
+        motion->fail(std::to_string(static_cast<std::int64_t>(records)) +
+                     " INS records (duration times ins.rate_Hz); at most " +
+                     std::to_string(limits::kMaxSamplesPerExperiment) + " per experiment");
+    }
     map.finish();
     plans.push_back(plan);
   }
@@ -666,7 +751,9 @@ const std::vector<Section>& sections() {
       {"fluxgates", {"array"}, [](MapReader& m, Scenario* s) { read_fluxgates(m, &s->sim); }},
       {"ins", {}, [](MapReader& m, Scenario* s) { read_ins(m, &s->sim); }},
       {"scalar", {}, [](MapReader& m, Scenario* s) { read_scalar(m, &s->sim); }},
-      {"experiments", {}, [](MapReader& m, Scenario* s) { read_experiments(m, &s->sim); }},
+      {"logger", {}, [](MapReader& m, Scenario* s) { read_logger(m, &s->sim); }},
+      // A moving experiment's INS records are counted at ins.rate_Hz.
+      {"experiments", {"ins"}, [](MapReader& m, Scenario* s) { read_experiments(m, &s->sim); }},
       {"seconds_between_experiments",
        {},
        [](MapReader& m, Scenario* s) {

@@ -43,6 +43,18 @@ double array_radius_m(const ArrayGeometry& geometry) {
   return r;
 }
 
+/// The closest the array's origin comes to `point` during experiment e: a manoeuvre's straight
+/// track passes its center half-way through.
+double closest_approach_m(const ExperimentPlan& e, const Vec3& point_nav_m) {
+  const ManoeuvreMotion* m = e.motion ? std::get_if<ManoeuvreMotion>(&e.motion->kind) : nullptr;
+  if (m == nullptr || m->speed_m_per_s == 0.0) return (point_nav_m - e.center_nav_m).norm();
+  const double azimuth_rad = deg_to_rad(m->track_azimuth_deg);
+  const Vec3 along_nav(std::sin(azimuth_rad), std::cos(azimuth_rad), 0.0);
+  const double half_length_m = 0.5 * m->speed_m_per_s * e.duration_s();
+  const double s_m = std::clamp((point_nav_m - e.center_nav_m).dot(along_nav), -half_length_m, half_length_m);
+  return (point_nav_m - e.center_nav_m - s_m * along_nav).norm();
+}
+
 std::string validate_dipoles(const SimConfig& c) {
   const double reach_m = array_radius_m(c.geometry) + kMinDipoleClearance_m;
   for (std::size_t k = 0; k < c.dipoles.size(); ++k) {
@@ -50,9 +62,9 @@ std::string validate_dipoles(const SimConfig& c) {
     const std::string name = "dipoles[" + std::to_string(k) + "]";
     if (!d.position_nav_m.allFinite() || !d.moment_nav_Am2.allFinite()) return name + " is not finite";
     for (const auto& e : c.experiments) {
-      if ((d.position_nav_m - e.center_nav_m).norm() < reach_m) {
+      if (closest_approach_m(e, d.position_nav_m) < reach_m) {
         return name + " is within reach of the sensors of experiment '" + e.name + "' (closer than " +
-               std::to_string(reach_m) + " m to its center)";
+               std::to_string(reach_m) + " m to its center or track)";
       }
     }
     if (c.scalar.enabled && (d.position_nav_m - c.scalar.position_nav_m).norm() < kMinDipoleClearance_m) {
@@ -73,6 +85,25 @@ std::string validate_experiments(const std::vector<ExperimentPlan>& experiments)
   return {};
 }
 
+// Offsets of an instrument's clock beyond a second are a broken logger, not a timing error.
+constexpr double kMaxTimeOffset_s = 1.0;
+constexpr double kMaxInsRate_Hz = 1e4;
+
+std::string validate_timing(const SimConfig& c) {
+  const std::size_t n = c.geometry.sensor_count();
+  std::string problem = check_range("fluxgates.skew_s", c.fluxgates.skew_s, n, -kMaxTimeOffset_s, kMaxTimeOffset_s);
+  if (problem.empty() && !(std::isfinite(c.fluxgates.bandwidth_Hz) && c.fluxgates.bandwidth_Hz >= 0.0)) {
+    problem = "fluxgates.bandwidth_Hz must be >= 0 (0: no low-pass)";
+  }
+  if (problem.empty()) problem = check_range("ins.latency_s", c.ins.latency_s, -kMaxTimeOffset_s, kMaxTimeOffset_s);
+  if (problem.empty() && !(c.ins.rate_Hz > 0.0 && c.ins.rate_Hz <= kMaxInsRate_Hz)) {
+    problem = "ins.rate_Hz must be in (0, " + std::to_string(kMaxInsRate_Hz) + "]";
+  }
+  if (problem.empty()) problem = c.ins.gyro.validate();
+  if (problem.empty()) problem = check_range("logger.jitter_s", c.logger.jitter_s, 0.0, kMaxTimeOffset_s);
+  return problem;
+}
+
 std::string validate_errors(const SimConfig& c) {
   const std::size_t n = c.geometry.sensor_count();
   const auto& f = c.fluxgates;
@@ -91,6 +122,7 @@ std::string validate_errors(const SimConfig& c) {
   if (problem.empty()) problem = check_range("ins.pitch_noise_deg", c.ins.pitch_noise_deg, 0.0, 90.0);
   if (problem.empty()) problem = check_range("ins.yaw_noise_deg", c.ins.yaw_noise_deg, 0.0, 90.0);
   if (problem.empty()) problem = check_range("scalar.noise_nT", c.scalar.noise_nT, 0.0, 1e6);
+  if (problem.empty()) problem = validate_timing(c);
   return problem;
 }
 

@@ -11,6 +11,7 @@
 #include "core/dataset.hpp"
 #include "sim/environment.hpp"
 #include "sim/geomagnetic.hpp"
+#include "sim/gyro.hpp"
 #include "sim/plans.hpp"
 #include "sim/spread.hpp"
 
@@ -44,6 +45,11 @@ struct FluxgateErrorSpec {
   double outlier_probability = 0.0;
   /// Size of an outlier's extra error (nT), drawn per outlier. Default 500 nT.
   Spread outlier_nT = Spread::fixed(500.0);
+  /// Moving experiments only (sim/timing.hpp): sensor v samples at epoch + skew_s[v], drawn per
+  /// trial and sensor (s); default 0.
+  SensorSpread skew_s = Spread::fixed(0.0);
+  /// Moving experiments only: each axis's first-order low-pass bandwidth (Hz); default 0, none.
+  double bandwidth_Hz = 0.0;
 };
 
 /// The INS: its misalignment to the array and its attitude noise.
@@ -57,6 +63,22 @@ struct InsSpec {
   Spread roll_noise_deg = Spread::fixed(0.3);
   Spread pitch_noise_deg = Spread::fixed(0.3);
   Spread yaw_noise_deg = Spread::fixed(0.5);
+  /// Moving experiments only (sim/timing.hpp): how late the INS records' stamps are (s), drawn
+  /// per trial; default 0.
+  Spread latency_s = Spread::fixed(0.0);
+  /// Moving experiments only: INS records (attitude and gyro rates) per second; default 100 Hz.
+  double rate_Hz = 100.0;
+  /// Moving experiments only: the gyro triad (sim/gyro.hpp); default error-free.
+  GyroSpec gyro;
+};
+
+/// The logger of a moving experiment (sim/timing.hpp).
+struct LoggerSpec {
+  /// White noise sd of the logger's time stamps (s), drawn per trial; default 0.
+  Spread jitter_s = Spread::fixed(0.0);
+  /// true: the logger writes each fluxgate's own stamp, s<v>_time_s (core/dataset_format.md);
+  /// default false (one stamp per row: the skews are unknown to it).
+  bool stamp_channels = false;
 };
 
 /// The scalar (total-field) reference, like the paper's cesium magnetometer in the observation
@@ -84,6 +106,7 @@ struct SimConfig {
   FluxgateErrorSpec fluxgates;
   InsSpec ins;
   ScalarReferenceSpec scalar;
+  LoggerSpec logger;
   /// Default: the paper's three experiments and two validation experiments (36 random
   /// attitudes at the site; z and x sweeps of 30 deg 2.5 m above the anomaly).
   std::vector<ExperimentPlan> experiments = paper_experiments();

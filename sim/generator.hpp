@@ -18,6 +18,15 @@
 // draws experiment i's poses and noise, substream 2^31 + i its outliers (FluxgateErrorSpec).
 // Every draw consumes a fixed number of words, so a trial depends only on its StreamId and the
 // configuration, and the truth does not depend on the plans.
+//
+// Moving experiments (ExperimentPlan::motion, sim/trajectory.hpp) sample the same model at each
+// instrument's own instants (sim/timing.hpp): sensor v's reading of row k is the model at
+// t_k + skew_v through the fluxgate's low-pass, the INS columns are the logger's interpolation of
+// the INS records (with their white angle noise and the gyro model of sim/gyro.hpp) at the row's
+// stamp, the scalar reference reads at t_k, and true_deg is the attitude at sensor 1's instant.
+// Their timing and gyro errors come from substream 2^30 (so that no static draw moves); each
+// moving experiment's trajectory and fluxgate, scalar and stamp noise from substream 1 + i, its
+// INS records from substream 2^30 + 1 + i.
 #include <cstdint>
 #include <vector>
 
@@ -25,6 +34,8 @@
 #include "sim/config.hpp"
 #include "sim/environment.hpp"
 #include "sim/random.hpp"
+#include "sim/timing.hpp"
+#include "sim/trajectory.hpp"
 
 namespace mgtcal::sim {
 
@@ -36,6 +47,10 @@ struct TrialErrors {
   std::vector<double> fluxgate_noise_nT;     ///< white noise sd per sensor (each axis)
   InsAttitudeDeg attitude_noise_deg;         ///< white noise sd of roll, pitch, yaw
   double scalar_noise_nT = 0.0;
+  /// Moving experiments only (drawn only when the configuration has one): the instruments'
+  /// timing (sim/timing.hpp) and the gyro errors (sim/gyro.hpp).
+  TimingErrors timing;
+  GyroErrors gyro;
 
   /// The exact inverse of these errors: intrinsic = to_params(errors), the two rotations.
   Calibration calibration() const;
@@ -62,6 +77,8 @@ class TrialGenerator {
  private:
   Experiment simulate_experiment(std::size_t index, const TrialErrors& errors, const StreamId& id,
                                  double start_s) const;
+  Experiment simulate_moving_experiment(std::size_t index, const TrialErrors& errors, const StreamId& id,
+                                        double start_s) const;
 
   SimConfig config_;
   MagneticEnvironment environment_;

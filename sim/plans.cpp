@@ -30,10 +30,7 @@ ExperimentPlan make_plan(ExperimentKind kind, std::string name, PoseSource poses
 void add_sweep_poses(const SweepPlan& plan, const Mat3& R_ins_array, RandomStream& rng, std::vector<Pose>* out) {
   const std::size_t n = plan.poses_per_sweep();
   for (std::size_t sweep = 0; sweep < plan.axes.size(); ++sweep) {
-    const double tilt_rad = deg_to_rad(plan.mounting_tilt_deg.draw(rng));
-    const double tilt_azimuth_rad = 2.0 * kPi * rng.uniform01();
-    const Vec3 horizontal(std::cos(tilt_azimuth_rad), std::sin(tilt_azimuth_rad), 0.0);
-    const Mat3 mounted = so3_exp(tilt_rad * horizontal) * mounting_rotation(plan.axes[sweep]);
+    const Mat3 mounted = draw_mounting(plan, plan.axes[sweep], rng);
     for (std::size_t k = 0; k < n; ++k) {
       const double table_deg = static_cast<double>(k) * plan.step_deg + plan.table_angle_error_deg.draw(rng);
       const Mat3 C_nav_array = Rz(deg_to_rad(table_deg)) * mounted;
@@ -62,6 +59,13 @@ Mat3 mounting_rotation(ArrayAxis axis) {
   return Mat3::Identity();
 }
 
+Mat3 draw_mounting(const SweepPlan& plan, ArrayAxis axis, RandomStream& rng) {
+  const double tilt_rad = deg_to_rad(plan.mounting_tilt_deg.draw(rng));
+  const double tilt_azimuth_rad = 2.0 * kPi * rng.uniform01();
+  const Vec3 horizontal(std::cos(tilt_azimuth_rad), std::sin(tilt_azimuth_rad), 0.0);
+  return so3_exp(tilt_rad * horizontal) * mounting_rotation(axis);
+}
+
 std::size_t SweepPlan::poses_per_sweep() const {
   return step_deg > 0 ? static_cast<std::size_t>(std::lround(kFullTurnDeg / step_deg)) : 0;
 }
@@ -79,6 +83,7 @@ std::string SweepPlan::validate() const {
 }
 
 std::size_t ExperimentPlan::pose_count() const {
+  if (motion) return motion->sample_count();
   struct Count {
     std::size_t operator()(const SweepPlan& s) const { return s.axes.size() * s.poses_per_sweep(); }
     std::size_t operator()(const RandomAttitudePlan& r) const { return r.count; }
@@ -87,9 +92,20 @@ std::size_t ExperimentPlan::pose_count() const {
   return std::visit(Count{}, poses);
 }
 
+double ExperimentPlan::duration_s() const {
+  return motion ? motion->duration() : static_cast<double>(pose_count()) * seconds_per_pose;
+}
+
 std::string ExperimentPlan::validate() const {
   const std::string where = "experiment '" + name + "': ";
   if (name.empty()) return "an experiment has an empty name";
+  if (motion) {
+    const std::string problem = motion->validate();
+    if (!problem.empty()) return where + problem;
+    if (std::holds_alternative<ContinuousMotion>(motion->kind) && !std::holds_alternative<SweepPlan>(poses)) {
+      return where + "motion: a continuous motion turns a sweep plan's axes (poses: {axes: [...]})";
+    }
+  }
   if (!center_nav_m.allFinite()) return where + "center_nav_m is not finite";
   if (!(std::isfinite(seconds_per_pose) && seconds_per_pose >= 0)) return where + "seconds_per_pose must be >= 0";
   if (const auto* sweep = std::get_if<SweepPlan>(&poses)) {

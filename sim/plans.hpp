@@ -11,11 +11,13 @@
 //   C_nav_array,k = Rz(theta_k) T M_a,   C_nav_ins,k = C_nav_array,k R_ins_array^T
 // (the INS is rigid with the array: C_nav_array = C_nav_ins R_ins_array).
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
 
 #include "core/dataset.hpp"
+#include "sim/motion.hpp"
 #include "sim/spread.hpp"
 
 namespace mgtcal::sim {
@@ -34,6 +36,10 @@ struct SweepPlan {
   std::size_t poses_per_sweep() const;
   std::string validate() const;
 };
+
+/// C_nav_array at table angle 0 of one sweep about `axis`: the mounting rotation tilted by the
+/// plan's mounting tilt about a random horizontal axis (three draws).
+Mat3 draw_mounting(const SweepPlan& plan, ArrayAxis axis, RandomStream& rng);
 
 /// Attitudes uniform on SO(3) (C_nav_array is Haar distributed), drawn per trial. Not a sweep:
 /// Sample::sweep is kNoSweep.
@@ -58,8 +64,14 @@ struct ExperimentPlan {
   PoseSource poses = SweepPlan{};                   ///< default: the paper's 3 axes x 30 deg
   Vec3 center_nav_m = Vec3::Zero();                 ///< the array origin, ENU metres from the site; default at the site
   double seconds_per_pose = 30.0;                   ///< time between poses (drift acts over it); default 30 s
+  /// Set: a moving experiment, sampled continuously (sim/trajectory.hpp); `poses` then only
+  /// gives a continuous motion its sweep axes. Default unset: static poses.
+  std::optional<MotionPlan> motion;
 
+  /// Static poses, or a moving experiment's samples.
   std::size_t pose_count() const;
+  /// Its length in time: the motion's duration, or pose_count() * seconds_per_pose.
+  double duration_s() const;
   /// Empty if valid, otherwise the problem, naming the experiment and the field.
   std::string validate() const;
 };

@@ -226,6 +226,15 @@ class DatasetIo : public ::testing::Test {
     return folder;
   }
 
+  /// hand_written's folder (a validation experiment) with its header saying `version`.
+  fs::path hand_written_version(int version, const std::string& csv) {
+    const fs::path folder = hand_written(csv, "validation");
+    std::string header = file_text(folder / "dataset.yaml");
+    header.replace(header.find("version: 1"), 10, "version: " + std::to_string(version));
+    write_file(folder / "dataset.yaml", header);
+    return folder;
+  }
+
   /// The message of the DatasetError that reading `folder` throws.
   static std::string read_error(const fs::path& folder) {
     try {
@@ -496,8 +505,8 @@ TEST_F(DatasetIo, BadYamlIsAnError) {
 
 TEST_F(DatasetIo, HeaderContentErrorsNameTheProblem) {
   const fs::path folder = hand_written("s1_x_nT\n");
-  write_file(folder / "dataset.yaml", "format: mgtcal-dataset\nversion: 2\nsensor_positions_array_m: [[0, 0, 0]]\nexperiments: []\n");
-  EXPECT_CONTAINS(read_error(folder), "dataset.yaml:2: unsupported version '2'");
+  write_file(folder / "dataset.yaml", "format: mgtcal-dataset\nversion: 3\nsensor_positions_array_m: [[0, 0, 0]]\nexperiments: []\n");
+  EXPECT_CONTAINS(read_error(folder), "dataset.yaml:2: unsupported version '3'");
   write_file(folder / "dataset.yaml", "format: other\nversion: 1\nsensor_positions_array_m: [[0, 0, 0]]\nexperiments: []\n");
   EXPECT_CONTAINS(read_error(folder), "format is 'other'");
   write_file(folder / "dataset.yaml", "format: mgtcal-dataset\nversion: 1\nsensor_positions_array_m: [[0, 0]]\nexperiments: []\n");
@@ -662,6 +671,118 @@ TEST(TruthJson, AnglesAreDegreesInTheFile) {
   EXPECT_EQ(j["intrinsic_errors"][0]["alpha_deg"].get<double>(), rad_to_deg(deg_to_rad(0.5)));
   EXPECT_NEAR(j["intrinsic_errors"][0]["alpha_deg"].get<double>(), 0.5, 4 * std::numeric_limits<double>::epsilon());
   expect_same(t, truth_from_json(j), Angles::WithinOneUlp);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Version 2: the columns of a moving recording (gyro rates, each sensor's own time stamp) and the
+// truth's timing; version 1 still reads.
+
+const fs::path kV1Dataset = fs::path(MGTCAL_TEST_DATA_DIR) / "data" / "v1_turntable";
+
+std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
+
+Dataset moving_dataset() {
+  Dataset d;
+  d.geometry = ArrayGeometry::cross(0.5);
+  Experiment e{ExperimentKind::Validation, "moving", {}};
+  for (int k = 0; k < 3; ++k) {
+    Sample s;
+    s.time_s = 0.01 * k;
+    s.ins_deg = InsAttitudeDeg{0.1 * k, -0.2, 30.0 + k};
+    for (int v = 0; v < 4; ++v) s.raw_nT.push_back(Vec3(1000.0 * v + k, -2000.0, 40000.0 + 0.5 * k));
+    s.gyro_ins_rad_s = Vec3(0.01 * k, -0.17, 0.3);
+    for (int v = 0; v < 4; ++v) s.sensor_time_s.push_back(s.time_s + 1e-4 * v);
+    e.samples.push_back(s);
+  }
+  d.experiments.push_back(e);
+  return d;
+}
+
+TEST(DatasetIoV1, ACommittedVersion1DatasetStillReads) {
+  const Dataset d = read_dataset(kV1Dataset);
+  ASSERT_EQ(d.geometry.sensor_count(), 4u);
+  ASSERT_EQ(d.experiments.size(), 2u);
+  const Experiment& intrinsic = d.experiments[0];
+  ASSERT_EQ(intrinsic.samples.size(), 3u);
+  EXPECT_EQ(intrinsic.samples[0].raw_nT[1], Vec3(21102.5, -3490.1, 48377.9));
+  EXPECT_TRUE(std::isnan(intrinsic.samples[2].scalar_nT));
+  const Experiment& ins = d.experiments[1];
+  EXPECT_EQ(ins.kind, ExperimentKind::InsAlignment);
+  EXPECT_EQ(ins.samples[1].ins_deg.yaw_deg, 30.0);
+  EXPECT_TRUE(ins.samples[0].true_deg.has_value());
+  EXPECT_FALSE(ins.samples[1].true_deg.has_value());
+  for (const Experiment& e : d.experiments) {
+    for (const Sample& s : e.samples) {
+      EXPECT_FALSE(s.gyro_ins_rad_s.has_value());
+      EXPECT_TRUE(s.sensor_time_s.empty());
+    }
+  }
+}
+
+TEST_F(DatasetIo, AStaticDatasetIsStillWrittenAsVersion1) {
+  const Dataset d = read_dataset(kV1Dataset);
+  write_dataset(d, root_ / "copy");
+  EXPECT_CONTAINS(file_text(root_ / "copy" / "dataset.yaml"), "version: 1\n");
+  EXPECT_EQ(first_line(file_text(root_ / "copy" / "ins_z.csv")), first_line(file_text(kV1Dataset / "ins_z.csv")));
+}
+
+TEST_F(DatasetIo, GyroRatesAndSensorStampsRoundTrip) {
+  Dataset d = moving_dataset();
+  Truth truth;
+  truth.calibration = Calibration::identity(4);
+  truth.intrinsic_errors.resize(4);
+  truth.timing = TimingTruth{0.005, {0.0, 1e-4, 2e-4, 3e-4}, 1e-6, Vec3(1e-5, -2e-5, 3e-5), Vec3(1e-3, 0.0, -1e-3)};
+  d.truth = truth;
+  write_dataset(d, root_ / "first");
+  EXPECT_CONTAINS(file_text(root_ / "first" / "dataset.yaml"), "version: 2\n");
+  EXPECT_CONTAINS(first_line(file_text(root_ / "first" / "moving.csv")),
+                  "scalar_nT,gyro_x_deg_s,gyro_y_deg_s,gyro_z_deg_s,s1_time_s,s2_time_s,s3_time_s,s4_time_s");
+  const Dataset back = read_dataset(root_ / "first");
+  for (std::size_t k = 0; k < 3; ++k) {
+    const Sample &a = d.experiments[0].samples[k], &b = back.experiments[0].samples[k];
+    ASSERT_TRUE(b.gyro_ins_rad_s.has_value());
+    // Degrees in the file: radians come back within an ulp or two.
+    EXPECT_LT((*b.gyro_ins_rad_s - *a.gyro_ins_rad_s).norm(), 4e-16);
+    EXPECT_EQ(b.sensor_time_s, a.sensor_time_s);
+    EXPECT_EQ(b.raw_nT, a.raw_nT);
+  }
+  ASSERT_TRUE(back.truth && back.truth->timing);
+  EXPECT_EQ(back.truth->timing->sensor_skew_s, truth.timing->sensor_skew_s);
+  EXPECT_EQ(back.truth->timing->ins_latency_s, 0.005);
+  EXPECT_LT((back.truth->timing->gyro_bias_rad_s - truth.timing->gyro_bias_rad_s).norm(), 1e-20);
+  // The second trip writes the same bytes.
+  write_dataset(back, root_ / "second");
+  EXPECT_EQ(file_text(root_ / "first" / "moving.csv"), file_text(root_ / "second" / "moving.csv"));
+  EXPECT_EQ(file_text(root_ / "first" / "truth.json"), file_text(root_ / "second" / "truth.json"));
+}
+
+TEST_F(DatasetIo, Version1HasNoGyroColumns) {
+  const std::string error = read_error(
+      hand_written_version(1, "s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT,gyro_x_deg_s\n1,2,3,4,5,6,7\n"));
+  EXPECT_CONTAINS(error, "turntable.csv:1: unknown column 'gyro_x_deg_s'");
+  EXPECT_CONTAINS(error, "from version 2");
+}
+
+TEST_F(DatasetIo, GroupsOfColumnsComeWhole) {
+  EXPECT_CONTAINS(read_error(hand_written_version(2, "s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT,gyro_x_deg_s,gyro_y_deg_s\n"
+                                             "1,2,3,4,5,6,7,8\n")),
+                  "gyro rates need all three columns");
+  EXPECT_CONTAINS(read_error(hand_written_version(2, "s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT,s1_time_s\n1,2,3,4,5,6,7\n")),
+                  "one column s<v>_time_s per sensor (1 of 2 given)");
+}
+
+TEST_F(DatasetIo, AVersion2FileReadsRowsWithAndWithoutRates) {
+  const Dataset d = read_dataset(hand_written_version(
+      2, "time_s,s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT,gyro_x_deg_s,gyro_y_deg_s,gyro_z_deg_s\n"
+         "0,1,2,3,4,5,6,90,0,-180\n0.01,1,2,3,4,5,6,,,\n"));
+  ASSERT_TRUE(d.experiments[0].samples[0].gyro_ins_rad_s.has_value());
+  EXPECT_NEAR(d.experiments[0].samples[0].gyro_ins_rad_s->x(), kPi / 2.0, 1e-15);
+  EXPECT_FALSE(d.experiments[0].samples[1].gyro_ins_rad_s.has_value());
+}
+
+TEST_F(DatasetIo, LaterVersionsAreRefused) {
+  EXPECT_CONTAINS(read_error(hand_written_version(3, "s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT\n")),
+                  "unsupported version '3' (this build reads versions 1 to 2)");
 }
 
 }  // namespace

@@ -11,30 +11,14 @@
 
 #include "core/dataset_io.hpp"
 #include "core/tensor.hpp"
+#include "ideal_world.hpp"
 
 namespace mgtcal::sim {
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
-const Vec3 kB_nav_nT(-3500.0, 34000.0, -36000.0);
-
-// Ideal instruments in a uniform, constant field: every error, noise and variation off.
-SimConfig ideal_config(std::vector<ExperimentPlan> experiments) {
-  SimConfig c;
-  c.explicit_B_nav_nT = kB_nav_nT;
-  c.time_variation = TimeVariation{};
-  c.dipoles.clear();
-  c.fluxgates.non_orthogonality_deg = Spread::fixed(0.0);
-  c.fluxgates.scale_error = Spread::fixed(0.0);
-  c.fluxgates.offset_nT = Spread::fixed(0.0);
-  c.fluxgates.noise_nT = Spread::fixed(0.0);
-  c.fluxgates.misalignment_deg = Spread::fixed(0.0);
-  c.ins.misalignment_deg = Spread::fixed(0.0);
-  c.ins.roll_noise_deg = c.ins.pitch_noise_deg = c.ins.yaw_noise_deg = Spread::fixed(0.0);
-  c.scalar.noise_nT = Spread::fixed(0.0);
-  c.experiments = std::move(experiments);
-  return c;
-}
+using test_world::ideal_config;
+using test_world::kB_nav_nT;
 
 ExperimentPlan attitude_list(std::vector<InsAttitudeDeg> attitudes) {
   ExperimentPlan p;
