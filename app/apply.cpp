@@ -42,7 +42,8 @@ void find_failures(const json& report, const std::string& path, std::vector<std:
       failures->push_back(path + " (" + status->get<std::string>() + ")");
     for (const auto& [key, value] : report.items()) find_failures(value, path + "." + key, failures);
   } else if (report.is_array()) {
-    for (std::size_t i = 0; i < report.size(); ++i) find_failures(report[i], path + "[" + std::to_string(i) + "]", failures);
+    for (std::size_t i = 0; i < report.size(); ++i)
+      find_failures(report[i], path + "[" + std::to_string(i) + "]", failures);
   }
 }
 
@@ -108,10 +109,12 @@ json with_stages_not_run(json file, const std::string& path, std::vector<std::st
     for (const RotationPlace& place : rotation_places(&file, stage)) {
       const bool present = place.object->contains(place.key);
       if (stated && present)
-        throw std::invalid_argument(path + ": " + place.name + " is given, but stages." + stage + ".status is " + kNotRun);
+        throw std::invalid_argument(path + ": " + place.name + " is given, but stages." + stage + ".status is " +
+                                    kNotRun);
       if (!stated && !present)
-        throw std::invalid_argument(path + ": missing " + place.name + " (a calibration that did not run stage " + stage +
-                                    " says so: \"stages\": {\"" + stage + "\": {\"status\": \"" + kNotRun + "\"}})");
+        throw std::invalid_argument(path + ": missing " + place.name + " (a calibration that did not run stage " +
+                                    stage + " says so: \"stages\": {\"" + stage + "\": {\"status\": \"" + kNotRun +
+                                    "\"}})");
       if (stated) (*place.object)[place.key] = matrix_to_json(Mat3::Identity());
     }
     if (stated && notices != nullptr)
@@ -179,12 +182,15 @@ void check_values(const Calibration& c, const std::string& path) {
 
 /// Sensor v's corrected reading is not finite: a Q or h too large for the readings overflows (the
 /// rotations cannot: they keep a vector's length). `where` names the reading.
-[[noreturn]] void refuse_not_finite(const Vec3& raw_nT, std::size_t v, const std::string& frame, const std::string& where) {
+[[noreturn]] void refuse_not_finite(const Vec3& raw_nT, std::size_t v, const std::string& frame,
+                                    const std::string& where) {
   const std::string sensor = std::to_string(v + 1);
   if (!raw_nT.allFinite())
-    throw std::invalid_argument(where + ": sensor " + sensor + "'s raw reading is not a finite number, so neither is its correction");
-  throw std::invalid_argument(where + ": sensor " + sensor + "'s corrected reading is not finite: the calibration's sensors[" +
-                              std::to_string(v) + "].Q and sensors[" + std::to_string(v) + "].h are too large for it" +
+    throw std::invalid_argument(where + ": sensor " + sensor +
+                                "'s raw reading is not a finite number, so neither is its correction");
+  throw std::invalid_argument(where + ": sensor " + sensor +
+                              "'s corrected reading is not finite: the calibration's sensors[" + std::to_string(v) +
+                              "].Q and sensors[" + std::to_string(v) + "].h are too large for it" +
                               (frame == "nav" ? ", or the sample's INS attitude is not finite" : ""));
 }
 

@@ -16,9 +16,9 @@
 namespace mgtcal::app {
 
 struct FieldSource {
-  std::optional<double> magnitude_nT;  ///< default unset
+  std::optional<double> magnitude_nT;                           ///< default unset
   std::optional<double> latitude_deg, longitude_deg, height_m;  ///< the site; default unset
-  std::string date;  ///< decimal year or YYYY-MM-DD; default empty (no site)
+  std::string date;                                             ///< decimal year or YYYY-MM-DD; default empty (no site)
   std::string model = sim::GeomagneticModel::kBuiltinName;
 };
 

@@ -46,9 +46,9 @@ std::string number(double value, const char* format = "%.5g") {
 }  // namespace
 
 ordered_json summary_json(const SolveSummary& s) {
-  ordered_json j = {{"status", to_string(s.status)},       {"reason", s.reason},
-                    {"iterations", s.iterations},          {"initial_cost", s.initial_cost},
-                    {"final_cost", s.final_cost},          {"condition_number", s.condition_number},
+  ordered_json j = {{"status", to_string(s.status)}, {"reason", s.reason},
+                    {"iterations", s.iterations},    {"initial_cost", s.initial_cost},
+                    {"final_cost", s.final_cost},    {"condition_number", s.condition_number},
                     {"wall_time_s", s.wall_time_s}};
   if (s.covariance) {
     ordered_json sd = ordered_json::array();
@@ -98,8 +98,9 @@ ordered_json intrinsic_fit_report(const IntrinsicResult& r, const std::vector<Ve
     rejected.push_back(row);
   }
   j["rejected"] = {{"rows", rejected},
-                   {"why", r.rejected.empty() ? "" : "total-field residual farther than " + number(r.rejection_limit_nT) +
-                                                         " from the median of the kept fit's"}};
+                   {"why", r.rejected.empty() ? ""
+                                              : "total-field residual farther than " + number(r.rejection_limit_nT) +
+                                                    " from the median of the kept fit's"}};
   return j;
 }
 
@@ -122,8 +123,10 @@ std::string intrinsic_fit_text(const ordered_json& report) {
   text += "  parameter     estimate       sd\n";
   for (std::size_t i = 0; i < value.size(); ++i) {
     const std::string& name = intrinsic_parameter_names()[i];
-    const double sd_i = report.contains("parameter_sd_by_name") ? report["parameter_sd_by_name"][name].get<double>() : kNaN;
-    text += "  " + name + std::string(12 - name.size(), ' ') + number(value[i], "%14.7g") + number(sd_i, "%12.3g") + "\n";
+    const double sd_i =
+        report.contains("parameter_sd_by_name") ? report["parameter_sd_by_name"][name].get<double>() : kNaN;
+    text +=
+        "  " + name + std::string(12 - name.size(), ' ') + number(value[i], "%14.7g") + number(sd_i, "%12.3g") + "\n";
   }
   if (report.contains("advice")) text += "  what to do: " + report["advice"].get<std::string>() + "\n";
   return text;
@@ -147,21 +150,25 @@ PlainCalibration calibrate_plain_readings(const PlainReadings& input, double fie
   if (std::string warning = magnitude_warning(input.xyz, field_magnitude); !warning.empty())
     out.warnings.push_back(warning);
   ordered_json report = intrinsic_fit_report(r, data.raw_nT, data.scalar_nT, &input.line);
-  ordered_json sensor = report["estimate"].is_null() ? ordered_json{{"Q", nullptr}, {"h", nullptr}} : report["estimate"];
+  ordered_json sensor =
+      report["estimate"].is_null() ? ordered_json{{"Q", nullptr}, {"h", nullptr}} : report["estimate"];
   ordered_json columns = {{"positions", input.columns}, {"names", input.names}};
   // `apply` takes the identity for the rotations of a stage that says it was not run, and refuses
   // a calibration that leaves them out without saying so.
   const ordered_json not_run = {{"status", "NotRun"}, {"reason", "a plain table holds one sensor's readings"}};
   out.text = intrinsic_fit_text(report);
   for (const std::string& w : out.warnings) out.text += "warning: " + w + "\n";
-  out.json = {{"sensors", ordered_json::array({sensor})},
-              {"usable", out.usable},
-              {"field_magnitude_nT", field_magnitude},
-              {"input", {{"samples", input.xyz.size()}, {"columns", columns}}},
-              {"warnings", out.warnings},
-              {"stages", {{"intrinsic", {{"estimator", estimator.name}, {"experiment", "readings"},
-                                         {"sensors", ordered_json::array({report})}}},
-                          {"inter_sensor", not_run}, {"ins", not_run}}}};
+  out.json = {
+      {"sensors", ordered_json::array({sensor})},
+      {"usable", out.usable},
+      {"field_magnitude_nT", field_magnitude},
+      {"input", {{"samples", input.xyz.size()}, {"columns", columns}}},
+      {"warnings", out.warnings},
+      {"stages",
+       {{"intrinsic",
+         {{"estimator", estimator.name}, {"experiment", "readings"}, {"sensors", ordered_json::array({report})}}},
+        {"inter_sensor", not_run},
+        {"ins", not_run}}}};
   return out;
 }
 

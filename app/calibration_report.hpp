@@ -40,7 +40,7 @@ struct PlainCalibration {
   ordered_json json;  ///< "sensors" (Q, h: the estimate, null without one), "usable", "stages", ...
   bool usable = false;
   std::vector<std::string> warnings;
-  std::string text;   ///< intrinsic_fit_text of the fit, then the warnings
+  std::string text;  ///< intrinsic_fit_text of the fit, then the warnings
 };
 
 /// Stage 1 of one sensor's plain readings against the field magnitude (the readings' unit).

@@ -26,7 +26,8 @@ struct ApplyOptions {
 
 /// Writing over an input would destroy what is being read.
 void check_output_is_not_input(const ApplyOptions& o) {
-  refuse_output_over_input("apply", o.out, o.input, std::filesystem::is_directory(o.input) ? "input dataset" : "input file");
+  refuse_output_over_input("apply", o.out, o.input,
+                           std::filesystem::is_directory(o.input) ? "input dataset" : "input file");
   refuse_output_over_input("apply", o.out, o.calibration_file, "calibration file");
   refuse_bad_output_target("apply", o.out, std::filesystem::is_directory(o.input));
 }
@@ -39,7 +40,8 @@ void run_apply(const ApplyOptions& o) {
     for (const auto& n : notices) std::cerr << "mgtcal: apply: " << n << "\n";
     if (std::filesystem::is_directory(o.input)) {
       const Dataset dataset = read_dataset(o.input);
-      for (const auto& file : dataset_files(o.input)) refuse_output_over_input("apply", o.out, file.string(), "input dataset file");
+      for (const auto& file : dataset_files(o.input))
+        refuse_output_over_input("apply", o.out, file.string(), "input dataset file");
       experiment::write_dataset_atomically(app::apply_calibration(c, dataset, o.frame, o.input), o.out);
     } else {
       app::check_plain_target(c, o.frame, o.sensor);  // before the file is read, so these are reported first
@@ -61,7 +63,11 @@ void add_apply_command(CLI::App& app) {
   cmd->add_option("input", o->input, "Dataset folder, or a CSV of one sensor's raw x,y,z readings (nT)")
       ->required()
       ->check(CLI::ExistingPath);
-  cmd->add_option("--out", o->out, std::string("Output dataset folder (replaced only if empty or a dataset folder holding nothing but its own files) or CSV file") + kOutputTargetHelp)->required();
+  cmd->add_option("--out", o->out,
+                  std::string("Output dataset folder (replaced only if empty or a dataset folder holding nothing but "
+                              "its own files) or CSV file") +
+                      kOutputTargetHelp)
+      ->required();
   cmd->add_option("--frame", o->frame, "Frame of the corrected readings: array, ins or nav (datasets only)")
       ->check(CLI::IsMember({"array", "ins", "nav"}))
       ->capture_default_str();

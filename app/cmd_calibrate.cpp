@@ -101,13 +101,15 @@ Calibration written_calibration(const PipelineResult& r) {
 /// Calibration JSON ("sensors": Q, h[, R_inter], "R_ins") plus "stages" with the reports.
 json calibrate_dataset(const CalibrateOptions& o, const KnownField& known, bool* usable) {
   const Dataset dataset = read_dataset(o.input);
-  for (const auto& file : dataset_files(o.input)) refuse_output_over_input("calibrate", o.out, file.string(), "input dataset file");
+  for (const auto& file : dataset_files(o.input))
+    refuse_output_over_input("calibrate", o.out, file.string(), "input dataset file");
   const PipelineChoice choice{
       make_intrinsic_estimator(o.intrinsic, app::estimator_settings(o.intrinsic_settings, "--intrinsic-options")),
       make_inter_sensor_estimator(o.inter_sensor, app::estimator_settings(o.inter_sensor_settings, "--inter-options")),
       make_ins_estimator(o.ins, app::estimator_settings(o.ins_settings, "--ins-options")),
-      o.joint ? std::optional(make_joint_estimator("joint", app::estimator_settings(o.joint_settings, "--joint-options")))
-              : std::nullopt};
+      o.joint
+          ? std::optional(make_joint_estimator("joint", app::estimator_settings(o.joint_settings, "--joint-options")))
+          : std::nullopt};
   const PipelineResult r = run_pipeline(dataset, choice, known);
   *usable = r.usable();
   Calibration intrinsic_only = Calibration::identity(dataset.geometry.sensor_count());
@@ -115,17 +117,20 @@ json calibrate_dataset(const CalibrateOptions& o, const KnownField& known, bool*
   json out = json::parse(to_json(written_calibration(r)).dump());
   out["usable"] = r.usable();
   out["stages"] = {{"intrinsic", intrinsic_report(dataset.find(ExperimentKind::Intrinsic), r, known, o.intrinsic)},
-                   {"inter_sensor", inter_sensor_report(dataset.find(ExperimentKind::InterSensor), r, intrinsic_only,
-                                                        o.inter_sensor)},
+                   {"inter_sensor",
+                    inter_sensor_report(dataset.find(ExperimentKind::InterSensor), r, intrinsic_only, o.inter_sensor)},
                    {"ins", ins_report(dataset.find(ExperimentKind::InsAlignment), r, o.ins)}};
   // With --joint the stages above are its start; the calibration written is the joint answer.
-  if (r.joint) out["stages"]["joint"] = {{"estimator", "joint"}, {"start", "the three stages above"}, {"solve", summary_json(*r.joint)}};
+  if (r.joint)
+    out["stages"]["joint"] = {
+        {"estimator", "joint"}, {"start", "the three stages above"}, {"solve", summary_json(*r.joint)}};
   return out;
 }
 
 /// One sensor's plain x, y, z readings: stage 1 only, against the known field magnitude.
 json calibrate_plain(const CalibrateOptions& o, const KnownField& known, bool* usable) {
-  if (o.joint) throw CommandError{kExitBadInput, "calibrate: --joint needs a dataset folder (every calibration experiment)"};
+  if (o.joint)
+    throw CommandError{kExitBadInput, "calibrate: --joint needs a dataset folder (every calibration experiment)"};
   const double F = app::plain_readings_magnitude_nT(known);
   const app::PlainReadings input = app::read_plain_readings(o.input, o.columns);
   const IntrinsicEstimator estimator =
@@ -137,13 +142,15 @@ json calibrate_plain(const CalibrateOptions& o, const KnownField& known, bool* u
 }
 
 void run_calibrate(const CalibrateOptions& o) {
-  refuse_output_over_input("calibrate", o.out, o.input, std::filesystem::is_directory(o.input) ? "input dataset" : "input file");
+  refuse_output_over_input("calibrate", o.out, o.input,
+                           std::filesystem::is_directory(o.input) ? "input dataset" : "input file");
   refuse_bad_output_target("calibrate", o.out, false);
   bool usable = false;
   json out;
   try {
     const KnownField known = app::known_field(o.field);
-    out = std::filesystem::is_directory(o.input) ? calibrate_dataset(o, known, &usable) : calibrate_plain(o, known, &usable);
+    out = std::filesystem::is_directory(o.input) ? calibrate_dataset(o, known, &usable)
+                                                 : calibrate_plain(o, known, &usable);
   } catch (const std::invalid_argument& e) {
     throw CommandError{kExitBadInput, std::string("calibrate: ") + e.what()};
   }
@@ -154,8 +161,9 @@ void run_calibrate(const CalibrateOptions& o) {
     experiment::write_file_atomically(o.out, text);
   }
   if (!usable)
-    throw CommandError{kExitFailure, "calibrate: at least one stage is not usable; its estimate, reason and advice are "
-                                     "in \"stages\" of the output"};
+    throw CommandError{kExitFailure,
+                       "calibrate: at least one stage is not usable; its estimate, reason and advice are "
+                       "in \"stages\" of the output"};
 }
 
 }  // namespace
@@ -164,7 +172,9 @@ void add_calibrate_command(CLI::App& app) {
   auto o = std::make_shared<CalibrateOptions>();
   CLI::App* cmd = app.add_subcommand(
       "calibrate", "Calibrate a dataset folder (all three stages) or a plain x,y,z CSV of one sensor (stage 1)");
-  cmd->add_option("input", o->input, "Dataset folder, or a plain table of one sensor's raw x,y,z readings (any unit, that of --field-magnitude)")
+  cmd->add_option(
+         "input", o->input,
+         "Dataset folder, or a plain table of one sensor's raw x,y,z readings (any unit, that of --field-magnitude)")
       ->required()
       ->check(CLI::ExistingPath);
   cmd->add_option("--intrinsic", o->intrinsic, "Stage 1 estimator: paper_ls, ellipsoid, ml, twostep, diagonal, sphere")
@@ -181,15 +191,17 @@ void add_calibrate_command(CLI::App& app) {
   cmd->add_option("--intrinsic-options", o->intrinsic_settings, "Stage 1 options as a JSON object");
   cmd->add_option("--inter-options", o->inter_sensor_settings, "Stage 2 options as a JSON object");
   cmd->add_option("--ins-options", o->ins_settings, "Stage 3 options as a JSON object");
-  auto* joint = cmd->add_flag("--joint", o->joint,
-                              "Refine the staged answer by the joint maximum-likelihood estimate of every parameter at once "
-                              "(dataset folders only); the calibration written is the joint one");
+  auto* joint =
+      cmd->add_flag("--joint", o->joint,
+                    "Refine the staged answer by the joint maximum-likelihood estimate of every parameter at once "
+                    "(dataset folders only); the calibration written is the joint one");
   cmd->add_option("--joint-options", o->joint_settings, "Joint estimator options as a JSON object")->needs(joint);
   // Any unit (a plain file's readings may be counts, uT or gauss): positive and finite.
-  auto* magnitude = cmd->add_option("--field-magnitude", o->field.magnitude_nT,
-                                    "Known total field, in the readings' unit (nT for datasets), for missing "
-                                    "scalar-reference readings")
-                        ->check(finite_in_range(std::numeric_limits<double>::min(), std::numeric_limits<double>::max()));
+  auto* magnitude =
+      cmd->add_option("--field-magnitude", o->field.magnitude_nT,
+                      "Known total field, in the readings' unit (nT for datasets), for missing "
+                      "scalar-reference readings")
+          ->check(finite_in_range(std::numeric_limits<double>::min(), std::numeric_limits<double>::max()));
   auto* lat = cmd->add_option("--lat", o->field.latitude_deg, "Site latitude (deg), for the geomagnetic model")
                   ->check(finite_in_range(-kMaxLatitudeDeg, kMaxLatitudeDeg));
   cmd->add_option("--lon", o->field.longitude_deg, "Site longitude (deg)")
@@ -199,7 +211,8 @@ void add_calibrate_command(CLI::App& app) {
   cmd->add_option("--date", o->field.date, "Decimal year or YYYY-MM-DD");
   cmd->add_option("--model", o->field.model, "Geomagnetic model")->capture_default_str();
   magnitude->excludes(lat);
-  cmd->add_option("--out", o->out, std::string("Write the calibration JSON here instead of standard output") + kOutputTargetHelp);
+  cmd->add_option("--out", o->out,
+                  std::string("Write the calibration JSON here instead of standard output") + kOutputTargetHelp);
   cmd->callback([o] { run_calibrate(*o); });
 }
 

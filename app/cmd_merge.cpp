@@ -40,8 +40,10 @@ void add_merge_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("merge", "Combine the shard folders of one sweep (mgtcal sweep --shard i/n)");
   cmd->add_option("DIR", options->dirs, "Shard output folders")->required()->check(CLI::ExistingDirectory);
   cmd->add_option("--out", options->out, std::string("Merged output folder") + kOutputTargetHelp)->required();
-  cmd->add_flag("--force", options->force, "Replace the mgtcal run that --out holds: its own run.json and only files of a run (default: refuse a folder "
-                "that is not empty; a folder holding any other file is never replaced)");
+  cmd->add_flag(
+      "--force", options->force,
+      "Replace the mgtcal run that --out holds: its own run.json and only files of a run (default: refuse a folder "
+      "that is not empty; a folder holding any other file is never replaced)");
   cmd->callback([options] { run_merge(*options); });
 }
 

@@ -54,13 +54,15 @@ std::string environment_or(const char* name, const std::string& fallback) {
 
 void add_report_command(CLI::App& app) {
   auto options = std::make_shared<ReportOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "report", "Write the report of a run or sweep folder: report.md and figures/ (and with --html one "
-                "self-contained report.html); runs scripts/report.py with /usr/bin/python3");
+  CLI::App* cmd =
+      app.add_subcommand("report",
+                         "Write the report of a run or sweep folder: report.md and figures/ (and with --html one "
+                         "self-contained report.html); runs scripts/report.py with /usr/bin/python3");
   cmd->add_option("RUN_DIR", options->run_dir, "Folder written by mgtcal run or mgtcal sweep")
       ->required()
       ->check(CLI::ExistingDirectory);
-  cmd->add_flag("--html", options->html, "Also write report.html, every figure embedded (no network needed to view it)");
+  cmd->add_flag("--html", options->html,
+                "Also write report.html, every figure embedded (no network needed to view it)");
   cmd->add_option("--out", options->out, "Folder for the report (default: RUN_DIR)");
   cmd->add_option("--trials-csv", options->trials_csv,
                   "The run's per-trial values (default: RUN_DIR/trials.csv, written by --per-trial): "

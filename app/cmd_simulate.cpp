@@ -66,7 +66,12 @@ void add_simulate_command(CLI::App& app) {
   auto options = std::make_shared<SimulateOptions>();
   CLI::App* cmd = app.add_subcommand(
       "simulate", "Write one simulated trial (of the paper's scenario, or of a scenario file) as a dataset folder");
-  cmd->add_option("--out", options->out, std::string("Output dataset folder (replaced only if empty or a dataset folder holding nothing but its own files)") + kOutputTargetHelp)->required();
+  cmd->add_option(
+         "--out", options->out,
+         std::string(
+             "Output dataset folder (replaced only if empty or a dataset folder holding nothing but its own files)") +
+             kOutputTargetHelp)
+      ->required();
   cmd->add_option("--scenario", options->scenario_file,
                   "Scenario file: write the trial that `mgtcal run`/`sweep` scores (default: the paper's scenario)");
   cmd->add_option("--point", options->point, "Sweep point of the scenario (0-based)")

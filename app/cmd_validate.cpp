@@ -35,7 +35,9 @@ void add_validate_command(CLI::App& app) {
   cmd->callback([files] {
     std::size_t bad = 0;
     for (const auto& f : *files) bad += validate_file(f) ? 0 : 1;
-    if (bad > 0) throw CommandError{kExitBadInput, std::to_string(bad) + " of " + std::to_string(files->size()) + " file(s) invalid"};
+    if (bad > 0)
+      throw CommandError{kExitBadInput,
+                         std::to_string(bad) + " of " + std::to_string(files->size()) + " file(s) invalid"};
   });
 }
 

@@ -145,7 +145,8 @@ std::vector<Vec3> read_plain_xyz(const std::filesystem::path& file) { return rea
 
 void write_plain_xyz(const std::filesystem::path& file, const std::vector<Vec3>& xyz) {
   std::string text = "x_nT,y_nT,z_nT\n";
-  for (const Vec3& b : xyz) text += format_double(b.x()) + "," + format_double(b.y()) + "," + format_double(b.z()) + "\n";
+  for (const Vec3& b : xyz)
+    text += format_double(b.x()) + "," + format_double(b.y()) + "," + format_double(b.z()) + "\n";
   experiment::write_file_atomically(file, text);
 }
 

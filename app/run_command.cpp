@@ -38,14 +38,16 @@ void add_run_options(CLI::App* cmd, RunCommandOptions* o) {
   cmd->add_option("--threads", o->threads, "Worker threads (default 0: every core)")
       ->check(whole_number_in_range(0, experiment::limits::kMaxThreads));
   cmd->add_option_function<std::uint32_t>(
-      "--seed", [o](const std::uint32_t& s) { o->seed = s, o->seed_given = true; },
-      "Master seed (default: the scenario's)")
+         "--seed", [o](const std::uint32_t& s) { o->seed = s, o->seed_given = true; },
+         "Master seed (default: the scenario's)")
       ->check(whole_number_in_range(0, std::numeric_limits<std::uint32_t>::max()));
   cmd->add_option("--out", o->out, std::string("Output folder (default: runs/<scenario name>)") + kOutputTargetHelp);
   cmd->add_flag("--quiet", o->quiet, "No progress output");
   cmd->add_flag("--per-trial", o->per_trial, "Also write trials.csv, one row per trial, estimator and metric");
-  cmd->add_flag("--force", o->force, "Replace the mgtcal run that --out holds: its own run.json and only files of a run (default: refuse a folder "
-                "that is not empty; a folder holding any other file is never replaced)");
+  cmd->add_flag(
+      "--force", o->force,
+      "Replace the mgtcal run that --out holds: its own run.json and only files of a run (default: refuse a folder "
+      "that is not empty; a folder holding any other file is never replaced)");
   cmd->add_flag("--resume", o->resume,
                 "Continue an interrupted run in --out: skip its finished points, and the units (blocks of trials) "
                 "that a shard or an mpirun run wrote");
@@ -53,7 +55,8 @@ void add_run_options(CLI::App* cmd, RunCommandOptions* o) {
                   "Run slice i of n (0 <= i < n): units i, i+n, ... of the run's (point, block of trials) units; "
                   "combine the slices with mgtcal merge");
   cmd->add_option("--unit-trials", o->unit_trials,
-                  "Trials per unit of work for --shard and mpirun (default " + std::to_string(experiment::kDefaultUnitTrials) +
+                  "Trials per unit of work for --shard and mpirun (default " +
+                      std::to_string(experiment::kDefaultUnitTrials) +
                       "; the results do not depend on it, but every shard of a run must use the same)")
       ->check(whole_number_in_range(1, experiment::kMaxUnitTrials));
   cmd->add_option("--unit-timeout", o->unit_timeout_s,

@@ -10,18 +10,18 @@
 namespace mgtcal::cli {
 
 struct RunCommandOptions {
-  std::string file;                 ///< the scenario
-  int trials = 0;                   ///< 0: the scenario's
-  int threads = 0;                  ///< 0: every core
+  std::string file;  ///< the scenario
+  int trials = 0;    ///< 0: the scenario's
+  int threads = 0;   ///< 0: every core
   std::uint32_t seed = 0;
   bool seed_given = false;
-  std::string out;                  ///< empty: runs/<scenario name>
+  std::string out;  ///< empty: runs/<scenario name>
   bool quiet = false;
-  bool per_trial = false;           ///< also write trials.csv
-  bool force = false;               ///< replace the run that `out` holds
-  bool resume = false;              ///< continue the run in `out`
-  std::string shard;                ///< "i/n", 0 <= i < n: every n-th unit of the run
-  std::size_t unit_trials = experiment::kDefaultUnitTrials;  ///< trials per unit (shards, mpirun)
+  bool per_trial = false;                                           ///< also write trials.csv
+  bool force = false;                                               ///< replace the run that `out` holds
+  bool resume = false;                                              ///< continue the run in `out`
+  std::string shard;                                                ///< "i/n", 0 <= i < n: every n-th unit of the run
+  std::size_t unit_trials = experiment::kDefaultUnitTrials;         ///< trials per unit (shards, mpirun)
   double unit_timeout_s = experiment::RunOptions{}.unit_timeout_s;  ///< mpirun: a silent process's units go on after it
 };
 

@@ -53,7 +53,8 @@ void time_solve(benchmark::State& state, const Candidate& candidate) {
   state.SetLabel(to_string(summary.status));
   state.counters["usable"] = benchmark::Counter(usable, benchmark::Counter::kAvgIterations);
   state.counters["solver_iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
-  state.counters["problems"] = static_cast<double>(std::min(problems.size(), static_cast<std::size_t>(state.iterations())));
+  state.counters["problems"] =
+      static_cast<double>(std::min(problems.size(), static_cast<std::size_t>(state.iterations())));
 }
 
 }  // namespace

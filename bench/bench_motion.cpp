@@ -52,8 +52,20 @@ void BM_Sim_MovingContinuous(benchmark::State& state) { moving_trial(state, Cont
 void BM_Sim_MovingTumble(benchmark::State& state) { moving_trial(state, TumbleMotion{}); }
 void BM_Sim_MovingManoeuvres(benchmark::State& state) { moving_trial(state, ManoeuvreMotion{}); }
 
-BENCHMARK(BM_Sim_MovingContinuous)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
-BENCHMARK(BM_Sim_MovingTumble)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
-BENCHMARK(BM_Sim_MovingManoeuvres)->RangeMultiplier(10)->Range(1000, 1000000)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
+BENCHMARK(BM_Sim_MovingContinuous)
+    ->RangeMultiplier(10)
+    ->Range(1000, 1000000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
+BENCHMARK(BM_Sim_MovingTumble)
+    ->RangeMultiplier(10)
+    ->Range(1000, 1000000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
+BENCHMARK(BM_Sim_MovingManoeuvres)
+    ->RangeMultiplier(10)
+    ->Range(1000, 1000000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
 
 }  // namespace

@@ -194,11 +194,12 @@ void compute_bounds(const Workload&, const TrialCase& t) {
   }
   for (std::size_t v = 1; v < t.inter_sensor.size(); ++v) {
     benchmark::DoNotOptimize(experiment::inter_sensor_bound(t.inter_sensor[v], t.truth.R_array_sensor[v],
-                                                     t.truth.intrinsic[0].Q, t.truth.intrinsic[v].Q, noise[0],
-                                                     noise[v]));
+                                                            t.truth.intrinsic[0].Q, t.truth.intrinsic[v].Q, noise[0],
+                                                            noise[v]));
   }
-  benchmark::DoNotOptimize(experiment::ins_bound(t.ins, t.true_deg, t.truth.R_ins_array, t.data.truth->B_nav_background_nT,
-                                          t.mean_reading_cov_nT2, t.errors.attitude_noise_deg));
+  benchmark::DoNotOptimize(experiment::ins_bound(t.ins, t.true_deg, t.truth.R_ins_array,
+                                                 t.data.truth->B_nav_background_nT, t.mean_reading_cov_nT2,
+                                                 t.errors.attitude_noise_deg));
 }
 
 void score_trial(const Workload& w, const TrialCase& t) { benchmark::DoNotOptimize(w.scorer.score(t.id)); }

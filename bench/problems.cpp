@@ -25,18 +25,24 @@ namespace {
 
 ExperimentKind kind_of(Stage stage) {
   switch (stage) {
-    case Stage::Intrinsic: return ExperimentKind::Intrinsic;
-    case Stage::InterSensor: return ExperimentKind::InterSensor;
-    case Stage::Ins: return ExperimentKind::InsAlignment;
+    case Stage::Intrinsic:
+      return ExperimentKind::Intrinsic;
+    case Stage::InterSensor:
+      return ExperimentKind::InterSensor;
+    case Stage::Ins:
+      return ExperimentKind::InsAlignment;
   }
   return ExperimentKind::Intrinsic;
 }
 
 sim::ExperimentPlan paper_plan(Stage stage) {
   switch (stage) {
-    case Stage::Intrinsic: return sim::paper_intrinsic_plan();
-    case Stage::InterSensor: return sim::paper_inter_sensor_plan();
-    case Stage::Ins: return sim::paper_ins_alignment_plan();
+    case Stage::Intrinsic:
+      return sim::paper_intrinsic_plan();
+    case Stage::InterSensor:
+      return sim::paper_inter_sensor_plan();
+    case Stage::Ins:
+      return sim::paper_ins_alignment_plan();
   }
   return sim::paper_intrinsic_plan();
 }
@@ -64,8 +70,7 @@ struct Entry {
 template <class Data, class Options, class Result>
 Entry entry(Stage stage, bool iterative, Result (*estimate)(const Data&, const Options&),
             const Data StageInputs::*input) {
-  return {stage, iterative,
-          [estimate, input](const nlohmann::json& settings, const std::string& name) {
+  return {stage, iterative, [estimate, input](const nlohmann::json& settings, const std::string& name) {
             return bind_options(estimate, input, settings, name);
           }};
 }
@@ -94,9 +99,12 @@ const std::map<std::string, Entry>& table() {
 
 std::string to_string(Stage stage) {
   switch (stage) {
-    case Stage::Intrinsic: return "Stage1";
-    case Stage::InterSensor: return "Stage2";
-    case Stage::Ins: return "Stage3";
+    case Stage::Intrinsic:
+      return "Stage1";
+    case Stage::InterSensor:
+      return "Stage2";
+    case Stage::Ins:
+      return "Stage3";
   }
   return "Stage?";
 }
@@ -140,8 +148,9 @@ sim::ExperimentPlan plan_with_poses(Stage stage, std::size_t poses) {
   auto& sweeps = std::get<sim::SweepPlan>(plan.poses);
   const std::size_t axes = sweeps.axes.size();
   if (poses == 0 || poses % axes != 0) {
-    throw std::invalid_argument(to_string(stage) + ": " + std::to_string(poses) + " poses are not a whole number of poses on each of " +
-                                std::to_string(axes) + " sweeps");
+    throw std::invalid_argument(to_string(stage) + ": " + std::to_string(poses) +
+                                " poses are not a whole number of poses on each of " + std::to_string(axes) +
+                                " sweeps");
   }
   sweeps.step_deg = 360.0 / static_cast<double>(poses / axes);
   if (const std::string problem = plan.validate(); !problem.empty()) throw std::invalid_argument(problem);
@@ -168,8 +177,8 @@ std::string Candidate::benchmark_name() const {
 }
 
 const std::vector<std::string>& solver_names() {
-  static const std::vector<std::string> names = {"ceres_tiny", "ceres", "ceres_analytic", "nlopt_sbplx", "nlopt_neldermead",
-                                                 "nlopt_lbfgs"};
+  static const std::vector<std::string> names = {"ceres_tiny",       "ceres",      "ceres_analytic", "nlopt_sbplx",
+                                                 "nlopt_neldermead", "nlopt_lbfgs"};
   return names;
 }
 

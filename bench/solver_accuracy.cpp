@@ -19,8 +19,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include "estimators/solver/least_squares.hpp"
 #include <nlohmann/json.hpp>
+#include "estimators/solver/least_squares.hpp"
 
 #include "bench/problems.hpp"
 
@@ -160,11 +160,12 @@ int main(int argc, char** argv) {
 
   std::vector<StageInputs> problems;
   for (int t = 0; t < problem_count; ++t) problems.push_back(paper_inputs(static_cast<std::uint64_t>(t)));
-  nlohmann::json report = {{"problems", problem_count},
-                           {"seed", kSeed},
-                           {"off_minimum_threshold", kOffMinimum},
-                           {"relative_excess_cost_is", "final_cost / lowest final cost of any solver on the problem - 1"},
-                           {"objectives", nlohmann::json::array()}};
+  nlohmann::json report = {
+      {"problems", problem_count},
+      {"seed", kSeed},
+      {"off_minimum_threshold", kOffMinimum},
+      {"relative_excess_cost_is", "final_cost / lowest final cost of any solver on the problem - 1"},
+      {"objectives", nlohmann::json::array()}};
   for (const auto& objective : objectives()) report["objectives"].push_back(evaluate(objective, problems));
 
   if (out_file.empty()) {

@@ -8,10 +8,14 @@ namespace mgtcal {
 
 std::string to_string(ExperimentKind kind) {
   switch (kind) {
-    case ExperimentKind::Intrinsic: return "intrinsic";
-    case ExperimentKind::InterSensor: return "inter_sensor";
-    case ExperimentKind::InsAlignment: return "ins_alignment";
-    case ExperimentKind::Validation: return "validation";
+    case ExperimentKind::Intrinsic:
+      return "intrinsic";
+    case ExperimentKind::InterSensor:
+      return "inter_sensor";
+    case ExperimentKind::InsAlignment:
+      return "ins_alignment";
+    case ExperimentKind::Validation:
+      return "validation";
   }
   return "unknown";
 }

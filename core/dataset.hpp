@@ -36,7 +36,7 @@ ExperimentKind experiment_kind_from_string(const std::string& text);
 
 struct Experiment {
   ExperimentKind kind = ExperimentKind::Intrinsic;
-  std::string name;                        ///< unique within a dataset, used as the file stem
+  std::string name;  ///< unique within a dataset, used as the file stem
   std::vector<Sample> samples;
 };
 

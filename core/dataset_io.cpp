@@ -159,7 +159,8 @@ class CsvSchema {
     if (s.true_deg) put_attitude(*s.true_deg, truth(), &row);
     if (version_ < 2) return row;
     if (s.gyro_ins_rad_s) {
-      for (std::size_t a = 0; a < 3; ++a) row[gyro() + a] = rad_to_deg((*s.gyro_ins_rad_s)(static_cast<Eigen::Index>(a)));
+      for (std::size_t a = 0; a < 3; ++a)
+        row[gyro() + a] = rad_to_deg((*s.gyro_ins_rad_s)(static_cast<Eigen::Index>(a)));
     }
     for (std::size_t v = 0; v < s.sensor_time_s.size() && v < sensors_; ++v) row[sensor_time(v)] = s.sensor_time_s[v];
     return row;
@@ -202,7 +203,8 @@ class CsvSchema {
   }
   static bool any_number(const std::vector<double>& row, std::size_t first, std::size_t count) {
     return std::any_of(row.begin() + static_cast<std::ptrdiff_t>(first),
-                       row.begin() + static_cast<std::ptrdiff_t>(first + count), [](double x) { return !std::isnan(x); });
+                       row.begin() + static_cast<std::ptrdiff_t>(first + count),
+                       [](double x) { return !std::isnan(x); });
   }
 
   std::size_t sensors_;
@@ -254,7 +256,8 @@ std::vector<std::size_t> csv_header(const std::vector<std::string>& header, cons
       fail_at(file, line,
               "unknown column " + in_quotes(name) + " (dataset.yaml declares " + std::to_string(schema.sensors()) +
                   " sensors; columns are time_s, sweep, ins_*_deg, s<v>_<x|y|z>_nT, scalar_nT, true_*_deg" +
-                  (schema.version() < 2 ? std::string(", and from version 2 gyro_*_deg_s, s<v>_time_s)") : std::string(", gyro_*_deg_s, s<v>_time_s)")));
+                  (schema.version() < 2 ? std::string(", and from version 2 gyro_*_deg_s, s<v>_time_s)")
+                                        : std::string(", gyro_*_deg_s, s<v>_time_s)")));
     }
     if (present[it->second]) fail_at(file, line, "duplicate column " + in_quotes(name));
     present[it->second] = true;
@@ -278,8 +281,9 @@ std::vector<std::size_t> csv_header(const std::vector<std::string>& header, cons
   }
   const auto time_columns = count_present(schema.sensor_time(0), schema.sensors());
   if (time_columns != 0 && time_columns != schema.sensors()) {
-    fail_at(file, line, "the sensors' own time stamps need one column s<v>_time_s per sensor (" +
-                            std::to_string(time_columns) + " of " + std::to_string(schema.sensors()) + " given)");
+    fail_at(file, line,
+            "the sensors' own time stamps need one column s<v>_time_s per sensor (" + std::to_string(time_columns) +
+                " of " + std::to_string(schema.sensors()) + " given)");
   }
   return columns;
 }
@@ -388,14 +392,17 @@ class HeaderReader {
     } catch (const YAML::Exception& e) {
       fail(file_, std::string("bad YAML: ") + e.what());
     }
-    if (!root.IsMap()) fail(file_, "bad YAML: expected a mapping with keys format, version, sensor_positions_array_m, experiments");
+    if (!root.IsMap())
+      fail(file_, "bad YAML: expected a mapping with keys format, version, sensor_positions_array_m, experiments");
     check_keys(root, {"format", "version", "sensor_positions_array_m", "experiments", "has_truth"});
     const std::string format = scalar(root, "format");
-    if (format != kFormatName) fail_here(root["format"], "format is " + in_quotes(format) + ", expected " + in_quotes(kFormatName));
+    if (format != kFormatName)
+      fail_here(root["format"], "format is " + in_quotes(format) + ", expected " + in_quotes(kFormatName));
     int version = 0;
     if (!parse_int(scalar(root, "version"), &version) || version < kFirstVersion || version > kFormatVersion) {
-      fail_here(root["version"], "unsupported version " + in_quotes(scalar(root, "version")) + " (this build reads versions " +
-                                     std::to_string(kFirstVersion) + " to " + std::to_string(kFormatVersion) + ")");
+      fail_here(root["version"], "unsupported version " + in_quotes(scalar(root, "version")) +
+                                     " (this build reads versions " + std::to_string(kFirstVersion) + " to " +
+                                     std::to_string(kFormatVersion) + ")");
     }
     Header header;
     header.version = version;
@@ -508,7 +515,8 @@ class HeaderReader {
     const fs::path folder = fs::weakly_canonical(fs::absolute(parent), error);
     const fs::path resolved = error ? fs::path() : fs::weakly_canonical(fs::absolute(parent / path), error);
     if (error) return "cannot be resolved: " + error.message();
-    if (std::mismatch(folder.begin(), folder.end(), resolved.begin(), resolved.end()).first != folder.end()) return "leaves the dataset's folder (a symbolic link to " + resolved.string() + ")";
+    if (std::mismatch(folder.begin(), folder.end(), resolved.begin(), resolved.end()).first != folder.end())
+      return "leaves the dataset's folder (a symbolic link to " + resolved.string() + ")";
     return {};
   }
 
@@ -552,7 +560,8 @@ Mat3 mat3(const json& j, const std::string& where) {
   for (std::size_t r = 0; r < 3; ++r) {
     const json& row = j[r];
     if (!row.is_array() || row.size() != 3) {
-      json_fail(where, "expected a 3x3 matrix (a list of 3 rows of 3 numbers), row " + std::to_string(r) + " is not a list of 3");
+      json_fail(where, "expected a 3x3 matrix (a list of 3 rows of 3 numbers), row " + std::to_string(r) +
+                           " is not a list of 3");
     }
     for (std::size_t c = 0; c < 3; ++c) {
       m(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) =
@@ -705,8 +714,8 @@ class DuplicateKeyCheck {
  private:
   struct Open {
     bool is_array;
-    std::size_t index = 0;      ///< of an array: the element being read
-    std::string key;            ///< of an object: the member being read
+    std::size_t index = 0;  ///< of an array: the element being read
+    std::string key;        ///< of an object: the member being read
     std::set<std::string> keys;
   };
 
@@ -716,7 +725,8 @@ class DuplicateKeyCheck {
 
   std::string path() const {
     std::string out;
-    for (const Open& o : open_) out += o.is_array ? "[" + std::to_string(o.index) + "]" : (out.empty() ? "" : ".") + o.key;
+    for (const Open& o : open_)
+      out += o.is_array ? "[" + std::to_string(o.index) + "]" : (out.empty() ? "" : ".") + o.key;
     return out;
   }
 
@@ -732,7 +742,8 @@ void check_writable(const Dataset& dataset, const fs::path& folder) {
   if (sensors == 0) fail(folder, "cannot write a dataset without sensor positions");
   std::set<std::string> names;
   for (const Experiment& e : dataset.experiments) {
-    if (!valid_experiment_name(e.name)) fail(folder, "invalid experiment name " + in_quotes(e.name) + " (it names a file)");
+    if (!valid_experiment_name(e.name))
+      fail(folder, "invalid experiment name " + in_quotes(e.name) + " (it names a file)");
     if (!names.insert(e.name).second) fail(folder, "duplicate experiment name " + in_quotes(e.name));
     for (std::size_t i = 0; i < e.samples.size(); ++i) {
       if (e.samples[i].raw_nT.size() != sensors) {
@@ -829,9 +840,8 @@ Mat3 matrix_from_json(const json& j) { return mat3(j, "matrix"); }
 json parse_json(std::string_view text, const std::string& source) {
   DuplicateKeyCheck check(source);
   try {
-    return json::parse(text, [&check](int depth, json::parse_event_t event, json& parsed) {
-      return check(depth, event, parsed);
-    });
+    return json::parse(
+        text, [&check](int depth, json::parse_event_t event, json& parsed) { return check(depth, event, parsed); });
   } catch (const json::exception& e) {  // a syntax error, or a number beyond double's range
     throw DatasetError(source + ": bad JSON: " + e.what());
   }

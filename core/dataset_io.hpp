@@ -31,8 +31,8 @@ class DatasetError : public std::runtime_error {
 /// before it is read whole). A table is read a line at a time into one Sample per row, 104 bytes
 /// and 24 per sensor on the heap (some 220 bytes for the paper's four sensors), so the rows bound
 /// a table's memory: about 0.22 GB at the limit for four sensors, 1.7 GB for 64.
-constexpr std::size_t kMaxDatasetHeaderBytes = std::size_t{1} << 20;  ///< dataset.yaml, written by a person
-constexpr std::size_t kMaxTruthBytes = std::size_t{16} << 20;         ///< truth.json: a few kB per sensor
+constexpr std::size_t kMaxDatasetHeaderBytes = std::size_t{1} << 20;   ///< dataset.yaml, written by a person
+constexpr std::size_t kMaxTruthBytes = std::size_t{16} << 20;          ///< truth.json: a few kB per sensor
 constexpr std::size_t kMaxDatasetTableBytes = std::size_t{256} << 20;  ///< one experiment's CSV
 constexpr std::size_t kMaxDatasetLineBytes = std::size_t{64} << 10;    ///< a row: 64 sensors take about 5 kB
 /// Rows of one experiment's CSV: ten times a simulated experiment's largest (one row per pose),

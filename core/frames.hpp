@@ -58,9 +58,8 @@ template <class T>
 Eigen::Matrix<T, 3, 3> euler_zyx_matrix_from_trig(const T& ca, const T& sa, const T& cb, const T& sb, const T& cg,
                                                   const T& sg) {
   Eigen::Matrix<T, 3, 3> R;
-  R << cb * cg, sa * sb * cg - ca * sg, ca * sb * cg + sa * sg,
-       cb * sg, sa * sb * sg + ca * cg, ca * sb * sg - sa * cg,
-       -sb, sa * cb, ca * cb;
+  R << cb * cg, sa * sb * cg - ca * sg, ca * sb * cg + sa * sg, cb * sg, sa * sb * sg + ca * cg, ca * sb * sg - sa * cg,
+      -sb, sa * cb, ca * cb;
   return R;
 }
 

@@ -10,9 +10,8 @@ Vec3 IntrinsicParams::distort(const Vec3& B_sensor_nT) const { return Q.inverse(
 
 Mat3 sensing_axes(const IntrinsicErrors& e) {
   Mat3 T;
-  T << std::cos(e.alpha_rad), 0.0, std::sin(e.alpha_rad),
-      std::sin(e.gamma_rad) * std::cos(e.beta_rad), std::cos(e.gamma_rad) * std::cos(e.beta_rad), std::sin(e.beta_rad),
-      0.0, 0.0, 1.0;
+  T << std::cos(e.alpha_rad), 0.0, std::sin(e.alpha_rad), std::sin(e.gamma_rad) * std::cos(e.beta_rad),
+      std::cos(e.gamma_rad) * std::cos(e.beta_rad), std::sin(e.beta_rad), 0.0, 0.0, 1.0;
   return T;
 }
 

@@ -17,17 +17,17 @@ namespace mgtcal {
 
 /// The physical description of one fluxgate's intrinsic errors.
 struct IntrinsicErrors {
-  double alpha_rad = 0.0;             ///< elevation of x_m out of the xOy plane, towards z
-  double beta_rad = 0.0;              ///< elevation of y_m out of the xOy plane, towards z
-  double gamma_rad = 0.0;             ///< azimuth of y_m's projection from y, towards x
-  Vec3 scale = Vec3::Ones();          ///< kx, ky, kz (dimensionless, 1 = ideal)
-  Vec3 offset_nT = Vec3::Zero();      ///< hx, hy, hz
+  double alpha_rad = 0.0;         ///< elevation of x_m out of the xOy plane, towards z
+  double beta_rad = 0.0;          ///< elevation of y_m out of the xOy plane, towards z
+  double gamma_rad = 0.0;         ///< azimuth of y_m's projection from y, towards x
+  Vec3 scale = Vec3::Ones();      ///< kx, ky, kz (dimensionless, 1 = ideal)
+  Vec3 offset_nT = Vec3::Zero();  ///< hx, hy, hz
 };
 
 /// The paper's calibration parameters of one fluxgate: B = Q (Bm - h).
 struct IntrinsicParams {
-  Mat3 Q = Mat3::Identity();          ///< pattern of eq. (8), positive diagonal
-  Vec3 h_nT = Vec3::Zero();           ///< zero offsets
+  Mat3 Q = Mat3::Identity();  ///< pattern of eq. (8), positive diagonal
+  Vec3 h_nT = Vec3::Zero();   ///< zero offsets
 
   /// Calibrated field in the sensor frame from a raw reading (eq. 9).
   Vec3 apply(const Vec3& raw_nT) const { return Q * (raw_nT - h_nT); }

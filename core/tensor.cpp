@@ -10,9 +10,7 @@ Mat3 tensor_cross_nT_per_m(const std::vector<Vec3>& B, double d) {
   const Vec3 dx = (B[0] - B[2]) / d;  // dB/dx, from S1 - S3
   const Vec3 dy = (B[1] - B[3]) / d;  // dB/dy, from S2 - S4
   Mat3 G;
-  G << dx.x(), dx.y(), dx.z(),
-      dx.y(), dy.y(), dy.z(),
-      dx.z(), dy.z(), -(dx.x() + dy.y());
+  G << dx.x(), dx.y(), dx.z(), dx.y(), dy.y(), dy.z(), dx.z(), dy.z(), -(dx.x() + dy.y());
   return G;
 }
 
@@ -26,11 +24,18 @@ Mat3 tensor_least_squares_nT_per_m(const std::vector<Vec3>& B, const std::vector
     const Eigen::Index row = 3 * v;
     A.block<3, 3>(row, 0).setIdentity();
     // B_x = B0x + Gxx x + Gxy y + Gxz z
-    A(row, 3) = p.x(); A(row, 4) = p.y(); A(row, 5) = p.z();
+    A(row, 3) = p.x();
+    A(row, 4) = p.y();
+    A(row, 5) = p.z();
     // B_y = B0y + Gxy x + Gyy y + Gyz z
-    A(row + 1, 4) = p.x(); A(row + 1, 6) = p.y(); A(row + 1, 7) = p.z();
+    A(row + 1, 4) = p.x();
+    A(row + 1, 6) = p.y();
+    A(row + 1, 7) = p.z();
     // B_z = B0z + Gxz x + Gyz y - (Gxx + Gyy) z
-    A(row + 2, 5) = p.x(); A(row + 2, 7) = p.y(); A(row + 2, 3) = -p.z(); A(row + 2, 6) = -p.z();
+    A(row + 2, 5) = p.x();
+    A(row + 2, 7) = p.y();
+    A(row + 2, 3) = -p.z();
+    A(row + 2, 6) = -p.z();
     y.segment<3>(row) = B[static_cast<std::size_t>(v)];
   }
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A);

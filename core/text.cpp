@@ -26,7 +26,8 @@ std::size_t quoted_cell(std::string_view line, std::size_t at, std::string* cell
 }  // namespace
 
 std::string normalized_text(std::string text) {
-  std::size_t from = std::string_view(text).substr(0, kByteOrderMark.size()) == kByteOrderMark ? kByteOrderMark.size() : 0;
+  std::size_t from =
+      std::string_view(text).substr(0, kByteOrderMark.size()) == kByteOrderMark ? kByteOrderMark.size() : 0;
   if (from == 0 && text.find('\r') == std::string::npos) return text;
   std::size_t to = 0;
   for (; from < text.size(); ++from) {

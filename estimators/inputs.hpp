@@ -33,10 +33,10 @@ IntegratedData integrated_data(const Experiment& experiment, const Calibration& 
 
 /// Stage 3: array-frame readings (stages 1 and 2 applied) with the INS attitude at each sample.
 struct InsData {
-  std::vector<Vec3> B_array_nT;        ///< field in the array frame (mean of sensors or sensor 1)
-  std::vector<InsAttitudeDeg> ins_deg; ///< INS-reported attitude
-  std::vector<int> sweep;              ///< single-axis sweep index of each sample
-  std::optional<Vec3> B_nav_nT;        ///< the navigation-frame field where known (a model)
+  std::vector<Vec3> B_array_nT;         ///< field in the array frame (mean of sensors or sensor 1)
+  std::vector<InsAttitudeDeg> ins_deg;  ///< INS-reported attitude
+  std::vector<int> sweep;               ///< single-axis sweep index of each sample
+  std::optional<Vec3> B_nav_nT;         ///< the navigation-frame field where known (a model)
 };
 /// Uses the mean over sensors of the array-frame readings, which cancels a linear gradient.
 InsData ins_data(const Experiment& experiment, const Calibration& stages_1_and_2);

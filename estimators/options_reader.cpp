@@ -37,12 +37,13 @@ void OptionReader::read(const char* key, double* field) {
 
 void OptionReader::read(const char* key, int* field) {
   const auto* v = find(key);
-  if (v != nullptr && !v->is_number_integer()) throw std::invalid_argument(context_ + "." + key + " must be an integer");
+  if (v != nullptr && !v->is_number_integer())
+    throw std::invalid_argument(context_ + "." + key + " must be an integer");
   // get<int>() would wrap a larger integer silently (2^32 to 0).
-  const bool in_range = v == nullptr || (v->is_number_unsigned()
-                                             ? v->get<std::uint64_t>() <= std::numeric_limits<int>::max()
-                                             : v->get<std::int64_t>() >= std::numeric_limits<int>::min() &&
-                                                   v->get<std::int64_t>() <= std::numeric_limits<int>::max());
+  const bool in_range =
+      v == nullptr || (v->is_number_unsigned() ? v->get<std::uint64_t>() <= std::numeric_limits<int>::max()
+                                               : v->get<std::int64_t>() >= std::numeric_limits<int>::min() &&
+                                                     v->get<std::int64_t>() <= std::numeric_limits<int>::max());
   if (!in_range) throw std::invalid_argument(context_ + "." + key + " is out of range (" + v->dump() + ")");
   read_value(v, context_ + "." + key, field);
 }

@@ -88,8 +88,8 @@ std::vector<IntrinsicResult> run_intrinsic(const Dataset& dataset, const Intrins
   return out;
 }
 
-PipelineResult run_pipeline(const Dataset& dataset, std::vector<IntrinsicResult> intrinsic, const PipelineChoice& choice,
-                            const KnownField& known) {
+PipelineResult run_pipeline(const Dataset& dataset, std::vector<IntrinsicResult> intrinsic,
+                            const PipelineChoice& choice, const KnownField& known) {
   PipelineResult out;
   out.calibration = Calibration::identity(dataset.geometry.sensor_count());
   out.intrinsic = std::move(intrinsic);

@@ -19,9 +19,9 @@ struct PipelineChoice {
 };
 
 struct PipelineResult {
-  Calibration calibration;                    ///< stages that failed leave their part at identity
-  std::vector<IntrinsicResult> intrinsic;      ///< per sensor
-  std::vector<InterSensorOutcome> inter_sensor;///< per sensor; [0] is the reference (identity, Converged)
+  Calibration calibration;                       ///< stages that failed leave their part at identity
+  std::vector<IntrinsicResult> intrinsic;        ///< per sensor
+  std::vector<InterSensorOutcome> inter_sensor;  ///< per sensor; [0] is the reference (identity, Converged)
   RotationResult ins;
   /// The joint solve's summary, when the choice has one.
   std::optional<SolveSummary> joint;
@@ -49,8 +49,8 @@ std::vector<IntrinsicResult> run_intrinsic(const Dataset& dataset, const Intrins
 /// The pipeline from stage 1's results per sensor (choice.intrinsic's, run_intrinsic): stages 2
 /// and 3 and, with choice.joint, the joint estimate, which starts from the staged calibration
 /// (stages that failed at identity) and replaces it when usable.
-PipelineResult run_pipeline(const Dataset& dataset, std::vector<IntrinsicResult> intrinsic, const PipelineChoice& choice,
-                            const KnownField& known = {});
+PipelineResult run_pipeline(const Dataset& dataset, std::vector<IntrinsicResult> intrinsic,
+                            const PipelineChoice& choice, const KnownField& known = {});
 /// The whole pipeline: run_intrinsic, then the above.
 PipelineResult run_pipeline(const Dataset& dataset, const PipelineChoice& choice, const KnownField& known = {});
 

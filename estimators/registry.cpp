@@ -76,9 +76,12 @@ IntrinsicFactory intrinsic(IntrinsicResult (*estimate)(const IntrinsicData&, con
 
 const std::map<std::string, Entry<IntrinsicFactory>>& intrinsic_table() {
   static const std::map<std::string, Entry<IntrinsicFactory>> table = {
-      {"paper_ls", {intrinsic(&paper_ls::estimate), {}}},   {"ellipsoid", {intrinsic(&ellipsoid::estimate), {}}},
-      {"ml", {intrinsic(&ml::estimate), {}}},               {"twostep", {intrinsic(&twostep::estimate), {}}},
-      {"diagonal", {intrinsic(&diagonal::estimate), {}}},   {"sphere", {intrinsic(&sphere::estimate), {}}},
+      {"paper_ls", {intrinsic(&paper_ls::estimate), {}}},
+      {"ellipsoid", {intrinsic(&ellipsoid::estimate), {}}},
+      {"ml", {intrinsic(&ml::estimate), {}}},
+      {"twostep", {intrinsic(&twostep::estimate), {}}},
+      {"diagonal", {intrinsic(&diagonal::estimate), {}}},
+      {"sphere", {intrinsic(&sphere::estimate), {}}},
   };
   return table;
 }

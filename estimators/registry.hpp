@@ -32,7 +32,8 @@ struct IntrinsicEstimator {
 
 struct InterSensorEstimator {
   /// Sensor v (>= 1, zero-based) of the experiment against sensor 0, given stage 1's calibration.
-  using Fn = std::function<InterSensorOutcome(const Experiment&, const Calibration& intrinsic_only, std::size_t sensor)>;
+  using Fn =
+      std::function<InterSensorOutcome(const Experiment&, const Calibration& intrinsic_only, std::size_t sensor)>;
   std::string name;
   Fn estimate;
 };

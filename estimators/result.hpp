@@ -24,12 +24,12 @@ std::string to_string(Status status);
 
 struct SolveSummary {
   Status status = Status::BadInput;
-  std::string reason;                ///< human-readable, says why the solve stopped
+  std::string reason;  ///< human-readable, says why the solve stopped
   int iterations = 0;
-  double initial_cost = kNaN;        ///< objective at the start, in the objective's own units
+  double initial_cost = kNaN;  ///< objective at the start, in the objective's own units
   double final_cost = kNaN;
   double wall_time_s = 0.0;
-  double condition_number = kNaN;    ///< of the design matrix or Jacobian, where the method has one
+  double condition_number = kNaN;             ///< of the design matrix or Jacobian, where the method has one
   std::optional<Eigen::MatrixXd> covariance;  ///< of the estimated parameters, where available
   bool usable() const { return status == Status::Converged; }
 };

@@ -7,8 +7,8 @@
 // over all trials. The Cramer-Rao bound of a metric is the square root of its bound variance
 // averaged over the trials (the bound changes from trial to trial when the errors are drawn);
 // efficiency = RMSE / bound. Per solve: failures by status, and the estimate() wall time.
-#include <map>
 #include <cstddef>
+#include <map>
 #include <string>
 #include <vector>
 

@@ -70,7 +70,8 @@ std::optional<IntrinsicBound> intrinsic_bound(const IntrinsicData& data, const I
     // d|Q (m - h)| / d Q_jk = u_j d_k;  d / d h = -Q^T u.
     Vec9 J;
     J << u(0) * d(0), u(0) * d(2), u(1) * d(0), u(1) * d(1), u(1) * d(2), u(2) * d(2), -Qtu;
-    const double variance = scalar_noise_nT * scalar_noise_nT + fluxgate_noise_nT * fluxgate_noise_nT * Qtu.squaredNorm();
+    const double variance =
+        scalar_noise_nT * scalar_noise_nT + fluxgate_noise_nT * fluxgate_noise_nT * Qtu.squaredNorm();
     if (!(variance > 0.0)) return std::nullopt;
     F += J * J.transpose() / variance;
   }
@@ -136,7 +137,8 @@ double ins_bound(const InsData& data, const std::vector<InsAttitudeDeg>& true_de
       *m -= step_deg;
       A.col(k) = (field_in_ins(plus) - field_in_ins(minus)) / (2.0 * 1e-6);
     }
-    const Mat3 Sigma = fluxgate_cov_array_nT2 + Rt * A * attitude_var_rad2.asDiagonal() * A.transpose() * Rt.transpose();
+    const Mat3 Sigma =
+        fluxgate_cov_array_nT2 + Rt * A * attitude_var_rad2.asDiagonal() * A.transpose() * Rt.transpose();
     Eigen::FullPivLU<Mat3> lu(Sigma);
     if (!lu.isInvertible()) return kNaN;
     F += J.transpose() * lu.inverse() * J;
@@ -148,8 +150,8 @@ double ins_bound(const InsData& data, const std::vector<InsAttitudeDeg>& true_de
 Eigen::MatrixXd system_information(const std::vector<const Experiment*>& experiments, const Calibration& truth,
                                    const Vec3& B_nav_nT, const joint::Noise& noise) {
   const joint::Layout layout{truth.sensor_count(), experiments.size()};
-  const joint::Problem problem{layout, experiments, truth,
-                               std::vector<Vec3>(experiments.size(), B_nav_nT.normalized()), noise};
+  const joint::Problem problem{layout, experiments, truth, std::vector<Vec3>(experiments.size(), B_nav_nT.normalized()),
+                               noise};
   joint::Point point = joint::base_point(problem);
   std::size_t i = 0;
   for (const Experiment* e : experiments) {
@@ -183,7 +185,8 @@ Eigen::MatrixXd SystemBound::jacobian(const std::function<Eigen::VectorXd(const 
     // the differences near 1e-10 relative; every other parameter is O(1).
     const bool offset = j < static_cast<int>(9 * layout.sensors) && j % 9 >= 6;
     const double step = offset ? 1e-2 : 1e-6;
-    J.col(j) = (f(joint::with_step(truth, layout, j, step)) - f(joint::with_step(truth, layout, j, -step))) / (2.0 * step);
+    J.col(j) =
+        (f(joint::with_step(truth, layout, j, step)) - f(joint::with_step(truth, layout, j, -step))) / (2.0 * step);
   }
   return J;
 }
@@ -199,14 +202,16 @@ Eigen::VectorXd SystemBound::variances(const std::function<Eigen::VectorXd(const
 }
 
 IntrinsicBound SystemBound::intrinsic(std::size_t v) const {
-  return intrinsic_bound_of(of([v](const Calibration& c) { return Eigen::VectorXd(physical(c.intrinsic[v])); }).diagonal());
+  return intrinsic_bound_of(
+      of([v](const Calibration& c) { return Eigen::VectorXd(physical(c.intrinsic[v])); }).diagonal());
 }
 
 double SystemBound::inter_sensor(std::size_t v) const {
   const Mat3 M_true = truth.R_array_sensor[v] * truth.intrinsic[v].Q;
   return of([&](const Calibration& c) {
            return Eigen::VectorXd(rotation_error(c.R_array_sensor[v] * c.intrinsic[v].Q, M_true));
-         }).trace();
+         })
+      .trace();
 }
 
 double SystemBound::ins() const {

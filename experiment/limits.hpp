@@ -17,7 +17,7 @@ constexpr int kMaxNestingDepth = 32;                ///< mappings and lists insi
 constexpr std::size_t kMaxYamlNodes = 100000;       ///< values in one file
 
 // Counts that size work or memory.
-constexpr std::int64_t kMaxTrials = 10000000;           ///< trials per sweep point
+constexpr std::int64_t kMaxTrials = 10000000;  ///< trials per sweep point
 constexpr int kMaxThreads = 1024;  ///< far above any machine's cores: more is a typo, and each costs a stack
 constexpr std::size_t kMaxPosesPerExperiment = 100000;  ///< random attitudes, listed attitudes, sweep poses
 /// A moving experiment's fluxgate samples, and its INS records: a day at 10 Hz (some 200 MB of
@@ -45,16 +45,16 @@ inline std::string per_trial_problem(std::int64_t trials, std::size_t points) {
 }
 
 // Physically meaningful magnitudes.
-constexpr double kMinFieldMagnitude_nT = 100.0;      ///< an explicit background field
-constexpr double kMaxFieldMagnitude_nT = 1.0e6;      ///< 20 times the strongest geomagnetic field
-constexpr double kMaxDurationSeconds = 3.15576e8;    ///< ten years: seconds per pose, between experiments
-constexpr double kMaxDipoleMoment_Am2 = 1.0e12;      ///< per component; a large ship is about 1e6
-constexpr double kMaxDistance_m = 1.0e7;             ///< positions in nav or array frame (per component)
-constexpr double kMaxFieldRate_nT_per_h = 1.0e6;     ///< drift; diurnal amplitude in nT
+constexpr double kMinFieldMagnitude_nT = 100.0;    ///< an explicit background field
+constexpr double kMaxFieldMagnitude_nT = 1.0e6;    ///< 20 times the strongest geomagnetic field
+constexpr double kMaxDurationSeconds = 3.15576e8;  ///< ten years: seconds per pose, between experiments
+constexpr double kMaxDipoleMoment_Am2 = 1.0e12;    ///< per component; a large ship is about 1e6
+constexpr double kMaxDistance_m = 1.0e7;           ///< positions in nav or array frame (per component)
+constexpr double kMaxFieldRate_nT_per_h = 1.0e6;   ///< drift; diurnal amplitude in nT
 constexpr double kMaxDiurnalPeriod_h = 1.0e6;
-constexpr double kMaxRate_Hz = 1.0e4;                    ///< sample rates and bandwidths
-constexpr double kMaxRotationRate_deg_per_s = 3600.0;    ///< ten turns a second
-constexpr double kMaxSpeed_m_per_s = 1000.0;             ///< three times an airliner's
+constexpr double kMaxRate_Hz = 1.0e4;                  ///< sample rates and bandwidths
+constexpr double kMaxRotationRate_deg_per_s = 3600.0;  ///< ten turns a second
+constexpr double kMaxSpeed_m_per_s = 1000.0;           ///< three times an airliner's
 /// Any other number of a scenario that scales a physical quantity (a spread's parameters, a
 /// sweep range's ends): far beyond any meaning, and still far from overflowing when squared.
 constexpr double kMaxSpreadValue = 1.0e12;

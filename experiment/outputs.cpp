@@ -87,17 +87,18 @@ std::string count(std::size_t n) { return std::to_string(n); }
 
 }  // namespace
 
-std::string summary_csv(const std::vector<std::string>& axis_keys, const SweepPoint& point, const PointAccumulator& acc) {
-  std::string text = join(header(axis_keys, {"stage", "estimator", "sensor", "metric", "data", "trials", "n",
-                                             "failure_rate", "mean", "sd", "rmse", "median", "p05", "p95",
-                                             "quantile_error", "bound_sd", "efficiency"}));
+std::string summary_csv(const std::vector<std::string>& axis_keys, const SweepPoint& point,
+                        const PointAccumulator& acc) {
+  std::string text =
+      join(header(axis_keys, {"stage", "estimator", "sensor", "metric", "data", "trials", "n", "failure_rate", "mean",
+                              "sd", "rmse", "median", "p05", "p95", "quantile_error", "bound_sd", "efficiency"}));
   for (std::size_t i = 0; i < acc.keys().size(); ++i) {
     const MetricKey& key = acc.keys()[i];
     const SolveAccumulator& solve = acc.solves()[key.solve];
     const MetricAccumulator& m = acc.metrics()[i];
     const StreamingSummary& v = m.values;
-    const double quantile_error = std::max({v.quantile_error_bound(0.05), v.quantile_error_bound(0.5),
-                                            v.quantile_error_bound(0.95)});
+    const double quantile_error =
+        std::max({v.quantile_error_bound(0.05), v.quantile_error_bound(0.5), v.quantile_error_bound(0.95)});
     const double failure_rate = static_cast<double>(solve.failure_count()) / static_cast<double>(solve.trials);
     const std::vector<double> q = v.quantiles({0.5, 0.05, 0.95});
     std::vector<std::string> row = lead(point, solve.key, key.sensor);
@@ -109,7 +110,8 @@ std::string summary_csv(const std::vector<std::string>& axis_keys, const SweepPo
   return text;
 }
 
-std::string failures_csv(const std::vector<std::string>& axis_keys, const SweepPoint& point, const PointAccumulator& acc) {
+std::string failures_csv(const std::vector<std::string>& axis_keys, const SweepPoint& point,
+                         const PointAccumulator& acc) {
   std::string text = join(header(axis_keys, {"stage", "estimator", "sensor", "status", "count", "trials", "rate"}));
   for (const SolveAccumulator& s : acc.solves()) {
     for (const auto& [status, n] : s.failures) {
@@ -122,7 +124,8 @@ std::string failures_csv(const std::vector<std::string>& axis_keys, const SweepP
   return text;
 }
 
-std::string timing_csv(const std::vector<std::string>& axis_keys, const SweepPoint& point, const PointAccumulator& acc) {
+std::string timing_csv(const std::vector<std::string>& axis_keys, const SweepPoint& point,
+                       const PointAccumulator& acc) {
   std::string text = join(header(axis_keys, {"stage", "estimator", "sensor", "calls", "mean_s", "median_s", "p95_s"}));
   for (const SolveAccumulator& s : acc.solves()) {
     std::vector<std::string> row = lead(point, s.key, s.key.sensor);

@@ -26,8 +26,10 @@ fs::path point_file(const fs::path& out, std::size_t point, const std::string& s
 
 /// The CSV of one point's statistics, failures and timings, each with its header. `axis_keys`
 /// and `labels` give the sweep columns (empty for a single run).
-std::string summary_csv(const std::vector<std::string>& axis_keys, const SweepPoint& point, const PointAccumulator& acc);
-std::string failures_csv(const std::vector<std::string>& axis_keys, const SweepPoint& point, const PointAccumulator& acc);
+std::string summary_csv(const std::vector<std::string>& axis_keys, const SweepPoint& point,
+                        const PointAccumulator& acc);
+std::string failures_csv(const std::vector<std::string>& axis_keys, const SweepPoint& point,
+                         const PointAccumulator& acc);
 std::string timing_csv(const std::vector<std::string>& axis_keys, const SweepPoint& point, const PointAccumulator& acc);
 /// Per-trial rows: the header, then rows appended trial by trial.
 std::string trials_csv_header();

@@ -116,7 +116,6 @@ void remove_leftover_temporaries(const fs::path& out, const std::string& where) 
   }
 }
 
-
 /// Creates `out` and takes its lock.
 FolderLock lock_folder(const fs::path& out) {
   std::error_code error;

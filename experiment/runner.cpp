@@ -3,19 +3,19 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <ctime>
 #include <deque>
 #include <exception>
 #include <functional>
+#include <iomanip>
+#include <iostream>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <sstream>
 #include <thread>
 #include <vector>
-#include <ctime>
-#include <iomanip>
-#include <iostream>
-#include <sstream>
 
 #include <tbb/info.h>
 #include <tbb/parallel_pipeline.h>
@@ -118,7 +118,8 @@ RunStamp run_stamp(const json& identity, const fs::path& file) {
 
 /// What scores the trials of one point (the scorer holds references to the others).
 struct PointEngine {
-  explicit PointEngine(const Scenario& s) : generator(s.sim), estimators(make_estimators(s)), scorer(s, estimators, generator) {}
+  explicit PointEngine(const Scenario& s)
+      : generator(s.sim), estimators(make_estimators(s)), scorer(s, estimators, generator) {}
   sim::TrialGenerator generator;
   EstimatorSet estimators;
   TrialScorer scorer;
@@ -149,41 +150,39 @@ class CurrentPoint {
   std::unique_ptr<PointEngine> engine_;
 };
 
-
 /// Scores trials [first, first + count) of point `point` on the arena's threads and hands each
 /// result to `sink` in trial order: indices are issued in order, scored in parallel and passed on
 /// by a serial in-order stage, with a few trials per thread in flight. Only the trial index goes
 /// through TBB's pipeline (by value, inside its token); the results wait in `slots`.
 template <class Sink>
-void score_trials(const Scenario& s, const TrialScorer& scorer, std::size_t point, std::size_t first,
-                  std::size_t count, tbb::task_arena& arena, Sink&& sink) {
+void score_trials(const Scenario& s, const TrialScorer& scorer, std::size_t point, std::size_t first, std::size_t count,
+                  tbb::task_arena& arena, Sink&& sink) {
   const std::size_t end = first + count;
   const sim::StreamId base{s.seed, static_cast<std::uint32_t>(point), 0};
   const auto tokens = static_cast<std::size_t>(4 * arena.max_concurrency());
   // At most `tokens` trials are in flight and they are issued in order: trial % tokens is free.
   std::vector<std::optional<TrialResult>> slots(tokens);
   std::size_t next = first;
-  const auto filters =
-      tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
-                                          [&](tbb::flow_control& control) -> std::size_t {
-                                            const tbb_hand_off::Stage stage;
-                                            if (next == end) control.stop();
-                                            return next++;
-                                          }) &
-      tbb::make_filter<std::size_t, std::size_t>(tbb::filter_mode::parallel,
-                                                 [&](std::size_t trial) {
-                                                   const tbb_hand_off::Stage stage;
-                                                   sim::StreamId id = base;
-                                                   id.trial = trial;
-                                                   slots[trial % tokens] = scorer.score(id);
-                                                   return trial;
-                                                 }) &
-      tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order, [&](std::size_t trial) {
-        const tbb_hand_off::Stage stage;
-        std::optional<TrialResult>& r = slots[trial % tokens];
-        sink(trial, *r);
-        r.reset();
-      });
+  const auto filters = tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
+                                                           [&](tbb::flow_control& control) -> std::size_t {
+                                                             const tbb_hand_off::Stage stage;
+                                                             if (next == end) control.stop();
+                                                             return next++;
+                                                           }) &
+                       tbb::make_filter<std::size_t, std::size_t>(tbb::filter_mode::parallel,
+                                                                  [&](std::size_t trial) {
+                                                                    const tbb_hand_off::Stage stage;
+                                                                    sim::StreamId id = base;
+                                                                    id.trial = trial;
+                                                                    slots[trial % tokens] = scorer.score(id);
+                                                                    return trial;
+                                                                  }) &
+                       tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order, [&](std::size_t trial) {
+                         const tbb_hand_off::Stage stage;
+                         std::optional<TrialResult>& r = slots[trial % tokens];
+                         sink(trial, *r);
+                         r.reset();
+                       });
   tbb_hand_off::release();
   arena.execute([&] { tbb::parallel_pipeline(tokens, filters); });
   tbb_hand_off::acquire();
@@ -194,10 +193,11 @@ std::string compute_unit(const Scenario& s, const PointEngine& engine, const Uni
                          Progress* progress) {
   const auto start = Clock::now();
   UnitEncoder encoder(unit);
-  score_trials(s, engine.scorer, unit.point, unit.first, unit.count, arena, [&](std::size_t trial, const TrialResult& r) {
-    encoder.add(trial, r);
-    if (progress != nullptr) progress->trial_done();
-  });
+  score_trials(s, engine.scorer, unit.point, unit.first, unit.count, arena,
+               [&](std::size_t trial, const TrialResult& r) {
+                 encoder.add(trial, r);
+                 if (progress != nullptr) progress->trial_done();
+               });
   return encoder.finish(seconds_since(start), arena.max_concurrency());
 }
 
@@ -254,9 +254,12 @@ class PointFolder {
     write_file_atomically(point_file(out_, point_.index, ".timing.csv"), timing_csv(keys_, point_, acc_));
     if (trials_file_) trials_file_->commit();
     const double wall_s = threads > 0 ? seconds_since(start_) : unit_wall_s_;
-    const json marker = {{"point", point_.index},   {"labels", point_.labels},
-                         {"trials", acc_.trials()}, {"wall_time_s", wall_s},
-                         {"threads", threads > 0 ? threads : threads_}, {"finished_utc", utc_now()}};
+    const json marker = {{"point", point_.index},
+                         {"labels", point_.labels},
+                         {"trials", acc_.trials()},
+                         {"wall_time_s", wall_s},
+                         {"threads", threads > 0 ? threads : threads_},
+                         {"finished_utc", utc_now()}};
     write_file_atomically(point_file(out_, point_.index, ".json"), json_text(marker));
     return wall_s;
   }
@@ -531,7 +534,8 @@ std::string RunOptions::validate() const {
   if (trials && *trials < 1) return "trials must be at least 1";
   if (shards < 1) return "shards must be at least 1";
   if (shard >= shards) return "shard must be below shards";
-  if (unit_trials < 1 || unit_trials > kMaxUnitTrials) return "unit_trials must be in 1 .. " + std::to_string(kMaxUnitTrials);
+  if (unit_trials < 1 || unit_trials > kMaxUnitTrials)
+    return "unit_trials must be in 1 .. " + std::to_string(kMaxUnitTrials);
   if (transport != nullptr && shards > 1) return "a distributed run is not sharded";
   return {};
 }
@@ -585,8 +589,8 @@ struct Run {
   json finish(const std::vector<std::size_t>& points_in_folder, const json& threads, bool by_units) {
     if (!by_units) run_folder.write_combined(points_in_folder, scenario.per_trial_csv);
     report.wall_time_s = seconds_since(start);
-    const Invocation invocation{options.command, started_utc, report.wall_time_s, threads, report.points_run,
-                                report.points_resumed};
+    const Invocation invocation{options.command, started_utc,       report.wall_time_s,
+                                threads,         report.points_run, report.points_resumed};
     return run_folder.manifest(scenario, identity, points_in_folder, invocation);
   }
 
@@ -785,7 +789,8 @@ RunReport Run::coordinator(const std::function<bool(std::size_t)>& is_done) {
       if (w.silent || w.held.empty() || seconds_since(w.owing_since) < timeout) continue;
       w.silent = true;
       log << "mgtcal: process " << worker << " has not answered for " << std::lround(seconds_since(w.owing_since))
-          << " s; its " << w.held.size() << " unit(s) go to the other processes\n" << std::flush;
+          << " s; its " << w.held.size() << " unit(s) go to the other processes\n"
+          << std::flush;
       for (std::size_t k : w.held) dispenser.again(k);
     }
   };
@@ -824,7 +829,8 @@ RunReport Run::coordinator(const std::function<bool(std::size_t)>& is_done) {
     for (int w = 1; w <= workers && !told; ++w) {
       if (state[static_cast<std::size_t>(w)].silent) {
         log << "mgtcal: every unit is written (results in " << out.string() << "); waiting for process " << w
-            << ", presumed stopped, to end (the results do not change)\n" << std::flush;
+            << ", presumed stopped, to end (the results do not change)\n"
+            << std::flush;
         told = true;
       }
     }
@@ -910,14 +916,16 @@ void merge_runs(const std::vector<fs::path>& shard_dirs, const fs::path& out, bo
     const fs::path scenario_copy = dir / kScenarioCopy;
     if (!fs::is_regular_file(scenario_copy)) throw RunError(scenario_copy.string() + " is missing: not an mgtcal run");
     if (text_hash(read_file(scenario_copy)) != json_value<std::string>(identity, "scenario_hash", dir / kRunFile)) {
-      throw RunError(scenario_copy.string() + " is not the scenario of its run (its hash is not run.json's "
+      throw RunError(scenario_copy.string() +
+                     " is not the scenario of its run (its hash is not run.json's "
                      "scenario_hash): edited after the run?");
     }
     threads.push_back(json_value<json>(read_json(dir / kManifestFile), "threads", dir / kManifestFile));
     for (std::size_t p = 0; p < points; ++p) {
       if (!fs::exists(point_file(dir, p, ".json"))) continue;
       if (!owner[p].empty()) {
-        throw RunError("sweep point " + std::to_string(p) + " is in both " + owner[p].string() + " and " + dir.string());
+        throw RunError("sweep point " + std::to_string(p) + " is in both " + owner[p].string() + " and " +
+                       dir.string());
       }
       owner[p] = dir;
     }
@@ -928,17 +936,19 @@ void merge_runs(const std::vector<fs::path>& shard_dirs, const fs::path& out, bo
       } catch (const UnitError& e) {
         throw RunError(e.what());
       }
-      if (p >= points) throw RunError(f.string() + ": a unit of sweep point " + std::to_string(p) + ", which the run does not have");
+      if (p >= points)
+        throw RunError(f.string() + ": a unit of sweep point " + std::to_string(p) + ", which the run does not have");
       units[p].push_back(f);
     }
   }
   // Each point once: as a finished point, or as units that cover its trials exactly.
   for (std::size_t p = 0; p < points; ++p) {
     if (!owner[p].empty() && !units[p].empty()) {
-      throw RunError("sweep point " + std::to_string(p) + " is finished in " + owner[p].string() + " and has units in " +
-                     units[p].front().parent_path().parent_path().string());
+      throw RunError("sweep point " + std::to_string(p) + " is finished in " + owner[p].string() +
+                     " and has units in " + units[p].front().parent_path().parent_path().string());
     }
-    if (owner[p].empty() && units[p].empty()) throw RunError("sweep point " + std::to_string(p) + " is in none of the folders");
+    if (owner[p].empty() && units[p].empty())
+      throw RunError("sweep point " + std::to_string(p) + " is in none of the folders");
     if (units[p].empty()) continue;
     std::sort(units[p].begin(), units[p].end(),
               [](const fs::path& a, const fs::path& b) { return a.filename() < b.filename(); });
@@ -954,16 +964,21 @@ void merge_runs(const std::vector<fs::path>& shard_dirs, const fs::path& out, bo
       }
       if (const std::string why = run_mismatch(u, stamp); !why.empty()) throw RunError(f.string() + ": " + why);
       if (next == 0) total = u.point_trials, layout_hash = u.layout_hash;
-      if (u.point != p || u.point_trials != total) throw RunError(f.string() + ": a unit of another point or trial count");
-      if (u.layout_hash != layout_hash) throw RunError(f.string() + ": a unit of another metric layout than " + units[p].front().string());
-      if (u.first < next) throw RunError("trials " + std::to_string(u.first) + ".. of sweep point " + std::to_string(p) +
-                                         " are in more than one unit (" + f.string() + ")");
-      if (u.first > next) throw RunError("trials " + std::to_string(next) + ".." + std::to_string(u.first - 1) +
-                                         " of sweep point " + std::to_string(p) + " are in none of the folders");
+      if (u.point != p || u.point_trials != total)
+        throw RunError(f.string() + ": a unit of another point or trial count");
+      if (u.layout_hash != layout_hash)
+        throw RunError(f.string() + ": a unit of another metric layout than " + units[p].front().string());
+      if (u.first < next)
+        throw RunError("trials " + std::to_string(u.first) + ".. of sweep point " + std::to_string(p) +
+                       " are in more than one unit (" + f.string() + ")");
+      if (u.first > next)
+        throw RunError("trials " + std::to_string(next) + ".." + std::to_string(u.first - 1) + " of sweep point " +
+                       std::to_string(p) + " are in none of the folders");
       next = u.first + u.count;
     }
-    if (next != total) throw RunError("trials " + std::to_string(next) + ".." + std::to_string(total - 1) +
-                                      " of sweep point " + std::to_string(p) + " are in none of the folders");
+    if (next != total)
+      throw RunError("trials " + std::to_string(next) + ".." + std::to_string(total - 1) + " of sweep point " +
+                     std::to_string(p) + " are in none of the folders");
   }
   const fs::path first_manifest_file = shard_dirs.front() / kManifestFile;
   const json first_scenario = json_value<json>(read_json(first_manifest_file), "scenario", first_manifest_file);

@@ -88,19 +88,19 @@ constexpr double kMaxUnitTimeout_s = 7 * 24 * 3600.0;
 UnitTransport*& process_transport();
 
 struct RunOptions {
-  std::filesystem::path out_dir;         ///< required
-  int threads = 0;                       ///< 0 (default): every core
-  std::optional<int> trials;             ///< replaces the scenario's trials; default unset
-  std::optional<std::uint32_t> seed;     ///< replaces the scenario's seed; default unset
-  bool sweep = false;                    ///< false (default): the scenario alone, its sweep section unused
-  bool resume = false;                   ///< skip finished points of the same run; default false
+  std::filesystem::path out_dir;      ///< required
+  int threads = 0;                    ///< 0 (default): every core
+  std::optional<int> trials;          ///< replaces the scenario's trials; default unset
+  std::optional<std::uint32_t> seed;  ///< replaces the scenario's seed; default unset
+  bool sweep = false;                 ///< false (default): the scenario alone, its sweep section unused
+  bool resume = false;                ///< skip finished points of the same run; default false
   /// Replace the mgtcal run that out_dir holds: its own run.json and nothing but a run's files (a
   /// folder holding any other file is refused, and kept); default false: refuse a folder that is
   /// not empty unless resuming.
   bool force = false;
-  bool per_trial_csv = false;            ///< also write trials.csv at every point; default false: the scenario's
-  std::size_t shard = 0;                 ///< this shard, 0-based; default 0
-  std::size_t shards = 1;                ///< number of shards; default 1
+  bool per_trial_csv = false;  ///< also write trials.csv at every point; default false: the scenario's
+  std::size_t shard = 0;       ///< this shard, 0-based; default 0
+  std::size_t shards = 1;      ///< number of shards; default 1
   /// Trials per unit of work for shards and distributed runs; default kDefaultUnitTrials. Does
   /// not change the results.
   std::size_t unit_trials = kDefaultUnitTrials;
@@ -111,8 +111,8 @@ struct RunOptions {
   /// first result of a unit is kept: the same bytes); default 60 s.
   double unit_timeout_s = 60.0;
   ProgressStyle progress = ProgressStyle::Auto;
-  std::ostream* log = nullptr;           ///< progress goes here; default null: std::cerr
-  std::string command = "run";           ///< recorded in the manifest
+  std::ostream* log = nullptr;  ///< progress goes here; default null: std::cerr
+  std::string command = "run";  ///< recorded in the manifest
   /// Called after each point is written, with its statistics (a callback that throws
   /// interrupts the run, as a kill would: finished points stay written).
   std::function<void(const SweepPoint&, const PointAccumulator&)> on_point;
@@ -128,11 +128,11 @@ struct RunReport {
   std::size_t points_run = 0;      ///< run by this call
   std::size_t points_resumed = 0;  ///< found finished and skipped
   std::size_t trials_run = 0;
-  std::size_t units_run = 0;       ///< units computed by this process (shards, distributed runs)
-  std::size_t units_resumed = 0;   ///< units found written and not computed again
+  std::size_t units_run = 0;      ///< units computed by this process (shards, distributed runs)
+  std::size_t units_resumed = 0;  ///< units found written and not computed again
   int threads = 0;
   double wall_time_s = 0.0;
-  bool worker = false;             ///< a distributed run's worker: it wrote nothing
+  bool worker = false;  ///< a distributed run's worker: it wrote nothing
 };
 
 /// Runs `scenario` (read by load_scenario) into options.out_dir. Throws ScenarioError for a

@@ -86,7 +86,8 @@ void read_sensor_spread(MapReader& map, const std::string& key, std::size_t sens
     return;
   }
   std::vector<Spread> per_sensor;
-  for (const auto& item : bounded_items(*value, limits::kMaxSensors, "entries")) per_sensor.push_back(read_spread(item));
+  for (const auto& item : bounded_items(*value, limits::kMaxSensors, "entries"))
+    per_sensor.push_back(read_spread(item));
   SensorSpread spread(std::move(per_sensor));
   if (const std::string problem = spread.validate(key, sensors); !problem.empty()) value->fail(problem);
   *field = spread;
@@ -134,7 +135,8 @@ void read_field(MapReader& root, sim::SimConfig* c) {
   const Check rate = in_range(-limits::kMaxFieldRate_nT_per_h, limits::kMaxFieldRate_nT_per_h);
   read_vec3(map, "drift_nT_per_h", &t.drift_nT_per_h, rate);
   read_vec3(map, "diurnal_amplitude_nT", &t.diurnal_amplitude_nT, rate);
-  read_vec3(map, "diurnal_phase_deg", &t.diurnal_phase_deg, in_range(-limits::kMaxSpreadValue, limits::kMaxSpreadValue));
+  read_vec3(map, "diurnal_phase_deg", &t.diurnal_phase_deg,
+            in_range(-limits::kMaxSpreadValue, limits::kMaxSpreadValue));
   map.read("diurnal_period_h", &t.diurnal_period_h, in_range(1e-6, limits::kMaxDiurnalPeriod_h));
   map.finish();
 }
@@ -179,8 +181,7 @@ void read_anomalies(MapReader& root, sim::SimConfig* c) {
     } else if (latitude) {
       const double lat = checked(*latitude, in_range(-90.0, 90.0));
       const double lon = checked(map.require("longitude_deg"), in_range(-180.0, 360.0));
-      const double height =
-          checked(map.require("height_m"), in_range(-limits::kMaxDistance_m, limits::kMaxDistance_m));
+      const double height = checked(map.require("height_m"), in_range(-limits::kMaxDistance_m, limits::kMaxDistance_m));
       c->dipoles.push_back(sim::dipole_at_geodetic(c->site, lat, lon, height, moment));
     } else {
       item.fail("needs position_nav_m or latitude_deg/longitude_deg/height_m");
@@ -281,7 +282,8 @@ sim::PoseSource read_poses(const ScenarioNode& node, const sim::PoseSource& defa
     sim::SweepPlan plan = default_sweep != nullptr ? *default_sweep : sim::SweepPlan{};
     if (const auto axes = map.get("axes")) {
       plan.axes.clear();
-      for (const auto& a : bounded_items(*axes, limits::kMaxPosesPerExperiment, "axes")) plan.axes.push_back(axis_from(a));
+      for (const auto& a : bounded_items(*axes, limits::kMaxPosesPerExperiment, "axes"))
+        plan.axes.push_back(axis_from(a));
       if (plan.axes.empty()) axes->fail("is empty: an experiment needs poses");
     }
     if (const auto step = map.get("step_deg")) {
@@ -341,15 +343,17 @@ sim::MotionPlan read_motion(const ScenarioNode& node) {
   plan.kind = read_motion_kind(map, kind);
   map.read("sample_rate_Hz", &plan.sample_rate_Hz, in_range(1e-3, limits::kMaxRate_Hz));
   if (kind == "manoeuvres") {
-    if (const auto given = map.get("duration_s")) given->fail("a manoeuvre pattern's duration follows from its periods");
+    if (const auto given = map.get("duration_s"))
+      given->fail("a manoeuvre pattern's duration follows from its periods");
   } else {
     map.read("duration_s", &plan.duration_s, in_range(1e-6, limits::kMaxDurationSeconds));
   }
   map.finish();
   const double samples = plan.duration() * plan.sample_rate_Hz;
   if (samples > static_cast<double>(limits::kMaxSamplesPerExperiment))
-    node.fail(std::to_string(static_cast<std::int64_t>(samples)) + " samples (duration times sample_rate_Hz); at most " +
-              std::to_string(limits::kMaxSamplesPerExperiment) + " per experiment");
+    node.fail(std::to_string(static_cast<std::int64_t>(samples)) +
+              " samples (duration times sample_rate_Hz); at most " + std::to_string(limits::kMaxSamplesPerExperiment) +
+              " per experiment");
   if (const std::string problem = plan.validate(); !problem.empty()) node.fail(problem);
   return plan;
 }
@@ -369,7 +373,8 @@ void read_experiments(MapReader& root, sim::SimConfig* c) {
     for (const auto& kv : node->yaml()) names.push_back(kv.first.Scalar());
   }
   if (names.size() > limits::kMaxExperiments)
-    node->fail("has " + std::to_string(names.size()) + " experiments; at most " + std::to_string(limits::kMaxExperiments));
+    node->fail("has " + std::to_string(names.size()) + " experiments; at most " +
+               std::to_string(limits::kMaxExperiments));
   MapReader experiments(*node);
   std::vector<sim::ExperimentPlan> plans;
   for (const auto& name : names) {
@@ -408,8 +413,9 @@ void read_experiments(MapReader& root, sim::SimConfig* c) {
 /// Where SimConfig::validate()'s field names live in a scenario file.
 std::string scenario_path_of(std::string sim_name) {
   static const std::vector<std::pair<std::string, std::string>> renames = {
-      {"dipoles", "anomalies"}, {"explicit_B_nav_nT", "field.B_nav_nT"}, {"time_variation", "field"},
-      {"decimal_year", "date"},  {"geometry", "array"},                 {"model", "field.model"}};
+      {"dipoles", "anomalies"},    {"explicit_B_nav_nT", "field.B_nav_nT"},
+      {"time_variation", "field"}, {"decimal_year", "date"},
+      {"geometry", "array"},       {"model", "field.model"}};
   sim_name = std::regex_replace(sim_name, std::regex(R"(\[(\d+)\])"), ".$1");
   for (const auto& [from, to] : renames) {
     if (sim_name.compare(0, from.size(), from) == 0) return to + sim_name.substr(from.size());
@@ -565,7 +571,8 @@ void read_pipelines(MapReader& root, Scenario* s) {
     if (!every_stage) node->fail("needs at least one estimator in every stage");
     const std::size_t combinations = s->intrinsic.size() * s->inter_sensor.size() * s->ins.size();
     if (combinations > limits::kMaxPipelines)
-      node->fail("makes " + std::to_string(combinations) + " pipelines; at most " + std::to_string(limits::kMaxPipelines));
+      node->fail("makes " + std::to_string(combinations) + " pipelines; at most " +
+                 std::to_string(limits::kMaxPipelines));
     for (const auto& a : s->intrinsic)
       for (const auto& b : s->inter_sensor)
         for (const auto& c : s->ins) {
@@ -584,7 +591,8 @@ void read_pipelines(MapReader& root, Scenario* s) {
     p.label = pipeline_label(p);
     map.read("label", &p.label);
     if (const auto joint = map.get("joint")) {
-      if (!joint->is_map() && !joint->is_null()) joint->fail("must be a mapping of the joint estimator's options ({} for its defaults)");
+      if (!joint->is_map() && !joint->is_null())
+        joint->fail("must be a mapping of the joint estimator's options ({} for its defaults)");
       p.joint = joint->as_json();
       try {
         make_joint_estimator("joint", *p.joint);
@@ -934,8 +942,9 @@ EstimatorSet make_estimators(const Scenario& scenario) {
     set.ins.back().name = s.label;
   }
   for (const auto& p : scenario.pipelines) {
-    set.joint.push_back(p.joint ? std::optional<JointEstimator>(make_joint_estimator("joint", joint_options(*p.joint, scenario.sim)))
-                                : std::nullopt);
+    set.joint.push_back(
+        p.joint ? std::optional<JointEstimator>(make_joint_estimator("joint", joint_options(*p.joint, scenario.sim)))
+                : std::nullopt);
   }
   return set;
 }

@@ -56,10 +56,10 @@ struct ScenarioSource {
 
 /// A scenario's settings: everything but its sweep.
 struct ScenarioSettings {
-  std::string file;                 ///< the file it was read from
-  std::string name;                 ///< default: the file's stem
-  std::string description;          ///< default empty
-  sim::SimConfig sim;               ///< defaults: the paper's scenario (sim/config.hpp)
+  std::string file;                         ///< the file it was read from
+  std::string name;                         ///< default: the file's stem
+  std::string description;                  ///< default empty
+  sim::SimConfig sim;                       ///< defaults: the paper's scenario (sim/config.hpp)
   std::vector<EstimatorSpec> intrinsic;     ///< default: every registered stage-1 estimator
   std::vector<EstimatorSpec> inter_sensor;  ///< default: every registered stage-2 estimator
   std::vector<EstimatorSpec> ins;           ///< default: every registered stage-3 estimator
@@ -70,9 +70,9 @@ struct ScenarioSettings {
   /// Score every pipeline against the whole-system Cramer-Rao bound (experiment/crlb.hpp) as well:
   /// the joint model's Fisher information at each trial's truth, a few ms per trial. Default false.
   bool system_bound = false;
-  int trials = 100;                 ///< default 100, at least 1
-  std::uint32_t seed = 1;           ///< master seed, default 1
-  bool per_trial_csv = false;       ///< also write one row per trial, estimator and metric; default false
+  int trials = 100;            ///< default 100, at least 1
+  std::uint32_t seed = 1;      ///< master seed, default 1
+  bool per_trial_csv = false;  ///< also write one row per trial, estimator and metric; default false
   /// The file as read (its text and parsed YAML), shared by every copy; null for a Scenario made
   /// in code, which run_scenario refuses (a run copies the text and reads sweep points from it).
   std::shared_ptr<const ScenarioSource> source;
@@ -82,7 +82,7 @@ struct ScenarioSettings {
 /// (reread_scenario) has the settings of that point and no sweep of its own, so that a point
 /// costs what its settings do, whatever the length of the sweep.
 struct Scenario : ScenarioSettings {
-  SweepSpec sweep;                  ///< default: no sweep
+  SweepSpec sweep;  ///< default: no sweep
 };
 
 /// The stage estimators made from a scenario's specs (each labelled).

@@ -124,8 +124,7 @@ std::size_t check_structure(const std::string& text, const std::string& file_nam
   std::istringstream stream(text);
   YAML::Parser parser(stream);
   StructureGuard guard(file_name);
-  while (parser.HandleNextDocument(guard)) {
-  }
+  while (parser.HandleNextDocument(guard)) {}
   return guard.values();
 }
 
@@ -367,8 +366,8 @@ void check_overrides_used(const DocumentContext& context, const std::set<std::st
     known.insert(known.end(), also_known.begin(), also_known.end());
     std::string message = "names no scenario setting";
     if (const auto near = nearest_word(path, known)) message += "; did you mean '" + *near + "'?";
-    const SourceLocation where = override.value.Mark().is_null() ? override.where
-                                                                 : location_of(override.value.Mark(), context.file);
+    const SourceLocation where =
+        override.value.Mark().is_null() ? override.where : location_of(override.value.Mark(), context.file);
     throw ScenarioError(where, path, message);
   }
 }

@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
 
 namespace mgtcal::experiment {
 
@@ -64,8 +64,8 @@ std::optional<std::string> nearest_word(const std::string& word, const std::vect
 struct DocumentContext {
   std::string file;
   Overrides overrides;
-  std::set<std::string> used_overrides;  ///< filled as the reader consumes them
-  std::set<std::string> asked_paths;     ///< every key path a reader asked for (for suggestions)
+  std::set<std::string> used_overrides;             ///< filled as the reader consumes them
+  std::set<std::string> asked_paths;                ///< every key path a reader asked for (for suggestions)
   std::map<std::string, SourceLocation> locations;  ///< of every value read, by key path
 };
 
@@ -160,9 +160,9 @@ std::int64_t whole_number(const ScenarioNode& node, std::int64_t lo, std::int64_
 /// sweep of many points parses its text once (YAML nodes are shared handles; reading does not
 /// change them).
 struct Document {
-  std::string file;       ///< used in messages
+  std::string file;  ///< used in messages
   YAML::Node root;
-  std::size_t values = 0; ///< scalars, nulls, mappings and lists in the file (at most kMaxYamlNodes)
+  std::size_t values = 0;  ///< scalars, nulls, mappings and lists in the file (at most kMaxYamlNodes)
 };
 
 /// Parses YAML text into a document, refusing aliases, nesting deeper than kMaxNestingDepth and

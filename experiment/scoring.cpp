@@ -14,10 +14,10 @@
 #include <Eigen/LU>
 
 #include "core/tensor.hpp"
-#include "estimators/pipeline.hpp"
-#include "experiment/crlb.hpp"
 #include "estimators/options_reader.hpp"
+#include "estimators/pipeline.hpp"
 #include "estimators/stage1/ml.hpp"
+#include "experiment/crlb.hpp"
 #include "experiment/paper_metrics.hpp"
 
 namespace mgtcal::experiment {
@@ -53,7 +53,8 @@ struct ExperimentTruth {
 std::optional<Vec3> nearest_dipole_nav_m(const sim::MagneticEnvironment& environment, const Vec3& point_nav_m) {
   std::optional<Vec3> nearest;
   for (const sim::Dipole& d : environment.dipoles()) {
-    if (!nearest || (d.position_nav_m - point_nav_m).norm() < (*nearest - point_nav_m).norm()) nearest = d.position_nav_m;
+    if (!nearest || (d.position_nav_m - point_nav_m).norm() < (*nearest - point_nav_m).norm())
+      nearest = d.position_nav_m;
   }
   return nearest;
 }
@@ -276,7 +277,7 @@ struct Trial {
   const Dataset& data;
   const sim::TrialErrors& errors;
   Calibration truth;
-  std::vector<ExperimentTruth> truths;  ///< per experiment, in dataset order
+  std::vector<ExperimentTruth> truths;                ///< per experiment, in dataset order
   std::vector<std::vector<Mat3>> reported_C_nav_ins;  ///< per experiment, reported_attitudes
   std::optional<Vec3> reference_field;
   std::size_t sensors = 0;
@@ -348,7 +349,8 @@ void score_intrinsic(const Trial& t, const EstimatorSet& estimators, const std::
     const IntrinsicData data = intrinsic_data(*own, v);
     runs->same_data = runs->same_data && std::none_of(data.scalar_nT.begin(), data.scalar_nT.end(),
                                                       [](double s) { return std::isnan(s); });
-    const auto bound = intrinsic_bound(data, t.truth.intrinsic[v], t.errors.fluxgate_noise_nT[v], t.errors.scalar_noise_nT);
+    const auto bound =
+        intrinsic_bound(data, t.truth.intrinsic[v], t.errors.fluxgate_noise_nT[v], t.errors.scalar_noise_nT);
     score_intrinsic_one(t, *own, v, sheet->solve("intrinsic", kUncalibrated, sensor, Status::Converged, 0.0),
                         IntrinsicParams{}, std::nullopt, sheet);
     score_intrinsic_one(t, *own, v, sheet->solve("intrinsic", kTruth, sensor, Status::Converged, 0.0),
@@ -362,9 +364,12 @@ void score_intrinsic(const Trial& t, const EstimatorSet& estimators, const std::
       IntrinsicResult r;
       bool failed = false;
       // A start handed over counts in the time of the estimator that starts from it.
-      time_s[i] = from_start ? timed(*sheet, [&] { return h.estimate(data, runs->results[h.from].back()); }, &r,
-                                     &failed) + time_s[h.from]
-                             : timed(*sheet, [&] { return estimator.estimate(data); }, &r, &failed);
+      time_s[i] = from_start
+                      ? timed(
+                            *sheet, [&] { return h.estimate(data, runs->results[h.from].back()); }, &r, &failed) +
+                            time_s[h.from]
+                      : timed(
+                            *sheet, [&] { return estimator.estimate(data); }, &r, &failed);
       threw[i] = failed;
       const std::size_t solve = sheet->solve("intrinsic", estimator.name, sensor, r.summary.status, time_s[i]);
       score_intrinsic_one(t, *own, v, solve, r.params, bound, sheet);
@@ -414,7 +419,8 @@ void score_inter_sensor(const Trial& t, const EstimatorSet& estimators, Sheet* s
                            sheet->solve("inter_sensor", kTruth, sensor, Status::Converged, 0.0), exact, kNaN, sheet);
     for (const auto& estimator : estimators.inter_sensor) {
       InterSensorOutcome r;
-      const double time_s = timed(*sheet, [&] { return estimator.estimate(*own, intrinsic_only, v); }, &r);
+      const double time_s = timed(
+          *sheet, [&] { return estimator.estimate(*own, intrinsic_only, v); }, &r);
       Calibration c = intrinsic_only;
       c.R_array_sensor[v] = r.R_array_sensor;
       if (r.replaces_intrinsic) c.intrinsic[v] = *r.replaces_intrinsic;
@@ -471,7 +477,8 @@ void score_ins(const Trial& t, const EstimatorSet& estimators, Sheet* sheet) {
                 sheet);
   for (const auto& estimator : estimators.ins) {
     RotationResult r;
-    const double time_s = timed(*sheet, [&] { return estimator.estimate(data); }, &r);
+    const double time_s = timed(
+        *sheet, [&] { return estimator.estimate(data); }, &r);
     score_ins_one(t, *own, readings, sheet->solve("ins", estimator.name, 0, r.summary.status, time_s), r.R, bound,
                   sheet);
   }
@@ -522,13 +529,15 @@ ValidationBound validation_bound(const Trial& t, const Experiment& x, const Syst
   const CalibratedReadings exact = calibrated_readings(x, t.truth);
   const auto mean_over_samples = [&](std::size_t offset, std::size_t count) {
     double sum = 0.0;
-    for (std::size_t i = 0; i < samples; ++i) sum += var.segment(static_cast<Eigen::Index>(i * stride + offset), static_cast<Eigen::Index>(count)).sum();
+    for (std::size_t i = 0; i < samples; ++i)
+      sum += var.segment(static_cast<Eigen::Index>(i * stride + offset), static_cast<Eigen::Index>(count)).sum();
     return sum / static_cast<double>(samples);
   };
   ValidationBound out;
   out.tensor_nT2_per_m2 = std::pow(tensor_error_rms(exact, t.data.geometry, truth), 2) + mean_over_samples(0, 9);
   for (std::size_t v = 0; v < n; ++v) {
-    out.vector_nT2.push_back(std::pow(vector_error_rms(exact.array_nT[v], v, truth), 2) + mean_over_samples(9 + 3 * v, 3));
+    out.vector_nT2.push_back(std::pow(vector_error_rms(exact.array_nT[v], v, truth), 2) +
+                             mean_over_samples(9 + 3 * v, 3));
     out.total_field_nT2.push_back(std::pow(total_field_error_rms(exact.intrinsic_nT[v], v, truth), 2) +
                                   mean_over_samples(9 + 3 * n + v, 1));
   }
@@ -595,8 +604,7 @@ void score_pipeline_one(const Trial& t, std::size_t solve, const Calibration& c,
       if (v > 0) sheet->put_xyz(solve, sensor, "rmsd", "nT", x.name, rmsd_to_sensor1_nT(r.array_nT[v], r.array_nT[0]));
     }
     sheet->put_xyz(solve, 0, "common_sd", "nT", x.name,
-                   common_frame_sd_nT(r, t.reported_C_nav_ins_of(x), c.R_ins_array), Vec3::Constant(kNaN),
-                   "enu");
+                   common_frame_sd_nT(r, t.reported_C_nav_ins_of(x), c.R_ins_array), Vec3::Constant(kNaN), "enu");
     sheet->put(solve, 0, "tensor_error_rms_nT_per_m", x.name, tensor_error_rms(r, t.data.geometry, truth),
                vb ? vb->tensor_nT2_per_m2 : kNaN);
     if (x.kind != ExperimentKind::Validation) continue;
@@ -643,7 +651,8 @@ void score_pipelines(const Trial& t, const Scenario& scenario, const EstimatorSe
     const auto start = std::chrono::steady_clock::now();
     try {
       if (!sheet->laying_out()) {
-        r = reuse ? run_pipeline(t.data, stage1.results[intrinsic], choice, known) : run_pipeline(t.data, choice, known);
+        r = reuse ? run_pipeline(t.data, stage1.results[intrinsic], choice, known)
+                  : run_pipeline(t.data, choice, known);
         status = pipeline_status(r);
       }
     } catch (const std::exception&) {
@@ -703,7 +712,8 @@ void TrialScorer::score(const sim::StreamId& id, Sheet* sheet) const {
   Trial t{data, errors, errors.calibration(), {}, {}, std::nullopt, data.geometry.sensor_count()};
   const auto& plans = generator_.config().experiments;
   for (std::size_t i = 0; i < data.experiments.size(); ++i) {
-    t.truths.push_back(experiment_truth(data.experiments[i], plans[i], errors, data.geometry, generator_.environment()));
+    t.truths.push_back(
+        experiment_truth(data.experiments[i], plans[i], errors, data.geometry, generator_.environment()));
     t.reported_C_nav_ins.push_back(reported_attitudes(data.experiments[i]));
   }
   if (scenario_.ins_reference_field) t.reference_field = generator_.environment().background().B_nav_nT();

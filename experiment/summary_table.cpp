@@ -99,7 +99,8 @@ std::string render(const std::string& title, const std::vector<std::string>& hea
   out << title << "\n";
   const auto line = [&](const std::vector<std::string>& r) {
     for (std::size_t c = 0; c < r.size(); ++c) {
-      out << (c == 0 ? "  " : "  ") << (c == 0 ? std::left : std::right) << std::setw(static_cast<int>(width[c])) << r[c];
+      out << (c == 0 ? "  " : "  ") << (c == 0 ? std::left : std::right) << std::setw(static_cast<int>(width[c]))
+          << r[c];
     }
     out << "\n";
   };
@@ -170,14 +171,16 @@ std::string user_errors_table(const Table& t, const std::vector<std::string>& va
     rows.push_back(row);
   }
   if (rows.empty()) return "";
-  return "\n" + render("What users see (validation data; target position and sensor 1's heading: median / 95th "
-                        "percentile over trials; nav field: RMSE)",
-                        header, rows);
+  return "\n" + render(
+                    "What users see (validation data; target position and sensor 1's heading: median / 95th "
+                    "percentile over trials; nav field: RMSE)",
+                    header, rows);
 }
 
 /// Each pipeline's RMSE against the whole-system bound, for the quantities of the tables above;
 /// the first row is the bound itself (the same for every pipeline). Empty without pipelines.
-std::string system_bound_table(const Table& t, const sim::SimConfig& config, const std::vector<std::string>& validation) {
+std::string system_bound_table(const Table& t, const sim::SimConfig& config,
+                               const std::vector<std::string>& validation) {
   std::vector<std::string> header{"pipeline", "offset", "scale", "angles", "stage 2", "stage 3"};
   std::vector<std::pair<std::vector<std::string>, std::string>> columns = {
       {xyz("offset_error", "nT"), "parameters"},
@@ -221,7 +224,7 @@ std::string system_bound_table(const Table& t, const sim::SimConfig& config, con
   }
   if (rows.empty()) return "";
   return "\n" + render("Whole-system Cramer-Rao bound (first row: the bound, units as above; then RMSE / bound)",
-                        header, rows);
+                       header, rows);
 }
 
 /// What a sweep's line holds: the whole calibration's tensor error on the last validation
@@ -239,10 +242,13 @@ SweepLineColumns sweep_line_columns(const Table& t, const sim::SimConfig& config
     if (e.kind == ExperimentKind::Validation) validation = e.name;
   }
   if (!validation.empty() && !t.estimators("pipeline").empty()) {
-    return {"pipeline", {"tensor_error_rms_nT_per_m"}, validation,
+    return {"pipeline",
+            {"tensor_error_rms_nT_per_m"},
+            validation,
             "whole calibration's tensor error (RMSE, nT/m) on '" + validation + "'"};
   }
-  return {"intrinsic", xyz("offset_error", "nT"), "parameters", "stage 1 offset error (RMSE over sensors and axes, nT)"};
+  return {"intrinsic", xyz("offset_error", "nT"), "parameters",
+          "stage 1 offset error (RMSE over sensors and axes, nT)"};
 }
 
 }  // namespace
@@ -280,17 +286,19 @@ std::string summary_table(const PointAccumulator& acc, const sim::SimConfig& con
   for (const auto& e : config.experiments) {
     if (e.kind == ExperimentKind::Validation) validation.push_back(e.name);
   }
-  out << acc.trials() << " trials. RMSE pooled over sensors and axes; CRLB = Cramer-Rao bound (sd), eff = RMSE / CRLB;\n"
+  out << acc.trials()
+      << " trials. RMSE pooled over sensors and axes; CRLB = Cramer-Rao bound (sd), eff = RMSE / CRLB;\n"
       << "paper metrics are means over trials on the calibration data.\n\n";
 
   std::vector<std::vector<std::string>> rows;
   for (const auto& e : t.estimators("intrinsic")) {
     const Pooled offset = t.pool("intrinsic", e, xyz("offset_error", "nT"), "parameters");
     const Pooled scale = t.pool("intrinsic", e, xyz("scale_error", "ppm"), "parameters");
-    const Pooled angle = t.pool("intrinsic", e, {"alpha_error_arcsec", "beta_error_arcsec", "gamma_error_arcsec"}, "parameters");
+    const Pooled angle =
+        t.pool("intrinsic", e, {"alpha_error_arcsec", "beta_error_arcsec", "gamma_error_arcsec"}, "parameters");
     const Pooled sd = t.pool("intrinsic", e, {"total_field_sd_nT"}, intrinsic);
-    rows.push_back({e, percent(t.failure_rate("intrinsic", e)), cell(offset.rmse, 2), cell(offset.rmse / offset.bound, 2),
-                    cell(scale.rmse, 0), cell(angle.rmse, 1), cell(sd.mean, 2)});
+    rows.push_back({e, percent(t.failure_rate("intrinsic", e)), cell(offset.rmse, 2),
+                    cell(offset.rmse / offset.bound, 2), cell(scale.rmse, 0), cell(angle.rmse, 1), cell(sd.mean, 2)});
   }
   if (!rows.empty()) {
     out << render("Stage 1, intrinsic (Table 1 metric: sd of |B| on '" + intrinsic + "')",
@@ -298,7 +306,8 @@ std::string summary_table(const PointAccumulator& acc, const sim::SimConfig& con
         << "\n";
   }
 
-  out << rotation_stage(t, "inter_sensor", "Stage 2, inter-sensor (Table 2 metric: RMSD to sensor 1 on '" + inter + "')",
+  out << rotation_stage(t, "inter_sensor",
+                        "Stage 2, inter-sensor (Table 2 metric: RMSD to sensor 1 on '" + inter + "')",
                         {xyz("rmsd", "nT"), inter, "RMSD nT"})
       << rotation_stage(t, "ins", "Stage 3, INS alignment (Table 3 metric: sd per nav axis on '" + ins + "')",
                         {xyz("common_sd", "nT", "enu"), ins, "nav sd nT"});

@@ -56,7 +56,8 @@ Unit parse_header(const std::string& bytes, const std::string& where) {
   }
   if (bytes.size() < kHeaderBytes + kChecksumBytes) throw UnitError(where + ": truncated unit");
   if (const char format = bytes[kFamilyBytes]; format != kMagic[kFamilyBytes]) {
-    const std::string found = std::string(kMagic, kFamilyBytes) + (std::isprint(static_cast<unsigned char>(format)) ? format : '?');
+    const std::string found =
+        std::string(kMagic, kFamilyBytes) + (std::isprint(static_cast<unsigned char>(format)) ? format : '?');
     throw UnitError(where + ": a unit of another format (" + found + "; this mgtcal reads " +
                     std::string(kMagic, sizeof kMagic) + "), written by another mgtcal version: run its shard again");
   }
@@ -99,8 +100,7 @@ void put_string(std::string* out, const std::string& s) {
 
 std::string name_of(std::size_t point, std::size_t first) {
   std::ostringstream name;
-  name << "point_" << std::setw(6) << std::setfill('0') << point << ".trials_" << std::setw(10) << first
-       << kUnitSuffix;
+  name << "point_" << std::setw(6) << std::setfill('0') << point << ".trials_" << std::setw(10) << first << kUnitSuffix;
   return name.str();
 }
 
@@ -173,9 +173,9 @@ UnitEncoder::UnitEncoder(const Unit& unit) : unit_(unit) {
   if (unit.count == 0) throw std::logic_error("UnitEncoder: a unit of no trials");
   bytes_.append(kMagic, sizeof kMagic);
   put<std::uint32_t>(&bytes_, kByteOrder);
-  for (std::uint64_t v : {unit.run.run_hash, unit.run.scenario_hash, unit.run.seed, std::uint64_t{unit.point},
-                          std::uint64_t{unit.first}, std::uint64_t{unit.count}, std::uint64_t{unit.point_trials},
-                          std::uint64_t{0}}) {
+  for (std::uint64_t v :
+       {unit.run.run_hash, unit.run.scenario_hash, unit.run.seed, std::uint64_t{unit.point}, std::uint64_t{unit.first},
+        std::uint64_t{unit.count}, std::uint64_t{unit.point_trials}, std::uint64_t{0}}) {
     put<std::uint64_t>(&bytes_, v);
   }
   put<double>(&bytes_, 0.0);
@@ -291,7 +291,8 @@ UnitDecoder::UnitDecoder(const std::string& bytes, std::string where) : bytes_(b
   keys_ = std::make_shared<const std::vector<MetricKey>>(std::move(keys));
   const std::size_t per_trial = trial_bytes(solves, metrics);
   const std::size_t left = end_ - pos_;
-  if (left % per_trial != 0 || left / per_trial != unit_.count) throw UnitError(where_ + ": truncated or overlong unit");
+  if (left % per_trial != 0 || left / per_trial != unit_.count)
+    throw UnitError(where_ + ": truncated or overlong unit");
 }
 
 bool UnitDecoder::next(std::size_t* trial, TrialResult* r) {
@@ -342,7 +343,9 @@ Unit read_unit_file(const fs::path& file) {
 
 fs::path units_folder(const fs::path& out) { return out / kUnitsFolder; }
 
-fs::path unit_file(const fs::path& out, const Unit& unit) { return units_folder(out) / name_of(unit.point, unit.first); }
+fs::path unit_file(const fs::path& out, const Unit& unit) {
+  return units_folder(out) / name_of(unit.point, unit.first);
+}
 
 std::vector<fs::path> all_unit_files(const fs::path& out) {
   std::vector<fs::path> files;
@@ -363,7 +366,8 @@ std::size_t unit_file_point(const fs::path& file) {
     throw UnitError(file.string() + ": not a unit file's name");
   }
   const std::string digits = name.substr(6, 6);
-  if (digits.find_first_not_of("0123456789") != std::string::npos) throw UnitError(file.string() + ": not a unit file's name");
+  if (digits.find_first_not_of("0123456789") != std::string::npos)
+    throw UnitError(file.string() + ": not a unit file's name");
   return std::stoul(digits);
 }
 

@@ -15,8 +15,8 @@ namespace mgtcal::mpi {
 
 namespace {
 
-constexpr int kTagUnit = 1;    ///< process 0 -> worker: a unit, or none (stop)
-constexpr int kTagResult = 2;  ///< worker -> process 0: an encoded unit
+constexpr int kTagUnit = 1;      ///< process 0 -> worker: a unit, or none (stop)
+constexpr int kTagResult = 2;    ///< worker -> process 0: an encoded unit
 constexpr int kTagIdentity = 3;  ///< worker -> process 0, first: the run identity it computes
 /// Pauses between polls, growing from the first to the last while nothing arrives: the processes
 /// wait without spinning a core, which on a machine shared by several would slow the ones working.

@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-
 namespace mgtcal::python {
 namespace {
 
@@ -88,7 +87,8 @@ std::vector<int> integers_of(const py::handle& array, const std::string& name, p
   const std::vector<double> values = values_of(array, name, n);
   std::vector<int> integers;
   for (std::size_t i = 0; i < values.size(); ++i) {
-    if (values[i] != std::round(values[i])) throw py::value_error(name + "[" + std::to_string(i) + "] is not an integer");
+    if (values[i] != std::round(values[i]))
+      throw py::value_error(name + "[" + std::to_string(i) + "] is not an integer");
     integers.push_back(static_cast<int>(values[i]));
   }
   return integers;

@@ -151,7 +151,8 @@ Experiment sensor_pair(const std::vector<Vec3>& B_reference_nT, const std::vecto
 
 py::dict calibrate_inter_sensor(const py::object& B_reference_nT, const py::object& B_sensor_nT,
                                 const std::string& method, const py::object& options) {
-  const Experiment experiment = sensor_pair(rows_of(B_reference_nT, "B_reference_nT"), rows_of(B_sensor_nT, "B_sensor_nT"));
+  const Experiment experiment =
+      sensor_pair(rows_of(B_reference_nT, "B_reference_nT"), rows_of(B_sensor_nT, "B_sensor_nT"));
   const std::string settings = settings_of(options);
   return as_command("calibrate", [&] {
     const InterSensorEstimator estimator =
@@ -201,8 +202,8 @@ py::dict pipeline_dict(const PipelineResult& r) {
   py::list intrinsic, inter_sensor;
   for (const IntrinsicResult& s : r.intrinsic) intrinsic.append(to_dict(s));
   for (const InterSensorOutcome& s : r.inter_sensor) inter_sensor.append(to_dict(s));
-  return py::dict("calibration"_a = to_dict(r.calibration), "intrinsic"_a = intrinsic,
-                  "inter_sensor"_a = inter_sensor, "ins"_a = to_dict(r.ins), "usable"_a = r.usable());
+  return py::dict("calibration"_a = to_dict(r.calibration), "intrinsic"_a = intrinsic, "inter_sensor"_a = inter_sensor,
+                  "ins"_a = to_dict(r.ins), "usable"_a = r.usable());
 }
 
 py::dict calibrate(const py::object& data, const std::string& intrinsic, const std::string& inter_sensor,
@@ -238,15 +239,18 @@ Calibration calibration_of(const py::object& calibration) {
 py::object apply(const py::object& calibration, const py::object& data, const std::string& frame, std::size_t sensor) {
   return as_command("apply", [&]() -> py::object {
     const Calibration c = calibration_of(calibration);
-    const bool dataset = py::isinstance<Dataset>(data) || (is_path(data) && std::filesystem::is_directory(path_of(data)));
-    if (dataset) return with_dataset(data, [&](const Dataset& d) { return py::cast(app::apply_calibration(c, d, frame)); });
+    const bool dataset =
+        py::isinstance<Dataset>(data) || (is_path(data) && std::filesystem::is_directory(path_of(data)));
+    if (dataset)
+      return with_dataset(data, [&](const Dataset& d) { return py::cast(app::apply_calibration(c, d, frame)); });
     app::check_plain_target(c, frame, sensor);
     std::vector<Vec3> raw = is_path(data) ? app::read_plain_xyz(path_of(data)) : rows_of(data, "raw_nT");
     return to_array(app::apply_calibration(c, std::move(raw), frame, sensor));
   });
 }
 
-Dataset simulate(const py::object& scenario, std::optional<std::uint32_t> seed, std::size_t point, std::uint64_t trial) {
+Dataset simulate(const py::object& scenario, std::optional<std::uint32_t> seed, std::size_t point,
+                 std::uint64_t trial) {
   const std::string file = scenario.is_none() ? "" : path_of(scenario);
   experiment::TrialSource source;
   try {
@@ -255,8 +259,7 @@ Dataset simulate(const py::object& scenario, std::optional<std::uint32_t> seed, 
     throw py::value_error(e.what());
   }
   py::gil_scoped_release release;
-  return sim::TrialGenerator{source.sim}.generate(
-      sim::StreamId{source.seed, static_cast<std::uint32_t>(point), trial});
+  return sim::TrialGenerator{source.sim}.generate(sim::StreamId{source.seed, static_cast<std::uint32_t>(point), trial});
 }
 
 /// Runs the scenario on a thread of its own while this (the main) thread, where alone Python
@@ -321,7 +324,8 @@ py::dict estimator_names() {
 }
 
 void add_dataset_class(py::module_& m) {
-  py::class_<Dataset>(m, "Dataset", "A dataset (core/dataset_format.md): its experiments as arrays, the truth as a dict")
+  py::class_<Dataset>(m, "Dataset",
+                      "A dataset (core/dataset_format.md): its experiments as arrays, the truth as a dict")
       .def_property_readonly("experiments",
                              [](const Dataset& d) {
                                py::list list;
@@ -333,7 +337,8 @@ void add_dataset_class(py::module_& m) {
       .def_property_readonly("position_array_m", [](const Dataset& d) { return to_array(d.geometry.position_array_m); })
       .def_property_readonly("sensor_count", [](const Dataset& d) { return d.geometry.sensor_count(); })
       .def(
-          "write", [](const Dataset& d, const py::object& folder) { experiment::write_dataset_atomically(d, path_of(folder)); },
+          "write",
+          [](const Dataset& d, const py::object& folder) { experiment::write_dataset_atomically(d, path_of(folder)); },
           "folder"_a,
           "Writes the dataset folder (dataset.yaml, one CSV per experiment, truth.json) whole or not at all, as "
           "`mgtcal simulate` does: it replaces only an empty folder or a dataset folder that holds nothing else")
@@ -352,16 +357,17 @@ void define_module(py::module_& m) {
   m.doc() = "mgtcal's C++ library for NumPy: estimators, the simulated world, datasets and the runner";
   add_dataset_class(m);
   const auto none = py::none();
-  m.def("field", &field, "lat_deg"_a, "lon_deg"_a, "height_m"_a, "date"_a, "model"_a = sim::GeomagneticModel::kBuiltinName,
+  m.def("field", &field, "lat_deg"_a, "lon_deg"_a, "height_m"_a, "date"_a,
+        "model"_a = sim::GeomagneticModel::kBuiltinName,
         "The geomagnetic model's field at a site (height above the WGS-84 ellipsoid) and a date "
         "(decimal year or YYYY-MM-DD): B_enu_nT (east, north, up), F_nT, I_deg, D_deg, ...");
-  m.def("calibrate_intrinsic", &calibrate_intrinsic, "raw_nT"_a, "field_magnitude_nT"_a = none,
-        "method"_a = "paper_ls", "options"_a = none, "lat_deg"_a = none, "lon_deg"_a = none, "height_m"_a = none,
-        "date"_a = "", "model"_a = sim::GeomagneticModel::kBuiltinName,
+  m.def("calibrate_intrinsic", &calibrate_intrinsic, "raw_nT"_a, "field_magnitude_nT"_a = none, "method"_a = "paper_ls",
+        "options"_a = none, "lat_deg"_a = none, "lon_deg"_a = none, "height_m"_a = none, "date"_a = "",
+        "model"_a = sim::GeomagneticModel::kBuiltinName,
         "Stage 1 on one sensor's raw readings (N x 3, nT) against a known field magnitude (or a site and "
         "date): Q, h_nT (B = Q (raw - h)), status, reason, iterations, costs, condition_number, covariance");
-  m.def("calibrate_inter_sensor", &calibrate_inter_sensor, "B_reference_nT"_a, "B_sensor_nT"_a,
-        "method"_a = "paper_lm", "options"_a = none,
+  m.def("calibrate_inter_sensor", &calibrate_inter_sensor, "B_reference_nT"_a, "B_sensor_nT"_a, "method"_a = "paper_lm",
+        "options"_a = none,
         "Stage 2: R_array_sensor with R B_sensor = B_reference (both N x 3, stage 1 applied; for "
         "'integrated' B_sensor_nT is the raw reading and replaces_intrinsic its linear model)");
   m.def("calibrate_ins", &calibrate_ins, "B_array_nT"_a, "ins_deg"_a, "sweep"_a = none, "method"_a = "plane_normal",
@@ -371,17 +377,18 @@ void define_module(py::module_& m) {
         "yaw in degrees) and each sample's single-axis sweep index; B_nav_nT or a site and date for the "
         "methods that use the nav-frame field");
   m.def("calibrate", &calibrate, "data"_a, "intrinsic"_a = "paper_ls", "inter_sensor"_a = "paper_lm",
-        "ins"_a = "plane_normal", "intrinsic_options"_a = none, "inter_sensor_options"_a = none,
-        "ins_options"_a = none, "field_magnitude_nT"_a = none, "lat_deg"_a = none, "lon_deg"_a = none,
-        "height_m"_a = none, "date"_a = "", "model"_a = sim::GeomagneticModel::kBuiltinName,
+        "ins"_a = "plane_normal", "intrinsic_options"_a = none, "inter_sensor_options"_a = none, "ins_options"_a = none,
+        "field_magnitude_nT"_a = none, "lat_deg"_a = none, "lon_deg"_a = none, "height_m"_a = none, "date"_a = "",
+        "model"_a = sim::GeomagneticModel::kBuiltinName,
         "All three stages on a Dataset or a dataset folder: calibration (the calibration JSON's keys), "
         "intrinsic and inter_sensor (per sensor), ins, usable");
   m.def("apply", &apply, "calibration"_a, "data"_a, "frame"_a = "ins", "sensor"_a = 1,
         "Corrects a Dataset or dataset folder (returns a Dataset) or one sensor's raw readings (N x 3 array "
         "or plain x,y,z CSV; returns an array) into frame 'array', 'ins' or 'nav' (datasets only); the "
         "calibration is a dict as calibrate() returns or a calibration JSON file");
-  m.def("read_dataset", [](const py::object& path) { return read_dataset(path_of(path)); }, "path"_a,
-        "Reads a dataset folder");
+  m.def(
+      "read_dataset", [](const py::object& path) { return read_dataset(path_of(path)); }, "path"_a,
+      "Reads a dataset folder");
   m.def("simulate", &simulate, "scenario"_a = none, "seed"_a = none, "point"_a = 0, "trial"_a = 0,
         "One simulated trial: of the paper's scenario, or exactly trial `trial` of sweep point `point` that "
         "run() scores for the scenario file");

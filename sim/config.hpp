@@ -85,14 +85,14 @@ struct LoggerSpec {
 /// house: fixed in nav (it does not turn with the rig) and sees the background, the anomalies
 /// and the time variation at its own position: scalar = |B_nav(p_scalar, t)| + n.
 struct ScalarReferenceSpec {
-  bool enabled = true;                             ///< false: Sample::scalar_nT is NaN; default true
-  Vec3 position_nav_m = Vec3(2.0, 0.0, 0.0);       ///< ENU metres from the site; default 2 m east
-  Spread noise_nT = Spread::fixed(0.05);           ///< white noise sd; default 0.05 nT (a CS-3 class sensor)
+  bool enabled = true;                        ///< false: Sample::scalar_nT is NaN; default true
+  Vec3 position_nav_m = Vec3(2.0, 0.0, 0.0);  ///< ENU metres from the site; default 2 m east
+  Spread noise_nT = Spread::fixed(0.05);      ///< white noise sd; default 0.05 nT (a CS-3 class sensor)
 };
 
 struct SimConfig {
-  Site site;                                       ///< default Yingcheng (see Site)
-  double decimal_year = 2025.5;                    ///< default mid-2025
+  Site site;                                           ///< default Yingcheng (see Site)
+  double decimal_year = 2025.5;                        ///< default mid-2025
   std::string model = GeomagneticModel::kBuiltinName;  ///< geomagnetic model; default wmm2025
   /// If set, the background field (ENU nT) instead of the model. Default unset.
   std::optional<Vec3> explicit_B_nav_nT;

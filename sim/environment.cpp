@@ -68,8 +68,8 @@ Mat3 dipole_gradient_nT_per_m(const Dipole& dipole, const Vec3& point_nav_m) {
   const double r2 = r.squaredNorm();
   const double inv_r5 = 1.0 / (r2 * r2 * std::sqrt(r2));
   const double mr = m.dot(r);
-  const Mat3 G = 3.0 * (m * r.transpose() + r * m.transpose() + mr * Mat3::Identity()) -
-                 (15.0 * mr / r2) * (r * r.transpose());
+  const Mat3 G =
+      3.0 * (m * r.transpose() + r * m.transpose() + mr * Mat3::Identity()) - (15.0 * mr / r2) * (r * r.transpose());
   return kMu0Over4Pi_nT_m3_per_Am2 * inv_r5 * G;
 }
 

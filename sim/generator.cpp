@@ -34,10 +34,9 @@ Vec3 draw_outlier(const FluxgateErrorSpec& f, RandomStream& rng) {
 MagneticEnvironment make_environment(const SimConfig& c) {
   const std::string problem = c.validate();
   if (!problem.empty()) throw std::invalid_argument("simulation config: " + problem);
-  BackgroundField background =
-      c.explicit_B_nav_nT
-          ? BackgroundField(*c.explicit_B_nav_nT, c.time_variation)
-          : BackgroundField::from_model(GeomagneticModel(c.model), c.site, c.decimal_year, c.time_variation);
+  BackgroundField background = c.explicit_B_nav_nT ? BackgroundField(*c.explicit_B_nav_nT, c.time_variation)
+                                                   : BackgroundField::from_model(GeomagneticModel(c.model), c.site,
+                                                                                 c.decimal_year, c.time_variation);
   return MagneticEnvironment(std::move(background), c.dipoles);
 }
 
@@ -98,8 +97,8 @@ InsLog record_ins(const Trajectory& trajectory, const TrialErrors& errors, const
     reported.roll_deg += sd.roll_deg * z[0];
     reported.pitch_deg += sd.pitch_deg * z[1];
     reported.yaw_deg += sd.yaw_deg * z[2];
-    log.records.push_back(InsRecord{Eigen::Quaterniond(C_nav_ins_from_attitude(reported)),
-                                    gyro.read(state.omega_ins_rad_s, rng)});
+    log.records.push_back(
+        InsRecord{Eigen::Quaterniond(C_nav_ins_from_attitude(reported)), gyro.read(state.omega_ins_rad_s, rng)});
   }
   return log;
 }
@@ -241,8 +240,8 @@ Experiment TrialGenerator::simulate_experiment(std::size_t index, const TrialErr
   return experiment;
 }
 
-Experiment TrialGenerator::simulate_moving_experiment(std::size_t index, const TrialErrors& errors,
-                                                      const StreamId& id, double start_s) const {
+Experiment TrialGenerator::simulate_moving_experiment(std::size_t index, const TrialErrors& errors, const StreamId& id,
+                                                      double start_s) const {
   const ExperimentPlan& plan = config_.experiments[index];
   const MotionPlan& motion = *plan.motion;
   const std::size_t n = config_.geometry.sensor_count();

@@ -41,11 +41,11 @@ namespace mgtcal::sim {
 
 /// Everything drawn for one trial: the injected errors and the noise levels.
 struct TrialErrors {
-  std::vector<IntrinsicErrors> intrinsic;    ///< per sensor
-  std::vector<Mat3> R_array_sensor;          ///< per sensor, [0] = I
+  std::vector<IntrinsicErrors> intrinsic;  ///< per sensor
+  std::vector<Mat3> R_array_sensor;        ///< per sensor, [0] = I
   Mat3 R_ins_array = Mat3::Identity();
-  std::vector<double> fluxgate_noise_nT;     ///< white noise sd per sensor (each axis)
-  InsAttitudeDeg attitude_noise_deg;         ///< white noise sd of roll, pitch, yaw
+  std::vector<double> fluxgate_noise_nT;  ///< white noise sd per sensor (each axis)
+  InsAttitudeDeg attitude_noise_deg;      ///< white noise sd of roll, pitch, yaw
   double scalar_noise_nT = 0.0;
   /// Moving experiments only (drawn only when the configuration has one): the instruments'
   /// timing (sim/timing.hpp) and the gyro errors (sim/gyro.hpp).

@@ -47,12 +47,12 @@ double parse_decimal_year(const std::string& text);
 
 /// Everything a model says about the field at one place and time, with the secular variation.
 struct GeomagneticElements {
-  Vec3 B_enu_nT = Vec3::Zero();            ///< east, north, up
-  Vec3 dB_enu_nT_per_yr = Vec3::Zero();    ///< secular variation of the components
-  double H_nT = 0.0;                       ///< horizontal intensity
-  double F_nT = 0.0;                       ///< total intensity
-  double I_deg = 0.0;                      ///< inclination, positive down
-  double D_deg = 0.0;                      ///< declination, positive east of north
+  Vec3 B_enu_nT = Vec3::Zero();          ///< east, north, up
+  Vec3 dB_enu_nT_per_yr = Vec3::Zero();  ///< secular variation of the components
+  double H_nT = 0.0;                     ///< horizontal intensity
+  double F_nT = 0.0;                     ///< total intensity
+  double I_deg = 0.0;                    ///< inclination, positive down
+  double D_deg = 0.0;                    ///< declination, positive east of north
   double dH_nT_per_yr = 0.0;
   double dF_nT_per_yr = 0.0;
   double dI_deg_per_yr = 0.0;

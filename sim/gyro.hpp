@@ -16,19 +16,19 @@ namespace mgtcal::sim {
 
 /// What a simulated gyro triad's errors are drawn from, once per trial (each axis independently).
 struct GyroSpec {
-  Spread bias_deg_per_h;                   ///< the starting bias per axis; default 0
-  Spread scale_error;                      ///< per axis; default 0
-  Spread noise_deg_per_sqrt_h;             ///< angle random walk N; default 0
-  Spread bias_walk_deg_per_h_per_sqrt_h;   ///< bias random walk K; default 0
+  Spread bias_deg_per_h;                  ///< the starting bias per axis; default 0
+  Spread scale_error;                     ///< per axis; default 0
+  Spread noise_deg_per_sqrt_h;            ///< angle random walk N; default 0
+  Spread bias_walk_deg_per_h_per_sqrt_h;  ///< bias random walk K; default 0
   /// Empty if valid, otherwise the field at fault (named under `ins.gyro`).
   std::string validate() const;
 };
 
 /// One trial's gyro errors, in rad and seconds.
 struct GyroErrors {
-  Vec3 bias_rad_s = Vec3::Zero();         ///< at the start of each moving experiment
+  Vec3 bias_rad_s = Vec3::Zero();  ///< at the start of each moving experiment
   Vec3 scale_error = Vec3::Zero();
-  double noise_rad_per_sqrt_s = 0.0;      ///< N
+  double noise_rad_per_sqrt_s = 0.0;            ///< N
   double bias_walk_rad_per_s_per_sqrt_s = 0.0;  ///< K
 };
 

@@ -43,9 +43,12 @@ double ManoeuvreMotion::duration_s() const {
 
 std::string motion_kind_name(const MotionKind& kind) {
   switch (kind.index()) {
-    case 0: return "continuous";
-    case 1: return "tumble";
-    default: return "manoeuvres";
+    case 0:
+      return "continuous";
+    case 1:
+      return "tumble";
+    default:
+      return "manoeuvres";
   }
 }
 

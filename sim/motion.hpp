@@ -38,16 +38,16 @@ struct TumbleMotion {
 /// passing the experiment's center_nav_m half-way through. The duration follows from the
 /// periods: 4 cycles (roll + pitch + yaw periods) + 3 turns.
 struct ManoeuvreMotion {
-  double roll_amplitude_deg = 10.0;   ///< default +-10 deg (the FOM pattern)
-  double pitch_amplitude_deg = 5.0;   ///< default +-5 deg
-  double yaw_amplitude_deg = 5.0;     ///< default +-5 deg
-  double roll_period_s = 6.0;         ///< default 6 s
-  double pitch_period_s = 6.0;        ///< default 6 s
-  double yaw_period_s = 6.0;          ///< default 6 s
-  int cycles = 2;                     ///< per manoeuvre; default 2
-  double turn_s = 20.0;               ///< each 90-degree turn; default 20 s
-  double speed_m_per_s = 0.0;         ///< along the track; default 0 (manoeuvres on the spot)
-  double track_azimuth_deg = 0.0;     ///< clockwise from north; default 0 (north)
+  double roll_amplitude_deg = 10.0;  ///< default +-10 deg (the FOM pattern)
+  double pitch_amplitude_deg = 5.0;  ///< default +-5 deg
+  double yaw_amplitude_deg = 5.0;    ///< default +-5 deg
+  double roll_period_s = 6.0;        ///< default 6 s
+  double pitch_period_s = 6.0;       ///< default 6 s
+  double yaw_period_s = 6.0;         ///< default 6 s
+  int cycles = 2;                    ///< per manoeuvre; default 2
+  double turn_s = 20.0;              ///< each 90-degree turn; default 20 s
+  double speed_m_per_s = 0.0;        ///< along the track; default 0 (manoeuvres on the spot)
+  double track_azimuth_deg = 0.0;    ///< clockwise from north; default 0 (north)
 
   double duration_s() const;
 };

@@ -43,18 +43,24 @@ void add_sweep_poses(const SweepPlan& plan, const Mat3& R_ins_array, RandomStrea
 
 std::string to_string(ArrayAxis axis) {
   switch (axis) {
-    case ArrayAxis::X: return "x";
-    case ArrayAxis::Y: return "y";
-    case ArrayAxis::Z: return "z";
+    case ArrayAxis::X:
+      return "x";
+    case ArrayAxis::Y:
+      return "y";
+    case ArrayAxis::Z:
+      return "z";
   }
   return "?";
 }
 
 Mat3 mounting_rotation(ArrayAxis axis) {
   switch (axis) {
-    case ArrayAxis::X: return Ry(-0.5 * kPi);
-    case ArrayAxis::Y: return Rx(0.5 * kPi);
-    case ArrayAxis::Z: return Mat3::Identity();
+    case ArrayAxis::X:
+      return Ry(-0.5 * kPi);
+    case ArrayAxis::Y:
+      return Rx(0.5 * kPi);
+    case ArrayAxis::Z:
+      return Mat3::Identity();
   }
   return Mat3::Identity();
 }

@@ -30,9 +30,9 @@ Mat3 mounting_rotation(ArrayAxis axis);
 /// 360-degree single-axis sweeps, one per entry of `axes`, each its own Sample::sweep index.
 struct SweepPlan {
   std::vector<ArrayAxis> axes{ArrayAxis::X, ArrayAxis::Y, ArrayAxis::Z};  ///< default: the paper's three
-  double step_deg = 30.0;             ///< table step; must divide 360 (default 30, 12 poses per sweep)
-  Spread mounting_tilt_deg;           ///< per sweep: tilt of the chosen axis from the table axis; default 0
-  Spread table_angle_error_deg;       ///< per pose: added to the commanded table angle; default 0
+  double step_deg = 30.0;        ///< table step; must divide 360 (default 30, 12 poses per sweep)
+  Spread mounting_tilt_deg;      ///< per sweep: tilt of the chosen axis from the table axis; default 0
+  Spread table_angle_error_deg;  ///< per pose: added to the commanded table angle; default 0
   std::size_t poses_per_sweep() const;
   std::string validate() const;
 };

@@ -21,7 +21,8 @@ double Spread::draw(RandomStream& rng) const {
       rng.next_u64();
       return a + (b - a) * u;
     }
-    case Kind::Normal: return a + b * rng.normal();
+    case Kind::Normal:
+      return a + b * rng.normal();
   }
   return a;
 }
@@ -35,18 +36,24 @@ std::string Spread::validate() const {
 
 double Spread::lowest() const {
   switch (kind) {
-    case Kind::Fixed: return a;
-    case Kind::Uniform: return a;
-    case Kind::Normal: return a - kNormalBoundSd * b;
+    case Kind::Fixed:
+      return a;
+    case Kind::Uniform:
+      return a;
+    case Kind::Normal:
+      return a - kNormalBoundSd * b;
   }
   return a;
 }
 
 double Spread::highest() const {
   switch (kind) {
-    case Kind::Fixed: return a;
-    case Kind::Uniform: return b;
-    case Kind::Normal: return a + kNormalBoundSd * b;
+    case Kind::Fixed:
+      return a;
+    case Kind::Uniform:
+      return b;
+    case Kind::Normal:
+      return a + kNormalBoundSd * b;
   }
   return a;
 }
@@ -54,9 +61,15 @@ double Spread::highest() const {
 std::string Spread::to_string() const {
   std::ostringstream out;
   switch (kind) {
-    case Kind::Fixed: out << "fixed(" << a << ")"; break;
-    case Kind::Uniform: out << "uniform(" << a << ", " << b << ")"; break;
-    case Kind::Normal: out << "normal(" << a << ", " << b << ")"; break;
+    case Kind::Fixed:
+      out << "fixed(" << a << ")";
+      break;
+    case Kind::Uniform:
+      out << "uniform(" << a << ", " << b << ")";
+      break;
+    case Kind::Normal:
+      out << "normal(" << a << ", " << b << ")";
+      break;
   }
   return out.str();
 }

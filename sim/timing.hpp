@@ -30,7 +30,7 @@ namespace mgtcal::sim {
 struct TimingErrors {
   std::vector<double> skew_s;  ///< per sensor; empty means 0 for every sensor
   double ins_latency_s = 0.0;
-  double jitter_s = 0.0;       ///< sd of the logger's stamps
+  double jitter_s = 0.0;  ///< sd of the logger's stamps
   double skew(std::size_t sensor) const { return sensor < skew_s.size() ? skew_s[sensor] : 0.0; }
 };
 

@@ -64,9 +64,9 @@ MotionState manoeuvre_state(const ManoeuvreMotion& m, double t_s) {
   const Mat3 Ry_roll = Ry(roll.angle_rad), Rx_pitch = Rx(pitch.angle_rad);
   MotionState state;
   state.C_nav_ins = Rz(yaw_rad) * Rx_pitch * Ry_roll;
-  state.omega_ins_rad_s = Ry_roll.transpose() * (Rx_pitch.transpose() * Vec3::UnitZ() * yaw.rate_rad_s +
-                                                 Vec3::UnitX() * pitch.rate_rad_s) +
-                          Vec3::UnitY() * roll.rate_rad_s;
+  state.omega_ins_rad_s =
+      Ry_roll.transpose() * (Rx_pitch.transpose() * Vec3::UnitZ() * yaw.rate_rad_s + Vec3::UnitX() * pitch.rate_rad_s) +
+      Vec3::UnitY() * roll.rate_rad_s;
   state.sweep = heading;
   return state;
 }
@@ -147,8 +147,8 @@ MotionState Trajectory::at(double t_s) const {
   const auto last = static_cast<double>(tumble.knots.size() - 1);
   const double k = std::clamp(std::floor(t_s / tumble.step_s), 0.0, last);
   const double t0 = k * tumble.step_s, h = t_s - t0;
-  const Vec3 theta = magnus4_step_rad(tumble.omega_array_rad_s(t0 + kGaussLow * h),
-                                      tumble.omega_array_rad_s(t0 + kGaussHigh * h), h);
+  const Vec3 theta =
+      magnus4_step_rad(tumble.omega_array_rad_s(t0 + kGaussLow * h), tumble.omega_array_rad_s(t0 + kGaussHigh * h), h);
   const Mat3 C_nav_array = tumble.knots[static_cast<std::size_t>(k)].toRotationMatrix() * so3_exp(theta);
   return array_state(C_nav_array, tumble.omega_array_rad_s(t_s), kNoSweep);
 }

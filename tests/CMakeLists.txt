@@ -77,3 +77,9 @@ if(MGTCAL_CHROMIUM)
            --chromium ${MGTCAL_CHROMIUM} --screenshot ${CMAKE_BINARY_DIR}/report_browser.png)
   set_tests_properties(report.browser PROPERTIES TIMEOUT 300 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endif()
+
+# The C++ files as .clang-format says (scripts/format.sh --check), in a git checkout with clang-format.
+find_program(MGTCAL_CLANG_FORMAT clang-format)
+if(MGTCAL_CLANG_FORMAT AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
+  add_test(NAME format.check COMMAND ${PROJECT_SOURCE_DIR}/scripts/format.sh --check)
+endif()

@@ -53,7 +53,8 @@ double calibration_norm(const Point& p, const Layout& layout) {
 }
 
 double total_norm(const Point& p) {
-  double ss = Eigen::Map<const Eigen::VectorXd>(p.global.data(), static_cast<Eigen::Index>(p.global.size())).squaredNorm();
+  double ss =
+      Eigen::Map<const Eigen::VectorXd>(p.global.data(), static_cast<Eigen::Index>(p.global.size())).squaredNorm();
   for (const auto& s : p.samples) ss += Eigen::Map<const Eigen::Vector4d>(s.data()).squaredNorm();
   return std::sqrt(ss);
 }
@@ -74,7 +75,8 @@ void build(const Problem& problem, Point* point, std::array<double, 3>* zero_rot
     const std::array<Vec3, 2> tangent = tangent_basis(problem.direction0[e]);
     for (const Sample& s : problem.experiments[e]->samples) {
       double* sample = point->samples[i++].data();
-      const Vec3 reported(deg_to_rad(s.ins_deg.roll_deg), deg_to_rad(s.ins_deg.pitch_deg), deg_to_rad(s.ins_deg.yaw_deg));
+      const Vec3 reported(deg_to_rad(s.ins_deg.roll_deg), deg_to_rad(s.ins_deg.pitch_deg),
+                          deg_to_rad(s.ins_deg.yaw_deg));
       for (std::size_t v = 0; v < L.sensors; ++v) {
         auto* cost = new FluxgateCost(new FluxgateResidual{s.raw_nT[v], reported, problem.base.R_array_sensor[v],
                                                            problem.base.R_ins_array, problem.direction0[e], tangent,
@@ -85,8 +87,8 @@ void build(const Problem& problem, Point* point, std::array<double, 3>* zero_rot
       }
       const Vec3 attitude_weight = problem.noise.attitude_rad.cwiseInverse();
       ceres_problem->AddResidualBlock(
-          new ReferenceCost(new ReferenceResidual{s.scalar_nT, 1.0 / problem.noise.scalar_nT, attitude_weight}), nullptr,
-          sample);
+          new ReferenceCost(new ReferenceResidual{s.scalar_nT, 1.0 / problem.noise.scalar_nT, attitude_weight}),
+          nullptr, sample);
       ordering->AddElementToGroup(sample, 0);
     }
   }
@@ -191,7 +193,8 @@ std::vector<Vec3> start_directions(const std::vector<const Experiment*>& experim
   std::vector<Vec3> out;
   for (const Experiment* e : experiments) {
     Vec3 sum = Vec3::Zero();
-    for (const Sample& s : e->samples) sum += C_nav_ins_from_attitude(s.ins_deg) * start.R_ins_array * start.array_mean(s.raw_nT);
+    for (const Sample& s : e->samples)
+      sum += C_nav_ins_from_attitude(s.ins_deg) * start.R_ins_array * start.array_mean(s.raw_nT);
     out.push_back(sum.normalized());
   }
   return out;
@@ -213,8 +216,8 @@ Result estimate(const Data& data, const Options& options) {
   const Layout layout{data.sensors, data.experiments.size()};
   // Each sample brings 3 n + 4 residuals and 4 nuisance parameters.
   if (3 * data.sensors * samples < static_cast<std::size_t>(layout.size())) {
-    result.summary = failure(Status::TooFewSamples, std::to_string(samples) + " samples for " +
-                                                        std::to_string(layout.size()) + " parameters");
+    result.summary = failure(Status::TooFewSamples,
+                             std::to_string(samples) + " samples for " + std::to_string(layout.size()) + " parameters");
     return result;
   }
   Problem problem{layout, data.experiments, data.start, start_directions(data.experiments, data.start),
@@ -232,7 +235,8 @@ Result estimate(const Data& data, const Options& options) {
   solver_options.function_tolerance = options.function_tolerance;
   // Ceres tests the step against the whole vector, which the samples' field magnitudes (5e4 nT
   // each) dominate; the option is relative to the calibration's own parameters.
-  solver_options.parameter_tolerance = options.parameter_tolerance * calibration_norm(point, layout) / total_norm(point);
+  solver_options.parameter_tolerance =
+      options.parameter_tolerance * calibration_norm(point, layout) / total_norm(point);
   solver_options.gradient_tolerance = options.gradient_tolerance;
   solver_options.num_threads = 1;  // trials run in parallel; a solve stays on one thread
   solver_options.logging_type = ceres::SILENT;

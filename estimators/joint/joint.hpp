@@ -27,14 +27,14 @@
 namespace mgtcal::joint {
 
 struct Options {
-  double fluxgate_noise_nT = 0.5;   ///< default 0.5 (every sensor; the Mag-03 class of the paper's scenario)
-  double scalar_noise_nT = 0.05;    ///< default 0.05 (a CS-3 class cesium reference)
-  double roll_noise_deg = 0.3;      ///< default 0.3 (a GNSS-aided INS of the CGI-430 class)
-  double pitch_noise_deg = 0.3;     ///< default 0.3
-  double yaw_noise_deg = 0.5;       ///< default 0.5
+  double fluxgate_noise_nT = 0.5;             ///< default 0.5 (every sensor; the Mag-03 class of the paper's scenario)
+  double scalar_noise_nT = 0.05;              ///< default 0.05 (a CS-3 class cesium reference)
+  double roll_noise_deg = 0.3;                ///< default 0.3 (a GNSS-aided INS of the CGI-430 class)
+  double pitch_noise_deg = 0.3;               ///< default 0.3
+  double yaw_noise_deg = 0.5;                 ///< default 0.5
   std::string linear_solver = "dense_schur";  ///< default dense_schur; or sparse_schur, iterative_schur
-  int max_iterations = 50;          ///< default 50 LM iterations
-  double function_tolerance = 1e-12;   ///< default 1e-12: relative cost decrease that counts as converged
+  int max_iterations = 50;                    ///< default 50 LM iterations
+  double function_tolerance = 1e-12;          ///< default 1e-12: relative cost decrease that counts as converged
   /// Default 1e-12: a step this small relative to the calibration's parameters (Q, h, the
   /// rotations; not the field magnitudes of the nuisance, 1e3 times larger) counts as converged.
   double parameter_tolerance = 1e-12;
@@ -51,7 +51,7 @@ struct Options {
 struct Data {
   std::vector<const Experiment*> experiments;  ///< the calibration experiments (not validation ones)
   std::size_t sensors = 0;
-  Calibration start;                           ///< the staged answer to start from
+  Calibration start;  ///< the staged answer to start from
 };
 /// Every intrinsic, inter-sensor and INS-alignment experiment of the dataset, from `start`.
 Data data(const Dataset& dataset, const Calibration& start);

@@ -47,7 +47,8 @@ void scatter(ceres::CostFunction& cost, const std::vector<const double*>& blocks
 /// largest is a direction the data do not see (a rotation about the field when the attitude is
 /// held out): exactly zero but for rounding.
 Eigen::MatrixXd eliminated(const RowMatrix& J_n, const RowMatrix& J_g) {
-  const Eigen::Vector4d scale = J_n.colwise().norm().transpose().cwiseMax(std::numeric_limits<double>::min()).cwiseInverse();
+  const Eigen::Vector4d scale =
+      J_n.colwise().norm().transpose().cwiseMax(std::numeric_limits<double>::min()).cwiseInverse();
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(J_n * scale.asDiagonal());
   qr.setThreshold(1e-8);
   const Eigen::MatrixXd QtJ = qr.householderQ().transpose() * J_g;
@@ -117,8 +118,8 @@ Calibration calibration_at(const Problem& problem, const Point& point) {
     c.intrinsic[v].Q = q_matrix(x);
     c.intrinsic[v].h_nT = Vec3(x[6], x[7], x[8]);
     if (v > 0) {
-      c.R_array_sensor[v] = so3_exp(Eigen::Map<const Vec3>(point.global.data() + L.inter_sensor(v))) *
-                            problem.base.R_array_sensor[v];
+      c.R_array_sensor[v] =
+          so3_exp(Eigen::Map<const Vec3>(point.global.data() + L.inter_sensor(v))) * problem.base.R_array_sensor[v];
     }
   }
   c.R_ins_array = so3_exp(Eigen::Map<const Vec3>(point.global.data() + L.ins())) * problem.base.R_ins_array;
@@ -176,7 +177,8 @@ std::optional<Eigen::MatrixXd> invert_information_of(const Eigen::MatrixXd& F_in
   const double cond = lambda(lambda.size() - 1) / lambda(0);
   if (condition != nullptr) *condition = lambda(0) > 0.0 ? cond : kNaN;
   if (!(lambda(0) > 0.0) || cond > max_condition) return std::nullopt;
-  const Square inverse_scaled = eig.eigenvectors() * lambda.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  const Square inverse_scaled =
+      eig.eigenvectors() * lambda.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
   return Eigen::MatrixXd(d.cwiseInverse().asDiagonal() * inverse_scaled * d.cwiseInverse().asDiagonal());
 }
 
@@ -184,9 +186,12 @@ std::optional<Eigen::MatrixXd> invert_information_of(const Eigen::MatrixXd& F_in
 
 std::optional<Eigen::MatrixXd> invert_information(const Eigen::MatrixXd& F, double max_condition, double* condition) {
   switch (F.rows() == F.cols() ? F.rows() : 0) {
-    case 3: return invert_information_of<3>(F, max_condition, condition);
-    case 9: return invert_information_of<9>(F, max_condition, condition);
-    default: return invert_information_of<Eigen::Dynamic>(F, max_condition, condition);
+    case 3:
+      return invert_information_of<3>(F, max_condition, condition);
+    case 9:
+      return invert_information_of<9>(F, max_condition, condition);
+    default:
+      return invert_information_of<Eigen::Dynamic>(F, max_condition, condition);
   }
 }
 

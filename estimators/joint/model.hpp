@@ -25,9 +25,9 @@
 #include <optional>
 #include <vector>
 
+#include <ceres/rotation.h>
 #include <Eigen/Core>
 #include <Eigen/LU>
-#include <ceres/rotation.h>
 
 #include "core/dataset.hpp"
 
@@ -85,13 +85,12 @@ struct FluxgateResidual {
   double weight = 1.0;  ///< 1 / s_v
 
   template <class T>
-  bool operator()(const T* sample, const T* q, const T* h, const T* d_sensor, const T* d_ins, const T* u,
-                  T* r) const {
+  bool operator()(const T* sample, const T* q, const T* h, const T* d_sensor, const T* d_ins, const T* u, T* r) const {
     using M3 = Eigen::Matrix<T, 3, 3>;
     using V3 = Eigen::Matrix<T, 3, 1>;
     const V3 direction = (u0.cast<T>() + u[0] * tangent[0].cast<T>() + u[1] * tangent[1].cast<T>()).normalized();
-    const M3 C = C_nav_ins(T(reported_rad(0)) + sample[1], T(reported_rad(1)) + sample[2],
-                           T(reported_rad(2)) + sample[3]);
+    const M3 C =
+        C_nav_ins(T(reported_rad(0)) + sample[1], T(reported_rad(1)) + sample[2], T(reported_rad(2)) + sample[3]);
     const V3 B_array = left_rotation(d_ins, R_ins0).transpose() * (C.transpose() * (sample[0] * direction));
     const V3 B_sensor = left_rotation(d_sensor, R_sensor0).transpose() * B_array;
     const V3 predicted = q_matrix(q).inverse() * B_sensor + Eigen::Map<const V3>(h);

@@ -2,15 +2,15 @@
 
 #include "estimators/solver/tall_svd.hpp"
 
-#include <Eigen/QR>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
+#include <Eigen/QR>
 
+#include <glog/logging.h>
 #include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <limits>
-#include <glog/logging.h>
 #include <nlopt.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -19,23 +19,30 @@ namespace mgtcal {
 
 std::string to_string(Backend backend) {
   switch (backend) {
-    case Backend::CeresTiny: return "ceres_tiny";
-    case Backend::CeresAutoDiff: return "ceres";
-    case Backend::CeresAnalytic: return "ceres_analytic";
-    case Backend::NloptSubplex: return "nlopt_sbplx";
-    case Backend::NloptNelderMead: return "nlopt_neldermead";
-    case Backend::NloptLbfgs: return "nlopt_lbfgs";
+    case Backend::CeresTiny:
+      return "ceres_tiny";
+    case Backend::CeresAutoDiff:
+      return "ceres";
+    case Backend::CeresAnalytic:
+      return "ceres_analytic";
+    case Backend::NloptSubplex:
+      return "nlopt_sbplx";
+    case Backend::NloptNelderMead:
+      return "nlopt_neldermead";
+    case Backend::NloptLbfgs:
+      return "nlopt_lbfgs";
   }
   return "unknown";
 }
 
 Backend backend_from_string(const std::string& text) {
-  for (auto b : {Backend::CeresTiny, Backend::CeresAutoDiff, Backend::CeresAnalytic, Backend::NloptSubplex, Backend::NloptNelderMead,
-                 Backend::NloptLbfgs}) {
+  for (auto b : {Backend::CeresTiny, Backend::CeresAutoDiff, Backend::CeresAnalytic, Backend::NloptSubplex,
+                 Backend::NloptNelderMead, Backend::NloptLbfgs}) {
     if (to_string(b) == text) return b;
   }
-  throw std::invalid_argument("unknown solver '" + text +
-                              "' (expected ceres_tiny, ceres, ceres_analytic, nlopt_sbplx, nlopt_neldermead or nlopt_lbfgs)");
+  throw std::invalid_argument(
+      "unknown solver '" + text +
+      "' (expected ceres_tiny, ceres, ceres_analytic, nlopt_sbplx, nlopt_neldermead or nlopt_lbfgs)");
 }
 
 std::string SolverOptions::validate() const {
@@ -74,7 +81,8 @@ void describe_tiny_stop(int status, bool hit_iteration_limit, SolveSummary* summ
                                        "cost change below function_tolerance"};
   const bool known = status >= 0 && status < static_cast<int>(std::size(kStops));
   summary->reason = std::string("ceres_tiny: ") + (known ? kStops[status] : "unknown stop");
-  summary->status = !hit_iteration_limit && std::isfinite(summary->final_cost) ? Status::Converged : Status::NotConverged;
+  summary->status =
+      !hit_iteration_limit && std::isfinite(summary->final_cost) ? Status::Converged : Status::NotConverged;
 }
 
 /// A failed solver stop counts as a minimum when the Gauss-Newton step from it is below this
@@ -150,21 +158,31 @@ double nlopt_cost(unsigned n, const double* x, double* gradient, void* data) {
 
 nlopt::algorithm nlopt_algorithm(Backend backend) {
   switch (backend) {
-    case Backend::NloptSubplex: return nlopt::LN_SBPLX;
-    case Backend::NloptNelderMead: return nlopt::LN_NELDERMEAD;
-    default: return nlopt::LD_LBFGS;
+    case Backend::NloptSubplex:
+      return nlopt::LN_SBPLX;
+    case Backend::NloptNelderMead:
+      return nlopt::LN_NELDERMEAD;
+    default:
+      return nlopt::LD_LBFGS;
   }
 }
 
 std::string describe(nlopt::result result) {
   switch (result) {
-    case nlopt::SUCCESS: return "success";
-    case nlopt::STOPVAL_REACHED: return "stop value reached";
-    case nlopt::FTOL_REACHED: return "function tolerance reached";
-    case nlopt::XTOL_REACHED: return "parameter tolerance reached";
-    case nlopt::MAXEVAL_REACHED: return "evaluation limit reached";
-    case nlopt::MAXTIME_REACHED: return "time limit reached";
-    default: return "failure";
+    case nlopt::SUCCESS:
+      return "success";
+    case nlopt::STOPVAL_REACHED:
+      return "stop value reached";
+    case nlopt::FTOL_REACHED:
+      return "function tolerance reached";
+    case nlopt::XTOL_REACHED:
+      return "parameter tolerance reached";
+    case nlopt::MAXEVAL_REACHED:
+      return "evaluation limit reached";
+    case nlopt::MAXTIME_REACHED:
+      return "time limit reached";
+    default:
+      return "failure";
   }
 }
 

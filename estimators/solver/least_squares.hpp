@@ -53,25 +53,27 @@ std::string to_string(Backend backend);
 Backend backend_from_string(const std::string& text);
 
 struct SolverOptions {
-  Backend backend = Backend::CeresTiny;      ///< default: Levenberg-Marquardt by ceres::TinySolver
-  int max_iterations = 200;                  ///< LM iterations (Ceres) / L-BFGS iterations (NLopt)
-  int max_evaluations = 20000;               ///< cap on cost evaluations for NLopt's algorithms
+  Backend backend = Backend::CeresTiny;  ///< default: Levenberg-Marquardt by ceres::TinySolver
+  int max_iterations = 200;              ///< LM iterations (Ceres) / L-BFGS iterations (NLopt)
+  int max_evaluations = 20000;           ///< cap on cost evaluations for NLopt's algorithms
   /// Relative decrease of the cost that counts as converged (ceres, ceres_analytic, NLopt).
   /// ceres_tiny has no relative test (TinySolver's is absolute): it stops on the step and
   /// gradient tolerances, which leave it at the minimum to rounding (kTinyStepFraction).
   double function_tolerance = 1e-14;
-  double parameter_tolerance = 1e-12;        ///< relative step size that counts as converged
-  double gradient_tolerance = 1e-16;         ///< max-norm gradient tolerance (Ceres; for ceres_tiny of the Jacobi-scaled problem)
-  double huber_scale = 0.0;                  ///< default 0 (squares); > 0: Huber loss, quadratic up to this misfit (nT) of one residual block
-  double initial_step = 1e-3;                ///< first step of NLopt's derivative-free methods (parameter units)
+  double parameter_tolerance = 1e-12;  ///< relative step size that counts as converged
+  double gradient_tolerance =
+      1e-16;  ///< max-norm gradient tolerance (Ceres; for ceres_tiny of the Jacobi-scaled problem)
+  double huber_scale =
+      0.0;  ///< default 0 (squares); > 0: Huber loss, quadratic up to this misfit (nT) of one residual block
+  double initial_step = 1e-3;  ///< first step of NLopt's derivative-free methods (parameter units)
   std::string validate() const;
 };
 
 /// Cost, Jacobian and derived quality figures of a model at a point.
 struct Linearization {
-  double cost = 0.0;              ///< 1/2 sum rho(||r_i||^2)
-  Eigen::VectorXd gradient;       ///< of the cost
-  Eigen::MatrixXd jacobian;       ///< stacked block Jacobians (plain residuals, no loss)
+  double cost = 0.0;         ///< 1/2 sum rho(||r_i||^2)
+  Eigen::VectorXd gradient;  ///< of the cost
+  Eigen::MatrixXd jacobian;  ///< stacked block Jacobians (plain residuals, no loss)
   Eigen::VectorXd residuals;
   bool finite = false;
 };
@@ -293,7 +295,9 @@ struct AutoBlock {
   const Model* model;
   int block;
   template <class T>
-  bool operator()(const T* x, T* r) const { return (*model)(block, x, r); }
+  bool operator()(const T* x, T* r) const {
+    return (*model)(block, x, r);
+  }
 };
 
 template <class Model>
@@ -322,8 +326,8 @@ CostSet make_costs(const Model& model, const SolverOptions& options) {
         continue;
       }
     }
-    costs.blocks.push_back(std::make_unique<ceres::AutoDiffCostFunction<AutoBlock<Model>, kR, kP>>(
-        new AutoBlock<Model>{&model, i}));
+    costs.blocks.push_back(
+        std::make_unique<ceres::AutoDiffCostFunction<AutoBlock<Model>, kR, kP>>(new AutoBlock<Model>{&model, i}));
   }
   return costs;
 }

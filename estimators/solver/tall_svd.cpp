@@ -15,7 +15,8 @@ template <int N>
 void square_svd(const Eigen::MatrixXd& R, bool with_V, const Eigen::VectorXd* Qt_rhs, TallSvd* out) {
   using Square = Eigen::Matrix<double, N, N>;
   const bool with_U = Qt_rhs != nullptr;
-  const unsigned options = (with_V ? unsigned{Eigen::ComputeFullV} : 0u) | (with_U ? unsigned{Eigen::ComputeFullU} : 0u);
+  const unsigned options =
+      (with_V ? unsigned{Eigen::ComputeFullV} : 0u) | (with_U ? unsigned{Eigen::ComputeFullU} : 0u);
   const Eigen::JacobiSVD<Square> svd(Square(R), options);
   out->singular_values = svd.singularValues();
   if (with_V) out->V = svd.matrixV();
@@ -83,7 +84,8 @@ auto at_fixed_size(Eigen::Index n, const Call& call) {
 
 /// Fewer rows than columns: JacobiSVD itself, min(m, n) singular values.
 TallSvd wide_svd(const Eigen::MatrixXd& M, bool with_V, const Eigen::VectorXd* rhs) {
-  const unsigned options = (with_V ? unsigned{Eigen::ComputeFullV} : 0u) | (rhs != nullptr ? unsigned{Eigen::ComputeThinU} : 0u);
+  const unsigned options =
+      (with_V ? unsigned{Eigen::ComputeFullV} : 0u) | (rhs != nullptr ? unsigned{Eigen::ComputeThinU} : 0u);
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, options);
   TallSvd out;
   out.singular_values = svd.singularValues();

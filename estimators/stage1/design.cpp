@@ -25,8 +25,8 @@ Eigen::MatrixXd ten_term_design(const std::vector<Vec3>& points) {
   Eigen::MatrixXd M(static_cast<Eigen::Index>(points.size()), 10);
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Vec3& b = points[i];
-    M.row(static_cast<Eigen::Index>(i)) << b.x() * b.x(), b.y() * b.y(), b.z() * b.z(), b.x() * b.y(),
-        b.x() * b.z(), b.y() * b.z(), b.x(), b.y(), b.z(), 1.0;
+    M.row(static_cast<Eigen::Index>(i)) << b.x() * b.x(), b.y() * b.y(), b.z() * b.z(), b.x() * b.y(), b.x() * b.z(),
+        b.y() * b.z(), b.x(), b.y(), b.z(), 1.0;
   }
   return M;
 }
@@ -54,7 +54,8 @@ bool numerically_zero(const Eigen::VectorXd& s, Eigen::Index rows, int direction
 Status rank_verdict(const Eigen::VectorXd& singular_values, Eigen::Index rows, int directions, double max_condition,
                     std::string* why) {
   const double kappa = condition(singular_values, directions);
-  const std::string figures = "condition number " + format(kappa) + " over " + std::to_string(directions) + " directions";
+  const std::string figures =
+      "condition number " + format(kappa) + " over " + std::to_string(directions) + " directions";
   if (numerically_zero(singular_values, rows, directions)) {
     *why = "rank deficient (" + figures + "): the poses leave a direction of the parameters unconstrained";
     return Status::Unobservable;

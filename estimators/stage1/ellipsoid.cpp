@@ -35,7 +35,7 @@ bool fit_quadric(const Eigen::MatrixXd& D, Vec10* v) {
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr2(D2);
   const Eigen::MatrixXd Q2 = qr2.householderQ() * Eigen::MatrixXd::Identity(D.rows(), 4);
   const Eigen::MatrixXd D1_perp = D1 - Q2 * (Q2.transpose() * D1);  // (I - P_D2) D1
-  const Mat6 schur = D1_perp.transpose() * D1_perp;                  // S11 - S12 S22^-1 S12^T
+  const Mat6 schur = D1_perp.transpose() * D1_perp;                 // S11 - S12 S22^-1 S12^T
   const Eigen::EigenSolver<Mat6> eigen(constraint_matrix().inverse() * schur);
   if (eigen.info() != Eigen::Success) return false;
   // The eigenvalues are real in exact arithmetic (a semidefinite matrix times a symmetric one).

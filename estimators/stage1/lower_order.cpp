@@ -94,7 +94,8 @@ bool algebraic_start(const std::vector<Vec3>& raw_nT, ModelOrder model, double F
     return false;
   }
   x->resize(k);
-  for (int j = 0; j < 3; ++j) (*x)(model == ModelOrder::Diagonal ? j : 0) = F * std::sqrt(a(j) / rho) / normalised.scale;
+  for (int j = 0; j < 3; ++j)
+    (*x)(model == ModelOrder::Diagonal ? j : 0) = F * std::sqrt(a(j) / rho) / normalised.scale;
   x->tail<3>() = (normalised.scale * centre + normalised.mean) / unit_nT;
   return true;
 }

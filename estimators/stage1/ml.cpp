@@ -93,8 +93,8 @@ IntrinsicResult fit(const IntrinsicData& data, const std::vector<double>& F_nT, 
   }
   const MagnitudeModel model{&data.raw_nT, &F_nT, stage1::rms(F_nT)};
   IntrinsicResult result = stage1::refine(model, start.params, options.solver, options.conditioning, data.raw_nT, F_nT);
-  result.summary.reason = "from " + to_string(options.start) + " (" + to_string(start.summary.status) +
-                          "): " + result.summary.reason;
+  result.summary.reason =
+      "from " + to_string(options.start) + " (" + to_string(start.summary.status) + "): " + result.summary.reason;
   return result;
 }
 

@@ -59,7 +59,7 @@ struct Options {
   /// Scalar (default): each sample's scalar reading; ScalarMean; or Option (field_magnitude_nT),
   /// for a recording without a scalar reference.
   stage1::FieldSource field_source = stage1::FieldSource::Scalar;
-  double field_magnitude_nT = 0.0;          ///< F when field_source is Option (then required, > 0)
+  double field_magnitude_nT = 0.0;  ///< F when field_source is Option (then required, > 0)
   /// Ellipsoid (default: needs no scalar reading) or PaperLs (needs them). The start runs with
   /// its default options, this field source (scalar_mean for Scalar) and these conditioning
   /// limits; an IllConditioned start is still used (ml's own verdicts judge the answer).
@@ -68,7 +68,7 @@ struct Options {
   stage1::ConditioningLimits conditioning;  ///< max_condition, max_parameter_sd, max_misfit
   stage1::OutlierRejection outliers;        ///< outlier_rounds (default 0: off), outlier_threshold
   std::string validate() const;
-  void read(OptionReader& reader);          ///< keys: field_source, field_magnitude_nT, start, the members'
+  void read(OptionReader& reader);  ///< keys: field_source, field_magnitude_nT, start, the members'
 };
 
 IntrinsicResult estimate(const IntrinsicData& data, const Options& options = {});

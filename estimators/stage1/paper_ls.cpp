@@ -90,8 +90,8 @@ IntrinsicResult plain_fit(const Design& design, const IntrinsicData& data, const
       evaluate(design, 10, ls.rank_deficient(10) ? Eigen::VectorXd() : ls.solve(10), data, options, diagnosis);
   std::string bound;
   *holds = ten_directions_hold(plain, ls, data, options, &bound);
-  plain.summary.reason = "ten-term design with raw condition number " + format(ls.raw_condition()) +
-                         ", scaled " + format(ls.condition(10)) + "; eq. (14): " + plain.summary.reason +
+  plain.summary.reason = "ten-term design with raw condition number " + format(ls.raw_condition()) + ", scaled " +
+                         format(ls.condition(10)) + "; eq. (14): " + plain.summary.reason +
                          (bound.empty() ? "" : "; " + bound);
   return plain;
 }
@@ -123,8 +123,8 @@ IntrinsicResult fit(const IntrinsicData& data, const Options& options) {
     plain = plain_fit(design, data, options, Diagnosis::Explain, &holds);
     imposed.advice = plain.advice;
   }
-  imposed.summary.reason = plain.summary.reason + "; with the weakest direction from k10 = h^T A h: " +
-                           imposed.summary.reason;
+  imposed.summary.reason =
+      plain.summary.reason + "; with the weakest direction from k10 = h^T A h: " + imposed.summary.reason;
   return imposed;
 }
 
@@ -145,7 +145,8 @@ void Options::read(OptionReader& reader) {
 
 IntrinsicResult estimate(const IntrinsicData& data, const Options& options) {
   return stage1::estimate("paper_ls", data, options.validate(), stage1::FieldSource::Scalar, 0.0, options.outliers,
-                          kMinSamples, [&](const IntrinsicData& d, const std::vector<double>&) { return fit(d, options); });
+                          kMinSamples,
+                          [&](const IntrinsicData& d, const std::vector<double>&) { return fit(d, options); });
 }
 
 DesignConditioning design_conditioning(const IntrinsicData& data) {

@@ -35,8 +35,8 @@ bool check_raw(const IntrinsicData& data, std::size_t min_samples, SolveSummary*
   }
   if (data.raw_nT.size() < min_samples) {
     summary->status = Status::TooFewSamples;
-    summary->reason = std::to_string(data.raw_nT.size()) + " samples, the method needs at least " +
-                      std::to_string(min_samples);
+    summary->reason =
+        std::to_string(data.raw_nT.size()) + " samples, the method needs at least " + std::to_string(min_samples);
     return false;
   }
   return true;
@@ -62,9 +62,12 @@ bool check_scalars(const IntrinsicData& data, SolveSummary* summary) {
 
 std::string to_string(FieldSource source) {
   switch (source) {
-    case FieldSource::Scalar: return "scalar";
-    case FieldSource::ScalarMean: return "scalar_mean";
-    case FieldSource::Option: return "option";
+    case FieldSource::Scalar:
+      return "scalar";
+    case FieldSource::ScalarMean:
+      return "scalar_mean";
+    case FieldSource::Option:
+      return "option";
   }
   return "unknown";
 }
@@ -121,8 +124,7 @@ IntrinsicParams to_params(const Eigen::VectorXd& x, double unit_nT) {
 
 ParameterVector half_squared_norm_gradient(const Mat3& Q, const Vec3& u, const Vec3& v, double unit_nT) {
   ParameterVector g;
-  g << v(0) * u(0), v(0) * u(2), v(1) * u(0), v(1) * u(1), v(1) * u(2), v(2) * u(2),
-      -unit_nT * (Q.transpose() * v);
+  g << v(0) * u(0), v(0) * u(2), v(1) * u(0), v(1) * u(1), v(1) * u(2), v(2) * u(2), -unit_nT * (Q.transpose() * v);
   return g;
 }
 

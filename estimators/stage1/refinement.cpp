@@ -11,8 +11,7 @@ namespace mgtcal::stage1 {
 
 IntrinsicResult finish_refinement(Eigen::VectorXd x, SolveSummary summary, double unit_nT,
                                   const Eigen::MatrixXd& jacobian, const std::vector<Vec3>& raw_nT,
-                                  const std::vector<double>& F_nT, const ConditioningLimits& limits,
-                                  ModelOrder model) {
+                                  const std::vector<double>& F_nT, const ConditioningLimits& limits, ModelOrder model) {
   IntrinsicResult result;
   canonical_signs(&x, &summary.covariance);
   result.params = to_params(x, unit_nT);
@@ -84,7 +83,8 @@ std::vector<bool> inliers(const std::vector<double>& residual, const std::vector
   const double centre = median(kept);
   for (double r : kept) deviation.push_back(std::abs(r - centre));
   const double F_mean = std::accumulate(F_nT.begin(), F_nT.end(), 0.0) / static_cast<double>(F_nT.size());
-  const double limit = std::max(threshold * 1.4826 * median(deviation), std::sqrt(std::numeric_limits<double>::epsilon()) * F_mean);
+  const double limit =
+      std::max(threshold * 1.4826 * median(deviation), std::sqrt(std::numeric_limits<double>::epsilon()) * F_mean);
   *limit_nT = limit;
   std::vector<bool> keep(residual.size());
   for (std::size_t i = 0; i < residual.size(); ++i) keep[i] = std::abs(residual[i] - centre) <= limit;
@@ -125,10 +125,10 @@ IntrinsicResult fit_rejecting_outliers(const IntrinsicData& data, const std::vec
     for (std::size_t i = 0; i < keep.size(); ++i)
       if (!keep[i]) result.rejected.push_back(i);
     result.rejection_limit_nT = limit_nT;
-    result.summary.reason += "; outlier rejection left out " + std::to_string(result.rejected.size()) + " of " +
-                             std::to_string(keep.size()) + " samples" +
-                             (result.rejected.empty() ? "" : " (residual farther than " + format(limit_nT) +
-                                                                 " nT from the median)") + stop;
+    result.summary.reason +=
+        "; outlier rejection left out " + std::to_string(result.rejected.size()) + " of " +
+        std::to_string(keep.size()) + " samples" +
+        (result.rejected.empty() ? "" : " (residual farther than " + format(limit_nT) + " nT from the median)") + stop;
   }
   return result;
 }

@@ -25,8 +25,7 @@ namespace mgtcal::stage1 {
 /// the model's own parameters).
 IntrinsicResult finish_refinement(Eigen::VectorXd x, SolveSummary summary, double unit_nT,
                                   const Eigen::MatrixXd& jacobian, const std::vector<Vec3>& raw_nT,
-                                  const std::vector<double>& F_nT, const ConditioningLimits& limits,
-                                  ModelOrder model);
+                                  const std::vector<double>& F_nT, const ConditioningLimits& limits, ModelOrder model);
 
 /// Minimises a nine-parameter stage-1 model (offsets and residuals in model.unit_nT) from start
 /// through the shared back-end.
@@ -51,7 +50,7 @@ IntrinsicResult refine(const Model& model, const IntrinsicParams& start, const S
 /// samples. Residuals below sqrt(eps) * F are treated as rounding, never as outliers. A refit
 /// replaces the fit when it is usable or the fit was not (spikes can make the first fit fail).
 struct OutlierRejection {
-  int outlier_rounds = 0;          ///< refits; 0 (default) turns rejection off
+  int outlier_rounds = 0;  ///< refits; 0 (default) turns rejection off
   /// In robust standard deviations. 3.5: a Gaussian sample exceeds it with probability 4.7e-4,
   /// so a clean 36-pose set loses a sample in under 2% of rounds.
   double outlier_threshold = 3.5;

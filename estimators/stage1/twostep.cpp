@@ -60,9 +60,9 @@ double offset_term(const Eigen::VectorXd& theta) {
 
 /// The centred problem with its weighted means, rows already weighted.
 struct Centred {
-  Eigen::MatrixXd L;   ///< uncentred rows L_k
-  Eigen::VectorXd z;   ///< uncentred z_k
-  Eigen::VectorXd w;   ///< weights 1 / (4 F_k^2)
+  Eigen::MatrixXd L;  ///< uncentred rows L_k
+  Eigen::VectorXd z;  ///< uncentred z_k
+  Eigen::VectorXd w;  ///< weights 1 / (4 F_k^2)
   Row L_mean;
   double z_mean = 0.0;
 
@@ -99,8 +99,8 @@ StepOne step_one(const IntrinsicData& data, const stage1::ConditioningLimits& li
   const Centred centred(data);
   const stage1::ScaledLeastSquares ls(centred.design(), centred.rhs());
   StepOne best;
-  const std::string figures = "step 1: centred design with scaled condition number " + format(ls.condition(9)) +
-                              " (" + format(ls.condition(8)) + " over 8 directions)";
+  const std::string figures = "step 1: centred design with scaled condition number " + format(ls.condition(9)) + " (" +
+                              format(ls.condition(8)) + " over 8 directions)";
   if (ls.rank_deficient(8)) {
     std::string why;
     best.status = stage1::rank_verdict(ls.singular_values(), ls.rows(), 8, limits.max_condition, &why);
@@ -122,7 +122,8 @@ StepOne step_one(const IntrinsicData& data, const stage1::ConditioningLimits& li
   };
   if (!ls.rank_deficient(9)) consider(ls.solve(9), "centred estimate");
   Eigen::VectorXd theta;
-  if (stage1::constrained_solution(ls, [&](const Eigen::VectorXd& t) { return centred.mean_equation(t); }, &theta))
+  if (stage1::constrained_solution(
+          ls, [&](const Eigen::VectorXd& t) { return centred.mean_equation(t); }, &theta))
     consider(theta, "centred estimate with its weakest direction from the mean equation");
   return best;
 }
@@ -142,7 +143,8 @@ IntrinsicResult fit(const IntrinsicData& data, const Options& options) {
 
 IntrinsicResult estimate(const IntrinsicData& data, const Options& options) {
   return stage1::estimate("twostep", data, options.validate(), stage1::FieldSource::Scalar, 0.0, options.outliers,
-                          kMinSamples, [&](const IntrinsicData& d, const std::vector<double>&) { return fit(d, options); });
+                          kMinSamples,
+                          [&](const IntrinsicData& d, const std::vector<double>&) { return fit(d, options); });
 }
 
 }  // namespace mgtcal::twostep

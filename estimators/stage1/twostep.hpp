@@ -70,7 +70,7 @@ struct Options {
   stage1::ConditioningLimits conditioning;  ///< max_condition, max_parameter_sd, max_misfit
   stage1::OutlierRejection outliers;        ///< outlier_rounds (default 0: off), outlier_threshold
   std::string validate() const;
-  void read(OptionReader& reader);          ///< keys: the members'
+  void read(OptionReader& reader);  ///< keys: the members'
 };
 
 IntrinsicResult estimate(const IntrinsicData& data, const Options& options = {});

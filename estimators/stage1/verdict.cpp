@@ -1,7 +1,7 @@
 #include "estimators/stage1/verdict.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
@@ -90,7 +90,7 @@ std::vector<Vec3> unit_directions(const IntrinsicParams& p, const std::vector<Ve
 
 /// The best-fitting plane of directions (not empty) through their mean.
 struct Plane {
-  double rms = 0.0;              ///< rms distance of the directions from it
+  double rms = 0.0;  ///< rms distance of the directions from it
   Vec3 normal = Vec3::UnitZ();
 };
 Plane fitted_plane(const std::vector<Vec3>& directions) {
@@ -98,7 +98,8 @@ Plane fitted_plane(const std::vector<Vec3>& directions) {
   for (const Vec3& u : directions) mean += u;
   mean /= static_cast<double>(directions.size());
   Mat3 scatter = Mat3::Zero();
-  for (const Vec3& u : directions) scatter += (u - mean) * (u - mean).transpose() / static_cast<double>(directions.size());
+  for (const Vec3& u : directions)
+    scatter += (u - mean) * (u - mean).transpose() / static_cast<double>(directions.size());
   const Eigen::SelfAdjointEigenSolver<Mat3> eigen(scatter);
   return Plane{std::sqrt(std::max(eigen.eigenvalues()(0), 0.0)), eigen.eigenvectors().col(0)};
 }
@@ -168,8 +169,8 @@ Plane raw_plane(const std::vector<Vec3>& centred) {
 }
 
 std::string one_axis_finding(const Plane& plane) {
-  return "the readings turn about one axis only (directions within " + format(plane.rms) +
-         " of the plane normal to " + vector_text(plane.normal) + " in the sensor frame)";
+  return "the readings turn about one axis only (directions within " + format(plane.rms) + " of the plane normal to " +
+         vector_text(plane.normal) + " in the sensor frame)";
 }
 
 /// The 4 x 4 homogeneous matrix of the quadric w (ten-term order): [A, b / 2; b^T / 2, c].
@@ -354,14 +355,15 @@ FitVerdict fit_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT
   if (out.status == Status::Converged && out.misfit > limits.max_misfit) {
     out.status = Status::IllConditioned;
     out.reason += " > max_misfit " + format(limits.max_misfit) + ": the model does not describe the readings";
-    out.advice = "check that the field magnitude is in the readings' unit and that the field was steady (no magnet "
-                 "or vehicle moving nearby), or reject outliers (outlier_rounds)";
+    out.advice =
+        "check that the field magnitude is in the readings' unit and that the field was steady (no magnet "
+        "or vehicle moving nearby), or reject outliers (outlier_rounds)";
     return out;
   }
   if (out.status == Status::Converged && !(out.max_relative_sd <= limits.max_parameter_sd)) {
     out.status = Status::IllConditioned;
-    out.reason += ": the data do not determine the parameters (sd > max_parameter_sd " +
-                  format(limits.max_parameter_sd) + ")";
+    out.reason +=
+        ": the data do not determine the parameters (sd > max_parameter_sd " + format(limits.max_parameter_sd) + ")";
   }
   if (out.status != Status::Converged && diagnosis == Diagnosis::Explain) {
     explain_missing_motion(p, raw_nT, J, r, model, limits, &out);

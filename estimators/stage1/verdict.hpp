@@ -82,12 +82,12 @@ Coverage direction_coverage(const IntrinsicParams& p, const std::vector<Vec3>& r
 
 struct FitVerdict {
   Status status = Status::BadInput;
-  std::string reason;   ///< the figures and, when not usable, why
-  std::string advice;   ///< when not usable: what to do next
-  double condition = 0.0;               ///< sigma_1 / sigma_k of the model's design about the centre
-  Eigen::MatrixXd covariance;           ///< 9 x 9 (ParameterVector order, h in nT), first order
-  double max_relative_sd = 0.0;         ///< largest sd of Q's entries over Q's scale and of h over the radius
-  double misfit = 0.0;                  ///< rms total-field residual over rms F
+  std::string reason;            ///< the figures and, when not usable, why
+  std::string advice;            ///< when not usable: what to do next
+  double condition = 0.0;        ///< sigma_1 / sigma_k of the model's design about the centre
+  Eigen::MatrixXd covariance;    ///< 9 x 9 (ParameterVector order, h in nT), first order
+  double max_relative_sd = 0.0;  ///< largest sd of Q's entries over Q's scale and of h over the radius
+  double misfit = 0.0;           ///< rms total-field residual over rms F
 };
 
 /// Whether a verdict that fails names what the recording lacks (the coverage of the sphere, a
@@ -97,8 +97,7 @@ enum class Diagnosis { Explain, Skip };
 
 /// The verdict on the calibration p of a `model` fitted to raw_nT against the magnitudes F_nT.
 FitVerdict fit_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT,
-                       ModelOrder model, const ConditioningLimits& limits,
-                       Diagnosis diagnosis = Diagnosis::Explain);
+                       ModelOrder model, const ConditioningLimits& limits, Diagnosis diagnosis = Diagnosis::Explain);
 
 /// What to do when a method produced no fit at all (its design rank deficient, no ellipsoid):
 /// from the readings' directions about their mean.

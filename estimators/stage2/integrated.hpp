@@ -73,8 +73,9 @@ class LinearModel {
 };
 
 struct Options {
-  SolverOptions solver;               ///< default: LM by ceres::TinySolver ("ceres" for ceres::Solver)
-  double rank_tolerance = 1e-10;      ///< default 1e-10: relative smallest singular value of the column-scaled design below which the fit is unobservable
+  SolverOptions solver;  ///< default: LM by ceres::TinySolver ("ceres" for ceres::Solver)
+  double rank_tolerance =
+      1e-10;  ///< default 1e-10: relative smallest singular value of the column-scaled design below which the fit is unobservable
   double max_condition_number = 1e3;  ///< default 1e3: Jacobian condition above which the answer is IllConditioned
   std::string validate() const;
   void read(OptionReader& reader);

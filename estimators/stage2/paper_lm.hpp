@@ -66,8 +66,8 @@ class Objective17 {
 /// rank_tolerance and max_condition_number as kabsch's (rotation_fit.hpp; the condition is the
 /// Jacobian's at the answer), and:
 struct Options : rotation_fit::ProcrustesOptions {
-  SolverOptions solver;                ///< default: LM by ceres::TinySolver (the paper's LM; solver "ceres" is ceres::Solver)
-  bool start_from_kabsch = false;      ///< default false: start at zero angles, as the paper does
+  SolverOptions solver;  ///< default: LM by ceres::TinySolver (the paper's LM; solver "ceres" is ceres::Solver)
+  bool start_from_kabsch = false;  ///< default false: start at zero angles, as the paper does
   std::string validate() const;
   void read(OptionReader& reader);
 };

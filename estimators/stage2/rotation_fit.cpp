@@ -38,8 +38,8 @@ double condition_of_information(const Mat3& information) {
 void check_condition(double max_condition_number, SolveSummary* summary) {
   if (summary->status != Status::Converged || !(summary->condition_number > max_condition_number)) return;
   std::ostringstream reason;
-  reason << "; the data barely constrain a direction of the parameters: condition number "
-         << summary->condition_number << " exceeds max_condition_number " << max_condition_number;
+  reason << "; the data barely constrain a direction of the parameters: condition number " << summary->condition_number
+         << " exceeds max_condition_number " << max_condition_number;
   summary->status = Status::IllConditioned;
   summary->reason += reason.str();
 }
@@ -145,11 +145,11 @@ std::optional<InputProblem> pair_problem(const std::vector<Vec3>& source, const 
                                          std::size_t min_pairs) {
   if (source.size() != target.size())
     return InputProblem{Status::BadInput, source_name + " and " + target_name + " differ in length (" +
-                                              std::to_string(source.size()) + " and " +
-                                              std::to_string(target.size()) + ")"};
+                                              std::to_string(source.size()) + " and " + std::to_string(target.size()) +
+                                              ")"};
   if (source.size() < min_pairs)
-    return InputProblem{Status::TooFewSamples, std::to_string(source.size()) + " samples, at least " +
-                                                   std::to_string(min_pairs) + " needed"};
+    return InputProblem{Status::TooFewSamples,
+                        std::to_string(source.size()) + " samples, at least " + std::to_string(min_pairs) + " needed"};
   for (const std::string& problem : {non_finite(source, source_name), non_finite(target, target_name)}) {
     if (!problem.empty()) return InputProblem{Status::BadInput, problem};
   }

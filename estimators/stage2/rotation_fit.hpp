@@ -65,10 +65,11 @@ double mean_squared_residual(const Mat3& R, const std::vector<Vec3>& source, con
 /// The limits of a rotation fit to paired readings, shared by the estimators of objective (17)
 /// and by wahba_known_field (their Options derive from it).
 struct ProcrustesOptions {
-  double rank_tolerance = 1e-10;       ///< default 1e-10: relative second singular value of H below which R is unobservable
-  double max_condition_number = 1e3;   ///< default 1e3: condition (see condition_of_information) above which the answer is IllConditioned
-  std::string validate() const;        ///< names rank_tolerance or max_condition_number
-  void read(OptionReader& reader);     ///< keys "rank_tolerance", "max_condition_number"
+  double rank_tolerance = 1e-10;  ///< default 1e-10: relative second singular value of H below which R is unobservable
+  double max_condition_number =
+      1e3;  ///< default 1e3: condition (see condition_of_information) above which the answer is IllConditioned
+  std::string validate() const;     ///< names rank_tolerance or max_condition_number
+  void read(OptionReader& reader);  ///< keys "rank_tolerance", "max_condition_number"
 };
 
 /// The Procrustes rotation with its summary: cost = mean squared residual (initial at R = I,
@@ -96,15 +97,14 @@ Mat3 rotation_vector_covariance(const Vec3& euler_rad, const Mat3& euler_covaria
 /// R from those angles, the costs back in nT^2 (residuals divided by scale_nT), and the
 /// covariance of the left rotation vector (the angles' block converted).
 template <class Model>
-RotationResult minimize_rotation(const Model& model, double scale_nT, const SolverOptions& solver,
-                                 Eigen::VectorXd* x) {
+RotationResult minimize_rotation(const Model& model, double scale_nT, const SolverOptions& solver, Eigen::VectorXd* x) {
   RotationResult result;
   result.summary = minimize(model, solver, x);
   result.R = euler_rotation(x->data());
   scale_costs(scale_nT, &result.summary);
   if (result.summary.covariance)
-    result.summary.covariance = Eigen::MatrixXd(
-        rotation_vector_covariance(x->head<3>(), result.summary.covariance->topLeftCorner<3, 3>()));
+    result.summary.covariance =
+        Eigen::MatrixXd(rotation_vector_covariance(x->head<3>(), result.summary.covariance->topLeftCorner<3, 3>()));
   return result;
 }
 

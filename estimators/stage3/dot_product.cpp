@@ -30,10 +30,10 @@ double invariant_spread(const Mat3& R, const std::vector<Vec3>& u, const std::ve
 struct LinearAnswer {
   Mat3 R = Mat3::Identity();
   std::optional<Mat3> mirror;  ///< the candidate from the other sign of lambda, when no field chose
-  bool isolated = false;     ///< the homogeneous system's null space is one-dimensional
-  int null_dimension = 0;    ///< its dimension, when not isolated (at least 2)
+  bool isolated = false;       ///< the homogeneous system's null space is one-dimensional
+  int null_dimension = 0;      ///< its dimension, when not isolated (at least 2)
   double condition_number = HUGE_VAL;
-  std::string note;          ///< how the answer was obtained, and any choice it involved
+  std::string note;  ///< how the answer was obtained, and any choice it involved
   std::optional<rotation_fit::InputProblem> problem;
 };
 
@@ -65,14 +65,14 @@ bool pick_first(const Candidate& a, const Candidate& b, double scale_nT, const O
     *note += "; the mirror candidate fits the invariant clearly worse";
     return spread_a <= spread_b;
   }
-  *note += "; R and its mirror candidate (a 180-degree turn) fit alike and no (usable) B_nav_nT chooses: the one "
-           "nearer the identity taken";
+  *note +=
+      "; R and its mirror candidate (a 180-degree turn) fit alike and no (usable) B_nav_nT chooses: the one "
+      "nearer the identity taken";
   return rotation_angle_rad(a.R) <= rotation_angle_rad(b.R);
 }
 
 std::string unisolated_reason(const LinearAnswer& linear) {
-  return "the linear system does not isolate R (null space of dimension " + std::to_string(linear.null_dimension) +
-         ")";
+  return "the linear system does not isolate R (null space of dimension " + std::to_string(linear.null_dimension) + ")";
 }
 
 /// |u . B_nav| below this fraction of |B_nav| does not give the sign of c: a model's field (WMM's
@@ -172,10 +172,9 @@ RotationResult refined(const Invariant& invariant, const std::vector<Vec3>& u, c
   if (linear.mirror) {
     RotationResult other = refine_from(invariant, u, B, *linear.mirror, options);
     const bool take_other =
-        other.summary.usable() &&
-        (!result.summary.usable() || !pick_first({result.R, result.summary.final_cost},
-                                                 {other.R, other.summary.final_cost}, invariant.scale_nT(), options,
-                                                 &note));
+        other.summary.usable() && (!result.summary.usable() || !pick_first({result.R, result.summary.final_cost},
+                                                                           {other.R, other.summary.final_cost},
+                                                                           invariant.scale_nT(), options, &note));
     if (take_other) result = std::move(other);
   }
   result.summary.reason = note + "; then " + result.summary.reason;

@@ -73,8 +73,8 @@ class Invariant {
   template <class T>
   bool operator()(int block, const T* x, T* r) const {
     const Eigen::Matrix<T, 3, 3> R = euler_zyx_matrix(x[0], x[1], x[2]);
-    r[0] = T(weight_) * (u_ins_[block].template cast<T>().dot(R * B_array_nT_[block].template cast<T>()) -
-                         T(scale_nT_) * x[3]);
+    r[0] = T(weight_) *
+           (u_ins_[block].template cast<T>().dot(R * B_array_nT_[block].template cast<T>()) - T(scale_nT_) * x[3]);
     return true;
   }
 
@@ -95,16 +95,18 @@ class Invariant {
 };
 
 struct Options {
-  NavDirection u;        ///< default (0, 0, 1), up, gravity's: the nav-fixed direction u (keys u_east, u_north, u_up)
-  bool refine = true;    ///< default true: LM on the invariant after the linear step
+  NavDirection u;      ///< default (0, 0, 1), up, gravity's: the nav-fixed direction u (keys u_east, u_north, u_up)
+  bool refine = true;  ///< default true: LM on the invariant after the linear step
   /// default 0.05: singular value of the stacked u_i, relative to the largest, below which that
   /// direction is left out of the linear step. Attitude noise of sigma rad gives turntable data a
   /// third direction of about sigma: its coefficients would be noise, so up to about 3 deg of noise
   /// the linear step treats the data as planar (the refinement uses every direction).
   double subspace_tolerance = 0.05;
-  double rank_tolerance = 1e-6;      ///< default 1e-6: second-smallest singular value of the linear system, relative to the largest, below which its null space is more than one-dimensional
+  double rank_tolerance =
+      1e-6;  ///< default 1e-6: second-smallest singular value of the linear system, relative to the largest, below which its null space is more than one-dimensional
   double max_condition_number = 1e3;  ///< default 1e3: condition above which the answer is IllConditioned
-  double mirror_cost_ratio = 4.0;  ///< default 4: without B_nav_nT, a candidate whose invariant spread is this many times smaller than its mirror's wins; closer ratios fall back to the one nearer the identity
+  double mirror_cost_ratio =
+      4.0;  ///< default 4: without B_nav_nT, a candidate whose invariant spread is this many times smaller than its mirror's wins; closer ratios fall back to the one nearer the identity
   SolverOptions solver;                  ///< default: LM by ceres::TinySolver ("ceres" for ceres::Solver)
   observability::Options observability;  ///< default: see observability.hpp
   std::string validate() const;

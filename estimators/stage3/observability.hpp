@@ -30,18 +30,19 @@
 namespace mgtcal::observability {
 
 struct Options {
-  double min_rotation_deg = 1.0;         ///< default 1: relative INS rotations smaller than this are not turns (INS noise)
+  double min_rotation_deg = 1.0;  ///< default 1: relative INS rotations smaller than this are not turns (INS noise)
   double min_axis_separation_deg = 5.0;  ///< default 5: sweep axes (plane normals) closer than this count as one axis
-  double min_off_axis_rotation_deg = 5.0;  ///< default 5: rotation across the principal axis up to this is INS noise, not a second axis
-  double min_field_spread_deg = 1.0;     ///< default 1: readings within this of one direction count as parallel
+  double min_off_axis_rotation_deg =
+      5.0;  ///< default 5: rotation across the principal axis up to this is INS noise, not a second axis
+  double min_field_spread_deg = 1.0;  ///< default 1: readings within this of one direction count as parallel
   std::string validate() const;
   void read(OptionReader& reader);
 };
 
 struct Report {
-  int rotation_axes = 0;               ///< independent axes of the relative INS rotations: 0, 1, or 2 (two or more)
-  Vec3 axis_ins = Vec3::Zero();        ///< principal rotation axis (ins frame); the free direction if rotation_axes == 1
-  double largest_rotation_deg = 0.0;   ///< largest relative rotation from sample 0
+  int rotation_axes = 0;              ///< independent axes of the relative INS rotations: 0, 1, or 2 (two or more)
+  Vec3 axis_ins = Vec3::Zero();       ///< principal rotation axis (ins frame); the free direction if rotation_axes == 1
+  double largest_rotation_deg = 0.0;  ///< largest relative rotation from sample 0
   double off_axis_rotation_deg = 0.0;  ///< largest component of a relative rotation across axis_ins
   int field_directions = 0;            ///< 0 (no readings), 1 (all parallel), 2 (two or more directions)
   double field_spread_deg = 0.0;       ///< largest angle of a reading from the principal field direction
@@ -50,8 +51,8 @@ struct Report {
 Report analyse(const InsData& data, const std::vector<Mat3>& C_nav_ins, const Options& options);
 
 enum class Needs {
-  TwoRotationAxes,      ///< the navigation field is free (plane_normal, dot_product, wahba)
-  TwoFieldDirections,   ///< the navigation field is given (wahba_known_field)
+  TwoRotationAxes,     ///< the navigation field is free (plane_normal, dot_product, wahba)
+  TwoFieldDirections,  ///< the navigation field is given (wahba_known_field)
 };
 
 /// The failure that a method with these needs must return instead of a rotation: BadInput

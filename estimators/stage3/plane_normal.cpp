@@ -13,8 +13,8 @@ namespace {
 
 struct PlaneFit {
   Vec3 centroid;
-  Vec3 normal;          ///< right singular vector of the smallest singular value (eq. 32), sign arbitrary
-  Vec3 in_plane;        ///< the first principal direction
+  Vec3 normal;    ///< right singular vector of the smallest singular value (eq. 32), sign arbitrary
+  Vec3 in_plane;  ///< the first principal direction
   Vec3 singular_values;
 };
 
@@ -24,7 +24,8 @@ PlaneFit fit_plane(const std::vector<Vec3>& points) {
   for (const Vec3& p : points) fit.centroid += p;
   fit.centroid /= static_cast<double>(points.size());
   Eigen::MatrixXd D(points.size(), 3);
-  for (std::size_t i = 0; i < points.size(); ++i) D.row(static_cast<Eigen::Index>(i)) = (points[i] - fit.centroid).transpose();
+  for (std::size_t i = 0; i < points.size(); ++i)
+    D.row(static_cast<Eigen::Index>(i)) = (points[i] - fit.centroid).transpose();
   const TallSvd svd = tall_svd(D, true);
   fit.singular_values = svd.singular_values;
   fit.normal = svd.V.col(2);
@@ -49,8 +50,8 @@ double sense(const Mat3& K, const Vec3& N_array, const Vec3& f1, const Vec3& V_i
 struct Sweep {
   int index = 0;
   std::vector<std::size_t> samples;
-  Vec3 V_ins;          ///< normal of the W plane
-  Vec3 N_array;        ///< normal of the readings' plane, oriented so that R N = V for the true R
+  Vec3 V_ins;    ///< normal of the W plane
+  Vec3 N_array;  ///< normal of the readings' plane, oriented so that R N = V for the true R
   Vec3 B_mean_array;
 };
 
@@ -91,9 +92,9 @@ Sweeps find_sweeps(const InsData& data, const std::vector<Mat3>& C, const Option
   Sweeps out;
   for (const auto& [index, samples] : groups) {
     if (samples.size() < 3) {
-      out.problem = rotation_fit::InputProblem{Status::TooFewSamples, sweep_name(index) + " has " +
-                                                                          std::to_string(samples.size()) +
-                                                                          " samples; a plane needs 3"};
+      out.problem = rotation_fit::InputProblem{
+          Status::TooFewSamples,
+          sweep_name(index) + " has " + std::to_string(samples.size()) + " samples; a plane needs 3"};
       return out;
     }
     std::vector<Vec3> W, B;

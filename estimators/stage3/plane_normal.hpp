@@ -54,8 +54,8 @@ class Objective34 {
   static constexpr bool kHasAnalyticJacobian = true;
 
   struct Term {
-    Vec3 normal_ins;        ///< V_k
-    Vec3 offset_array_nT;   ///< B_i - Bbar_k
+    Vec3 normal_ins;       ///< V_k
+    Vec3 offset_array_nT;  ///< B_i - Bbar_k
     double weight = 1.0;
   };
   explicit Objective34(std::vector<Term> terms) : terms_(std::move(terms)) {}
@@ -82,12 +82,15 @@ class Objective34 {
 struct Options {
   /// default (1, 1, 1) / sqrt(3): W_0, nav frame (keys w0_east, w0_north, w0_up)
   NavDirection w0{0.57735026918962576, 0.57735026918962576, 0.57735026918962576};
-  bool start_from_normals = false;  ///< default false: zero angles, the paper's start; true: Procrustes on the oriented normals
-  double min_plane_spread = 1e-3;   ///< default 1e-3: RMS spread of a sweep's points across their weaker in-plane direction, relative to |W_0| (or the RMS |B|), below which the sweep has no plane
-  double max_nonplanarity = 0.05;   ///< default 0.05: largest ratio of the smallest to the middle singular value of a sweep's centred W points
+  bool start_from_normals =
+      false;  ///< default false: zero angles, the paper's start; true: Procrustes on the oriented normals
+  double min_plane_spread =
+      1e-3;  ///< default 1e-3: RMS spread of a sweep's points across their weaker in-plane direction, relative to |W_0| (or the RMS |B|), below which the sweep has no plane
+  double max_nonplanarity =
+      0.05;  ///< default 0.05: largest ratio of the smallest to the middle singular value of a sweep's centred W points
   double max_condition_number = 1e3;  ///< default 1e3: Jacobian condition above which the answer is IllConditioned
-  SolverOptions solver;                      ///< default: LM by ceres::TinySolver (the paper's LM; solver "ceres" is ceres::Solver)
-  observability::Options observability;      ///< default: see observability.hpp
+  SolverOptions solver;  ///< default: LM by ceres::TinySolver (the paper's LM; solver "ceres" is ceres::Solver)
+  observability::Options observability;  ///< default: see observability.hpp
   std::string validate() const;
   void read(OptionReader& reader);
 };

@@ -72,11 +72,12 @@ class FreeField {
 };
 
 struct Options {
-  SolverOptions solver;                   ///< default: LM by ceres::TinySolver ("ceres" for ceres::Solver)
-  bool start_from_dot_product = false;    ///< default false: start at R = I; true: at the dot-product answer
-  double max_condition_number = 1e3;      ///< default 1e3: Jacobian condition above which the answer is IllConditioned
-  double max_relative_residual = 0.1;     ///< default 0.1: RMS residual over RMS |B| above which the answer is a local minimum, not a fit
-  observability::Options observability;   ///< default: see observability.hpp
+  SolverOptions solver;                 ///< default: LM by ceres::TinySolver ("ceres" for ceres::Solver)
+  bool start_from_dot_product = false;  ///< default false: start at R = I; true: at the dot-product answer
+  double max_condition_number = 1e3;    ///< default 1e3: Jacobian condition above which the answer is IllConditioned
+  double max_relative_residual =
+      0.1;  ///< default 0.1: RMS residual over RMS |B| above which the answer is a local minimum, not a fit
+  observability::Options observability;  ///< default: see observability.hpp
   std::string validate() const;
   void read(OptionReader& reader);
 };

@@ -23,8 +23,7 @@ RotationResult estimate(const InsData& data, const Options& options) {
     return *failed;
   std::vector<Vec3> B_ins(C.size());
   for (std::size_t i = 0; i < C.size(); ++i) B_ins[i] = C[i].transpose() * *data.B_nav_nT;
-  RotationResult result =
-      rotation_fit::procrustes_fit(data.B_array_nT, B_ins, options);
+  RotationResult result = rotation_fit::procrustes_fit(data.B_array_nT, B_ins, options);
   result.summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

@@ -60,8 +60,7 @@ TEST(CalibrationReport, IssueReproductionIsUsableWithItsFigures) {
 }
 
 TEST(CalibrationReport, AFailedFitStillReportsItsEstimateAndWhatToDo) {
-  const PlainCalibration c =
-      calibrate_plain_readings(issue_readings(100, true), 5e4, make_intrinsic_estimator("ml"));
+  const PlainCalibration c = calibrate_plain_readings(issue_readings(100, true), 5e4, make_intrinsic_estimator("ml"));
   EXPECT_FALSE(c.usable);
   EXPECT_EQ(c.json["usable"], false);
   const ordered_json& s = c.json["stages"]["intrinsic"]["sensors"][0];

@@ -25,7 +25,8 @@ namespace {
 namespace fs = std::filesystem;
 using namespace mgtcal::app_test;
 
-const std::string kSmallScenario = "name: cli_small\ntrials: 3\nseed: 11\n" + mgtcal::test::kSmallExperiments + R"(estimators:
+const std::string kSmallScenario =
+    "name: cli_small\ntrials: 3\nseed: 11\n" + mgtcal::test::kSmallExperiments + R"(estimators:
   intrinsic: [paper_ls]
   inter_sensor: [kabsch]
   ins: [wahba]
@@ -33,7 +34,8 @@ const std::string kSmallScenario = "name: cli_small\ntrials: 3\nseed: 11\n" + mg
 
 TEST(Cli, EveryCommandHasHelp) {
   EXPECT_EQ(run_mgtcal("--help").exit_code, 0);
-  for (const char* command : {"field", "simulate", "run", "sweep", "validate", "merge", "calibrate", "apply", "report"}) {
+  for (const char* command :
+       {"field", "simulate", "run", "sweep", "validate", "merge", "calibrate", "apply", "report"}) {
     const Outcome help = run_mgtcal(std::string(command) + " --help");
     EXPECT_EQ(help.exit_code, 0) << command;
     EXPECT_NE(help.output.find("Usage"), std::string::npos) << command << ": " << help.output;
@@ -66,8 +68,8 @@ TEST(Cli, CommandLineValuesOverrideTheScenario) {
   const fs::path file = write(dir / "small.yaml", kSmallScenario);
   EXPECT_EQ(run_mgtcal("validate " + file.string()).exit_code, 0);
   const fs::path out = dir / "out";
-  const Outcome run = run_mgtcal("run --quiet --trials 2 --seed 99 --threads 1 --out " + out.string() + " " +
-                                 file.string());
+  const Outcome run =
+      run_mgtcal("run --quiet --trials 2 --seed 99 --threads 1 --out " + out.string() + " " + file.string());
   ASSERT_EQ(run.exit_code, 0) << run.output;
   std::ifstream manifest_file(out / "manifest.json");
   ASSERT_TRUE(manifest_file.good());
@@ -91,10 +93,12 @@ double trial_value(const fs::path& trials_csv, const std::string& row_prefix) {
 TEST(Cli, SimulateWritesTheTrialTheRunnerScored) {
   const fs::path dir = fresh_dir("simulate_scenario");
   const fs::path file = write(dir / "small.yaml", kSmallScenario);
-  ASSERT_EQ(run_mgtcal("run --quiet --per-trial --trials 3 --seed 21 --out " + (dir / "run").string() + " " +
-                       file.string()).exit_code, 0);
-  const Outcome simulated = run_mgtcal("simulate --scenario " + file.string() + " --seed 21 --trial 2 --out " +
-                                       (dir / "trial2").string());
+  ASSERT_EQ(
+      run_mgtcal("run --quiet --per-trial --trials 3 --seed 21 --out " + (dir / "run").string() + " " + file.string())
+          .exit_code,
+      0);
+  const Outcome simulated =
+      run_mgtcal("simulate --scenario " + file.string() + " --seed 21 --trial 2 --out " + (dir / "trial2").string());
   ASSERT_EQ(simulated.exit_code, 0) << simulated.output;
   std::ifstream truth_file(dir / "trial2" / "truth.json");
   const nlohmann::json truth = nlohmann::json::parse(truth_file);
@@ -148,8 +152,9 @@ TEST(Cli, CalibratePicksColumnsAndRefusesATimeColumnWithoutThem) {
   std::ifstream counts(kPublicRecording);
   std::string csv = "# t in s; x, y, z in counts\nt;x;y;z\n";
   int k = 0;
-  for (double x, y, z; counts >> x >> y >> z; ++k) csv += std::to_string(0.1 * k) + ";" + std::to_string(x) + ";" +
-                                                        std::to_string(y) + ";+" + std::to_string(z) + "\n";
+  for (double x, y, z; counts >> x >> y >> z; ++k)
+    csv +=
+        std::to_string(0.1 * k) + ";" + std::to_string(x) + ";" + std::to_string(y) + ";+" + std::to_string(z) + "\n";
   const fs::path input = write(dir / "txyz.csv", csv);
   const Outcome refused = run_mgtcal("calibrate " + input.string() + " --field-magnitude 170");
   EXPECT_EQ(refused.exit_code, 2) << refused.output;
@@ -164,7 +169,8 @@ TEST(Cli, CalibratePicksColumnsAndRefusesATimeColumnWithoutThem) {
 TEST(Cli, CalibrateSucceedsOnSimulatedDataWithZero) {
   const fs::path dir = fresh_dir("simulated");
   ASSERT_EQ(run_mgtcal("simulate --seed 4 --out " + (dir / "data").string()).exit_code, 0);
-  const Outcome outcome = run_mgtcal("calibrate " + (dir / "data").string() + " --intrinsic ml --inter kabsch --ins wahba");
+  const Outcome outcome =
+      run_mgtcal("calibrate " + (dir / "data").string() + " --intrinsic ml --inter kabsch --ins wahba");
   EXPECT_EQ(outcome.exit_code, 0) << outcome.output.substr(0, 600);
   EXPECT_NE(outcome.output.find("\"R_ins\""), std::string::npos);
 }
@@ -179,7 +185,8 @@ TEST(Cli, SweepCommandLineValuesReachEveryPoint) {
   const fs::path dir = fresh_dir("sweep_per_trial");
   const fs::path file = write(dir / "sweep.yaml", kSmallSweep);
   const fs::path out = dir / "out";
-  const Outcome sweep = run_mgtcal("sweep --quiet --per-trial --trials 2 --seed 5 --out " + out.string() + " " + file.string());
+  const Outcome sweep =
+      run_mgtcal("sweep --quiet --per-trial --trials 2 --seed 5 --out " + out.string() + " " + file.string());
   ASSERT_EQ(sweep.exit_code, 0) << sweep.output;
   ASSERT_TRUE(fs::exists(out / "manifest.json"));
   const std::string trials = read_text(out / "trials.csv");
@@ -223,7 +230,7 @@ sweep:
   const std::string html = read_text(report / "report.html");
   EXPECT_NE(html.find("src=\"data:image/png;base64,"), std::string::npos);
   EXPECT_EQ(html.find("src=\"figures/"), std::string::npos);  // self-contained
-  EXPECT_FALSE(fs::exists(out / "report.md"));                 // --out, not the run folder
+  EXPECT_FALSE(fs::exists(out / "report.md"));                // --out, not the run folder
 
   EXPECT_EQ(run_mgtcal("report " + (dir / "missing").string()).exit_code, 2);
   const Outcome not_a_run = run_mgtcal("report " + dir.string());
@@ -238,9 +245,10 @@ TEST(Cli, JointNoiseModelFollowsTheScenario) {
   const fs::path dir = fresh_dir("joint_noise");
   const std::string pipelines = R"(pipelines:
   - {label: joint, intrinsic: paper_ls, inter_sensor: kabsch, ins: wahba, joint: )";
-  const fs::path follows = write(dir / "follows.yaml", kSmallScenario + "fluxgates: {noise_nT: 5}\n" + pipelines + "{}}\n");
-  const fs::path fixed =
-      write(dir / "fixed.yaml", kSmallScenario + "fluxgates: {noise_nT: 5}\n" + pipelines + "{fluxgate_noise_nT: 0.5}}\n");
+  const fs::path follows =
+      write(dir / "follows.yaml", kSmallScenario + "fluxgates: {noise_nT: 5}\n" + pipelines + "{}}\n");
+  const fs::path fixed = write(
+      dir / "fixed.yaml", kSmallScenario + "fluxgates: {noise_nT: 5}\n" + pipelines + "{fluxgate_noise_nT: 0.5}}\n");
   for (const auto& [file, joint_fails] : {std::pair{follows, false}, std::pair{fixed, true}}) {
     const fs::path out = dir / file.stem();
     const Outcome run = run_mgtcal("run --quiet --trials 3 --out " + out.string() + " " + file.string());
@@ -257,7 +265,8 @@ TEST(Cli, ForceReplacesARunWithoutLeavingItsFiles) {
   const fs::path out = dir / "out";
   ASSERT_EQ(run_mgtcal("sweep --quiet --trials 1 --out " + out.string() + " " + sweep.string()).exit_code, 0);
   ASSERT_TRUE(fs::exists(out / "points" / "point_000001.json"));
-  const Outcome forced = run_mgtcal("run --quiet --force --trials 1 --seed 8 --out " + out.string() + " " + sweep.string());
+  const Outcome forced =
+      run_mgtcal("run --quiet --force --trials 1 --seed 8 --out " + out.string() + " " + sweep.string());
   ASSERT_EQ(forced.exit_code, 0) << forced.output;
   EXPECT_FALSE(fs::exists(out / "points" / "point_000001.json"));
   EXPECT_EQ(read_json(out / "run.json")["seed"], 8);
@@ -284,7 +293,8 @@ TEST(Cli, SimulateReplacesADatasetWholeAndNothingElse) {
   const std::string first_truth = read_text(data / "truth.json");
   const Outcome refused = run_mgtcal("simulate --seed 5 --out " + data.string());
   EXPECT_EQ(refused.exit_code, 2) << refused.output;
-  EXPECT_NE(refused.output.find("holds notes.txt, which is not a file of its dataset"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("holds notes.txt, which is not a file of its dataset"), std::string::npos)
+      << refused.output;
   EXPECT_EQ(read_text(data / "notes.txt"), "mine\n");
   EXPECT_EQ(read_text(data / "truth.json"), first_truth);
   fs::remove(data / "notes.txt");
@@ -330,8 +340,9 @@ TEST(Cli, AnOutputOntoADeviceFifoOrSocketIsRefused) {
   for (const auto& [node, type, what] : nodes) {
     for (const std::string& command :
          {"calibrate " + readings.string() + " --field-magnitude 1 --out ", std::string("simulate --out "),
-          "apply " + calibration.string() + " " + readings.string() + " --out ", "run --quiet " + scenario.string() + " --out ",
-          "sweep --quiet " + scenario.string() + " --out ", "merge " + (dir / "shard").string() + " --out "}) {
+          "apply " + calibration.string() + " " + readings.string() + " --out ",
+          "run --quiet " + scenario.string() + " --out ", "sweep --quiet " + scenario.string() + " --out ",
+          "merge " + (dir / "shard").string() + " --out "}) {
       const Outcome outcome = run_mgtcal(command + node.string());
       EXPECT_EQ(outcome.exit_code, 2) << command << node << "\n" << outcome.output;
       EXPECT_NE(outcome.output.find("--out " + node.string() + " is " + what), std::string::npos) << outcome.output;
@@ -395,7 +406,8 @@ TEST(Cli, TwoSimulatesIntoOneOutputDoNotBreakEachOther) {
 /// Runs `command` (a shell command) with a fresh tmpfs at `mount_point`, mounted with `options`
 /// in a mount namespace of its own, so that the mount ends with it and nothing of the machine's
 /// changes. False if this machine does not allow that (not root, no unshare).
-bool run_with_tmpfs(const fs::path& mount_point, const std::string& options, const std::string& command, Outcome* outcome) {
+bool run_with_tmpfs(const fs::path& mount_point, const std::string& options, const std::string& command,
+                    Outcome* outcome) {
   if (std::system("unshare -m true > /dev/null 2>&1") != 0) return false;
   const std::string script = "mount -t tmpfs -o " + options + " tmpfs " + mount_point.string() + " && " + command;
   std::string quoted;
@@ -431,14 +443,16 @@ TEST(Cli, AFullDiskOrAReadOnlyFolderGivesExitOneAndTheReason) {
   EXPECT_EQ(left(full), "fill\n") << full.output;
   Outcome calibrate;
   ASSERT_EQ(run_mgtcal("simulate --out " + (dir / "ds").string()).exit_code, 0);
-  ASSERT_TRUE(run_with_tmpfs(disk, "size=64k", fill + exe + " calibrate " + (dir / "ds").string() + " --out " +
-                                                   (disk / "c.json").string() + after, &calibrate));
+  ASSERT_TRUE(run_with_tmpfs(
+      disk, "size=64k",
+      fill + exe + " calibrate " + (dir / "ds").string() + " --out " + (disk / "c.json").string() + after, &calibrate));
   EXPECT_EQ(calibrate.exit_code, 1) << calibrate.output;
   EXPECT_NE(calibrate.output.find("No space left on device"), std::string::npos) << calibrate.output;
   EXPECT_EQ(left(calibrate), "fill\n") << calibrate.output;
   Outcome read_only;
-  ASSERT_TRUE(run_with_tmpfs(disk, "ro", exe + " calibrate " + (dir / "ds").string() + " --out " +
-                                             (disk / "c.json").string() + after, &read_only));
+  ASSERT_TRUE(run_with_tmpfs(
+      disk, "ro", exe + " calibrate " + (dir / "ds").string() + " --out " + (disk / "c.json").string() + after,
+      &read_only));
   EXPECT_EQ(read_only.exit_code, 1) << read_only.output;
   EXPECT_NE(read_only.output.find("Read-only file system"), std::string::npos) << read_only.output;
   EXPECT_EQ(left(read_only), "") << read_only.output;
@@ -453,7 +467,8 @@ TEST(Cli, CalibrateJointReportsTheJointSolveAndNeedsADatasetFolder) {
   EXPECT_EQ(outcome.exit_code, 0) << outcome.output.substr(0, 600);
   const nlohmann::json calibration = nlohmann::json::parse(outcome.output.substr(outcome.output.find('{')));
   EXPECT_EQ(calibration["stages"]["joint"]["solve"]["status"], "Converged") << outcome.output.substr(0, 600);
-  const Outcome bad = run_mgtcal("calibrate " + (dir / "data").string() + " --joint --joint-options '{\"linear_solver\": \"qr\"}'");
+  const Outcome bad =
+      run_mgtcal("calibrate " + (dir / "data").string() + " --joint --joint-options '{\"linear_solver\": \"qr\"}'");
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("linear_solver"), std::string::npos) << bad.output;
 }

@@ -35,7 +35,8 @@ bool contains(const std::string& text, const std::string& part) { return text.fi
 
 TEST(PlainCsv, EverySeparatorCommentsHeaderAndLeadingPlus) {
   const std::string rows[] = {"x,y,z\n1,+2,3\n4,5,-6e1\n", "# recorded by hand\nx;y;z\n1;+2;3\n\n4;5;-6e1\n",
-                              "1\t+2\t3\n# a pause\n4\t5\t-6e1\n", "  1 +2   3\n4 5 -6e1\n", "x, y, z\n1, +2, 3\n4, 5, -6e1\n"};
+                              "1\t+2\t3\n# a pause\n4\t5\t-6e1\n", "  1 +2   3\n4 5 -6e1\n",
+                              "x, y, z\n1, +2, 3\n4, 5, -6e1\n"};
   for (const std::string& text : rows) {
     const PlainReadings r = read_plain_readings(file_with("sep.csv", text));
     ASSERT_EQ(r.xyz.size(), 2u) << text;
@@ -82,13 +83,14 @@ TEST(PlainCsv, BadRowsAreRefusedNamingTheLine) {
 TEST(PlainCsv, QuotedCellsByteOrderMarkAndEveryLineEnd) {
   // As spreadsheets and old editors write: quoted cells (a comma inside one, a quote doubled), a
   // UTF-8 byte-order mark, CR LF and lone CR line ends; the same readings as the plain file.
-  const std::string files[] = {"\xEF\xBB\xBFx,y,z\n1,2,3\n4,5,-60\n", "\"x\",\"y\",\"z\"\r\n\"1\",\"+2\",3\r\n4, \"5\" ,-6e1\r\n",
-                               "x;y;z\r1;2;3\r\r4;5;-60\r", "\xEF\xBB\xBF\"x axis\" \"y axis\" z\r1 \"2\" 3\n4 5 -60",
+  const std::string files[] = {"\xEF\xBB\xBFx,y,z\n1,2,3\n4,5,-60\n",
+                               "\"x\",\"y\",\"z\"\r\n\"1\",\"+2\",3\r\n4, \"5\" ,-6e1\r\n", "x;y;z\r1;2;3\r\r4;5;-60\r",
+                               "\xEF\xBB\xBF\"x axis\" \"y axis\" z\r1 \"2\" 3\n4 5 -60",
                                "\"t, s\";\"x\"\"\";y;z\r0;1;2;3\r0;4;5;-60\r"};
   for (const std::string& text : files) {
     const fs::path path = file_with("quoted.csv", text);
-    const std::vector<std::string> columns = text.find("t, s") == std::string::npos ? std::vector<std::string>{}
-                                                                                     : std::vector<std::string>{"x\"", "y", "z"};
+    const std::vector<std::string> columns =
+        text.find("t, s") == std::string::npos ? std::vector<std::string>{} : std::vector<std::string>{"x\"", "y", "z"};
     const PlainReadings r = read_plain_readings(path, columns);
     ASSERT_EQ(r.xyz.size(), 2u) << text;
     EXPECT_EQ(r.xyz[0], Vec3(1, 2, 3)) << text;
@@ -103,7 +105,8 @@ TEST(PlainCsv, QuotedCellsByteOrderMarkAndEveryLineEnd) {
 
 TEST(PlainCsv, ColumnsMustBeThreeDifferentOnes) {
   const fs::path path = file_with("txyz.csv", "t,x,y,z\n0,1,2,3\n");
-  EXPECT_TRUE(contains(error_of(path, {"x", "x", "z"}), ":2: --columns 'x,x,z' names column 2 twice")) << error_of(path, {"x", "x", "z"});
+  EXPECT_TRUE(contains(error_of(path, {"x", "x", "z"}), ":2: --columns 'x,x,z' names column 2 twice"))
+      << error_of(path, {"x", "x", "z"});
   EXPECT_TRUE(contains(error_of(path, {"x", "2", "z"}), "names column 2 twice")) << error_of(path, {"x", "2", "z"});
   EXPECT_EQ(read_plain_readings(path, {"z", "y", "x"}).xyz[0], Vec3(3, 2, 1));
 }

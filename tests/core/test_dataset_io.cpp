@@ -26,9 +26,7 @@ using nlohmann::json;
 // Helpers
 
 /// Bit-for-bit equality; every NaN equals every NaN (the format writes a single "nan").
-bool same_bits(double a, double b) {
-  return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
-}
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b)); }
 
 #define EXPECT_SAME_BITS(a, b) EXPECT_PRED2(same_bits, a, b)
 
@@ -133,7 +131,8 @@ void write_file(const fs::path& file, const std::string& text) {
 
 std::map<std::string, std::string> folder_files(const fs::path& folder) {
   std::map<std::string, std::string> files;
-  for (const auto& entry : fs::directory_iterator(folder)) files[entry.path().filename().string()] = file_text(entry.path());
+  for (const auto& entry : fs::directory_iterator(folder))
+    files[entry.path().filename().string()] = file_text(entry.path());
   return files;
 }
 
@@ -202,8 +201,7 @@ class DatasetIo : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    root_ = fs::temp_directory_path() /
-            ("mgtcal_test_dataset_io_" + std::to_string(::getpid()) + "_" + info->name());
+    root_ = fs::temp_directory_path() / ("mgtcal_test_dataset_io_" + std::to_string(::getpid()) + "_" + info->name());
     fs::remove_all(root_);
     fs::create_directories(root_);
   }
@@ -221,7 +219,8 @@ class DatasetIo : public ::testing::Test {
                "  - [0, 0.25, 0]\n"
                "experiments:\n"
                "  - name: turntable\n"
-               "    kind: " + kind + "\n");
+               "    kind: " +
+                   kind + "\n");
     write_file(folder / "turntable.csv", csv);
     return folder;
   }
@@ -357,7 +356,8 @@ TEST_F(DatasetIo, QuotedCellsByteOrderMarksAndCrLineEndsRead) {
   const fs::path plain = hand_written("s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT\n1,2,3,4,5,6\n-1,2.5,3,4,5,6\n");
   const Dataset expected = read_dataset(plain);
   write_file(plain / "turntable.csv",
-             "\xEF\xBB\xBF\"s1_x_nT\",s1_y_nT, \"s1_z_nT\" ,s2_x_nT,s2_y_nT,s2_z_nT\r\"1\",2,3,4,5,\"6\"\r-1,\"2.5\",3,4,5,6\r");
+             "\xEF\xBB\xBF\"s1_x_nT\",s1_y_nT, \"s1_z_nT\" "
+             ",s2_x_nT,s2_y_nT,s2_z_nT\r\"1\",2,3,4,5,\"6\"\r-1,\"2.5\",3,4,5,6\r");
   std::string header = file_text(plain / "dataset.yaml");
   std::replace(header.begin(), header.end(), '\n', '\r');
   write_file(plain / "dataset.yaml", "\xEF\xBB\xBF" + header);
@@ -369,14 +369,16 @@ TEST_F(DatasetIo, QuotedCellsByteOrderMarksAndCrLineEndsRead) {
       EXPECT_EQ(quoted.experiments[0].samples[i].raw_nT[v], expected.experiments[0].samples[i].raw_nT[v]);
     }
   }
-  write_file(plain / "turntable.csv", "s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT\r1,2,3,4,5,6\r\"-1,2.5,3,4,5,6\r");
+  write_file(plain / "turntable.csv",
+             "s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT\r1,2,3,4,5,6\r\"-1,2.5,3,4,5,6\r");
   EXPECT_CONTAINS(read_error(plain), "turntable.csv:3: the quote opened in column 1 does not close on its line");
 }
 
 TEST_F(DatasetIo, AnExperimentFileMustBeInsideTheFolder) {
   const fs::path folder = hand_written("s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT\n1,2,3,4,5,6\n");
   const std::string header = file_text(folder / "dataset.yaml");
-  for (const std::string& file : {std::string("../turntable.csv"), std::string("/etc/hostname"), std::string("a/../turntable.csv")}) {
+  for (const std::string& file :
+       {std::string("../turntable.csv"), std::string("/etc/hostname"), std::string("a/../turntable.csv")}) {
     write_file(folder / "dataset.yaml", header + "    file: " + file + "\n");
     EXPECT_CONTAINS(read_error(folder), "dataset.yaml:9: file '" + file + "' must");
   }
@@ -394,14 +396,16 @@ TEST_F(DatasetIo, AnExperimentFileMustBeInsideTheFolder) {
   fs::copy_file(folder / "turntable.csv", root_ / "outside.csv");
   fs::create_symlink("../outside.csv", folder / "link.csv");
   write_file(folder / "dataset.yaml", header + "    file: link.csv\n");
-  EXPECT_CONTAINS(read_error(folder), "dataset.yaml:9: file 'link.csv' leaves the dataset's folder (a symbolic link to ");
+  EXPECT_CONTAINS(read_error(folder),
+                  "dataset.yaml:9: file 'link.csv' leaves the dataset's folder (a symbolic link to ");
 }
 
 TEST_F(DatasetIo, HandWrittenTruthColumnsGiveTrueAttitude) {
   const fs::path folder = hand_written(
       "true_yaw_deg,true_pitch_deg,true_roll_deg,sweep,s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT\n"
       "30,20,10,2,1,2,3,4,5,6\n"
-      ",,,2,1,2,3,4,5,6\n", "ins_alignment");
+      ",,,2,1,2,3,4,5,6\n",
+      "ins_alignment");
   const Dataset d = read_dataset(folder);
   const auto& samples = d.experiments.at(0).samples;
   ASSERT_EQ(samples.size(), 2u);
@@ -484,9 +488,7 @@ TEST_F(DatasetIo, UnknownAndDuplicateColumnsAreErrors) {
                   "true attitude needs all three columns");
 }
 
-TEST_F(DatasetIo, EmptyCsvIsAnError) {
-  EXPECT_CONTAINS(read_error(hand_written("")), "empty file");
-}
+TEST_F(DatasetIo, EmptyCsvIsAnError) { EXPECT_CONTAINS(read_error(hand_written("")), "empty file"); }
 
 TEST_F(DatasetIo, UnknownExperimentKindNamesHeaderLine) {
   const fs::path folder = hand_written("s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT\n", "turntable_spin");
@@ -505,19 +507,24 @@ TEST_F(DatasetIo, BadYamlIsAnError) {
 
 TEST_F(DatasetIo, HeaderContentErrorsNameTheProblem) {
   const fs::path folder = hand_written("s1_x_nT\n");
-  write_file(folder / "dataset.yaml", "format: mgtcal-dataset\nversion: 3\nsensor_positions_array_m: [[0, 0, 0]]\nexperiments: []\n");
+  write_file(folder / "dataset.yaml",
+             "format: mgtcal-dataset\nversion: 3\nsensor_positions_array_m: [[0, 0, 0]]\nexperiments: []\n");
   EXPECT_CONTAINS(read_error(folder), "dataset.yaml:2: unsupported version '3'");
-  write_file(folder / "dataset.yaml", "format: other\nversion: 1\nsensor_positions_array_m: [[0, 0, 0]]\nexperiments: []\n");
+  write_file(folder / "dataset.yaml",
+             "format: other\nversion: 1\nsensor_positions_array_m: [[0, 0, 0]]\nexperiments: []\n");
   EXPECT_CONTAINS(read_error(folder), "format is 'other'");
-  write_file(folder / "dataset.yaml", "format: mgtcal-dataset\nversion: 1\nsensor_positions_array_m: [[0, 0]]\nexperiments: []\n");
+  write_file(folder / "dataset.yaml",
+             "format: mgtcal-dataset\nversion: 1\nsensor_positions_array_m: [[0, 0]]\nexperiments: []\n");
   EXPECT_CONTAINS(read_error(folder), "dataset.yaml:3: a sensor position must be [x, y, z]");
   write_file(folder / "dataset.yaml", "format: mgtcal-dataset\nversion: 1\nsensor_positions_array_m: [[0, 0, 0]]\n");
   EXPECT_CONTAINS(read_error(folder), "missing key 'experiments'");
-  write_file(folder / "dataset.yaml",
-             "format: mgtcal-dataset\nversion: 1\nsensor_positions_array_m: [[0, 0, 0]]\nexperiments: []\nhas_turth: true\n");
+  write_file(
+      folder / "dataset.yaml",
+      "format: mgtcal-dataset\nversion: 1\nsensor_positions_array_m: [[0, 0, 0]]\nexperiments: []\nhas_turth: true\n");
   EXPECT_CONTAINS(read_error(folder), "dataset.yaml:5: unknown key 'has_turth'");
-  write_file(folder / "dataset.yaml",
-             "format: mgtcal-dataset\nversion: 1\nsensor_positions_array_m: [[0, 0, 0]]\nexperiments: []\nhas_truth: true\n");
+  write_file(
+      folder / "dataset.yaml",
+      "format: mgtcal-dataset\nversion: 1\nsensor_positions_array_m: [[0, 0, 0]]\nexperiments: []\nhas_truth: true\n");
   EXPECT_CONTAINS(read_error(folder), (folder / "truth.json").string() + ": cannot open");
 }
 
@@ -764,17 +771,21 @@ TEST_F(DatasetIo, Version1HasNoGyroColumns) {
 }
 
 TEST_F(DatasetIo, GroupsOfColumnsComeWhole) {
-  EXPECT_CONTAINS(read_error(hand_written_version(2, "s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT,gyro_x_deg_s,gyro_y_deg_s\n"
-                                             "1,2,3,4,5,6,7,8\n")),
-                  "gyro rates need all three columns");
-  EXPECT_CONTAINS(read_error(hand_written_version(2, "s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT,s1_time_s\n1,2,3,4,5,6,7\n")),
-                  "one column s<v>_time_s per sensor (1 of 2 given)");
+  EXPECT_CONTAINS(
+      read_error(hand_written_version(2,
+                                      "s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT,gyro_x_deg_s,gyro_y_deg_s\n"
+                                      "1,2,3,4,5,6,7,8\n")),
+      "gyro rates need all three columns");
+  EXPECT_CONTAINS(
+      read_error(hand_written_version(2, "s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT,s1_time_s\n1,2,3,4,5,6,7\n")),
+      "one column s<v>_time_s per sensor (1 of 2 given)");
 }
 
 TEST_F(DatasetIo, AVersion2FileReadsRowsWithAndWithoutRates) {
   const Dataset d = read_dataset(hand_written_version(
-      2, "time_s,s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT,gyro_x_deg_s,gyro_y_deg_s,gyro_z_deg_s\n"
-         "0,1,2,3,4,5,6,90,0,-180\n0.01,1,2,3,4,5,6,,,\n"));
+      2,
+      "time_s,s1_x_nT,s1_y_nT,s1_z_nT,s2_x_nT,s2_y_nT,s2_z_nT,gyro_x_deg_s,gyro_y_deg_s,gyro_z_deg_s\n"
+      "0,1,2,3,4,5,6,90,0,-180\n0.01,1,2,3,4,5,6,,,\n"));
   ASSERT_TRUE(d.experiments[0].samples[0].gyro_ins_rad_s.has_value());
   EXPECT_NEAR(d.experiments[0].samples[0].gyro_ins_rad_s->x(), kPi / 2.0, 1e-15);
   EXPECT_FALSE(d.experiments[0].samples[1].gyro_ins_rad_s.has_value());

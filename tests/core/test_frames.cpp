@@ -40,9 +40,8 @@ TEST(Frames, EulerMatrixMatchesExpandedEquation15) {
   const double ca = std::cos(a), sa = std::sin(a), cb = std::cos(b), sb = std::sin(b), cg = std::cos(g),
                sg = std::sin(g);
   Mat3 expected;
-  expected << cb * cg, sa * sb * cg - ca * sg, ca * sb * cg + sa * sg,
-      cb * sg, sa * sb * sg + ca * cg, ca * sb * sg - sa * cg,
-      -sb, sa * cb, ca * cb;
+  expected << cb * cg, sa * sb * cg - ca * sg, ca * sb * cg + sa * sg, cb * sg, sa * sb * sg + ca * cg,
+      ca * sb * sg - sa * cg, -sb, sa * cb, ca * cb;
   const Mat3 R = euler_zyx_matrix(EulerZYX{a, b, g});
   EXPECT_LT((R - expected).cwiseAbs().maxCoeff(), kRotationTol);
 }

@@ -91,11 +91,17 @@ TEST_F(InputFileTest, ReadsLinesWithAndWithoutAFinalNewline) {
 
 TEST_F(InputFileTest, LinesEndAtLfCrLfOrALoneCrAndTheByteOrderMarkGoes) {
   // A BOM only before the first line is dropped; a CR LF is one line end, a lone CR one too.
-  InputLines lines(write("crlf.txt", "\xEF\xBB\xBF" "one\r\ntwo\rthree\n\r\n\xEF\xBB\xBF" "six\r"), 100, 10);
+  InputLines lines(write("crlf.txt",
+                         "\xEF\xBB\xBF"
+                         "one\r\ntwo\rthree\n\r\n\xEF\xBB\xBF"
+                         "six\r"),
+                   100, 10);
   std::string line;
   std::vector<std::string> seen;
   while (lines.next(&line)) seen.push_back(line);
-  EXPECT_EQ(seen, (std::vector<std::string>{"one", "two", "three", "", "\xEF\xBB\xBF" "six"}));
+  EXPECT_EQ(seen, (std::vector<std::string>{"one", "two", "three", "",
+                                            "\xEF\xBB\xBF"
+                                            "six"}));
   EXPECT_EQ(lines.line_number(), 5u);
 }
 

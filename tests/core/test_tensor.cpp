@@ -13,9 +13,7 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 /// A symmetric traceless gradient, nT/m: what a source-free field has (paper eqs. 2 to 4).
 Mat3 physical_gradient() {
   Mat3 G;
-  G << 120.0, -35.0, 60.0,
-      -35.0, -80.0, 25.0,
-      60.0, 25.0, -40.0;
+  G << 120.0, -35.0, 60.0, -35.0, -80.0, 25.0, 60.0, 25.0, -40.0;
   return G;
 }
 
@@ -80,8 +78,7 @@ TEST(Tensor, GradientTensorUsesEquation5ForCross) {
 
 TEST(Tensor, GradientTensorUsesLeastSquaresOtherwise) {
   const ArrayGeometry geometry{five_sensors_in_3d()};
-  const std::vector<Vec3> B = {Vec3(100, 20, 3), Vec3(-4, 50, 6), Vec3(7, -80, 9), Vec3(10, 11, -120),
-                               Vec3(5, 5, 5)};
+  const std::vector<Vec3> B = {Vec3(100, 20, 3), Vec3(-4, 50, 6), Vec3(7, -80, 9), Vec3(10, 11, -120), Vec3(5, 5, 5)};
   EXPECT_EQ(gradient_tensor_nT_per_m(B, geometry), tensor_least_squares_nT_per_m(B, geometry.position_array_m));
   EXPECT_EQ(GradientTensor(geometry)(B), tensor_least_squares_nT_per_m(B, geometry.position_array_m));
   const Mat3 G = gradient_tensor_nT_per_m(linear_field(physical_gradient(), geometry.position_array_m), geometry);

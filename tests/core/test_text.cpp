@@ -23,7 +23,9 @@ std::string problem(const std::string& line, char separator) {
 using Cells = std::vector<std::string>;
 
 TEST(NormalizedText, DropsTheByteOrderMarkAndTakesEveryLineEnd) {
-  EXPECT_EQ(normalized_text("\xEF\xBB\xBF" "a\nb"), "a\nb");
+  EXPECT_EQ(normalized_text("\xEF\xBB\xBF"
+                            "a\nb"),
+            "a\nb");
   EXPECT_EQ(normalized_text("a\rb\r\nc\n\rd\r"), "a\nb\nc\n\nd\n");
   EXPECT_EQ(normalized_text("a\r\r\nb"), "a\n\nb");
   // Only a leading mark is one; the same bytes later are text.
@@ -52,8 +54,10 @@ TEST(SplitCells, QuotedCellsAsRfc4180) {
 
 TEST(SplitCells, RefusesWhatIsNoQuotedCell) {
   EXPECT_EQ(problem("1,\"2,3", ','), "the quote opened in column 3 does not close on its line");
-  EXPECT_EQ(problem("\"1\"2,3", ','), "text after the closing quote of cell 1 (a quote inside a quoted cell is written \"\")");
-  EXPECT_EQ(problem("\"1\"x 2", ' '), "text after the closing quote of cell 1 (a quote inside a quoted cell is written \"\")");
+  EXPECT_EQ(problem("\"1\"2,3", ','),
+            "text after the closing quote of cell 1 (a quote inside a quoted cell is written \"\")");
+  EXPECT_EQ(problem("\"1\"x 2", ' '),
+            "text after the closing quote of cell 1 (a quote inside a quoted cell is written \"\")");
 }
 
 TEST(SeparatorIn, LooksOutsideQuotesInTheCandidatesOrder) {

@@ -45,9 +45,12 @@ struct Pose {
 
 inline Mat3 mounting(char axis) {
   switch (axis) {
-    case 'x': return Ry(deg_to_rad(-90.0));
-    case 'y': return Rx(deg_to_rad(90.0));
-    default: return Mat3::Identity();
+    case 'x':
+      return Ry(deg_to_rad(-90.0));
+    case 'y':
+      return Rx(deg_to_rad(90.0));
+    default:
+      return Mat3::Identity();
   }
 }
 

@@ -7,9 +7,9 @@
 #include <cmath>
 
 #include "estimators/joint/joint.hpp"
+#include "estimators/pipeline.hpp"
 #include "exact_sim.hpp"
 #include "joint_start.hpp"
-#include "estimators/pipeline.hpp"
 #include "sim/generator.hpp"
 
 namespace mgtcal {
@@ -38,9 +38,11 @@ Eigen::VectorXd error(const Calibration& est, const Calibration& truth) {
   Eigen::VectorXd e(layout.calibration_size());
   for (std::size_t v = 0; v < truth.sensor_count(); ++v) {
     const std::array<double, 6> a = joint::q_entries(est.intrinsic[v].Q), b = joint::q_entries(truth.intrinsic[v].Q);
-    for (int k = 0; k < 6; ++k) e(layout.intrinsic(v) + k) = a[static_cast<std::size_t>(k)] - b[static_cast<std::size_t>(k)];
+    for (int k = 0; k < 6; ++k)
+      e(layout.intrinsic(v) + k) = a[static_cast<std::size_t>(k)] - b[static_cast<std::size_t>(k)];
     e.segment<3>(layout.intrinsic(v) + 6) = est.intrinsic[v].h_nT - truth.intrinsic[v].h_nT;
-    if (v > 0) e.segment<3>(layout.inter_sensor(v)) = so3_log(est.R_array_sensor[v] * truth.R_array_sensor[v].transpose());
+    if (v > 0)
+      e.segment<3>(layout.inter_sensor(v)) = so3_log(est.R_array_sensor[v] * truth.R_array_sensor[v].transpose());
   }
   e.segment<3>(layout.ins()) = so3_log(est.R_ins_array * truth.R_ins_array.transpose());
   return e;

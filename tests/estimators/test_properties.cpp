@@ -41,7 +41,8 @@ sim::SimConfig noiseless_config(sim::PoseSource intrinsic_poses, sim::PoseSource
 /// Random attitudes for stages 1 and 2 (the best-conditioned designs); the paper's two
 /// sweeps for stage 3, whose methods need sweeps.
 sim::SimConfig well_conditioned() {
-  return noiseless_config(sim::RandomAttitudePlan{60}, sim::RandomAttitudePlan{60}, sim::paper_ins_alignment_plan().poses);
+  return noiseless_config(sim::RandomAttitudePlan{60}, sim::RandomAttitudePlan{60},
+                          sim::paper_ins_alignment_plan().poses);
 }
 
 sim::SimConfig paper_plans() {
@@ -66,7 +67,9 @@ Experiment shuffled(Experiment e) {
 }
 
 double relative_error(const Mat3& estimate, const Mat3& truth) { return (estimate - truth).norm() / truth.norm(); }
-double relative_error(const Vec3& estimate, const Vec3& truth, double scale) { return (estimate - truth).norm() / scale; }
+double relative_error(const Vec3& estimate, const Vec3& truth, double scale) {
+  return (estimate - truth).norm() / scale;
+}
 
 Calibration intrinsic_only(const Calibration& c) {
   Calibration out = Calibration::identity(c.sensor_count());
@@ -93,7 +96,9 @@ sim::SimConfig described_by(sim::SimConfig c, const std::string& estimator) {
 class IntrinsicLaws : public ::testing::TestWithParam<std::string> {
  protected:
   IntrinsicEstimator estimator = make_intrinsic_estimator(GetParam());
-  Dataset trial_for(const sim::SimConfig& config, std::uint64_t k) const { return trial(described_by(config, GetParam()), k); }
+  Dataset trial_for(const sim::SimConfig& config, std::uint64_t k) const {
+    return trial(described_by(config, GetParam()), k);
+  }
 };
 
 TEST_P(IntrinsicLaws, NoiselessDataRecoversTheTruth) {
@@ -225,7 +230,8 @@ class InsLaws : public ::testing::TestWithParam<std::string> {
 TEST_P(InsLaws, NoiselessDataRecoversTheTruth) {
   for (std::uint64_t k = 0; k < 3; ++k) {
     const Dataset d = trial(well_conditioned(), k);
-    const RotationResult r = estimator.estimate(data_of(d, experiment(d, ExperimentKind::InsAlignment), d.truth->calibration));
+    const RotationResult r =
+        estimator.estimate(data_of(d, experiment(d, ExperimentKind::InsAlignment), d.truth->calibration));
     ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
     EXPECT_LT(rotation_angle_rad(r.R * d.truth->calibration.R_ins_array.transpose()), kExact);
   }
@@ -259,7 +265,8 @@ TEST_P(InsLaws, OneSweepAxisIsReportedUnobservable) {
   one_axis.step_deg = 10.0;
   c.experiments[2].poses = one_axis;
   const Dataset d = trial(c, 7);
-  const RotationResult r = estimator.estimate(data_of(d, experiment(d, ExperimentKind::InsAlignment), d.truth->calibration));
+  const RotationResult r =
+      estimator.estimate(data_of(d, experiment(d, ExperimentKind::InsAlignment), d.truth->calibration));
   if (GetParam() == "wahba_known_field") {
     // With the nav field known, one axis still fixes R: the readings span the plane normal to
     // the axis and the known field adds the third direction.

@@ -27,7 +27,8 @@ constexpr double kCostResolution_sd = 1e-6;
 constexpr int kTrials = 8;
 
 const nlohmann::json kToRounding = {{"solver", "ceres_tiny"}, {"parameter_tolerance", 1e-18}};
-const nlohmann::json kCeresToItsEnd = {{"solver", "ceres"}, {"function_tolerance", 1e-30}, {"parameter_tolerance", 1e-30}};
+const nlohmann::json kCeresToItsEnd = {
+    {"solver", "ceres"}, {"function_tolerance", 1e-30}, {"parameter_tolerance", 1e-30}};
 
 Dataset noisy_trial(std::uint64_t k) {
   static const sim::TrialGenerator generator{sim::SimConfig{}};
@@ -52,7 +53,8 @@ void expect_no_higher_cost(const SolveSummary& fast, const SolveSummary& referen
 
 TEST(SolverBackends, StageOneStopsAtCeresMinimum) {
   for (const std::string name : {"ml", "twostep"}) {
-    const IntrinsicEstimator fast = make_intrinsic_estimator(name), rounding = make_intrinsic_estimator(name, kToRounding),
+    const IntrinsicEstimator fast = make_intrinsic_estimator(name),
+                             rounding = make_intrinsic_estimator(name, kToRounding),
                              ceres = make_intrinsic_estimator(name, kCeresToItsEnd);
     for (int k = 0; k < kTrials; ++k) {
       const Dataset d = noisy_trial(k);

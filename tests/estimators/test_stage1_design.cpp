@@ -36,7 +36,8 @@ TEST(Stage1Design, ConstrainedSolutionFixesTheNullDirection) {
   const stage1::ScaledLeastSquares ls(M, M * truth);
   ASSERT_TRUE(ls.rank_deficient(3));
   Eigen::VectorXd x;
-  ASSERT_TRUE(stage1::constrained_solution(ls, [](const Eigen::VectorXd& v) { return v(0) - v(1) - 1.0; }, &x));
+  ASSERT_TRUE(stage1::constrained_solution(
+      ls, [](const Eigen::VectorXd& v) { return v(0) - v(1) - 1.0; }, &x));
   EXPECT_LT((x - truth).norm(), 100 * ls.condition(2) * kEps * truth.norm());
 }
 
@@ -45,7 +46,8 @@ TEST(Stage1Design, ConstrainedSolutionWithoutARootFails) {
   M << 1, 1, 2, 2, 3, 3, 4, 4;
   const stage1::ScaledLeastSquares ls(M, M * Eigen::Vector2d(1, 1));
   Eigen::VectorXd x;
-  EXPECT_FALSE(stage1::constrained_solution(ls, [](const Eigen::VectorXd&) { return 1.0; }, &x));
+  EXPECT_FALSE(stage1::constrained_solution(
+      ls, [](const Eigen::VectorXd&) { return 1.0; }, &x));
 }
 
 }  // namespace

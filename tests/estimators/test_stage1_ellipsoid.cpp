@@ -95,8 +95,7 @@ TEST(Ellipsoid, ReadsOptionsByName) {
   EXPECT_EQ(o.field_magnitude_nT, 48500.0);
   EXPECT_EQ(o.outliers.outlier_rounds, 1);
   EXPECT_THROW(options_from_json<ellipsoid::Options>({{"field_source", "wmm"}}, "ellipsoid"), std::invalid_argument);
-  EXPECT_THROW(options_from_json<ellipsoid::Options>({{"field_source", "option"}}, "ellipsoid"),
-               std::invalid_argument);
+  EXPECT_THROW(options_from_json<ellipsoid::Options>({{"field_source", "option"}}, "ellipsoid"), std::invalid_argument);
 }
 
 }  // namespace

@@ -53,8 +53,8 @@ TEST(Ml, EveryBackendReachesTheSameMinimum) {
   ASSERT_TRUE(reference.summary.covariance.has_value());
   const Eigen::VectorXd x_ref = stage1::to_vector(reference.params);
   const Eigen::VectorXd sigma = reference.summary.covariance->diagonal().cwiseSqrt();
-  for (Backend backend :
-       {Backend::CeresAutoDiff, Backend::CeresAnalytic, Backend::NloptLbfgs, Backend::NloptSubplex, Backend::NloptNelderMead}) {
+  for (Backend backend : {Backend::CeresAutoDiff, Backend::CeresAnalytic, Backend::NloptLbfgs, Backend::NloptSubplex,
+                          Backend::NloptNelderMead}) {
     ml::Options o;
     o.solver.backend = backend;
     const IntrinsicResult r = ml::estimate(data, o);

@@ -45,8 +45,8 @@ TEST(PaperLs, PaperPlanDesignIsSingularInAUniformField) {
 TEST(PaperLs, VaryingFieldMakesTheDesignRegular) {
   std::mt19937_64 rng(12);
   const auto plan = paper_plan();
-  const paper_ls::DesignConditioning c = paper_ls::design_conditioning(
-      generate(typical_errors(), plan, {}, rng, field_nT(), varying_field(plan.size())));
+  const paper_ls::DesignConditioning c =
+      paper_ls::design_conditioning(generate(typical_errors(), plan, {}, rng, field_nT(), varying_field(plan.size())));
   EXPECT_LT(c.scaled, 100.0);
 }
 
@@ -67,8 +67,7 @@ TEST(PaperLs, EquationFourteenAloneFailsInAUniformField) {
   plain.impose_k10 = false;
   const IntrinsicResult noise_free = paper_ls::estimate(generate(typical_errors(), paper_plan(), {}, rng), plain);
   EXPECT_EQ(noise_free.summary.status, Status::Unobservable) << noise_free.summary.reason;
-  const IntrinsicResult noisy =
-      paper_ls::estimate(generate(typical_errors(), paper_plan(), {0.5, 0.2}, rng), plain);
+  const IntrinsicResult noisy = paper_ls::estimate(generate(typical_errors(), paper_plan(), {0.5, 0.2}, rng), plain);
   EXPECT_FALSE(noisy.summary.usable()) << noisy.summary.reason;
   EXPECT_FALSE(noisy.summary.reason.empty());
 }
@@ -190,10 +189,12 @@ TEST(PaperLs, ValidateNamesTheField) {
 }
 
 TEST(PaperLs, ReadsOptionsByName) {
-  const auto o = options_from_json<paper_ls::Options>(
-      {{"impose_k10", false}, {"max_condition", 1e9}, {"max_error_bound", 0.2}, {"outlier_rounds", 2},
-       {"outlier_threshold", 4.0}},
-      "paper_ls");
+  const auto o = options_from_json<paper_ls::Options>({{"impose_k10", false},
+                                                       {"max_condition", 1e9},
+                                                       {"max_error_bound", 0.2},
+                                                       {"outlier_rounds", 2},
+                                                       {"outlier_threshold", 4.0}},
+                                                      "paper_ls");
   EXPECT_FALSE(o.impose_k10);
   EXPECT_EQ(o.conditioning.max_condition, 1e9);
   EXPECT_EQ(o.max_error_bound, 0.2);

@@ -31,7 +31,7 @@ TEST(Stage1Parameters, CanonicalSignsKeepsTheMagnitudeAndFlipsTheCovariance) {
   Eigen::VectorXd x = stage1::to_vector(p);
   x.segment<3>(2) *= -1.0;  // row 1 of Q negated: |Q u| is the same
   Eigen::MatrixXd C = Eigen::MatrixXd::Identity(9, 9);
-  C(2, 6) = C(6, 2) = 0.5;  // q21 with hx: flips sign with row 1
+  C(2, 6) = C(6, 2) = 0.5;   // q21 with hx: flips sign with row 1
   C(0, 6) = C(6, 0) = 0.25;  // q11 with hx: unchanged
   std::optional<Eigen::MatrixXd> covariance = C;
   stage1::canonical_signs(&x, &covariance);

@@ -35,7 +35,7 @@ IntrinsicErrors one_scale_errors() {
 struct Estimator {
   const char* name;
   std::function<IntrinsicResult(const IntrinsicData&)> estimate;
-  bool iterative;  ///< stops when a step is below the back-end's parameter tolerance
+  bool iterative;               ///< stops when a step is below the back-end's parameter tolerance
   IntrinsicErrors (*sensor)();  ///< a sensor the estimator's model describes
   int min_samples;
 };
@@ -114,7 +114,8 @@ TEST_P(Stage1Properties, ShuffledSamplesGiveTheSameAnswer) {
   // The answers differ by the order of floating-point sums (rounding times the condition) and,
   // for an iterative solve, by where it stopped: a relative step below parameter_tolerance.
   const double rounding = 100 * a.summary.condition_number * kEps;
-  const double stopping = GetParam().iterative ? SolverOptions{}.parameter_tolerance * stage1::to_vector(a.params).norm() : 0.0;
+  const double stopping =
+      GetParam().iterative ? SolverOptions{}.parameter_tolerance * stage1::to_vector(a.params).norm() : 0.0;
   EXPECT_LT((a.params.Q - b.params.Q).norm(), rounding + stopping);
   EXPECT_LT((a.params.h_nT - b.params.h_nT).norm() / field_nT().norm(), rounding + stopping / field_nT().norm());
 }

@@ -26,8 +26,7 @@ TEST(Twostep, VaryingFieldUsesThePlainCentredEstimate) {
   const auto plan = paper_plan();
   std::vector<double> scale;
   for (std::size_t i = 0; i < plan.size(); ++i) scale.push_back(0.6 + 0.8 * static_cast<double>(i % 7) / 6.0);
-  const IntrinsicResult r =
-      twostep::estimate(generate(typical_errors(), plan, {}, rng, field_nT(), scale));
+  const IntrinsicResult r = twostep::estimate(generate(typical_errors(), plan, {}, rng, field_nT(), scale));
   ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
   EXPECT_TRUE(contains(r.summary.reason, "start: centred estimate;")) << r.summary.reason;
   EXPECT_LT(relative_Q_error(r.params, to_params(typical_errors())), 100 * r.summary.condition_number * kEps);
@@ -70,7 +69,8 @@ TEST(Twostep, ValidateNamesTheField) {
 }
 
 TEST(Twostep, ReadsOptionsByName) {
-  const auto o = options_from_json<twostep::Options>({{"solver", "ceres_analytic"}, {"max_parameter_sd", 0.05}, {"outlier_rounds", 2}}, "twostep");
+  const auto o = options_from_json<twostep::Options>(
+      {{"solver", "ceres_analytic"}, {"max_parameter_sd", 0.05}, {"outlier_rounds", 2}}, "twostep");
   EXPECT_EQ(o.solver.backend, Backend::CeresAnalytic);
   EXPECT_EQ(o.conditioning.max_parameter_sd, 0.05);
   EXPECT_EQ(o.outliers.outlier_rounds, 2);

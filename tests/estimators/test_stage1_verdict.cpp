@@ -172,7 +172,8 @@ TEST(Stage1Verdict, ThreeAxesAreNeverSaidToLieOnTwoCircles) {
       const IntrinsicData data = generate(typical_errors(), paper_plan(3, steps, 360.0 / steps), {0.5, 0.0}, rng);
       const IntrinsicResult r = plain.estimate(data);
       EXPECT_FALSE(r.summary.usable()) << steps << " steps, seed " << seed;
-      EXPECT_FALSE(contains(r.summary.reason, "two circles")) << steps << " steps, seed " << seed << ": " << r.summary.reason;
+      EXPECT_FALSE(contains(r.summary.reason, "two circles"))
+          << steps << " steps, seed " << seed << ": " << r.summary.reason;
       EXPECT_TRUE(contains(r.advice, "impose_k10")) << steps << " steps, seed " << seed << ": " << r.advice;
       refused += contains(r.summary.reason, "covered");
     }
@@ -239,7 +240,6 @@ TEST(Stage1Verdict, LimitsValidateAndReadByName) {
   EXPECT_THROW(make_intrinsic_estimator("ml", {{"max_error_bound", 10.0}}), std::invalid_argument);
 }
 
-
 TEST(Stage1Verdict, FitVerdictSeesASingleAxis) {
   std::mt19937_64 rng(64);
   const IntrinsicParams p = to_params(typical_errors());
@@ -270,7 +270,8 @@ TEST(Stage1Verdict, FitVerdictSeesASingleAxisAboutACentreInItsPlane) {
   for (const Vec3& b : one_axis.raw_nT) radius_nT += (b - p.h_nT).norm() / static_cast<double>(one_axis.raw_nT.size());
   p.Q = Mat3::Identity() * (field_nT().norm() / radius_nT);
   ASSERT_LT(stage1::noise_floor(p, one_axis.raw_nT, one_axis.scalar_nT), 1e-4);
-  const stage1::FitVerdict v = stage1::fit_verdict(p, one_axis.raw_nT, one_axis.scalar_nT, stage1::ModelOrder::Full, {});
+  const stage1::FitVerdict v =
+      stage1::fit_verdict(p, one_axis.raw_nT, one_axis.scalar_nT, stage1::ModelOrder::Full, {});
   EXPECT_NE(v.status, Status::Converged) << v.reason;
   EXPECT_GT(v.max_relative_sd, 10 * stage1::ConditioningLimits{}.max_parameter_sd) << v.reason;
 }

@@ -71,7 +71,8 @@ TEST(Stage2Integrated, ShuffledSamplesGiveTheSameAnswer) {
   // Within kSameMinimum standard deviations, entry by entry.
   const Eigen::VectorXd sd = a.summary.covariance->diagonal().cwiseSqrt();
   for (int j = 0; j < 3; ++j) {
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(a.params.Q(j, k), b.params.Q(j, k), synthetic::kSameMinimum * sd(3 * j + k));
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(a.params.Q(j, k), b.params.Q(j, k), synthetic::kSameMinimum * sd(3 * j + k));
     EXPECT_NEAR(a.params.h_nT(j), b.params.h_nT(j), synthetic::kSameMinimum * sd(9 + j));
   }
 }

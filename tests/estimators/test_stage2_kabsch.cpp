@@ -79,12 +79,14 @@ TEST(Stage2Kabsch, PredictedCovarianceMatchesMonteCarlo) {
 TEST(Stage2Kabsch, IdenticalPosesAreUnobservable) {
   std::mt19937_64 rng(4);
   const std::vector<synthetic::Pose> poses(20, synthetic::Pose{Mat3::Identity(), 0});
-  const RotationResult clean = kabsch::estimate(synthetic::inter_sensor(poses, synthetic::true_R_array_sensor(), 0.0, rng));
+  const RotationResult clean =
+      kabsch::estimate(synthetic::inter_sensor(poses, synthetic::true_R_array_sensor(), 0.0, rng));
   EXPECT_EQ(clean.summary.status, Status::Unobservable);
   EXPECT_NE(clean.summary.reason.find("one direction"), std::string::npos) << clean.summary.reason;
   // With noise the cross-covariance has full rank, its second singular value ~ sqrt(N) sigma^2
   // against N |B|^2, and the Jacobian's condition ~ |B| / sigma ~ 2400 at 20 nT: ill-conditioned.
-  const RotationResult noisy = kabsch::estimate(synthetic::inter_sensor(poses, synthetic::true_R_array_sensor(), 20.0, rng));
+  const RotationResult noisy =
+      kabsch::estimate(synthetic::inter_sensor(poses, synthetic::true_R_array_sensor(), 20.0, rng));
   EXPECT_EQ(noisy.summary.status, Status::IllConditioned) << noisy.summary.reason;
   EXPECT_FALSE(noisy.summary.usable());
 }

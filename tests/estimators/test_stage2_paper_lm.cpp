@@ -146,8 +146,8 @@ TEST(Stage2PaperLm, BadOptionsNameTheField) {
   options.max_condition_number = -1.0;
   EXPECT_NE(options.validate().find("max_condition_number"), std::string::npos);
 
-  const auto read = options_from_json<paper_lm::Options>(
-      {{"solver", "nlopt_sbplx"}, {"start_from_kabsch", true}}, "paper_lm");
+  const auto read =
+      options_from_json<paper_lm::Options>({{"solver", "nlopt_sbplx"}, {"start_from_kabsch", true}}, "paper_lm");
   EXPECT_EQ(read.solver.backend, Backend::NloptSubplex);
   EXPECT_TRUE(read.start_from_kabsch);
 }

@@ -171,7 +171,8 @@ TEST(Stage3DotProduct, AlignedDataGivesTheIdentity) {
 
 TEST(Stage3DotProduct, DegenerateDataFailsWithAReason) {
   std::mt19937_64 rng(11);
-  const InsData single = synthetic::ins(synthetic::sweeps("z", 10.0), synthetic::true_R_ins_array(), 1.0, 0.0, rng, true);
+  const InsData single =
+      synthetic::ins(synthetic::sweeps("z", 10.0), synthetic::true_R_ins_array(), 1.0, 0.0, rng, true);
   EXPECT_EQ(dot_product::estimate(single).summary.status, Status::Unobservable);
 
   const std::vector<synthetic::Pose> identical(20, synthetic::Pose{Mat3::Identity(), 0});

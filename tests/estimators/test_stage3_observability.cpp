@@ -19,7 +19,8 @@ std::optional<rotation_fit::InputProblem> checked(const InsData& data, Needs nee
 
 InsData two_sweeps(double attitude_noise_deg = 0.0) {
   std::mt19937_64 rng(1);
-  return synthetic::ins(synthetic::sweeps("zx", 10.0), synthetic::true_R_ins_array(), 1.0, attitude_noise_deg, rng, true);
+  return synthetic::ins(synthetic::sweeps("zx", 10.0), synthetic::true_R_ins_array(), 1.0, attitude_noise_deg, rng,
+                        true);
 }
 
 TEST(Stage3Observability, TwoSweepsGiveTwoAxes) {
@@ -39,7 +40,8 @@ TEST(Stage3Observability, TwoSweepsGiveTwoAxes) {
 TEST(Stage3Observability, OneSweepLeavesItsAxisFree) {
   for (double noise_deg : {0.0, 0.01, 0.5}) {
     std::mt19937_64 rng(2);
-    const InsData data = synthetic::ins(synthetic::sweeps("z", 10.0), synthetic::true_R_ins_array(), 1.0, noise_deg, rng, true);
+    const InsData data =
+        synthetic::ins(synthetic::sweeps("z", 10.0), synthetic::true_R_ins_array(), 1.0, noise_deg, rng, true);
     const observability::Report report = analysed(data);
     EXPECT_EQ(report.rotation_axes, 1) << "INS noise " << noise_deg;
     const Vec3 axis = synthetic::true_R_ins_array() * Vec3::UnitZ();

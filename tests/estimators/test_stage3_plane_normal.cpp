@@ -10,7 +10,8 @@ using synthetic::angle_between;
 using synthetic::kEpsilon;
 
 // The paper's INS experiment: sweeps about array z and x, 10-degree steps (72 poses).
-InsData paper_data(double noise_nT, double attitude_noise_deg, std::uint64_t seed, const Mat3& R = synthetic::true_R_ins_array()) {
+InsData paper_data(double noise_nT, double attitude_noise_deg, std::uint64_t seed,
+                   const Mat3& R = synthetic::true_R_ins_array()) {
   std::mt19937_64 rng(seed);
   return synthetic::ins(synthetic::sweeps("zx", 10.0), R, noise_nT, attitude_noise_deg, rng);
 }
@@ -140,8 +141,8 @@ TEST(Stage3PlaneNormal, AllBackendsReachTheSameMinimum) {
   const RotationResult reference = plane_normal::estimate(data);
   ASSERT_TRUE(reference.summary.usable()) << reference.summary.reason;
   const double cost_tolerance = synthetic::same_minimum_cost_tolerance(data.B_array_nT.size(), 3);
-  for (Backend backend : {Backend::CeresAutoDiff, Backend::CeresAnalytic, Backend::NloptSubplex, Backend::NloptNelderMead,
-                          Backend::NloptLbfgs}) {
+  for (Backend backend : {Backend::CeresAutoDiff, Backend::CeresAnalytic, Backend::NloptSubplex,
+                          Backend::NloptNelderMead, Backend::NloptLbfgs}) {
     plane_normal::Options options;
     options.solver.backend = backend;
     const RotationResult r = plane_normal::estimate(data, options);
@@ -159,7 +160,8 @@ TEST(Stage3PlaneNormal, AnalyticJacobianMatchesNumericAndAutomatic) {
   for (int i = 0; i < 8; ++i)
     terms.push_back({synthetic::gaussian(1.0, rng).normalized(), synthetic::gaussian(3e4, rng), 0.1 * (i + 1)});
   const plane_normal::Objective34 objective(terms);
-  for (const Vec3& e : {Vec3(0.0, 0.0, 0.0), Vec3(0.4, -1.1, 2.3)}) synthetic::expect_jacobians_agree(objective, Eigen::VectorXd(e));
+  for (const Vec3& e : {Vec3(0.0, 0.0, 0.0), Vec3(0.4, -1.1, 2.3)})
+    synthetic::expect_jacobians_agree(objective, Eigen::VectorXd(e));
 }
 
 TEST(Stage3PlaneNormal, DegenerateDataFailsWithAReason) {
@@ -177,7 +179,8 @@ TEST(Stage3PlaneNormal, DegenerateDataFailsWithAReason) {
   EXPECT_EQ(parallel.summary.status, Status::Unobservable) << parallel.summary.reason;
 
   // Random attitudes: the INS turns about many axes, but there is no sweep to take a plane from.
-  const RotationResult no_sweeps = plane_normal::estimate(synthetic::ins(synthetic::random_poses(30, rng), R, 1.0, 0.0, rng));
+  const RotationResult no_sweeps =
+      plane_normal::estimate(synthetic::ins(synthetic::random_poses(30, rng), R, 1.0, 0.0, rng));
   EXPECT_EQ(no_sweeps.summary.status, Status::Unobservable);
   EXPECT_NE(no_sweeps.summary.reason.find("found 0 sweep"), std::string::npos) << no_sweeps.summary.reason;
 

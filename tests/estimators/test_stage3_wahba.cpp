@@ -83,7 +83,8 @@ TEST(Stage3Wahba, FarTruthIsFoundFromTheDotProductNotFromTheIdentity) {
 
   const RotationResult from_identity = wahba::estimate(data);
   EXPECT_EQ(from_identity.summary.status, Status::NotConverged);
-  EXPECT_NE(from_identity.summary.reason.find("spurious local minimum"), std::string::npos) << from_identity.summary.reason;
+  EXPECT_NE(from_identity.summary.reason.find("spurious local minimum"), std::string::npos)
+      << from_identity.summary.reason;
 
   wahba::Options options;
   options.start_from_dot_product = true;

@@ -21,7 +21,8 @@ Eigen::MatrixXd with_singular_values(int m, int n, double smallest, unsigned see
   const auto random = [&](int rows, int cols) {
     Eigen::MatrixXd A(rows, cols);
     for (int i = 0; i < A.size(); ++i) A.data()[i] = normal(rng);
-    return Eigen::MatrixXd(Eigen::HouseholderQR<Eigen::MatrixXd>(A).householderQ() * Eigen::MatrixXd::Identity(rows, cols));
+    return Eigen::MatrixXd(Eigen::HouseholderQR<Eigen::MatrixXd>(A).householderQ() *
+                           Eigen::MatrixXd::Identity(rows, cols));
   };
   Eigen::VectorXd s(n);
   for (int j = 0; j < n; ++j) s(j) = std::pow(smallest, static_cast<double>(j) / (n - 1));
@@ -69,7 +70,8 @@ TEST(LeadingSvd, UsesTheGramMatrixWhereItIsAccurate) {
         << j;
   }
   const Eigen::MatrixXd G = M.transpose() * M;
-  const Eigen::MatrixXd rebuilt = svd.V * svd.singular_values.array().square().matrix().asDiagonal() * svd.V.transpose();
+  const Eigen::MatrixXd rebuilt =
+      svd.V * svd.singular_values.array().square().matrix().asDiagonal() * svd.V.transpose();
   EXPECT_LT((rebuilt - G).norm(), 64 * synthetic::kEpsilon * G.norm());
 }
 
@@ -92,7 +94,8 @@ TEST(GramInverse, InvertsTheGramMatrixWhereItIsAccurate) {
     const Eigen::MatrixXd M = with_singular_values(36, n, 1.0 / kCondition, 20 + n);
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeThinV);
     const Eigen::VectorXd s = svd.singularValues();
-    const Eigen::MatrixXd reference = svd.matrixV() * s.cwiseAbs2().cwiseInverse().asDiagonal() * svd.matrixV().transpose();
+    const Eigen::MatrixXd reference =
+        svd.matrixV() * s.cwiseAbs2().cwiseInverse().asDiagonal() * svd.matrixV().transpose();
     Eigen::MatrixXd inverse, inverse_with_values;
     Eigen::VectorXd values;
     ASSERT_TRUE(gram_inverse(M, &inverse)) << n;

@@ -8,10 +8,10 @@
 
 #include <gtest/gtest.h>
 
-#include "experiment/crlb.hpp"
-#include "exact_sim.hpp"
 #include "estimators/stage1/ml.hpp"
 #include "estimators/stage2/kabsch.hpp"
+#include "exact_sim.hpp"
+#include "experiment/crlb.hpp"
 #include "sim/generator.hpp"
 #include "sim/random.hpp"
 
@@ -151,7 +151,8 @@ SystemBound held_fixed(const Eigen::MatrixXd& F, const std::vector<int>& free, c
   const auto n = static_cast<Eigen::Index>(free.size());
   Eigen::MatrixXd block(n, n);
   for (Eigen::Index a = 0; a < n; ++a)
-    for (Eigen::Index b = 0; b < n; ++b) block(a, b) = F(free[static_cast<std::size_t>(a)], free[static_cast<std::size_t>(b)]);
+    for (Eigen::Index b = 0; b < n; ++b)
+      block(a, b) = F(free[static_cast<std::size_t>(a)], free[static_cast<std::size_t>(b)]);
   const auto inverse = joint::invert_information(block, 1e14);
   EXPECT_TRUE(inverse.has_value());
   SystemBound bound;
@@ -160,7 +161,8 @@ SystemBound held_fixed(const Eigen::MatrixXd& F, const std::vector<int>& free, c
   bound.covariance = Eigen::MatrixXd::Zero(bound.layout.calibration_size(), bound.layout.calibration_size());
   for (Eigen::Index a = 0; a < n; ++a)
     for (Eigen::Index b = 0; b < n; ++b) {
-      if (free[static_cast<std::size_t>(a)] < bound.layout.calibration_size() && free[static_cast<std::size_t>(b)] < bound.layout.calibration_size())
+      if (free[static_cast<std::size_t>(a)] < bound.layout.calibration_size() &&
+          free[static_cast<std::size_t>(b)] < bound.layout.calibration_size())
         bound.covariance(free[static_cast<std::size_t>(a)], free[static_cast<std::size_t>(b)]) = (*inverse)(a, b);
     }
   return bound;
@@ -229,8 +231,7 @@ TEST(SystemBound, ReducesToTheInsBound) {
   const Calibration& truth = d.truth->calibration;
   const InsAttitudeDeg attitude_sd{0.3, 0.3, 0.5};
   // Every fluxgate and the attitude; the scalar reference held out.
-  const joint::Noise noise{std::vector<double>(4, 0.5), kInf,
-                           Vec3(deg_to_rad(0.3), deg_to_rad(0.3), deg_to_rad(0.5))};
+  const joint::Noise noise{std::vector<double>(4, 0.5), kInf, Vec3(deg_to_rad(0.3), deg_to_rad(0.3), deg_to_rad(0.5))};
   const Eigen::MatrixXd F = system_information({&e}, truth, d.truth->B_nav_background_nT, noise);
   const joint::Layout layout{4, 1};
   std::vector<int> free = indices(layout.ins(), 3);

@@ -249,7 +249,8 @@ TEST_F(RunnerTest, MergeAndResumeRefuseUnitsOfAnotherRunAndDamagedOnes) {
   // scenario.yaml edited after the run: the merge would read another scenario than the units'.
   const std::string text = read_file(a1 / "scenario.yaml");
   std::ofstream(a1 / "scenario.yaml", std::ios::app) << "# edited\n";
-  EXPECT_NE(merge_refusal().find((a1 / "scenario.yaml").string() + " is not the scenario of its run"), std::string::npos)
+  EXPECT_NE(merge_refusal().find((a1 / "scenario.yaml").string() + " is not the scenario of its run"),
+            std::string::npos)
       << merge_refusal();
   std::ofstream(a1 / "scenario.yaml", std::ios::trunc) << text;
 
@@ -262,7 +263,8 @@ TEST_F(RunnerTest, MergeAndResumeRefuseUnitsOfAnotherRunAndDamagedOnes) {
   std::ofstream(unit, std::ios::binary | std::ios::trunc) << original;
   const fs::path copied = unit_file(a0, place(0, 2, 2));
   fs::copy_file(unit_file(a1, place(0, 2, 2)), copied);
-  EXPECT_NE(resume_refusal().find(copied.string() + ": not a unit of this shard"), std::string::npos) << resume_refusal();
+  EXPECT_NE(resume_refusal().find(copied.string() + ": not a unit of this shard"), std::string::npos)
+      << resume_refusal();
   fs::remove(copied);
   EXPECT_EQ(resume_refusal(), "");
 }
@@ -469,14 +471,17 @@ TEST_F(RunnerTest, ForceReplacesOnlyARunAndItsOwnFiles) {
   fs::remove(dir / "thesis.txt");
   run_scenario(*scenario_, options(dir, 1, false));
   const std::string summary = read_file(dir / "summary.csv");
-  for (const fs::path& foreign : {dir / "points" / "notes.txt", dir / "notes.txt.tmp-1", dir / "points" / "point_000000.csv"}) {
+  for (const fs::path& foreign :
+       {dir / "points" / "notes.txt", dir / "notes.txt.tmp-1", dir / "points" / "point_000000.csv"}) {
     std::ofstream(foreign) << "mine";
     try {
       run_scenario(*scenario_, forced);
       ADD_FAILURE() << "replaced a run holding " << foreign;
     } catch (const RunError& e) {
-      EXPECT_NE(std::string(e.what()).find(foreign.lexically_relative(dir).string() + ", which is not a file of an mgtcal run"),
-                std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(foreign.lexically_relative(dir).string() +
+                                           ", which is not a file of an mgtcal run"),
+                std::string::npos)
+          << e.what();
     }
     EXPECT_EQ(read_file(foreign), "mine");
     EXPECT_EQ(read_file(dir / "summary.csv"), summary);
@@ -522,7 +527,8 @@ std::vector<std::vector<std::string>> rows(const fs::path& dir, const std::strin
 TEST_F(RunnerTest, ScoresHaveTheirBasicProperties) {
   // The exact calibration has no parameter error, and no rotation error.
   for (const auto& r : rows(*reference_, "intrinsic", "truth", "offset_error_x_nT")) EXPECT_EQ(std::stod(r[12]), 0.0);
-  for (const auto& r : rows(*reference_, "inter_sensor", "truth", "rotation_error_arcsec")) EXPECT_LT(std::stod(r[12]), 1e-6);
+  for (const auto& r : rows(*reference_, "inter_sensor", "truth", "rotation_error_arcsec"))
+    EXPECT_LT(std::stod(r[12]), 1e-6);
   // Uncalibrated, the rotation error is the injected misalignment: uniform(0.7, 1.4) deg by default.
   for (const auto& r : rows(*reference_, "inter_sensor", "uncalibrated", "rotation_error_arcsec")) {
     EXPECT_GE(std::stod(r[10]), 0.7 * 3600);

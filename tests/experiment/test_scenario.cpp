@@ -72,19 +72,23 @@ TEST(ScenarioErrors, OutOfRangeValues) {
   expect_error("array:\n  baseline_m: 0\n", 2, 15, "array.baseline_m", "must be in [1e-09, 1e+07]");
   expect_error("trials: 0\n", 1, 9, "trials", "must be in [1, 1e+07]");
   expect_error("site:\n  latitude_deg: 91\n", 2, 17, "site.latitude_deg", "must be in [-90, 90]");
-  expect_error("ins:\n  roll_noise_deg: {normal: [0.1, -1]}\n", 2, 19, "ins.roll_noise_deg", "negative standard deviation");
-  expect_error("fluxgates:\n  offset_nT: {uniform: [5, -5]}\n", 2, 14, "fluxgates.offset_nT", "lower bound above upper");
+  expect_error("ins:\n  roll_noise_deg: {normal: [0.1, -1]}\n", 2, 19, "ins.roll_noise_deg",
+               "negative standard deviation");
+  expect_error("fluxgates:\n  offset_nT: {uniform: [5, -5]}\n", 2, 14, "fluxgates.offset_nT",
+               "lower bound above upper");
 }
 
 TEST(ScenarioErrors, EmptyOrImpossiblePlans) {
-  expect_error("experiments:\n  intrinsic:\n    poses: {axes: []}\n", 3, 19, "experiments.intrinsic.poses.axes", "is empty");
+  expect_error("experiments:\n  intrinsic:\n    poses: {axes: []}\n", 3, 19, "experiments.intrinsic.poses.axes",
+               "is empty");
   expect_error("experiments:\n  intrinsic:\n    poses: {step_deg: 7}\n", 3, 23, "experiments.intrinsic.poses.step_deg",
                "must divide 360");
   expect_error("experiments: {}\n", 1, 14, "experiments", "is empty");
   expect_error("experiments:\n  intrinsic:\n    poses: {random: 0}\n", 3, 21, "experiments.intrinsic.poses.random",
                "must be in [1, 100000]");
   expect_error("experiments:\n  mine:\n    poses: {random: 5}\n", 3, 5, "experiments.mine.kind", "missing key");
-  expect_error("experiments:\n  mine:\n    kind: intrinsik\n", 3, 11, "experiments.mine.kind", "did you mean 'intrinsic'?");
+  expect_error("experiments:\n  mine:\n    kind: intrinsik\n", 3, 11, "experiments.mine.kind",
+               "did you mean 'intrinsic'?");
   expect_error("experiments:\n  intrinsic:\n    poses: {axes: [w]}\n", 3, 20, "experiments.intrinsic.poses.axes.0",
                "not an array axis");
 }
@@ -123,7 +127,8 @@ TEST(ScenarioErrors, Sweeps) {
                "sweep.axes.0.range.step", "non-zero");
   expect_error("sweep:\n  mode: diagonal\n  axes: [{key: trials, values: [1]}]\n", 2, 9, "sweep.mode",
                "is not one of grid zip");
-  expect_error("sweep:\n  axes:\n    - {key: sweep.mode, values: [grid]}\n", 3, 13, "sweep.axes.0.key", "outside sweep");
+  expect_error("sweep:\n  axes:\n    - {key: sweep.mode, values: [grid]}\n", 3, 13, "sweep.axes.0.key",
+               "outside sweep");
 }
 
 TEST(ScenarioErrors, SweepValueErrorsPointAtTheValue) {

@@ -56,8 +56,7 @@ std::string refusal(const std::string& bytes) {
     UnitDecoder decoder(bytes, "u");
     std::size_t trial = 0;
     TrialResult r;
-    while (decoder.next(&trial, &r)) {
-    }
+    while (decoder.next(&trial, &r)) {}
   } catch (const UnitError& e) {
     return e.what();
   }
@@ -116,7 +115,8 @@ TEST(Units, EveryTruncationAndExtensionIsRefused) {
   for (std::size_t n = 96; n + 8 < bytes.size(); n += 7) {
     EXPECT_NE(refusal(with_valid_checksum(bytes.substr(0, n))), "") << n;
   }
-  EXPECT_NE(refusal(with_valid_checksum(bytes + std::string(16, '\0'))).find("truncated or overlong"), std::string::npos);
+  EXPECT_NE(refusal(with_valid_checksum(bytes + std::string(16, '\0'))).find("truncated or overlong"),
+            std::string::npos);
 }
 
 /// A copy of `bytes` with the u64 at `offset` replaced, and a valid checksum.
@@ -163,7 +163,8 @@ TEST(Units, MismatchNamesWhatDiffers) {
       {[](Unit* u) { u->run.scenario_hash = 0x3333, u->run.run_hash = 0x4444; },
        "a unit of another scenario (scenario hash 0000000000003333; this run's 0000000000002222)"},
       {[](Unit* u) { u->run.seed = 8; }, "a unit of another seed (8; this run's 7)"},
-      {[](Unit* u) { u->point_trials = 20; }, "a unit of another trial count (20 trials at sweep point 2; this run's 10)"},
+      {[](Unit* u) { u->point_trials = 20; },
+       "a unit of another trial count (20 trials at sweep point 2; this run's 10)"},
       {[](Unit* u) { u->run.run_hash = 1; }, "a unit of another run (its sweep, trial count or mgtcal version differ)"},
       {[](Unit* u) { u->first = 6; }, "not the unit of sweep point 2, trials 3..5 (it holds point 2, trials 6..8)"}};
   for (const auto& [change, words] : cases) {

@@ -26,7 +26,8 @@ fluxgates: {noise_nT: 0}
 ins: {roll_noise_deg: 0, pitch_noise_deg: 0, yaw_noise_deg: 0}
 scalar: {noise_nT: 0}
 estimators: {intrinsic: [paper_ls], inter_sensor: [paper_lm], ins: [plane_normal]}
-array: {baseline_m: )" + std::to_string(baseline_m) + "}\n";
+array: {baseline_m: )" +
+         std::to_string(baseline_m) + "}\n";
 }
 
 /// The exact calibration's value of `metric` on the validation experiment of one trial.

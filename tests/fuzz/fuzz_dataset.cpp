@@ -30,7 +30,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   mgtcal::fuzz::write_bytes(dir / "truth.json", part(text, 2));
   try {
     mgtcal::read_dataset(dir);
-  } catch (const mgtcal::DatasetError&) {
-  }
+  } catch (const mgtcal::DatasetError&) {}
   return 0;
 }

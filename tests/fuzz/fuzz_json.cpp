@@ -17,11 +17,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   try {
     mgtcal::calibration_from_json(j);
-  } catch (const mgtcal::DatasetError&) {
-  }
+  } catch (const mgtcal::DatasetError&) {}
   try {
     mgtcal::truth_from_json(j);
-  } catch (const mgtcal::DatasetError&) {
-  }
+  } catch (const mgtcal::DatasetError&) {}
   return 0;
 }

@@ -12,11 +12,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   mgtcal::fuzz::write_bytes(file, std::string(reinterpret_cast<const char*>(data), size));
   try {
     mgtcal::app::read_plain_xyz(file);
-  } catch (const mgtcal::DatasetError&) {
-  }
+  } catch (const mgtcal::DatasetError&) {}
   try {
     mgtcal::app::read_plain_readings(file, {"x", "2", "4"});
-  } catch (const mgtcal::DatasetError&) {
-  }
+  } catch (const mgtcal::DatasetError&) {}
   return 0;
 }

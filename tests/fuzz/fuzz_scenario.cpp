@@ -9,7 +9,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
     mgtcal::experiment::parse_scenario(text, "fuzz.yaml");
-  } catch (const mgtcal::experiment::ScenarioError&) {
-  }
+  } catch (const mgtcal::experiment::ScenarioError&) {}
   return 0;
 }

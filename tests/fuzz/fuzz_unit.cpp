@@ -17,10 +17,8 @@ void decode(const std::string& bytes) {
     mgtcal::experiment::UnitDecoder decoder(bytes, "fuzz");
     std::size_t trial = 0;
     mgtcal::experiment::TrialResult result;
-    while (decoder.next(&trial, &result)) {
-    }
-  } catch (const mgtcal::experiment::UnitError&) {
-  }
+    while (decoder.next(&trial, &result)) {}
+  } catch (const mgtcal::experiment::UnitError&) {}
 }
 
 }  // namespace

@@ -125,7 +125,8 @@ TEST(Environment, SumsBackgroundTimeVariationAndDipoles) {
   const Vec3 expected = B0 + expected_variation + dipole_field_nT(kDipoles[0], p) + dipole_field_nT(kDipoles[1], p);
   EXPECT_NEAR((env.field_nav_nT(p, time_s) - expected).norm(), 0.0, 8 * kEps * B0.norm());
   EXPECT_NEAR((env.gradient_nav_nT_per_m(p) - dipole_gradient_nT_per_m(kDipoles[0], p) -
-               dipole_gradient_nT_per_m(kDipoles[1], p)).norm(),
+               dipole_gradient_nT_per_m(kDipoles[1], p))
+                  .norm(),
               0.0, 8 * kEps * env.gradient_nav_nT_per_m(p).norm());
 }
 

@@ -22,7 +22,24 @@ struct TestValue {
   std::vector<int> decimals;
 };
 enum Column {
-  kDate, kHeight_km, kLat, kLon, kX, kY, kZ, kH, kF, kI, kD, kXdot, kYdot, kZdot, kHdot, kFdot, kIdot, kDdot
+  kDate,
+  kHeight_km,
+  kLat,
+  kLon,
+  kX,
+  kY,
+  kZ,
+  kH,
+  kF,
+  kI,
+  kD,
+  kXdot,
+  kYdot,
+  kZdot,
+  kHdot,
+  kFdot,
+  kIdot,
+  kDdot
 };
 constexpr int kColumns = 18;
 
@@ -63,11 +80,20 @@ TEST(Geomagnetic, Wmm2025MatchesAllSixOfficialTestValues) {
     // WMM axes: X north, Y east, Z down; ours: east, north, up.
     const double X = e.B_enu_nT.y(), Y = e.B_enu_nT.x(), Z = -e.B_enu_nT.z();
     const double Xdot = e.dB_enu_nT_per_yr.y(), Ydot = e.dB_enu_nT_per_yr.x(), Zdot = -e.dB_enu_nT_per_yr.z();
-    const std::vector<std::pair<int, double>> computed = {
-        {kX, X},         {kY, Y},        {kZ, Z},        {kH, e.H_nT},
-        {kF, e.F_nT},    {kI, e.I_deg},  {kD, e.D_deg},  {kXdot, Xdot},
-        {kYdot, Ydot},   {kZdot, Zdot},  {kHdot, e.dH_nT_per_yr}, {kFdot, e.dF_nT_per_yr},
-        {kIdot, e.dI_deg_per_yr}, {kDdot, e.dD_deg_per_yr}};
+    const std::vector<std::pair<int, double>> computed = {{kX, X},
+                                                          {kY, Y},
+                                                          {kZ, Z},
+                                                          {kH, e.H_nT},
+                                                          {kF, e.F_nT},
+                                                          {kI, e.I_deg},
+                                                          {kD, e.D_deg},
+                                                          {kXdot, Xdot},
+                                                          {kYdot, Ydot},
+                                                          {kZdot, Zdot},
+                                                          {kHdot, e.dH_nT_per_yr},
+                                                          {kFdot, e.dF_nT_per_yr},
+                                                          {kIdot, e.dI_deg_per_yr},
+                                                          {kDdot, e.dD_deg_per_yr}};
     for (const auto& [column, value] : computed) {
       EXPECT_NEAR(value, v[column], rounding_tolerance(row, column)) << "column " << column;
     }

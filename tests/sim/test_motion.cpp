@@ -61,7 +61,8 @@ TEST(Motion, IdealInstrumentsReadTheRotatedFieldAtEachInstant) {
   const Calibration& truth = d.truth->calibration;
   for (const Sample& s : d.experiments[0].samples) {
     const Mat3 C = C_nav_ins_from_attitude(*s.true_deg);
-    for (std::size_t v = 0; v < 4; ++v) EXPECT_LT((truth.to_ins(v, s.raw_nT[v]) - C.transpose() * kB_nav_nT).norm(), 1e-8);
+    for (std::size_t v = 0; v < 4; ++v)
+      EXPECT_LT((truth.to_ins(v, s.raw_nT[v]) - C.transpose() * kB_nav_nT).norm(), 1e-8);
     EXPECT_LT(rotation_angle_rad(C.transpose() * C_nav_ins_from_attitude(s.ins_deg)), 1e-12);
     EXPECT_NEAR(s.gyro_ins_rad_s->norm(), deg_to_rad(rate_deg_s), 1e-12);
   }
@@ -181,7 +182,8 @@ TEST(Motion, LowPassLagsLikeALatencyOfItsTimeConstant) {
     const Vec3 lagged = Rz(w * lag_s) * expected;  // the body field turns by -w t: lagging turns it back
     const Vec3 reading = d.truth->calibration.to_ins(0, s.raw_nT[0]);
     EXPECT_NEAR(reading.z(), expected.z(), kRounding_nT);
-    EXPECT_LT((reading.head<2>() - gain * lagged.head<2>()).norm(), tolerance_nT + 1e-3 * std::exp(-s.time_s / T_s) * kB_nav_nT.norm());
+    EXPECT_LT((reading.head<2>() - gain * lagged.head<2>()).norm(),
+              tolerance_nT + 1e-3 * std::exp(-s.time_s / T_s) * kB_nav_nT.norm());
   }
 }
 

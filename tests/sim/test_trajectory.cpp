@@ -17,7 +17,9 @@ using test_world::moving_plan;
 // commute and the Magnus step's second term matters.
 constexpr double kA_rad_s = 1.0, kB_rad_s = 0.7;
 Mat3 precession(double t) { return Rz(kA_rad_s * t) * Rx(kB_rad_s * t); }
-Vec3 precession_rate(double t) { return kA_rad_s * Rx(kB_rad_s * t).transpose() * Vec3::UnitZ() + kB_rad_s * Vec3::UnitX(); }
+Vec3 precession_rate(double t) {
+  return kA_rad_s * Rx(kB_rad_s * t).transpose() * Vec3::UnitZ() + kB_rad_s * Vec3::UnitX();
+}
 
 double integration_error_rad(double duration_s, std::size_t steps) {
   const double h = duration_s / static_cast<double>(steps);
@@ -85,7 +87,8 @@ TEST(Trajectory, TumbleHasItsRmsRateAndBandwidthAndIntegratesItsRates) {
   const Trajectory t = realize_trajectory(moving_plan(m, duration_s, 100.0), Mat3::Identity(), rng);
   double sum_square = 0.0;
   const std::size_t n = 200000;
-  for (std::size_t k = 0; k < n; ++k) sum_square += t.at(duration_s * static_cast<double>(k) / n).omega_ins_rad_s.squaredNorm();
+  for (std::size_t k = 0; k < n; ++k)
+    sum_square += t.at(duration_s * static_cast<double>(k) / n).omega_ins_rad_s.squaredNorm();
   // Over many periods of the slowest likely tone the mean square is the tones' sum; what is left
   // is the cross terms, of order 1 / (bandwidth T) = 5e-4 of it, and the slow tones' part.
   EXPECT_NEAR(rad_to_deg(std::sqrt(sum_square / n)), m.rms_rate_deg_per_s, 0.05 * m.rms_rate_deg_per_s);
@@ -108,7 +111,8 @@ TEST(Trajectory, TumbleAttitudeAgreesWithAFinerIntegration) {
   Mat3 C = t.at(0.0).C_nav_ins;
   for (std::size_t k = 0; k < steps; ++k) {
     const double t0 = static_cast<double>(k) * h;
-    C = C * so3_exp(magnus4_step_rad(t.at(t0 + kGaussLow * h).omega_ins_rad_s, t.at(t0 + kGaussHigh * h).omega_ins_rad_s, h));
+    C = C * so3_exp(magnus4_step_rad(t.at(t0 + kGaussLow * h).omega_ins_rad_s,
+                                     t.at(t0 + kGaussHigh * h).omega_ins_rad_s, h));
   }
   EXPECT_LT(rotation_angle_rad(t.at(duration_s).C_nav_ins.transpose() * C), 1e-9 * duration_s);
 }
