@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "app/commands.hpp"
+#include "core/input_file.hpp"
 #include "experiment/runner.hpp"
 
 namespace mgtcal::cli {
@@ -26,6 +27,8 @@ void run_merge(const MergeOptions& o) {
   try {
     experiment::merge_runs(dirs, o.out, o.force);
   } catch (const experiment::RunError& e) {
+    throw CommandError{kExitBadInput, e.what()};
+  } catch (const InputFileError& e) {  // a folder, FIFO, device or huge file where a run's file belongs
     throw CommandError{kExitBadInput, e.what()};
   } catch (const std::runtime_error& e) {
     throw CommandError{kExitFailure, e.what()};

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "app/commands.hpp"
+#include "core/input_file.hpp"
 #include "experiment/limits.hpp"
 #include "experiment/runner.hpp"
 #include "experiment/summary_table.hpp"
@@ -128,6 +129,8 @@ void execute_run(const RunCommandOptions& o, bool sweep) {
   } catch (const experiment::RunError& e) {
     throw CommandError{kExitBadInput, e.what()};
   } catch (const experiment::UnitError& e) {  // a damaged unit or one of another run in --out
+    throw CommandError{kExitBadInput, e.what()};
+  } catch (const InputFileError& e) {  // a folder, FIFO, device or huge file where a run's file belongs
     throw CommandError{kExitBadInput, e.what()};
   } catch (const std::runtime_error& e) {
     throw CommandError{kExitFailure, e.what()};

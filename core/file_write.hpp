@@ -9,8 +9,8 @@
 
 namespace mgtcal {
 
-/// A file operation on an output failed (a full disk, a read-only folder, ...): the machine's
-/// fault, never the input's (the command line exits with 1). what() is the operation and the
+/// A file operation failed for the machine's reason (a full disk, a read-only folder, a read
+/// error): never the input's fault (the command line exits with 1). what() is the operation and the
 /// file, then the reason; error_number() is the errno.
 class IoError : public std::runtime_error {
  public:

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include "core/file_write.hpp"
 #include "core/text.hpp"
 
 namespace mgtcal {
@@ -27,23 +28,29 @@ std::string too_large(std::size_t max_bytes) {
   return "is larger than the limit of " + std::to_string(max_bytes) + " bytes";
 }
 
-/// Opens `file` for reading if it is a regular file. O_NONBLOCK lets a FIFO be opened (and then
-/// refused) without waiting for a writer; fstat on the descriptor checks the file that was
-/// opened, not whatever the path names a moment later.
-int open_regular(const fs::path& file) {
+/// Opens `file` for reading if it is a regular file, its size into *size. O_NONBLOCK lets a FIFO
+/// be opened (and then refused) without waiting for a writer; fstat on the descriptor checks the
+/// file that was opened, not whatever the path names a moment later.
+int open_regular(const fs::path& file, std::size_t* size) {
   const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK);
   if (fd < 0) {
     const int error = errno;
-    throw InputFileError(file, std::string("cannot open: ") + std::strerror(error), is_io_failure(error));
+    if (is_io_failure(error)) throw IoError("cannot open " + file.string(), error);
+    throw InputFileError(file, std::string("cannot open: ") + std::strerror(error));
   }
   struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    const bool directory = S_ISDIR(st.st_mode);
+  if (::fstat(fd, &st) != 0) {
+    const int error = errno;
+    ::close(fd);
+    throw IoError("cannot inspect " + file.string(), error);
+  }
+  if (!S_ISREG(st.st_mode)) {
     ::close(fd);
     throw InputFileError(
-        file, directory ? "is a folder, not a file" : "is not a regular file (a device, FIFO or socket)", false);
+        file, S_ISDIR(st.st_mode) ? "is a folder, not a file" : "is not a regular file (a device, FIFO or socket)");
   }
   ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  *size = static_cast<std::size_t>(st.st_size);
   return fd;
 }
 
@@ -52,7 +59,7 @@ std::size_t read_some(int fd, char* data, std::size_t size, const fs::path& file
   for (;;) {
     const ssize_t n = ::read(fd, data, size);
     if (n >= 0) return static_cast<std::size_t>(n);
-    if (errno != EINTR) throw InputFileError(file, std::string("read error: ") + std::strerror(errno), true);
+    if (errno != EINTR) throw IoError("cannot read " + file.string(), errno);
   }
 }
 
@@ -70,11 +77,13 @@ class Descriptor {
 
 }  // namespace
 
-InputFileError::InputFileError(const fs::path& file, std::string problem, bool io_failure)
-    : std::runtime_error(file.string() + ": " + problem), problem_(std::move(problem)), io_failure_(io_failure) {}
+InputFileError::InputFileError(const fs::path& file, std::string problem)
+    : std::runtime_error(file.string() + ": " + problem), problem_(std::move(problem)) {}
 
 std::string read_input_file(const fs::path& file, std::size_t max_bytes) {
-  const Descriptor fd(open_regular(file));
+  std::size_t size = 0;  // what the file claims; it may grow while it is read
+  const Descriptor fd(open_regular(file, &size));
+  if (size > max_bytes) throw InputFileError(file, too_large(max_bytes));
   std::string text;
   // One byte beyond the limit tells a file at the limit from a larger one.
   for (;;) {
@@ -83,17 +92,40 @@ std::string read_input_file(const fs::path& file, std::size_t max_bytes) {
     text.resize(size + want);
     const std::size_t n = read_some(fd.get(), text.data() + size, want, file);
     text.resize(size + n);
-    if (text.size() > max_bytes) throw InputFileError(file, too_large(max_bytes), false);
+    if (text.size() > max_bytes) throw InputFileError(file, too_large(max_bytes));
     if (n == 0) return text;
   }
 }
 
+void stream_input_file(const fs::path& file, std::size_t max_bytes, const std::function<void(std::string_view)>& use) {
+  std::size_t size = 0;
+  const Descriptor fd(open_regular(file, &size));
+  if (size > max_bytes) throw InputFileError(file, too_large(max_bytes));
+  std::vector<char> chunk(kChunkBytes);
+  for (std::size_t total = 0;;) {
+    const std::size_t n = read_some(fd.get(), chunk.data(), chunk.size(), file);
+    if (n == 0) return;
+    total += n;
+    if (total > max_bytes) throw InputFileError(file, too_large(max_bytes));
+    use(std::string_view(chunk.data(), n));
+  }
+}
+
+void check_input_file(const fs::path& file, std::size_t max_bytes) {
+  std::size_t size = 0;
+  const Descriptor fd(open_regular(file, &size));
+  if (size > max_bytes) throw InputFileError(file, too_large(max_bytes));
+}
+
 InputLines::InputLines(const fs::path& file, std::size_t max_bytes, std::size_t max_line_bytes)
-    : file_(file),
-      fd_(open_regular(file)),
-      max_bytes_(max_bytes),
-      max_line_bytes_(max_line_bytes),
-      buffer_(kChunkBytes) {}
+    : file_(file), max_bytes_(max_bytes), max_line_bytes_(max_line_bytes), buffer_(kChunkBytes) {
+  std::size_t size = 0;
+  fd_ = open_regular(file, &size);
+  if (size > max_bytes) {
+    ::close(fd_);
+    throw InputFileError(file, too_large(max_bytes));
+  }
+}
 
 InputLines::~InputLines() { ::close(fd_); }
 
@@ -103,7 +135,7 @@ bool InputLines::fill() {
   begin_ = 0;
   end_ = read_some(fd_, buffer_.data(), buffer_.size(), file_);
   bytes_read_ += end_;
-  if (bytes_read_ > max_bytes_) throw InputFileError(file_, too_large(max_bytes_), false);
+  if (bytes_read_ > max_bytes_) throw InputFileError(file_, too_large(max_bytes_));
   at_end_ = end_ == 0;
   return !at_end_;
 }
@@ -117,10 +149,8 @@ bool InputLines::next(std::string* line) {
     line->append(first, line_end);
     begin_ = static_cast<std::size_t>(line_end - buffer_.data());
     if (line->size() > max_line_bytes_) {
-      throw InputFileError(file_,
-                           "line " + std::to_string(line_number_ + 1) + " is longer than the limit of " +
-                               std::to_string(max_line_bytes_) + " bytes",
-                           false);
+      throw InputFileError(file_, "line " + std::to_string(line_number_ + 1) + " is longer than the limit of " +
+                                      std::to_string(max_line_bytes_) + " bytes");
     }
     if (line_end != last) {
       ++begin_;

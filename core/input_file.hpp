@@ -8,6 +8,7 @@
 // for a file read line by line.
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -15,22 +16,30 @@
 
 namespace mgtcal {
 
-/// A file that cannot be read as an input. what() is "<file>: <problem>".
+/// A file that is not a valid input: missing, unreadable, not a regular file or too large (the
+/// command line exits with 2). When the system fails instead (a read error such as EIO, out of
+/// descriptors or memory) the readers here throw IoError (core/file_write.hpp: exit 1) with its
+/// reason. what() is "<file>: <problem>".
 class InputFileError : public std::runtime_error {
  public:
-  InputFileError(const std::filesystem::path& file, std::string problem, bool io_failure);
+  InputFileError(const std::filesystem::path& file, std::string problem);
   const std::string& problem() const { return problem_; }
-  /// True when the system failed (a read error such as EIO), false when the input is at fault
-  /// (missing, unreadable, not a regular file, too large): exit 1 and exit 2 respectively.
-  bool io_failure() const { return io_failure_; }
 
  private:
   std::string problem_;
-  bool io_failure_;
 };
 
-/// The whole of `file`, at most `max_bytes` long. Throws InputFileError.
+/// The whole of `file`, at most `max_bytes` long. Throws InputFileError or IoError.
 std::string read_input_file(const std::filesystem::path& file, std::size_t max_bytes);
+
+/// Hands `file` to `use` in pieces of up to 64 KiB, in order: for copying a file of any size in
+/// bounded memory. At most `max_bytes` are read. Throws InputFileError or IoError.
+void stream_input_file(const std::filesystem::path& file, std::size_t max_bytes,
+                       const std::function<void(std::string_view)>& use);
+
+/// Checks, without reading it, that `file` is a regular file of at most `max_bytes`: for inputs
+/// that a library reads itself (GeographicLib's model files). Throws InputFileError or IoError.
+void check_input_file(const std::filesystem::path& file, std::size_t max_bytes);
 
 /// A file read one line at a time, in memory of one line: for tables of any length. A line ends
 /// at LF, CR LF or a lone CR (none of them part of it); the last line may lack an end, and a
@@ -38,14 +47,14 @@ std::string read_input_file(const std::filesystem::path& file, std::size_t max_b
 class InputLines {
  public:
   /// Opens `file` (a regular file of at most `max_bytes`) whose lines are at most
-  /// `max_line_bytes` long. Throws InputFileError.
+  /// `max_line_bytes` long. Throws InputFileError or IoError.
   InputLines(const std::filesystem::path& file, std::size_t max_bytes, std::size_t max_line_bytes);
   InputLines(const InputLines&) = delete;
   InputLines& operator=(const InputLines&) = delete;
   ~InputLines();
 
   /// The next line into *line; false at the end of the file. Throws InputFileError for a line or
-  /// a file beyond its limit, naming the line.
+  /// a file beyond its limit, naming the line, and IoError for a read error.
   bool next(std::string* line);
   /// The 1-based number of the line next() returned last.
   std::size_t line_number() const { return line_number_; }

@@ -1,37 +1,19 @@
 #include "experiment/outputs.hpp"
 
 #include <algorithm>
-#include <cerrno>
 #include <iomanip>
 #include <sstream>
-#include <stdexcept>
 
 #include "core/dataset_io.hpp"
+#include "core/input_file.hpp"
 #include "experiment/fnv.hpp"
 
 namespace mgtcal::experiment {
 
-namespace {
-/// Appends the rest of `in` to `out` (streaming an empty buffer would set failbit on `out`).
-void append_rest(std::istream& in, std::ostream& out) {
-  if (in.peek() != std::char_traits<char>::eof()) out << in.rdbuf();
-}
-}  // namespace
-
 void copy_file_atomically(const fs::path& from, const fs::path& to) {
-  std::ifstream in(from, std::ios::binary);
-  if (!in) throw IoError("cannot read " + from.string(), errno);
   AtomicFile file(to);
-  append_rest(in, file.stream());
+  stream_input_file(from, kMaxPointFileBytes, [&](std::string_view bytes) { file.stream() << bytes; });
   file.commit();
-}
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path.string());
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 fs::path point_file(const fs::path& out, std::size_t point, const std::string& suffix) {
@@ -157,13 +139,17 @@ void combine_point_files(const fs::path& out, const std::vector<std::size_t>& po
   AtomicFile file(target);
   bool first = true;
   for (std::size_t p : points) {
-    std::ifstream in(point_file(out, p, suffix), std::ios::binary);
-    if (!in) throw std::runtime_error("missing " + point_file(out, p, suffix).string());
-    std::string line;
-    std::getline(in, line);
-    if (first) file.stream() << line << '\n';
+    bool in_header = !first;  // the first file's header is the combined file's; the others' are dropped
+    stream_input_file(point_file(out, p, suffix), kMaxPointFileBytes, [&](std::string_view bytes) {
+      if (in_header) {
+        const std::size_t end = bytes.find('\n');
+        if (end == std::string_view::npos) return;
+        bytes.remove_prefix(end + 1);
+        in_header = false;
+      }
+      file.stream() << bytes;
+    });
     first = false;
-    append_rest(in, file.stream());
   }
   file.commit();
 }

@@ -2,6 +2,7 @@
 // Output files of a run. Every file appears atomically (experiment/atomic_output.hpp): it is
 // written to a temporary file in the same folder, then renamed, so a reader (or an interrupted
 // run) never sees half a file. The layout of an output folder: experiment/run_folder.hpp.
+#include <cstddef>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -18,8 +19,19 @@ namespace mgtcal::experiment {
 
 namespace fs = std::filesystem;
 
+/// The limits of an output folder's files read back (by --resume, merge and the manifest), for
+/// the bounded reader (core/input_file.hpp): a folder, a FIFO, a device or a file beyond them in a
+/// run folder is refused (InputFileError) rather than read. A JSON file (run.json, a point's
+/// marker, manifest.json): the manifest, the largest, holds the scenario's text (at most
+/// limits::kMaxScenarioBytes, at most six times that escaped) and a list of at most
+/// limits::kMaxSweepPoints points.
+constexpr std::size_t kMaxRunJsonBytes = std::size_t{16} << 20;
+/// A point's CSV (copied, never held whole): limits::kMaxPerTrialTrials trials of the paper's
+/// scenario write some 20 GB of per-trial rows, so three times that leaves room for larger scenarios.
+constexpr std::size_t kMaxPointFileBytes = std::size_t{64} << 30;
+
+/// Copies `from` (a regular file of at most kMaxPointFileBytes) to `to` through an AtomicFile.
 void copy_file_atomically(const fs::path& from, const fs::path& to);
-std::string read_file(const fs::path& path);
 
 /// File names inside an output folder.
 fs::path point_file(const fs::path& out, std::size_t point, const std::string& suffix);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <regex>
 
+#include "core/input_file.hpp"
+#include "experiment/limits.hpp"
 #include "experiment/outputs.hpp"
 #include "experiment/units.hpp"
 
@@ -52,10 +54,20 @@ bool is_run_file(const std::string& where, const std::string& name) {
   return false;
 }
 
+/// The text of a JSON file of an output folder; a folder, a FIFO, a device or a file beyond
+/// kMaxRunJsonBytes is a RunError naming it.
+std::string run_json_text(const fs::path& file) {
+  try {
+    return read_input_file(file, kMaxRunJsonBytes);
+  } catch (const InputFileError& e) {
+    throw RunError(e.what());
+  }
+}
+
 /// Whether `file` is a run.json that mgtcal wrote: the identity of a run (run_identity).
 bool is_run_identity_file(const fs::path& file) {
   if (!fs::is_regular_file(fs::symlink_status(file))) return false;
-  const json j = json::parse(read_file(file), nullptr, false);
+  const json j = json::parse(run_json_text(file), nullptr, false);
   return j.is_object() && j.contains("program") && j["program"] == "mgtcal" && j.contains("scenario_hash") &&
          j["scenario_hash"].is_string() && j.contains("seed") && j["seed"].is_number_unsigned() &&
          j.contains("trials") && j["trials"].is_number_unsigned() && j.contains("points") &&
@@ -134,9 +146,19 @@ std::string json_text(const json& j) { return j.dump(2) + "\n"; }
 
 json read_json(const fs::path& file) {
   if (!fs::exists(file)) throw RunError(file.string() + " is missing: not a finished mgtcal run");
-  const json j = json::parse(read_file(file), nullptr, false);
+  const json j = json::parse(run_json_text(file), nullptr, false);
   if (!j.is_object()) throw RunError(file.string() + " is not a JSON object (an interrupted or damaged run?)");
   return j;
+}
+
+std::string read_scenario_copy(const fs::path& out) {
+  const fs::path file = out / kScenarioCopy;
+  if (!fs::exists(fs::symlink_status(file))) throw RunError(file.string() + " is missing: not an mgtcal run");
+  try {
+    return read_input_file(file, limits::kMaxScenarioBytes);
+  } catch (const InputFileError& e) {
+    throw RunError(e.what());
+  }
 }
 
 RunFolder::RunFolder(fs::path out) : out_(std::move(out)), lock_(lock_folder(out_)) {}

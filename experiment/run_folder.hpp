@@ -48,7 +48,8 @@ inline const std::pair<std::string, std::string> kTrialsCombined = {".trials.csv
 
 /// JSON text as the folder's files hold it: two-space indent and a final newline.
 std::string json_text(const nlohmann::json& j);
-/// A JSON file of an output folder; a missing or corrupt one is a RunError naming it.
+/// A JSON file of an output folder; a missing or corrupt one, or one that is not a regular file of
+/// at most kMaxRunJsonBytes (experiment/outputs.hpp), is a RunError naming it.
 nlohmann::json read_json(const fs::path& file);
 /// `key` of a JSON file's object, as T; a missing or mistyped value is a RunError naming the file.
 template <class T>
@@ -59,6 +60,10 @@ T json_value(const nlohmann::json& j, const char* key, const fs::path& file) {
     throw RunError(file.string() + ": " + key + ": " + e.what());
   }
 }
+
+/// The scenario.yaml of the output folder `out`; a missing one, or one that is not a regular file
+/// of at most limits::kMaxScenarioBytes, is a RunError naming it.
+std::string read_scenario_copy(const fs::path& out);
 
 /// What the manifest records about one invocation.
 struct Invocation {

@@ -781,9 +781,10 @@ RunReport Run::coordinator(const std::function<bool(std::size_t)>& is_done) {
   // A worker that has owed a unit for much longer than any unit takes is presumed stopped (a
   // SIGSTOP, a hung node): its units go to the others. Not before a unit has come back, which
   // gives the measure; a worker that answers later is one again, its late units ignored.
+  const auto silence_timeout_s = [&] { return std::max(options.unit_timeout_s, kSilenceFactor * slowest_unit_s); };
   const auto hand_on_units_of_silent = [&] {
     if (slowest_unit_s <= 0.0) return;
-    const double timeout = std::max(options.unit_timeout_s, kSilenceFactor * slowest_unit_s);
+    const double timeout = silence_timeout_s();
     for (int worker = 1; worker <= workers; ++worker) {
       WorkerState& w = state[static_cast<std::size_t>(worker)];
       if (w.silent || w.held.empty() || seconds_since(w.owing_since) < timeout) continue;
@@ -824,15 +825,27 @@ RunReport Run::coordinator(const std::function<bool(std::size_t)>& is_done) {
                         {"units_by_process", units_by_process}};
   run_folder.write_manifest(finish(mine, threads, false));
   // The run is written; each worker is told to stop once it has sent what it holds (ignored now).
+  // One presumed stopped has the silence timeout again to answer; one that does not (stopped for
+  // good) is a SilentProcessError, on which the caller ends every process: MPI's finalisation
+  // would wait for it for ever.
+  const auto written = Clock::now();
   bool told = false;
   while (std::any_of(state.begin() + 1, state.end(), [](const WorkerState& w) { return !w.stopped; })) {
-    for (int w = 1; w <= workers && !told; ++w) {
-      if (state[static_cast<std::size_t>(w)].silent) {
-        log << "mgtcal: every unit is written (results in " << out.string() << "); waiting for process " << w
-            << ", presumed stopped, to end (the results do not change)\n"
-            << std::flush;
-        told = true;
-      }
+    std::string silent;
+    for (int w = 1; w <= workers; ++w) {
+      if (state[static_cast<std::size_t>(w)].silent) silent += (silent.empty() ? "" : ", ") + std::to_string(w);
+    }
+    if (!silent.empty() && !told) {
+      log << "mgtcal: every unit is written (results in " << out.string() << "); waiting for process(es) " << silent
+          << ", presumed stopped, to end (the results do not change)\n"
+          << std::flush;
+      told = true;
+    }
+    if (!silent.empty() && seconds_since(written) > silence_timeout_s()) {
+      throw SilentProcessError("every unit is written and the results are complete in " + out.string() +
+                               ", but process(es) " + silent + " of " + std::to_string(transport.size()) +
+                               " did not answer for another " + std::to_string(std::lround(silence_timeout_s())) +
+                               " s (stopped?): ending every process");
     }
     pause_unless(poll());
   }
@@ -913,10 +926,8 @@ void merge_runs(const std::vector<fs::path>& shard_dirs, const fs::path& out, bo
                      " (scenario, trials, seed or sweep differ)");
     }
     // The merge reads the scenario from the first folder: each copy must be the text its run.json names.
-    const fs::path scenario_copy = dir / kScenarioCopy;
-    if (!fs::is_regular_file(scenario_copy)) throw RunError(scenario_copy.string() + " is missing: not an mgtcal run");
-    if (text_hash(read_file(scenario_copy)) != json_value<std::string>(identity, "scenario_hash", dir / kRunFile)) {
-      throw RunError(scenario_copy.string() +
+    if (text_hash(read_scenario_copy(dir)) != json_value<std::string>(identity, "scenario_hash", dir / kRunFile)) {
+      throw RunError((dir / kScenarioCopy).string() +
                      " is not the scenario of its run (its hash is not run.json's "
                      "scenario_hash): edited after the run?");
     }
@@ -982,7 +993,7 @@ void merge_runs(const std::vector<fs::path>& shard_dirs, const fs::path& out, bo
   }
   const fs::path first_manifest_file = shard_dirs.front() / kManifestFile;
   const json first_scenario = json_value<json>(read_json(first_manifest_file), "scenario", first_manifest_file);
-  Scenario scenario = parse_scenario(read_file(shard_dirs.front() / kScenarioCopy),
+  Scenario scenario = parse_scenario(read_scenario_copy(shard_dirs.front()),
                                      json_value<std::string>(first_scenario, "file", first_manifest_file));
   scenario.per_trial_csv = json_value<bool>(identity, "per_trial_csv", first_run_file);
   const bool swept = json_value<bool>(identity, "sweep", first_run_file);

@@ -135,9 +135,18 @@ struct RunReport {
   bool worker = false;  ///< a distributed run's worker: it wrote nothing
 };
 
+/// A distributed run whose results are complete, but a worker process of which stays silent after
+/// them (stopped for good, SIGSTOP): process 0 cannot end the job normally (MPI's finalisation
+/// would wait for that process for ever), so the caller ends every process (mgtcal: MPI_Abort,
+/// exit 1).
+class SilentProcessError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// Runs `scenario` (read by load_scenario) into options.out_dir. Throws ScenarioError for a
-/// sweep point that does not read, RunError for an output folder that does not fit, and
-/// std::runtime_error for I/O failures.
+/// sweep point that does not read, RunError for an output folder that does not fit,
+/// SilentProcessError (distributed runs), and std::runtime_error for I/O failures.
 RunReport run_scenario(const Scenario& scenario, const RunOptions& options);
 
 /// Combines shard folders (all shards of one run; each point's trials exactly once, as a finished

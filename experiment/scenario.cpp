@@ -10,6 +10,7 @@
 
 #include "core/dataset_io.hpp"
 #include "core/input_file.hpp"
+#include "core/text.hpp"
 #include "experiment/limits.hpp"
 #include "sim/generator.hpp"
 
@@ -844,8 +845,11 @@ Scenario read_file_scenario(const ScenarioNode& root, const ScenarioSource* sour
 
 }  // namespace
 
-Scenario parse_scenario(const std::string& text, const std::string& file_name) {
-  auto source = std::make_shared<ScenarioSource>(ScenarioSource{text, parse_document(text, file_name), {}, {}, {}});
+Scenario parse_scenario(const std::string& file_text, const std::string& file_name) {
+  // yaml-cpp counts a lone CR as no line end, so a CR-only file would be one line to its messages.
+  std::string text = normalized_text(file_text);
+  Document document = parse_document(text, file_name);
+  auto source = std::make_shared<ScenarioSource>(ScenarioSource{std::move(text), std::move(document), {}, {}, {}});
   if (source->document.root.IsMap()) {
     for (const auto& kv : source->document.root) source->section_values[kv.first.Scalar()] = value_count(kv.second);
   }

@@ -43,7 +43,7 @@ struct PipelineSpec {
 /// A scenario file as read, shared by every copy of its Scenario and by every sweep point read
 /// from it.
 struct ScenarioSource {
-  std::string text;   ///< the file's text, copied into the manifest
+  std::string text;   ///< the file's text (normalized: parse_scenario), copied into the manifest
   Document document;  ///< the text parsed
   /// The values (scalars, nulls, mappings, lists) below each top-level key: what a sweep point
   /// reads again when its overrides touch that key.
@@ -94,9 +94,12 @@ struct EstimatorSet {
 };
 
 /// Reads and checks a scenario file, every point of its sweep included. Throws ScenarioError;
-/// also checks that each estimator can be made with its options.
+/// also checks that each estimator can be made with its options. A file that the system fails to
+/// read (EIO) is an IoError with its reason (core/file_write.hpp), not the scenario's fault.
 Scenario load_scenario(const std::string& file);
-/// The same from text already in memory (`file_name` is used in messages).
+/// The same from text already in memory (`file_name` is used in messages). The text is taken
+/// without a UTF-8 byte-order mark and with LF line ends (core/text.hpp), whichever of LF, CR LF or
+/// a lone CR ends its lines: the parsed Scenario's source text, its hash and its copy are so.
 Scenario parse_scenario(const std::string& text, const std::string& file_name);
 /// The scenario of a file (load_scenario, parse_scenario) with `overrides` (a sweep point): what
 /// the file would read as with those values spelled out, less its sweep. Only the sections the

@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cctype>
 #include <cstring>
-#include <fstream>
 #include <iomanip>
 #include <limits>
 #include <sstream>
 
+#include "core/input_file.hpp"
 #include "experiment/fnv.hpp"
 
 namespace mgtcal::experiment {
@@ -320,18 +320,11 @@ bool UnitDecoder::next(std::size_t* trial, TrialResult* r) {
 }
 
 std::string read_unit_bytes(const fs::path& file) {
-  std::error_code error;
-  const fs::file_status status = fs::status(file, error);
-  if (error || !fs::is_regular_file(status)) throw UnitError(file.string() + ": not a regular file");
-  const std::uintmax_t size = fs::file_size(file, error);
-  if (error) throw UnitError(file.string() + ": " + error.message());
-  if (size > kMaxUnitBytes) throw UnitError(file.string() + ": larger than a unit can be");
-  std::string bytes(static_cast<std::size_t>(size), '\0');
-  std::ifstream in(file, std::ios::binary);
-  if (!in.read(bytes.data(), static_cast<std::streamsize>(bytes.size())) || in.peek() != EOF) {
-    throw UnitError(file.string() + ": cannot be read whole (changed while read?)");
+  try {
+    return read_input_file(file, kMaxUnitBytes);
+  } catch (const InputFileError& e) {
+    throw UnitError(e.what());
   }
-  return bytes;
 }
 
 Unit read_unit_file(const fs::path& file) {

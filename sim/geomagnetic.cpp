@@ -19,6 +19,9 @@
 #include <GeographicLib/MagneticModel.hpp>
 #include <GeographicLib/SphericalEngine.hpp>
 
+#include "core/input_file.hpp"
+#include "core/text.hpp"
+
 namespace mgtcal::sim {
 
 namespace fs = std::filesystem;
@@ -32,6 +35,14 @@ constexpr double kWmmMinHeight_m = -1000.0;
 constexpr double kWmmMaxHeight_m = 850000.0;
 constexpr double kWmmRadius_m = 6371200.0;
 constexpr std::size_t kGeographicLibIdLength = 8;
+// The bounded reader's limits (core/input_file.hpp) for model files, so that a folder, a FIFO, a
+// device or a runaway file named as a model is refused before anything reads it. NOAA's
+// coefficient file: a degree-12 model is 6 kB, the high-resolution WMMHR (degree 133) 0.5 MB. A
+// GeographicLib model: its metadata is a page of text; its coefficients, about N^2 doubles a set
+// for degree N, are 5 MB a set for a degree-790 crustal model, 0.2 GB for 40 yearly sets.
+constexpr std::size_t kMaxCoefficientFileBytes = std::size_t{16} << 20;
+constexpr std::size_t kMaxModelMetadataBytes = std::size_t{1} << 20;
+constexpr std::size_t kMaxModelCoefficientBytes = std::size_t{1} << 30;
 
 std::string format_number(double value, int decimals) {
   std::ostringstream out;
@@ -54,9 +65,23 @@ struct WmmCoefficients {
   throw GeomagneticError(file.string() + ":" + std::to_string(line) + ": " + problem);
 }
 
+/// A model file through the bounded reader: only checked when `text` is null (GeographicLib reads it).
+void read_model_file(const fs::path& file, std::size_t max_bytes, std::string* text) {
+  try {
+    if (text == nullptr) {
+      check_input_file(file, max_bytes);
+    } else {
+      *text = read_input_file(file, max_bytes);
+    }
+  } catch (const InputFileError& e) {
+    throw GeomagneticError("geomagnetic model file " + std::string(e.what()));
+  }
+}
+
 WmmCoefficients read_wmm_cof(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw GeomagneticError("cannot open geomagnetic coefficient file " + file.string());
+  std::string bytes;
+  read_model_file(file, kMaxCoefficientFileBytes, &bytes);
+  std::istringstream in(normalized_text(bytes));
   WmmCoefficients c;
   struct Term {
     int n, m;
@@ -275,6 +300,8 @@ std::shared_ptr<const GeographicLib::MagneticModel> load(const std::string& name
                              folder.string() + " (" + installed_models(folder) + ")");
     }
   }
+  read_model_file(folder / (stem + ".wmm"), kMaxModelMetadataBytes, nullptr);
+  read_model_file(folder / (stem + ".wmm.cof"), kMaxModelCoefficientBytes, nullptr);
   try {
     return std::make_shared<const GeographicLib::MagneticModel>(stem, folder.string());
   } catch (const std::exception& e) {

@@ -59,7 +59,7 @@ endforeach()
 # tests/mpi: mpirun against one process (when mgtcal is built with MPI and mpirun is there).
 find_program(MGTCAL_MPIRUN mpirun)
 if(TARGET mgtcal_mpi AND MGTCAL_MPIRUN)
-  foreach(case same_bytes dying_rank other_rank stopped_rank)
+  foreach(case same_bytes dying_rank other_rank stopped_rank stopped_for_good)
     add_test(NAME mpi.${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_mpirun.sh $<TARGET_FILE:mgtcal> ${case})
     set_tests_properties(mpi.${case} PROPERTIES TIMEOUT 300)
   endforeach()

@@ -1,8 +1,12 @@
 // The catalogue of bad inputs: every input that once crashed, hung, exhausted memory, wrapped a
 // number or was silently accepted, each with the exit code and the words of the message that a
 // user must get. One test per entry, running the built program, so a regression names itself.
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <functional>
 #include <map>
 #include <ostream>
 #include <string>
@@ -93,6 +97,13 @@ std::string cr_only(std::string text) {
   return text;
 }
 
+/// `text` with each line ending in CR LF.
+std::string crlf(const std::string& text) {
+  std::string out;
+  for (char c : text) out += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  return out;
+}
+
 std::string nested_lists(int depth) { return "trials: " + std::string(depth, '[') + std::string(depth, ']') + "\n"; }
 
 std::string alias_bomb() {
@@ -175,6 +186,37 @@ std::vector<BadInput> catalogue() {
        2,
        {"{d}/sdir", "is a folder, not a file"}},
       {"ScenarioIsADevice", {}, {}, "validate /dev/zero", 2, {"/dev/zero", "not a regular file"}},
+      // A read that the system fails is its failure, not the file's: exit 1 with its reason. Reading
+      // /proc/self/mem at offset 0, which no process maps, fails with EIO.
+      {"ScenarioReadError", {}, {}, "validate /proc/self/mem", 1, {"cannot read /proc/self/mem: Input/output error"}},
+      {"RunScenarioReadError",
+       {},
+       {},
+       "run --quiet /proc/self/mem --out {d}/o",
+       1,
+       {"cannot read /proc/self/mem: Input/output error"}},
+      {"SimulateScenarioReadError",
+       {},
+       {},
+       "simulate --scenario /proc/self/mem --out {d}/o",
+       1,
+       {"cannot read /proc/self/mem: Input/output error"}},
+      // Old Mac line ends (a lone CR) and CR LF read as LF: the error is on the line it is on.
+      {"ScenarioCrOnlyLineNumbers",
+       {{"s.yaml", cr_only(kSmall + "trails: 3\n")}},
+       {},
+       v,
+       2,
+       {"s.yaml:" + std::to_string(std::count(kSmall.begin(), kSmall.end(), '\n') + 1) + ":1", "trails",
+        "unknown key"}},
+      {"ScenarioCrLfLineNumbers",
+       {{"s.yaml", crlf(kSmall + "trails: 3\n")}},
+       {},
+       v,
+       2,
+       {"s.yaml:" + std::to_string(std::count(kSmall.begin(), kSmall.end(), '\n') + 1) + ":1", "trails",
+        "unknown key"}},
+      {"ScenarioCrOnlyRuns", {{"s.yaml", cr_only(kSmall)}}, {}, "run --quiet {d}/s.yaml --out {d}/o", 0, {}},
       {"PlainTableIsADevice",
        {},
        {},
@@ -863,6 +905,93 @@ TEST(BadInputs, DatasetFileLinkLeavesFolder) {
                                 fs::canonical(dir / "x.csv").string() + ")"),
             std::string::npos)
       << outcome.output;
+}
+
+}  // namespace
+
+namespace {
+
+/// Replaces `file` (after `setup` made it) with what `make` puts at its path.
+struct SpecialFile {
+  std::string name;
+  std::function<void(const fs::path&)> make;
+  std::string problem;  ///< what the message says of it
+};
+
+void make_fifo(const fs::path& path) {
+  fs::remove_all(path);
+  ASSERT_EQ(::mkfifo(path.c_str(), 0600), 0) << path;
+}
+
+void make_folder(const fs::path& path) {
+  fs::remove_all(path);
+  fs::create_directories(path / "x");
+}
+
+/// A sparse file of 128 GiB, beyond every input's limit: huge to read, nothing on disk.
+void make_huge(const fs::path& path) {
+  fs::remove_all(path);
+  write(path, "");
+  fs::resize_file(path, std::uintmax_t{128} << 30);
+}
+
+const std::vector<SpecialFile> kSpecialFiles = {
+    {"fifo", make_fifo, "is not a regular file (a device, FIFO or socket)"},
+    {"folder", make_folder, "is a folder, not a file"},
+    {"huge", make_huge, "is larger than the limit of"},
+};
+
+// Every file of a run folder that merge reads goes through the bounded reader: a FIFO (which would
+// hang a reader), a folder or a huge file in a shard is refused with exit 2 naming it, before
+// anything is written.
+TEST(BadInputs, RunFolderFileThatIsNoRegularFileOrTooLarge) {
+  const std::vector<std::pair<std::vector<std::string>, std::string>> runs = {
+      {{"run --quiet {d}/s.yaml --out {d}/a"}, "merge {d}/a --out {d}/m"},
+      {kTwoShards, "merge {d}/a {d}/b --out {d}/m"}};
+  // Of the first run (a finished point) or the shards (units only).
+  const std::vector<std::pair<int, std::string>> files = {{0, "a/run.json"},
+                                                          {0, "a/manifest.json"},
+                                                          {0, "a/scenario.yaml"},
+                                                          {0, "a/points/point_000000.json"},
+                                                          {0, "a/points/point_000000.summary.csv"},
+                                                          {1, "a/scenario.yaml"},
+                                                          {1, "a/units/" + kFirstUnit}};
+  for (const auto& [run, file] : files) {
+    for (const SpecialFile& special : kSpecialFiles) {
+      SCOPED_TRACE(file + " as a " + special.name);
+      const fs::path dir = fresh_dir("bad_RunFolderFile");
+      write(dir / "s.yaml", kSmall);
+      for (const std::string& setup : runs[run].first)
+        ASSERT_EQ(run_mgtcal(substitute(setup, dir.string())).exit_code, 0);
+      special.make(dir / file);
+      const Outcome outcome = run_mgtcal(substitute(runs[run].second, dir.string()));
+      EXPECT_EQ(outcome.exit_code, 2) << outcome.output;
+      EXPECT_NE(outcome.output.find((dir / file).string() + ": " + special.problem), std::string::npos)
+          << outcome.output;
+      EXPECT_FALSE(fs::exists(dir / "m" / "manifest.json"));
+    }
+  }
+}
+
+// A GeographicLib model's two files are checked before GeographicLib reads them: a FIFO would hang
+// it, a folder or a huge file would be read or fail with a message that does not say why.
+TEST(BadInputs, ModelFileThatIsNoRegularFileOrTooLarge) {
+  const std::string field = "field --lat 30 --lon 110 --height 0 --date 2025.5 --model m";
+  for (const std::string suffix : {".wmm", ".wmm.cof"}) {
+    for (const SpecialFile& special : kSpecialFiles) {
+      SCOPED_TRACE("m" + suffix + " as a " + special.name);
+      const fs::path dir = fresh_dir("bad_ModelFile");
+      write(dir / "m.wmm", "WMMF-2\nName m\n");
+      write(dir / "m.wmm.cof", "x");
+      special.make(dir / ("m" + suffix));
+      ::setenv("GEOGRAPHICLIB_MAGNETIC_PATH", dir.c_str(), 1);  // CTest runs this test in a process of its own
+      const Outcome outcome = run_mgtcal(field);
+      ::unsetenv("GEOGRAPHICLIB_MAGNETIC_PATH");
+      EXPECT_EQ(outcome.exit_code, 2) << outcome.output;
+      EXPECT_NE(outcome.output.find((dir / ("m" + suffix)).string() + ": " + special.problem), std::string::npos)
+          << outcome.output;
+    }
+  }
 }
 
 }  // namespace

@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cerrno>
 #include <fstream>
 #include <string>
+
+#include "core/file_write.hpp"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -34,7 +37,6 @@ class InputFileTest : public testing::Test {
     try {
       read();
     } catch (const InputFileError& e) {
-      EXPECT_FALSE(e.io_failure()) << e.what();
       return e.problem();
     }
     return {};
@@ -140,11 +142,41 @@ TEST_F(InputFileTest, StopsAtALongLineAndAtTheFileLimit) {
               while (long_line.next(&line)) {}
             }),
             "line 2 is longer than the limit of 10 bytes");
-  InputLines large(write("large.txt", std::string(200, 'x') + "\n"), 100, 1000);
+  // Refused from its size, before a byte is read.
+  const fs::path large = write("large.txt", std::string(200, 'x') + "\n");
+  EXPECT_EQ(problem_of([&] { InputLines lines(large, 100, 1000); }), "is larger than the limit of 100 bytes");
+  EXPECT_EQ(problem_of([&] { read_input_file(large, 100); }), "is larger than the limit of 100 bytes");
+  EXPECT_EQ(problem_of([&] { check_input_file(large, 100); }), "is larger than the limit of 100 bytes");
+  EXPECT_EQ(problem_of([&] { check_input_file(large, 201); }), "");
+  EXPECT_EQ(problem_of([&] { check_input_file(dir_, 10); }), "is a folder, not a file");
+}
+
+// A file that claims a size of 0 (as /proc's do) and then gives more is still stopped at the limit.
+TEST_F(InputFileTest, StopsAtTheLimitWhateverSizeTheFileClaims) {
+  const fs::path maps = "/proc/self/maps";  // a regular file of size 0 holding several lines
+  ASSERT_GT(read_input_file(maps, 1 << 20).size(), 100u);
+  EXPECT_EQ(problem_of([&] { read_input_file(maps, 100); }), "is larger than the limit of 100 bytes");
+  std::string line;
+  InputLines lines(maps, 100, 1000);
   EXPECT_EQ(problem_of([&] {
-              while (large.next(&line)) {}
+              while (lines.next(&line)) {}
             }),
             "is larger than the limit of 100 bytes");
+}
+
+// A read error is the system's failure, not the input's: IoError with its reason (exit 1 on the
+// command line). Reading /proc/self/mem at offset 0, which no process maps, fails with EIO.
+TEST_F(InputFileTest, AReadErrorIsAnIoErrorWithItsReason) {
+  try {
+    read_input_file("/proc/self/mem", 100);
+    FAIL() << "/proc/self/mem was read";
+  } catch (const IoError& e) {
+    EXPECT_EQ(e.error_number(), EIO);
+    EXPECT_EQ(std::string(e.what()), "cannot read /proc/self/mem: Input/output error");
+  }
+  std::string line;
+  InputLines lines("/proc/self/mem", 100, 100);
+  EXPECT_THROW(lines.next(&line), IoError);
 }
 
 TEST(Excerpt, KeepsShortTextAndCutsLongTextSayingHowLong) {

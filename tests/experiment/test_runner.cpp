@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include "core/input_file.hpp"
 #include "experiment/outputs.hpp"
 #include "experiment/runner.hpp"
 #include "small_scenario.hpp"
@@ -17,6 +18,9 @@ namespace mgtcal::experiment {
 namespace {
 
 namespace fs = std::filesystem;
+
+/// A file a run wrote, whole (through the bounded reader, as the runner reads its own files).
+std::string read_file(const fs::path& file) { return read_input_file(file, kMaxRunJsonBytes); }
 
 // Small: few poses, one or two estimators per stage, three sweep points, a handful of trials.
 const std::string kScenario = "name: small\ntrials: 4\nseed: 3\n" + test::kSmallExperiments + R"(estimators:

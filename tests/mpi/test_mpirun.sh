@@ -8,6 +8,8 @@
 #               run is refused (exit 2) naming the process, before anything is written
 #   stopped_rank a process stopped (SIGSTOP) mid-run: after --unit-timeout its units go to the
 #               others and the run is written, the same bytes; continued, it ends with the run
+#   stopped_for_good a process stopped and never continued: the run is written, the same bytes, and
+#               process 0 then ends every process (exit 1) with a message naming it
 set -euo pipefail
 mgtcal=${1:?usage: test_mpirun.sh MGTCAL CASE}
 case_name=${2:?usage: test_mpirun.sh MGTCAL CASE}
@@ -97,25 +99,40 @@ case $case_name in
       grep -F 'process 1 of 2 runs another run' "$work/mixed.log" | head -1
     done
     ;;
-  stopped_rank)
+  stopped_rank | stopped_for_good)
     trials=60
     "$mgtcal" sweep "$here/small.yaml" --trials $trials --out "$work/local" --quiet >/dev/null
-    "${mpirun[@]}" -n 3 "$mgtcal" sweep "$here/small.yaml" --trials $trials --unit-trials 3 --unit-timeout 1 \
+    # Silent for 2 s, a process is presumed stopped; after the run is written, 2 s more end the job.
+    "${mpirun[@]}" -n 3 "$mgtcal" sweep "$here/small.yaml" --trials $trials --unit-trials 3 --unit-timeout 2 \
       --out "$work/stop" --quiet >"$work/stop.log" 2>&1 &
     launcher=$!
     victim=$(process_2_once_units_are_written "$launcher" "$work/stop" "$work/stop.log")
     kill -STOP "$victim"
-    # Without process 2, the run is written (its manifest last); then process 2 goes on and ends.
-    for _ in $(seq 2400); do
-      [[ -f $work/stop/manifest.json ]] && break
-      sleep 0.05
-    done
-    [[ -f $work/stop/manifest.json ]] || { kill -CONT "$victim"; echo "no run without process 2:"; cat "$work/stop.log"; exit 1; }
-    kill -CONT "$victim"
-    wait "$launcher" || { echo "the run failed:"; cat "$work/stop.log"; exit 1; }
-    grep -F 'process 2 has not answered for' "$work/stop.log" || { echo "no message names process 2:"; cat "$work/stop.log"; exit 1; }
-    same "$work/stop" "$work/local"
-    echo "stopped process 2: its units went to the others; same bytes"
+    if [[ $case_name == stopped_rank ]]; then
+      # Without process 2, the run is written (its manifest last); then process 2 goes on and ends.
+      for _ in $(seq 2400); do
+        [[ -f $work/stop/manifest.json ]] && break
+        sleep 0.05
+      done
+      [[ -f $work/stop/manifest.json ]] || { kill -CONT "$victim"; echo "no run without process 2:"; cat "$work/stop.log"; exit 1; }
+      kill -CONT "$victim"
+      wait "$launcher" || { echo "the run failed:"; cat "$work/stop.log"; exit 1; }
+      grep -F 'process 2 has not answered for' "$work/stop.log" || { echo "no message names process 2:"; cat "$work/stop.log"; exit 1; }
+      same "$work/stop" "$work/local"
+      echo "stopped process 2: its units went to the others; same bytes"
+    else
+      # Never continued: mpirun must end by itself (CTest's timeout is the test's limit), and
+      # process 2 with it (Open MPI kills a stopped process).
+      status=0
+      wait "$launcher" || status=$?
+      [[ $status == 1 ]] || { kill -CONT "$victim" 2>/dev/null; echo "exit $status, not 1:"; cat "$work/stop.log"; exit 1; }
+      # Ended: gone, or a zombie that a container's init may never reap.
+      [[ $(ps -o stat= -p "$victim" || true) =~ ^(Z.*)?$ ]] || { kill -9 "$victim"; echo "process 2 outlived mpirun"; exit 1; }
+      grep -F 'process(es) 2 of 3 did not answer for another' "$work/stop.log" | grep -F 'results are complete in' ||
+        { echo "no message names process 2:"; cat "$work/stop.log"; exit 1; }
+      same "$work/stop" "$work/local"
+      echo "process 2 stopped for good: the run is written, the same bytes, and mpirun ended with 1"
+    fi
     ;;
   *) echo "unknown case $case_name" >&2; exit 2 ;;
 esac
