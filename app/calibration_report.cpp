@@ -77,7 +77,7 @@ ordered_json intrinsic_fit_report(const IntrinsicResult& r, const std::vector<Ve
   }
   const IntrinsicParams& p = r.params;
   j["estimate"] = {{"Q", ordered_json::parse(matrix_to_json(p.Q).dump())}, {"h", vec_json(p.h_nT)}};
-  if (r.summary.covariance && r.summary.covariance->rows() == stage1::kParameters) {
+  if (r.summary.covariance && r.summary.covariance->rows() >= stage1::kParameters) {  // gyro_aided: the nine come first
     ordered_json by_name = ordered_json::object();
     for (int i = 0; i < stage1::kParameters; ++i)
       by_name[intrinsic_parameter_names()[static_cast<std::size_t>(i)]] = std::sqrt((*r.summary.covariance)(i, i));

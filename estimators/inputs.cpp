@@ -1,14 +1,22 @@
 #include "estimators/inputs.hpp"
 
+#include <algorithm>
+
 namespace mgtcal {
 
 IntrinsicData intrinsic_data(const Experiment& experiment, std::size_t sensor) {
   IntrinsicData data;
   data.raw_nT.reserve(experiment.samples.size());
   data.scalar_nT.reserve(experiment.samples.size());
+  const bool gyro =
+      !experiment.samples.empty() && std::all_of(experiment.samples.begin(), experiment.samples.end(),
+                                                 [](const Sample& s) { return s.gyro_ins_rad_s.has_value(); });
   for (const auto& s : experiment.samples) {
     data.raw_nT.push_back(s.raw_nT.at(sensor));
     data.scalar_nT.push_back(s.scalar_nT);
+    data.time_s.push_back(s.sensor_time_s.empty() ? s.time_s : s.sensor_time_s.at(sensor));
+    if (gyro) data.gyro_rad_s.push_back(*s.gyro_ins_rad_s);
+    data.sweep.push_back(s.sweep);
   }
   return data;
 }

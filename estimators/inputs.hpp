@@ -8,10 +8,16 @@
 
 namespace mgtcal {
 
-/// Stage 1, one sensor: raw readings and the scalar reference at the same poses.
+/// Stage 1, one sensor: raw readings and the scalar reference at the same poses, and for a
+/// moving recording the sensor's time stamps and the gyro rates (what estimators/motion/ uses).
 struct IntrinsicData {
   std::vector<Vec3> raw_nT;
   std::vector<double> scalar_nT;  ///< same length as raw_nT; NaN where absent
+  std::vector<double> time_s;     ///< the sensor's own stamp of each reading (s)
+  std::vector<Vec3> gyro_rad_s;   ///< INS-frame rates at each reading; empty without a gyro
+  /// The sweep of each reading: the rig is remounted between sweeps (a turntable's axes), so
+  /// consecutive readings of different sweeps are no interval of one motion.
+  std::vector<int> sweep;
 };
 IntrinsicData intrinsic_data(const Experiment& experiment, std::size_t sensor);
 

@@ -3,6 +3,8 @@
 #include <map>
 #include <stdexcept>
 
+#include "estimators/motion/gyro_aided.hpp"
+#include "estimators/motion/gyro_offsets.hpp"
 #include "estimators/options_reader.hpp"
 #include "estimators/stage1/diagonal.hpp"
 #include "estimators/stage1/ellipsoid.hpp"
@@ -82,6 +84,8 @@ const std::map<std::string, Entry<IntrinsicFactory>>& intrinsic_table() {
       {"twostep", {intrinsic(&twostep::estimate), {}}},
       {"diagonal", {intrinsic(&diagonal::estimate), {}}},
       {"sphere", {intrinsic(&sphere::estimate), {}}},
+      {"gyro_aided", {intrinsic(&gyro_aided::estimate), {}}},
+      {"gyro_offsets", {intrinsic(&gyro_offsets::estimate), {}}},
   };
   return table;
 }

@@ -43,6 +43,10 @@ struct IntrinsicResult {
   std::string advice;                 ///< when not usable: what to do next
   std::vector<std::size_t> rejected;  ///< samples outlier rejection left out (indices into the data)
   double rejection_limit_nT = kNaN;   ///< their residual's distance from the median exceeded this
+  /// Gyro-aided methods (estimators/motion/): the sensor's rotation to the INS frame, B_ins =
+  /// R_ins_sensor Q (Bm - h), and the gyro bias (rad/s) they estimate with it.
+  std::optional<Mat3> R_ins_sensor;
+  std::optional<Vec3> gyro_bias_rad_s;
 };
 
 /// Stage 2 (R_array_sensor for one sensor) or stage 3 (R_ins_array) result.

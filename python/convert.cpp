@@ -147,6 +147,8 @@ py::dict to_dict(const IntrinsicParams& p) {
 
 py::dict to_dict(const IntrinsicResult& r) {
   py::dict d = to_dict(r.params);
+  if (r.R_ins_sensor) d["R_ins_sensor"] = to_array(*r.R_ins_sensor);
+  if (r.gyro_bias_rad_s) d["gyro_bias_rad_s"] = to_array(*r.gyro_bias_rad_s);
   add_summary(r.summary, &d);
   return d;
 }

@@ -117,13 +117,25 @@ py::dict field(double lat_deg, double lon_deg, double height_m, const std::strin
 py::dict calibrate_intrinsic(const py::object& raw_nT, std::optional<double> field_magnitude_nT,
                              const std::string& method, const py::object& options, std::optional<double> lat_deg,
                              std::optional<double> lon_deg, std::optional<double> height_m, const std::string& date,
-                             const std::string& model) {
+                             const std::string& model, const py::object& time_s, const py::object& gyro_rad_s) {
   const std::vector<Vec3> raw = rows_of(raw_nT, "raw_nT");
   const app::FieldSource source = field_source(field_magnitude_nT, lat_deg, lon_deg, height_m, date, model);
   const std::string settings = settings_of(options);
+  if (time_s.is_none() != gyro_rad_s.is_none()) throw py::value_error("time_s and gyro_rad_s go together");
+  std::vector<double> time;
+  std::vector<Vec3> gyro;
+  if (!gyro_rad_s.is_none()) {
+    gyro = rows_of(gyro_rad_s, "gyro_rad_s");
+    if (gyro.size() != raw.size())
+      throw py::value_error("gyro_rad_s has " + std::to_string(gyro.size()) + " rows, raw_nT " +
+                            std::to_string(raw.size()));
+    time = values_of(time_s, "time_s", static_cast<py::ssize_t>(raw.size()));
+  }
   return as_command("calibrate", [&] {
     const double F = app::plain_readings_magnitude_nT(app::known_field(source));
-    const IntrinsicData data = app::plain_intrinsic_data(raw, F);
+    IntrinsicData data = app::plain_intrinsic_data(raw, F);
+    data.time_s = time;
+    data.gyro_rad_s = gyro;
     const IntrinsicEstimator estimator =
         make_intrinsic_estimator(method, app::estimator_settings(settings, "--intrinsic-options"));
     IntrinsicResult result;
@@ -363,9 +375,11 @@ void define_module(py::module_& m) {
         "(decimal year or YYYY-MM-DD): B_enu_nT (east, north, up), F_nT, I_deg, D_deg, ...");
   m.def("calibrate_intrinsic", &calibrate_intrinsic, "raw_nT"_a, "field_magnitude_nT"_a = none, "method"_a = "paper_ls",
         "options"_a = none, "lat_deg"_a = none, "lon_deg"_a = none, "height_m"_a = none, "date"_a = "",
-        "model"_a = sim::GeomagneticModel::kBuiltinName,
+        "model"_a = sim::GeomagneticModel::kBuiltinName, "time_s"_a = none, "gyro_rad_s"_a = none,
         "Stage 1 on one sensor's raw readings (N x 3, nT) against a known field magnitude (or a site and "
-        "date): Q, h_nT (B = Q (raw - h)), status, reason, iterations, costs, condition_number, covariance");
+        "date): Q, h_nT (B = Q (raw - h)), status, reason, iterations, costs, condition_number, covariance. "
+        "The gyro-aided methods (gyro_aided, gyro_offsets) take a moving recording's time stamps (N, s) and "
+        "INS-frame gyro rates (N x 3, rad/s) too, and add R_ins_sensor and gyro_bias_rad_s");
   m.def("calibrate_inter_sensor", &calibrate_inter_sensor, "B_reference_nT"_a, "B_sensor_nT"_a, "method"_a = "paper_lm",
         "options"_a = none,
         "Stage 2: R_array_sensor with R B_sensor = B_reference (both N x 3, stage 1 applied; for "

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <random>
 #include <string>
+#include <variant>
 
 #include "estimators/inputs.hpp"
 #include "estimators/registry.hpp"
@@ -85,11 +86,29 @@ Mat3 sensor_to_array(const InterSensorOutcome& r, const IntrinsicParams& upstrea
 
 // ---- stage 1 ----------------------------------------------------------------------------
 
+/// The gyro-aided methods (estimators/motion/) calibrate from a moving recording's rates.
+bool needs_motion(const std::string& estimator) { return estimator.rfind("gyro_", 0) == 0; }
+
 /// The simulated sensors made ones that the estimator's model describes: the lower-order models
-/// take orthogonal axes (diagonal) and one scale (sphere, here the exact one).
+/// take orthogonal axes (diagonal) and one scale (sphere, here the exact one); gyro_offsets a
+/// sensor that is off by offsets alone in the gyro's frame. The gyro-aided methods get the
+/// intrinsic experiment's sweeps (random attitudes: the paper's three axes) turned continuously
+/// at 10 deg/s, sampled at 20 Hz with the INS at 100 Hz: the rate is constant within a sweep,
+/// where their interval rotation (intervals.hpp) is exact.
 sim::SimConfig described_by(sim::SimConfig c, const std::string& estimator) {
-  if (estimator == "diagonal" || estimator == "sphere") c.fluxgates.non_orthogonality_deg = sim::Spread::fixed(0.0);
-  if (estimator == "sphere") c.fluxgates.scale_error = sim::Spread::fixed(0.0);
+  if (estimator == "diagonal" || estimator == "sphere" || estimator == "gyro_offsets")
+    c.fluxgates.non_orthogonality_deg = sim::Spread::fixed(0.0);
+  if (estimator == "sphere" || estimator == "gyro_offsets") c.fluxgates.scale_error = sim::Spread::fixed(0.0);
+  if (estimator == "gyro_offsets") c.fluxgates.misalignment_deg = c.ins.misalignment_deg = sim::Spread::fixed(0.0);
+  if (needs_motion(estimator) && c.experiments[0].kind == ExperimentKind::Intrinsic &&
+      std::holds_alternative<sim::RandomAttitudePlan>(c.experiments[0].poses)) {
+    c.experiments[0].poses = sim::paper_intrinsic_plan().poses;
+    sim::MotionPlan motion;
+    motion.kind = sim::ContinuousMotion{10.0};
+    motion.sample_rate_Hz = 20.0;
+    motion.duration_s = 108.0;
+    c.experiments[0].motion = motion;
+  }
   return c;
 }
 
@@ -120,6 +139,12 @@ TEST_P(IntrinsicLaws, ShuffledSamplesGiveTheSameAnswer) {
   const Experiment& e = experiment(d, ExperimentKind::Intrinsic);
   const IntrinsicResult a = estimator.estimate(intrinsic_data(e, 2));
   const IntrinsicResult b = estimator.estimate(intrinsic_data(shuffled(e), 2));
+  if (needs_motion(GetParam())) {  // a time series' order is its motion: shuffled, it is refused
+    ASSERT_TRUE(a.summary.usable()) << a.summary.reason;
+    EXPECT_EQ(b.summary.status, Status::BadInput);
+    EXPECT_NE(b.summary.reason.find("does not increase"), std::string::npos) << b.summary.reason;
+    return;
+  }
   ASSERT_TRUE(a.summary.usable() && b.summary.usable());
   EXPECT_LT(relative_error(b.params.Q, a.params.Q), kRoundOff);
   EXPECT_LT(relative_error(b.params.h_nT, a.params.h_nT, d.truth->B_nav_background_nT.norm()), kRoundOff);

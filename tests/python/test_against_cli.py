@@ -39,7 +39,9 @@ def test_read_dataset_round_trips(trial, trial_folder, tmp_path):
 
 def test_calibrate_intrinsic_is_calibrate_on_a_plain_csv(readings, tmp_path):
     raw_nT, F_nT = readings
-    for method in mgtcal.estimator_names()["intrinsic"]:
+    # The gyro-aided methods need time stamps and rates, which a plain x, y, z table does not have
+    # (test_estimators.py calls them with rates).
+    for method in [m for m in mgtcal.estimator_names()["intrinsic"] if not m.startswith("gyro_")]:
         printed = json.loads(cli("calibrate", write_xyz(tmp_path / "readings.csv", raw_nT), "--intrinsic", method,
                                  "--field-magnitude", repr(F_nT)).stdout)
         r = mgtcal.calibrate_intrinsic(raw_nT, field_magnitude_nT=F_nT, method=method)

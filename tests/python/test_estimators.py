@@ -36,10 +36,12 @@ def truth_calibration(trial, rotations=True):
 FULL_MODELS = ["paper_ls", "ellipsoid", "ml", "twostep"]
 # The lower-order stage-1 models, each with the per-axis scales of a sensor it describes.
 LOWER_ORDER_SCALES = {"diagonal": np.array([1.002, 0.997, 1.001]), "sphere": np.full(3, 1.002)}
+# The gyro-aided methods: a moving recording's readings with its time stamps and gyro rates.
+GYRO_MODELS = ["gyro_aided", "gyro_offsets"]
 
 
 def test_the_registry_is_complete():
-    assert set(NAMES["intrinsic"]) == set(FULL_MODELS) | set(LOWER_ORDER_SCALES)
+    assert set(NAMES["intrinsic"]) == set(FULL_MODELS) | set(LOWER_ORDER_SCALES) | set(GYRO_MODELS)
     assert set(NAMES["inter_sensor"]) == {"paper_lm", "paper_lm_nlopt_sbplx", "paper_lm_nlopt_lbfgs", "kabsch",
                                           "integrated"}
     assert set(NAMES["ins"]) == {"plane_normal", "dot_product", "wahba", "wahba_known_field"}
@@ -122,3 +124,51 @@ def test_a_failed_stage_is_reported_not_raised(trial):
     one_axis = experiment(trial, "intrinsic")["raw_nT"][:3, 0, :]
     r = mgtcal.calibrate_intrinsic(one_axis, field_magnitude_nT=5e4, method="ml")
     assert r["status"] == "TooFewSamples" and r["reason"]
+
+
+def so3_exp(v):
+    a = np.linalg.norm(v)
+    K = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+    if a < 1e-12:
+        return np.eye(3) + K
+    return np.eye(3) + np.sin(a) / a * K + (1 - np.cos(a)) / a**2 * K @ K
+
+
+def moving_recording(h_nT, bias_rad_s, samples=1200, rate_Hz=10.0):
+    """Noiseless readings raw = B_body + h of a smooth tumble, the attitude stepped by the rotation
+    of each interval from the rates at its ends (trapezoid and coning term, estimators/motion/),
+    so that the estimators' model holds to rounding; the gyro reads omega + bias."""
+    t = np.arange(samples) / rate_Hz
+    omega = np.stack([0.5 * np.sin(2 * np.pi * f * t + p) for f, p in [(0.03, 0.1), (0.05, 1.0), (0.07, 2.0)]], 1)
+    B_nav = np.array([1500.0, 28000.0, -41000.0])
+    C = np.eye(3)
+    raw = [B_nav + h_nT]
+    for i in range(1, samples):
+        a, b = omega[i - 1], omega[i]
+        C = C @ so3_exp(0.5 * (a + b) / rate_Hz + np.cross(a, b) / (12 * rate_Hz**2))
+        raw.append(C.T @ B_nav + h_nT)
+    return t, np.array(raw), omega + bias_rad_s, np.linalg.norm(B_nav)
+
+
+@pytest.mark.parametrize("method", GYRO_MODELS)
+def test_gyro_aided_from_numpy(method):
+    h = np.array([120.0, -85.0, 47.0])
+    bias = np.array([5e-5, -3e-5, 2e-5]) if method == "gyro_aided" else np.zeros(3)
+    t, raw, gyro, F = moving_recording(h, bias)
+    r = mgtcal.calibrate_intrinsic(raw, field_magnitude_nT=F, method=method, time_s=t, gyro_rad_s=gyro)
+    assert r["status"] == "Converged", r["reason"]
+    # noiseless data of the model: exact to the fit's rounding (condition x epsilon, far below 1e-6)
+    assert np.linalg.norm(np.asarray(r["h_nT"]) - h) < 1e-6 * F
+    assert np.abs(np.asarray(r["Q"]) - np.eye(3)).max() < 1e-9
+    assert np.abs(np.asarray(r["R_ins_sensor"]) - np.eye(3)).max() < 1e-9
+    assert np.linalg.norm(np.asarray(r["gyro_bias_rad_s"]) - bias) < 1e-9
+
+
+def test_gyro_aided_needs_rates_and_stamps_together():
+    t, raw, gyro, F = moving_recording(np.zeros(3), np.zeros(3), samples=50)
+    with pytest.raises(ValueError, match="time_s and gyro_rad_s go together"):
+        mgtcal.calibrate_intrinsic(raw, field_magnitude_nT=F, method="gyro_aided", time_s=t)
+    r = mgtcal.calibrate_intrinsic(raw, field_magnitude_nT=F, method="gyro_aided")
+    assert r["status"] == "BadInput" and "no gyro rates" in r["reason"]
+    with pytest.raises(ValueError, match="gyro_rad_s has 49 rows"):
+        mgtcal.calibrate_intrinsic(raw, field_magnitude_nT=F, method="gyro_aided", time_s=t, gyro_rad_s=gyro[1:])
