@@ -559,11 +559,14 @@ def readme(results, path):
             "each with a gradient)." % (results.accuracy["problems"], results.accuracy["problems"] - 1,
                                         results.accuracy["off_minimum_threshold"]), ""]
     out += accuracy_table(results) + [""]
-    # scripts/bench_cluster.sh writes its own section (MPI ranks, units), kept when this reruns.
-    cluster = os.path.join(os.path.dirname(path), "cluster.md")
-    if os.path.exists(cluster):
-        with open(cluster) as f:
-            out += [f.read().rstrip("\n"), ""]
+    # scripts/bench_cluster.sh writes its own section (MPI ranks, units), and gyro_aided.md holds the
+    # gyro-aided estimator's per-sample cost and its trial against MAGYC's NLS
+    # (scripts/speed_gyro_aided.py): both kept when this reruns.
+    for kept in ("cluster.md", "gyro_aided.md"):
+        section = os.path.join(os.path.dirname(path), kept)
+        if os.path.exists(section):
+            with open(section) as f:
+                out += [f.read().rstrip("\n"), ""]
     with open(path, "w") as f:
         f.write("\n".join(out))
 
