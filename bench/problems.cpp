@@ -153,7 +153,7 @@ sim::ExperimentPlan plan_with_poses(Stage stage, std::size_t poses) {
                                 " sweeps");
   }
   sweeps.step_deg = 360.0 / static_cast<double>(poses / axes);
-  if (const std::string problem = plan.validate(); !problem.empty()) throw std::invalid_argument(problem);
+  if (const sim::Validation problem = plan.validate()) throw std::invalid_argument(problem->message);
   return plan;
 }
 

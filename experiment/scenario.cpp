@@ -4,6 +4,9 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -12,7 +15,8 @@
 #include "core/input_file.hpp"
 #include "core/text.hpp"
 #include "experiment/limits.hpp"
-#include "sim/generator.hpp"
+#include "sim/config.hpp"
+#include "sim/geomagnetic.hpp"
 
 namespace mgtcal::experiment {
 
@@ -411,17 +415,18 @@ void read_experiments(MapReader& root, sim::SimConfig* c) {
   c->experiments = plans;
 }
 
-/// Where SimConfig::validate()'s field names live in a scenario file.
-std::string scenario_path_of(std::string sim_name) {
+/// Where a SimConfig key path (SimConfig::validate(): "dipoles[0]", "experiments[x].poses") lives in
+/// a scenario file ("anomalies.0", "experiments.x.poses").
+std::string scenario_path_of(std::string sim_path) {
   static const std::vector<std::pair<std::string, std::string>> renames = {
       {"dipoles", "anomalies"},    {"explicit_B_nav_nT", "field.B_nav_nT"},
       {"time_variation", "field"}, {"decimal_year", "date"},
       {"geometry", "array"},       {"model", "field.model"}};
-  sim_name = std::regex_replace(sim_name, std::regex(R"(\[(\d+)\])"), ".$1");
+  sim_path = std::regex_replace(sim_path, std::regex(R"(\[([^\]]*)\])"), ".$1");
   for (const auto& [from, to] : renames) {
-    if (sim_name.compare(0, from.size(), from) == 0) return to + sim_name.substr(from.size());
+    if (sim_path.compare(0, from.size(), from) == 0) return to + sim_path.substr(from.size());
   }
-  return sim_name;
+  return sim_path;
 }
 
 using Locations = std::map<std::string, SourceLocation>;
@@ -448,39 +453,50 @@ std::string read_prefix(std::string path, const ScenarioNode& root, const Locati
 }
 
 /// SimConfig::validate() checks what the reader does not (ranges of the error spreads, dipoles
-/// near the sensors, duplicate names); its message starts with the field's name, which leads
-/// back to the value in the file.
+/// near the sensors, duplicate names); the key path of its problem leads back to the value in the
+/// file (or the nearest key above it that was read).
 void check_simulation(const sim::SimConfig& c, const ScenarioNode& root, const Locations& file_locations) {
-  const std::string problem = c.validate();
-  if (problem.empty()) return;
-  static const std::regex named(R"(^([A-Za-z_][A-Za-z_0-9]*(?:\.[A-Za-z_][A-Za-z_0-9]*|\[\d+\])*)(?::)?\s*(.*)$)");
-  static const std::regex experiment(R"(^experiment '([^']*)': ([A-Za-z_]+)?(.*)$)");
-  std::smatch m;
-  std::string path;
-  if (std::regex_match(problem, m, experiment)) {
-    path = "experiments." + m[1].str();
-    for (const std::string& candidate : {path + ".poses." + m[2].str(), path + "." + m[2].str()}) {
-      if (read_prefix(candidate, root, file_locations) == candidate) path = candidate;
-    }
-  } else if (std::regex_match(problem, m, named)) {
-    path = scenario_path_of(m[1].str());
-  }
-  path = read_prefix(path, root, file_locations);
-  throw ScenarioError(where_is(path, root, file_locations), path, problem);
+  const sim::Validation problem = c.validate();
+  if (!problem) return;
+  const std::string path = read_prefix(scenario_path_of(problem->path), root, file_locations);
+  throw ScenarioError(where_is(path, root, file_locations), path, problem->message);
 }
 
-/// The geomagnetic model is loaded when a generator is made: an unknown model, or a date or
-/// height outside its validity, is found only then.
+/// The geomagnetic model `name`, loaded once per process: the sweep points that move the site or
+/// the date are checked against it without reading its files again.
+std::shared_ptr<const sim::GeomagneticModel> model_named(const std::string& name) {
+  static std::mutex mutex;
+  static std::map<std::string, std::shared_ptr<const sim::GeomagneticModel>> models;
+  const std::lock_guard<std::mutex> lock(mutex);
+  std::shared_ptr<const sim::GeomagneticModel>& model = models[name];
+  if (model == nullptr) model = std::make_shared<const sim::GeomagneticModel>(name);
+  return model;
+}
+
+/// The scenario key of what a GeomagneticError is about.
+std::string path_of(sim::GeomagneticError::Cause cause) {
+  switch (cause) {
+    case sim::GeomagneticError::Cause::Site:
+      return "site";
+    case sim::GeomagneticError::Cause::Date:
+      return "date";
+    case sim::GeomagneticError::Cause::Height:
+      return "site.height_m";
+    case sim::GeomagneticError::Cause::Model:
+      break;
+  }
+  return "field.model";
+}
+
+/// The model must be known and valid at the site and date, as the simulator will ask of it.
 void check_model(const sim::SimConfig& c, const ScenarioNode& root, const Locations& file_locations) {
+  if (c.explicit_B_nav_nT) return;  // the simulator takes the field as given (sim/generator.cpp)
   try {
-    const sim::TrialGenerator generator(c);
-  } catch (const std::exception& e) {
-    const std::string message = e.what();
-    std::string path = "field.model";
-    if (message.find("height") != std::string::npos) path = "site.height_m";
-    if (message.find("date") != std::string::npos || message.find("year") != std::string::npos) path = "date";
+    model_named(c.model)->evaluate(c.site, c.decimal_year);
+  } catch (const sim::GeomagneticError& e) {
+    std::string path = path_of(e.cause());
     if (read_prefix(path, root, file_locations) != path) path = read_prefix("field", root, file_locations);
-    throw ScenarioError(where_is(path, root, file_locations), path, message);
+    throw ScenarioError(where_is(path, root, file_locations), path, e.what());
   }
 }
 

@@ -17,24 +17,21 @@ const Vec3 kAnomalySweepCenter_nav_m(30.0, 0.0, 1.5);
 // near-field singularity; no experiment is meant to go there.
 constexpr double kMinDipoleClearance_m = 0.1;
 
-std::string check_range(const std::string& name, const Spread& s, double lo, double hi) {
-  std::string problem = s.validate();
-  if (!problem.empty()) return name + ": " + problem;
+Validation check_range(const std::string& name, const Spread& s, double lo, double hi) {
+  if (const std::string problem = s.validate(); !problem.empty()) return ConfigProblem{name, name + ": " + problem};
   if (s.lowest() < lo || s.highest() > hi) {
-    return name + ": " + s.to_string() + " can draw values outside [" + std::to_string(lo) + ", " + std::to_string(hi) +
-           "]";
+    return ConfigProblem{name, name + ": " + s.to_string() + " can draw values outside [" + std::to_string(lo) + ", " +
+                                   std::to_string(hi) + "]"};
   }
-  return {};
+  return std::nullopt;
 }
 
-std::string check_range(const std::string& name, const SensorSpread& s, std::size_t sensors, double lo, double hi) {
-  std::string problem = s.validate(name, sensors);
-  if (!problem.empty()) return problem;
+Validation check_range(const std::string& name, const SensorSpread& s, std::size_t sensors, double lo, double hi) {
+  if (const std::string problem = s.validate(name, sensors); !problem.empty()) return ConfigProblem{name, problem};
   for (std::size_t v = 0; v < s.spreads.size(); ++v) {
-    problem = check_range(name + "[" + std::to_string(v) + "]", s.spreads[v], lo, hi);
-    if (!problem.empty()) return problem;
+    if (Validation problem = check_range(name + "[" + std::to_string(v) + "]", s.spreads[v], lo, hi)) return problem;
   }
-  return {};
+  return std::nullopt;
 }
 
 double array_radius_m(const ArrayGeometry& geometry) {
@@ -55,98 +52,104 @@ double closest_approach_m(const ExperimentPlan& e, const Vec3& point_nav_m) {
   return (point_nav_m - e.center_nav_m - s_m * along_nav).norm();
 }
 
-std::string validate_dipoles(const SimConfig& c) {
+Validation validate_dipoles(const SimConfig& c) {
   const double reach_m = array_radius_m(c.geometry) + kMinDipoleClearance_m;
   for (std::size_t k = 0; k < c.dipoles.size(); ++k) {
     const Dipole& d = c.dipoles[k];
     const std::string name = "dipoles[" + std::to_string(k) + "]";
-    if (!d.position_nav_m.allFinite() || !d.moment_nav_Am2.allFinite()) return name + " is not finite";
+    if (!d.position_nav_m.allFinite() || !d.moment_nav_Am2.allFinite())
+      return ConfigProblem{name, name + " is not finite"};
     for (const auto& e : c.experiments) {
       if (closest_approach_m(e, d.position_nav_m) < reach_m) {
-        return name + " is within reach of the sensors of experiment '" + e.name + "' (closer than " +
-               std::to_string(reach_m) + " m to its center or track)";
+        return ConfigProblem{name, name + " is within reach of the sensors of experiment '" + e.name +
+                                       "' (closer than " + std::to_string(reach_m) + " m to its center or track)"};
       }
     }
     if (c.scalar.enabled && (d.position_nav_m - c.scalar.position_nav_m).norm() < kMinDipoleClearance_m) {
-      return name + " is at the scalar reference's position";
+      return ConfigProblem{name, name + " is at the scalar reference's position"};
     }
   }
-  return {};
+  return std::nullopt;
 }
 
-std::string validate_experiments(const std::vector<ExperimentPlan>& experiments) {
-  if (experiments.empty()) return "experiments is empty";
+Validation validate_experiments(const std::vector<ExperimentPlan>& experiments) {
+  if (experiments.empty()) return ConfigProblem{"experiments", "experiments is empty"};
   std::set<std::string> names;
   for (const auto& e : experiments) {
-    const std::string problem = e.validate();
-    if (!problem.empty()) return problem;
-    if (!names.insert(e.name).second) return "experiment name '" + e.name + "' is used twice";
+    const std::string path = "experiments[" + e.name + "]";
+    if (Validation problem = under(path, e.validate())) return problem;
+    if (!names.insert(e.name).second) return ConfigProblem{path, "experiment name '" + e.name + "' is used twice"};
   }
-  return {};
+  return std::nullopt;
 }
 
 // Offsets of an instrument's clock beyond a second are a broken logger, not a timing error.
 constexpr double kMaxTimeOffset_s = 1.0;
 constexpr double kMaxInsRate_Hz = 1e4;
 
-std::string validate_timing(const SimConfig& c) {
+/// `problem`, when there is one, as the value at `path`'s.
+Validation problem_at(const std::string& path, const std::string& problem) {
+  if (problem.empty()) return std::nullopt;
+  return ConfigProblem{path, problem};
+}
+
+Validation validate_timing(const SimConfig& c) {
   const std::size_t n = c.geometry.sensor_count();
-  std::string problem = check_range("fluxgates.skew_s", c.fluxgates.skew_s, n, -kMaxTimeOffset_s, kMaxTimeOffset_s);
-  if (problem.empty() && !(std::isfinite(c.fluxgates.bandwidth_Hz) && c.fluxgates.bandwidth_Hz >= 0.0)) {
-    problem = "fluxgates.bandwidth_Hz must be >= 0 (0: no low-pass)";
+  Validation problem = check_range("fluxgates.skew_s", c.fluxgates.skew_s, n, -kMaxTimeOffset_s, kMaxTimeOffset_s);
+  if (!problem && !(std::isfinite(c.fluxgates.bandwidth_Hz) && c.fluxgates.bandwidth_Hz >= 0.0)) {
+    problem = ConfigProblem{"fluxgates.bandwidth_Hz", "fluxgates.bandwidth_Hz must be >= 0 (0: no low-pass)"};
   }
-  if (problem.empty()) problem = check_range("ins.latency_s", c.ins.latency_s, -kMaxTimeOffset_s, kMaxTimeOffset_s);
-  if (problem.empty() && !(c.ins.rate_Hz > 0.0 && c.ins.rate_Hz <= kMaxInsRate_Hz)) {
-    problem = "ins.rate_Hz must be in (0, " + std::to_string(kMaxInsRate_Hz) + "]";
+  if (!problem) problem = check_range("ins.latency_s", c.ins.latency_s, -kMaxTimeOffset_s, kMaxTimeOffset_s);
+  if (!problem && !(c.ins.rate_Hz > 0.0 && c.ins.rate_Hz <= kMaxInsRate_Hz)) {
+    problem = ConfigProblem{"ins.rate_Hz", "ins.rate_Hz must be in (0, " + std::to_string(kMaxInsRate_Hz) + "]"};
   }
-  if (problem.empty()) problem = c.ins.gyro.validate();
-  if (problem.empty()) problem = check_range("logger.jitter_s", c.logger.jitter_s, 0.0, kMaxTimeOffset_s);
+  if (!problem) problem = problem_at("ins.gyro", c.ins.gyro.validate());
+  if (!problem) problem = check_range("logger.jitter_s", c.logger.jitter_s, 0.0, kMaxTimeOffset_s);
   return problem;
 }
 
-std::string validate_errors(const SimConfig& c) {
+Validation validate_errors(const SimConfig& c) {
   const std::size_t n = c.geometry.sensor_count();
   const auto& f = c.fluxgates;
   // Angles beyond these are not "small errors" any more and break the stage models.
-  std::string problem = check_range("fluxgates.non_orthogonality_deg", f.non_orthogonality_deg, n, -10.0, 10.0);
-  if (problem.empty()) problem = check_range("fluxgates.scale_error", f.scale_error, n, -0.5, 0.5);
-  if (problem.empty()) problem = check_range("fluxgates.offset_nT", f.offset_nT, n, -1e6, 1e6);
-  if (problem.empty()) problem = check_range("fluxgates.noise_nT", f.noise_nT, n, 0.0, 1e6);
-  if (problem.empty()) problem = check_range("fluxgates.misalignment_deg", f.misalignment_deg, n, -180.0, 180.0);
-  if (problem.empty() && !(f.outlier_probability >= 0.0 && f.outlier_probability <= 1.0)) {
-    problem = "fluxgates.outlier_probability must be in [0, 1]";
+  Validation problem = check_range("fluxgates.non_orthogonality_deg", f.non_orthogonality_deg, n, -10.0, 10.0);
+  if (!problem) problem = check_range("fluxgates.scale_error", f.scale_error, n, -0.5, 0.5);
+  if (!problem) problem = check_range("fluxgates.offset_nT", f.offset_nT, n, -1e6, 1e6);
+  if (!problem) problem = check_range("fluxgates.noise_nT", f.noise_nT, n, 0.0, 1e6);
+  if (!problem) problem = check_range("fluxgates.misalignment_deg", f.misalignment_deg, n, -180.0, 180.0);
+  if (!problem && !(f.outlier_probability >= 0.0 && f.outlier_probability <= 1.0)) {
+    problem = ConfigProblem{"fluxgates.outlier_probability", "fluxgates.outlier_probability must be in [0, 1]"};
   }
-  if (problem.empty()) problem = check_range("fluxgates.outlier_nT", f.outlier_nT, 0.0, 1e7);
-  if (problem.empty()) problem = check_range("ins.misalignment_deg", c.ins.misalignment_deg, -180.0, 180.0);
-  if (problem.empty()) problem = check_range("ins.roll_noise_deg", c.ins.roll_noise_deg, 0.0, 90.0);
-  if (problem.empty()) problem = check_range("ins.pitch_noise_deg", c.ins.pitch_noise_deg, 0.0, 90.0);
-  if (problem.empty()) problem = check_range("ins.yaw_noise_deg", c.ins.yaw_noise_deg, 0.0, 90.0);
-  if (problem.empty()) problem = check_range("scalar.noise_nT", c.scalar.noise_nT, 0.0, 1e6);
-  if (problem.empty()) problem = validate_timing(c);
+  if (!problem) problem = check_range("fluxgates.outlier_nT", f.outlier_nT, 0.0, 1e7);
+  if (!problem) problem = check_range("ins.misalignment_deg", c.ins.misalignment_deg, -180.0, 180.0);
+  if (!problem) problem = check_range("ins.roll_noise_deg", c.ins.roll_noise_deg, 0.0, 90.0);
+  if (!problem) problem = check_range("ins.pitch_noise_deg", c.ins.pitch_noise_deg, 0.0, 90.0);
+  if (!problem) problem = check_range("ins.yaw_noise_deg", c.ins.yaw_noise_deg, 0.0, 90.0);
+  if (!problem) problem = check_range("scalar.noise_nT", c.scalar.noise_nT, 0.0, 1e6);
+  if (!problem) problem = validate_timing(c);
   return problem;
 }
 
 }  // namespace
 
-std::string SimConfig::validate() const {
-  std::string problem = site.validate();
-  if (!problem.empty()) return problem;
-  if (!std::isfinite(decimal_year)) return "decimal_year is not finite";
-  if (explicit_B_nav_nT && !explicit_B_nav_nT->allFinite()) return "explicit_B_nav_nT is not finite";
-  if (!explicit_B_nav_nT && model.empty()) return "model is empty and no explicit_B_nav_nT is given";
-  problem = time_variation.validate();
-  if (!problem.empty()) return problem;
-  if (geometry.sensor_count() == 0) return "geometry has no sensors";
+Validation SimConfig::validate() const {
+  if (Validation problem = problem_at("site", site.validate())) return problem;
+  if (!std::isfinite(decimal_year)) return ConfigProblem{"decimal_year", "decimal_year is not finite"};
+  if (explicit_B_nav_nT && !explicit_B_nav_nT->allFinite())
+    return ConfigProblem{"explicit_B_nav_nT", "explicit_B_nav_nT is not finite"};
+  if (!explicit_B_nav_nT && model.empty())
+    return ConfigProblem{"model", "model is empty and no explicit_B_nav_nT is given"};
+  if (Validation problem = problem_at("time_variation", time_variation.validate())) return problem;
+  if (geometry.sensor_count() == 0) return ConfigProblem{"geometry", "geometry has no sensors"};
   for (const auto& p : geometry.position_array_m) {
-    if (!p.allFinite()) return "geometry has a non-finite sensor position";
+    if (!p.allFinite()) return ConfigProblem{"geometry", "geometry has a non-finite sensor position"};
   }
-  problem = validate_errors(*this);
-  if (!problem.empty()) return problem;
-  if (!scalar.position_nav_m.allFinite()) return "scalar.position_nav_m is not finite";
-  problem = validate_experiments(experiments);
-  if (!problem.empty()) return problem;
+  if (Validation problem = validate_errors(*this)) return problem;
+  if (!scalar.position_nav_m.allFinite())
+    return ConfigProblem{"scalar.position_nav_m", "scalar.position_nav_m is not finite"};
+  if (Validation problem = validate_experiments(experiments)) return problem;
   if (!(std::isfinite(seconds_between_experiments) && seconds_between_experiments >= 0)) {
-    return "seconds_between_experiments must be >= 0";
+    return ConfigProblem{"seconds_between_experiments", "seconds_between_experiments must be >= 0"};
   }
   return validate_dipoles(*this);
 }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/dataset.hpp"
+#include "sim/config_problem.hpp"
 #include "sim/environment.hpp"
 #include "sim/geomagnetic.hpp"
 #include "sim/gyro.hpp"
@@ -113,8 +114,9 @@ struct SimConfig {
   /// Idle time between consecutive experiments (the clock runs on); default 600 s.
   double seconds_between_experiments = 600.0;
 
-  /// Empty if valid, otherwise the first problem, naming the field.
-  std::string validate() const;
+  /// Nothing if valid, otherwise the first problem and the key path of its field (in these
+  /// names: "fluxgates.noise_nT[1]", "experiments[intrinsic].poses.step_deg", "dipoles[0]").
+  Validation validate() const;
 
   static TimeVariation default_time_variation();
   static Dipole default_anomaly();

@@ -32,8 +32,7 @@ Vec3 draw_outlier(const FluxgateErrorSpec& f, RandomStream& rng) {
 }
 
 MagneticEnvironment make_environment(const SimConfig& c) {
-  const std::string problem = c.validate();
-  if (!problem.empty()) throw std::invalid_argument("simulation config: " + problem);
+  if (const Validation problem = c.validate()) throw std::invalid_argument("simulation config: " + problem->message);
   BackgroundField background = c.explicit_B_nav_nT ? BackgroundField(*c.explicit_B_nav_nT, c.time_variation)
                                                    : BackgroundField::from_model(GeomagneticModel(c.model), c.site,
                                                                                  c.decimal_year, c.time_variation);

@@ -355,15 +355,17 @@ GeomagneticModel::GeomagneticModel(const std::string& name) : name_(name), model
 
 GeomagneticElements GeomagneticModel::evaluate(const Site& site, double decimal_year) const {
   const std::string problem = site.validate();
-  if (!problem.empty()) throw GeomagneticError(problem);
+  if (!problem.empty()) throw GeomagneticError(problem, GeomagneticError::Cause::Site);
   if (!(decimal_year >= min_year() && decimal_year <= max_year())) {
     throw GeomagneticError("date " + format_number(decimal_year, 3) + " is outside the validity of " + name_ + " (" +
-                           format_number(min_year(), 1) + " to " + format_number(max_year(), 1) + ")");
+                               format_number(min_year(), 1) + " to " + format_number(max_year(), 1) + ")",
+                           GeomagneticError::Cause::Date);
   }
   if (!(site.height_m >= min_height_m() && site.height_m <= max_height_m())) {
     throw GeomagneticError("height " + format_number(site.height_m, 1) + " m is outside the validity of " + name_ +
-                           " (" + format_number(min_height_m(), 0) + " to " + format_number(max_height_m(), 0) +
-                           " m above the ellipsoid)");
+                               " (" + format_number(min_height_m(), 0) + " to " + format_number(max_height_m(), 0) +
+                               " m above the ellipsoid)",
+                           GeomagneticError::Cause::Height);
   }
   GeomagneticElements e;
   double Bx, By, Bz, Bxt, Byt, Bzt;

@@ -25,9 +25,22 @@ class MagneticModel;
 
 namespace mgtcal::sim {
 
+/// The model cannot give the field: what is at fault, typed, so that a caller can point at the
+/// input (a scenario's field.model, site or date) without reading the message.
 class GeomagneticError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  enum class Cause {
+    Model,   ///< the model: unknown, or its files unreadable
+    Site,    ///< the site (latitude, longitude or height not finite or out of range)
+    Date,    ///< outside the model's validity in time
+    Height,  ///< outside the model's validity in height
+  };
+  explicit GeomagneticError(const std::string& message, Cause cause = Cause::Model)
+      : std::runtime_error(message), cause_(cause) {}
+  Cause cause() const { return cause_; }
+
+ private:
+  Cause cause_;
 };
 
 /// A place on the WGS-84 ellipsoid.

@@ -76,16 +76,18 @@ std::size_t SweepPlan::poses_per_sweep() const {
   return step_deg > 0 ? static_cast<std::size_t>(std::lround(kFullTurnDeg / step_deg)) : 0;
 }
 
-std::string SweepPlan::validate() const {
-  if (axes.empty()) return "sweep plan has no axes";
-  if (!(std::isfinite(step_deg) && step_deg > 0 && step_deg <= kFullTurnDeg)) return "step_deg must be in (0, 360]";
+Validation SweepPlan::validate() const {
+  if (axes.empty()) return ConfigProblem{"axes", "sweep plan has no axes"};
+  if (!(std::isfinite(step_deg) && step_deg > 0 && step_deg <= kFullTurnDeg))
+    return ConfigProblem{"step_deg", "step_deg must be in (0, 360]"};
   const double turns = static_cast<double>(poses_per_sweep()) * step_deg;
-  if (std::abs(turns - kFullTurnDeg) > 1e-9 * kFullTurnDeg) return "step_deg must divide 360";
-  std::string problem = mounting_tilt_deg.validate();
-  if (!problem.empty()) return "mounting_tilt_deg: " + problem;
-  problem = table_angle_error_deg.validate();
-  if (!problem.empty()) return "table_angle_error_deg: " + problem;
-  return {};
+  if (std::abs(turns - kFullTurnDeg) > 1e-9 * kFullTurnDeg)
+    return ConfigProblem{"step_deg", "step_deg must divide 360"};
+  if (std::string problem = mounting_tilt_deg.validate(); !problem.empty())
+    return ConfigProblem{"mounting_tilt_deg", "mounting_tilt_deg: " + problem};
+  if (std::string problem = table_angle_error_deg.validate(); !problem.empty())
+    return ConfigProblem{"table_angle_error_deg", "table_angle_error_deg: " + problem};
+  return std::nullopt;
 }
 
 std::size_t ExperimentPlan::pose_count() const {
@@ -102,29 +104,32 @@ double ExperimentPlan::duration_s() const {
   return motion ? motion->duration() : static_cast<double>(pose_count()) * seconds_per_pose;
 }
 
-std::string ExperimentPlan::validate() const {
+Validation ExperimentPlan::validate() const {
+  if (name.empty()) return ConfigProblem{"", "an experiment has an empty name"};
   const std::string where = "experiment '" + name + "': ";
-  if (name.empty()) return "an experiment has an empty name";
+  const auto problem = [&](const std::string& path, const std::string& what) {
+    return ConfigProblem{path, where + what};
+  };
   if (motion) {
-    const std::string problem = motion->validate();
-    if (!problem.empty()) return where + problem;
-    if (std::holds_alternative<ContinuousMotion>(motion->kind) && !std::holds_alternative<SweepPlan>(poses)) {
-      return where + "motion: a continuous motion turns a sweep plan's axes (poses: {axes: [...]})";
-    }
+    if (const std::string motion_problem = motion->validate(); !motion_problem.empty())
+      return problem("motion", motion_problem);
+    if (std::holds_alternative<ContinuousMotion>(motion->kind) && !std::holds_alternative<SweepPlan>(poses))
+      return problem("motion", "motion: a continuous motion turns a sweep plan's axes (poses: {axes: [...]})");
   }
-  if (!center_nav_m.allFinite()) return where + "center_nav_m is not finite";
-  if (!(std::isfinite(seconds_per_pose) && seconds_per_pose >= 0)) return where + "seconds_per_pose must be >= 0";
+  if (!center_nav_m.allFinite()) return problem("center_nav_m", "center_nav_m is not finite");
+  if (!(std::isfinite(seconds_per_pose) && seconds_per_pose >= 0))
+    return problem("seconds_per_pose", "seconds_per_pose must be >= 0");
   if (const auto* sweep = std::get_if<SweepPlan>(&poses)) {
-    const std::string problem = sweep->validate();
-    if (!problem.empty()) return where + problem;
+    if (const Validation sweep_problem = sweep->validate())
+      return problem("poses." + sweep_problem->path, sweep_problem->message);
   }
   if (const auto* list = std::get_if<AttitudeListPlan>(&poses)) {
     for (const auto& a : list->true_deg) {
-      if (!std::isfinite(a.roll_deg + a.pitch_deg + a.yaw_deg)) return where + "an attitude is not finite";
+      if (!std::isfinite(a.roll_deg + a.pitch_deg + a.yaw_deg)) return problem("poses", "an attitude is not finite");
     }
   }
-  if (pose_count() == 0) return where + "has no poses";
-  return {};
+  if (pose_count() == 0) return problem("poses", "has no poses");
+  return std::nullopt;
 }
 
 std::vector<Pose> realize_poses(const PoseSource& poses, const Mat3& R_ins_array, RandomStream& rng) {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/dataset.hpp"
+#include "sim/config_problem.hpp"
 #include "sim/motion.hpp"
 #include "sim/spread.hpp"
 
@@ -34,7 +35,8 @@ struct SweepPlan {
   Spread mounting_tilt_deg;      ///< per sweep: tilt of the chosen axis from the table axis; default 0
   Spread table_angle_error_deg;  ///< per pose: added to the commanded table angle; default 0
   std::size_t poses_per_sweep() const;
-  std::string validate() const;
+  /// Nothing if valid, otherwise the first problem and its field ("step_deg").
+  Validation validate() const;
 };
 
 /// C_nav_array at table angle 0 of one sweep about `axis`: the mounting rotation tilted by the
@@ -72,8 +74,9 @@ struct ExperimentPlan {
   std::size_t pose_count() const;
   /// Its length in time: the motion's duration, or pose_count() * seconds_per_pose.
   double duration_s() const;
-  /// Empty if valid, otherwise the problem, naming the experiment and the field.
-  std::string validate() const;
+  /// Nothing if valid, otherwise the first problem (its message naming the experiment) and its
+  /// field ("poses.step_deg", "motion").
+  Validation validate() const;
 };
 
 /// One attitude of the rig.

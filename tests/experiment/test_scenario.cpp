@@ -144,6 +144,18 @@ TEST(ScenarioErrors, GeomagneticModelProblems) {
   expect_error("field:\n  model: no_such_model\n", 2, 10, "field.model", "unknown geomagnetic model");
   expect_error("date: 2040.0\n", 1, 7, "date", "outside the validity");
   expect_error("date: 2025-13-01\n", 1, 7, "date", "month 13");
+  // The model's typed cause (GeomagneticError::Cause) names the key, not the message's words.
+  expect_error("site:\n  height_m: 900000\n", 2, 13, "site.height_m", "outside the validity");
+}
+
+// The problems SimConfig::validate() finds come with the key path of their value (sim::ConfigProblem),
+// which the reader maps to the file's key and line: the path, never the message, says where.
+TEST(ScenarioErrors, ValidationProblemsAtTheirKeysAndLines) {
+  expect_error("fluxgates:\n  skew_s: 2\n", 2, 11, "fluxgates.skew_s", "can draw values outside [-1");
+  expect_error("ins:\n  latency_s: -3\n", 2, 14, "ins.latency_s", "can draw values outside [-1");
+  expect_error("trials: 3\nlogger:\n  jitter_s: 2\n", 3, 13, "logger.jitter_s", "can draw values outside [0");
+  // One sensor's value: at the list's item, not the list.
+  expect_error("fluxgates:\n  noise_nT: [1, 1, -1, 1]\n", 2, 20, "fluxgates.noise_nT.2", "fluxgates.noise_nT[2]: ");
 }
 
 TEST(Scenario, DefaultsAreThePapersScenarioWithEveryEstimator) {

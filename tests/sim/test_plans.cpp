@@ -26,7 +26,7 @@ TEST(Plans, MountingPutsTheChosenArrayAxisUp) {
 
 void expect_paper_plan(const ExperimentPlan& plan, ExperimentKind kind, std::size_t sweeps, std::size_t poses) {
   EXPECT_EQ(plan.kind, kind);
-  EXPECT_EQ(plan.validate(), "");
+  EXPECT_FALSE(plan.validate()) << plan.validate()->message;
   EXPECT_EQ(plan.pose_count(), poses);
   RandomStream rng(StreamId{7, 0, 3}, 1);
   const std::vector<Pose> realized = realize_poses(plan.poses, Mat3::Identity(), rng);
@@ -103,15 +103,27 @@ TEST(Plans, ExplicitAttitudesArePassedThrough) {
   EXPECT_EQ(poses[1].sweep, kNoSweep);
 }
 
-TEST(Plans, ValidationNamesTheProblem) {
+/// The problem `plan` has, as "path: message" ("" if none).
+std::string problem_of(const ExperimentPlan& plan) {
+  const Validation problem = plan.validate();
+  return problem ? problem->path + ": " + problem->message : "";
+}
+
+// The key path of the field at fault comes with the message, so that a reader need not parse it.
+TEST(Plans, ValidationNamesTheProblemAndItsField) {
   ExperimentPlan plan = paper_intrinsic_plan();
   std::get<SweepPlan>(plan.poses).step_deg = 7.0;
-  EXPECT_NE(plan.validate().find("step_deg must divide 360"), std::string::npos);
+  EXPECT_EQ(problem_of(plan), "poses.step_deg: experiment 'intrinsic': step_deg must divide 360");
+  std::get<SweepPlan>(plan.poses).step_deg = 30.0;
+  std::get<SweepPlan>(plan.poses).axes.clear();
+  EXPECT_EQ(problem_of(plan), "poses.axes: experiment 'intrinsic': sweep plan has no axes");
   plan.poses = RandomAttitudePlan{0};
-  EXPECT_NE(plan.validate().find("has no poses"), std::string::npos);
+  EXPECT_EQ(problem_of(plan), "poses: experiment 'intrinsic': has no poses");
   plan.poses = SweepPlan{};
   plan.seconds_per_pose = -1.0;
-  EXPECT_NE(plan.validate().find("seconds_per_pose"), std::string::npos);
+  EXPECT_EQ(problem_of(plan), "seconds_per_pose: experiment 'intrinsic': seconds_per_pose must be >= 0");
+  plan.name.clear();
+  EXPECT_EQ(problem_of(plan), ": an experiment has an empty name");
 }
 
 }  // namespace
