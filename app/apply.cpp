@@ -1,5 +1,6 @@
 #include "app/apply.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -220,7 +221,7 @@ Vec3 corrected(const Calibration& c, std::size_t v, const Sample& s, const std::
 
 }  // namespace
 
-Calibration read_calibration_file(const std::string& path, bool accept_identity, std::vector<std::string>* notices) {
+nlohmann::json read_calibration_document(const std::string& path) {
   std::string text;
   try {
     text = read_input_file(path, kMaxCalibrationBytes);
@@ -233,7 +234,40 @@ Calibration read_calibration_file(const std::string& path, bool accept_identity,
   } catch (const DatasetError& e) {
     throw std::invalid_argument(std::string(e.what()) + " (not a calibration)");
   }
-  return calibration_from_document(file, path, accept_identity, notices);
+  return file;
+}
+
+Calibration read_calibration_file(const std::string& path, bool accept_identity, std::vector<std::string>* notices) {
+  return calibration_from_document(read_calibration_document(path), path, accept_identity, notices);
+}
+
+PlainLayout plain_layout(const nlohmann::json& document) {
+  PlainLayout layout;
+  const json* unit = document.is_object() && document.contains("unit") ? &document["unit"] : nullptr;
+  const auto text_of = [&](const char* key, std::string* field) {
+    if (unit != nullptr && unit->is_object() && unit->contains(key)) {
+      if (!(*unit)[key].is_string()) throw std::invalid_argument(std::string("\"unit\".") + key + " is not a string");
+      *field = (*unit)[key].get<std::string>();
+    }
+  };
+  text_of("calibrated", &layout.unit);
+  text_of("readings", &layout.readings_unit);
+  const json input = document.is_object() ? document.value("input", json()) : json();
+  const json columns = input.is_object() ? input.value("columns", json()) : json();
+  if (!columns.is_object()) return layout;
+  const json names = columns.value("names", json()), positions = columns.value("positions", json());
+  const auto all_named = [](const json& list) {
+    return list.is_array() && list.size() == 3 &&
+           std::all_of(list.begin(), list.end(), [](const json& n) { return n.is_string() && !n.empty(); });
+  };
+  if (all_named(names)) {
+    for (const json& n : names) layout.columns.push_back(n.get<std::string>());
+  } else if (positions.is_array() && positions.size() == 3) {
+    for (const json& p : positions)
+      if (p.is_number_integer()) layout.columns.push_back(std::to_string(p.get<int>()));
+    if (layout.columns.size() != 3) layout.columns.clear();
+  }
+  return layout;
 }
 
 Calibration calibration_from_document(const json& document, const std::string& source, bool accept_identity,

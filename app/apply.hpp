@@ -17,6 +17,20 @@ namespace mgtcal::app {
 /// by calibration_from_document.
 Calibration read_calibration_file(const std::string& path, bool accept_identity = false,
                                   std::vector<std::string>* notices = nullptr);
+/// The JSON document of a calibration file (at most kMaxCalibrationBytes; a key given twice is
+/// refused), unchecked.
+nlohmann::json read_calibration_document(const std::string& path);
+
+/// What a calibration of a plain table recorded of the table: its x, y, z columns (the header's
+/// names where it had them, else positions from 1; empty when it says nothing) and the unit of
+/// the corrected readings ("unit": {"calibrated": ...}; nT when it says none, as a dataset's).
+struct PlainLayout {
+  std::vector<std::string> columns;
+  std::string unit = "nT";
+  std::string readings_unit;  ///< of the readings calibrated ("unit": {"readings": ...}; empty: not said)
+};
+PlainLayout plain_layout(const nlohmann::json& document);
+
 /// A calibration from its JSON document; `source` names it in messages. A stage that failed (a
 /// "status" other than Converged under its "stages" report) or holds nulls is refused, or with
 /// accept_identity replaced by the identity; `notices` (if given) then gets a line for each. A

@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "estimators/stage1/refinement.hpp"
+
 namespace mgtcal::app {
 
 KnownField known_field(const FieldSource& source) {
@@ -27,6 +29,20 @@ nlohmann::json estimator_settings(const std::string& text, const std::string& fl
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(flag + " is not valid JSON: " + e.what());
   }
+}
+
+nlohmann::json robust_intrinsic_settings(nlohmann::json settings, std::size_t samples) {
+  if (settings.is_null()) settings = nlohmann::json::object();
+  if (!settings.is_object()) return settings;  // the estimator's reader names the problem
+  if (!settings.contains("outlier_rounds")) settings["outlier_rounds"] = kDefaultOutlierRounds;
+  if (!settings.contains("outlier_threshold"))
+    settings["outlier_threshold"] = stage1::gaussian_outlier_threshold(samples, kOutlierFalseAlarm);
+  return settings;
+}
+
+IntrinsicEstimator calibrate_intrinsic_estimator(const std::string& name, const std::string& settings_text,
+                                                 const std::string& flag, std::size_t samples) {
+  return make_intrinsic_estimator(name, robust_intrinsic_settings(estimator_settings(settings_text, flag), samples));
 }
 
 double plain_readings_magnitude_nT(const KnownField& known) {

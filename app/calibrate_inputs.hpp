@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "estimators/pipeline.hpp"
+#include "estimators/registry.hpp"
 #include "sim/geomagnetic.hpp"
 
 namespace mgtcal::app {
@@ -27,6 +28,25 @@ KnownField known_field(const FieldSource& source);
 
 /// An estimator's settings (null for empty text); `flag` names where the text came from.
 nlohmann::json estimator_settings(const std::string& text, const std::string& flag);
+
+/// calibrate's outlier rule, on unless the settings say otherwise: up to kDefaultOutlierRounds
+/// refits without the samples whose total-field residual lies farther from the median than the
+/// threshold that one of the data's `samples` Gaussian residuals exceeds with probability
+/// kOutlierFalseAlarm (stage1::gaussian_outlier_threshold; 4.6 robust sd for 2000 samples).
+/// A recording of one's own is not the simulator's Gaussian noise: a bump, a passing car or a
+/// logger's glitch puts readings tens of sigma off, which a least-squares fit follows and which a
+/// verdict on the fit's own spread does not see. Rejection rather than a robust loss because it
+/// works alike for the closed forms (paper_ls, ellipsoid) and the iterative fits, and names the
+/// rows it set aside. Clean data lose a row with probability kOutlierFalseAlarm only, so rows set
+/// aside mean outliers were present. Settings naming outlier_rounds (0: off) or
+/// outlier_threshold keep theirs.
+constexpr int kDefaultOutlierRounds = 5;
+constexpr double kOutlierFalseAlarm = 0.01;
+nlohmann::json robust_intrinsic_settings(nlohmann::json settings, std::size_t samples);
+/// calibrate's stage-1 estimator: `name` with the settings text (estimator_settings, from `flag`)
+/// and the outlier rule for `samples` readings (robust_intrinsic_settings).
+IntrinsicEstimator calibrate_intrinsic_estimator(const std::string& name, const std::string& settings_text,
+                                                 const std::string& flag, std::size_t samples);
 
 /// The field magnitude that stands in for the scalar reference of plain readings, which have none.
 double plain_readings_magnitude_nT(const KnownField& known);

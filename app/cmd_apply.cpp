@@ -2,12 +2,14 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "app/apply.hpp"
 #include "app/commands.hpp"
 #include "app/plain_csv.hpp"
+#include "app/readings_unit.hpp"
 #include "core/dataset_io.hpp"
 #include "experiment/limits.hpp"
 #include "experiment/outputs.hpp"
@@ -21,8 +23,38 @@ struct ApplyOptions {
   std::string out;
   std::string frame = "ins";
   std::size_t sensor = 1;
-  bool accept_identity = false;  ///< use the identity for failed or null stages instead of refusing
+  bool accept_identity = false;      ///< use the identity for failed or null stages instead of refusing
+  std::vector<std::string> columns;  ///< of a plain table: three names or positions from 1
 };
+
+/// A plain table's readings with every cell: its x, y, z columns those of --columns, else the
+/// only three, else those the calibration recorded.
+app::PlainReadings read_table(const ApplyOptions& o, const app::PlainLayout& layout) {
+  if (!o.columns.empty() || layout.columns.empty())
+    return app::read_plain_readings(o.input, o.columns, app::KeepCells::Yes);
+  try {
+    return app::read_plain_readings(o.input, {}, app::KeepCells::Yes);
+  } catch (const DatasetError&) {
+    std::string recorded;
+    for (const std::string& c : layout.columns) recorded += (recorded.empty() ? "" : ",") + c;
+    try {
+      return app::read_plain_readings(o.input, layout.columns, app::KeepCells::Yes);
+    } catch (const DatasetError& e) {
+      throw DatasetError(std::string(e.what()) + " (with the columns the calibration recorded, " + recorded +
+                         "; say which with --columns)");
+    }
+  }
+}
+
+/// Readings whose header declares a unit other than that of the readings calibrated would be
+/// corrected with offsets in another unit.
+void check_table_unit(const app::PlainReadings& table, const app::PlainLayout& layout, const std::string& input) {
+  const std::optional<app::ReadingsUnit> unit = app::unit_from_header(table.names);
+  if (unit && !layout.readings_unit.empty() && unit->name != layout.readings_unit)
+    throw std::invalid_argument(input + ": the readings are in " + unit->name + " " +
+                                unit->how.substr(unit->how.find('(')) + ", the calibration's in " +
+                                layout.readings_unit);
+}
 
 /// Writing over an input would destroy what is being read.
 void check_output_is_not_input(const ApplyOptions& o) {
@@ -36,7 +68,8 @@ void run_apply(const ApplyOptions& o) {
   check_output_is_not_input(o);
   try {
     std::vector<std::string> notices;
-    const Calibration c = app::read_calibration_file(o.calibration_file, o.accept_identity, &notices);
+    const nlohmann::json document = app::read_calibration_document(o.calibration_file);
+    const Calibration c = app::calibration_from_document(document, o.calibration_file, o.accept_identity, &notices);
     for (const auto& n : notices) std::cerr << "mgtcal: apply: " << n << "\n";
     if (std::filesystem::is_directory(o.input)) {
       const Dataset dataset = read_dataset(o.input);
@@ -45,7 +78,10 @@ void run_apply(const ApplyOptions& o) {
       experiment::write_dataset_atomically(app::apply_calibration(c, dataset, o.frame, o.input), o.out);
     } else {
       app::check_plain_target(c, o.frame, o.sensor);  // before the file is read, so these are reported first
-      app::write_plain_xyz(o.out, app::apply_calibration(c, app::read_plain_xyz(o.input), o.frame, o.sensor));
+      const app::PlainLayout layout = app::plain_layout(document);
+      const app::PlainReadings table = read_table(o, layout);
+      check_table_unit(table, layout, o.input);
+      app::write_plain_table(o.out, table, app::apply_calibration(c, table.xyz, o.frame, o.sensor), layout.unit);
     }
   } catch (const std::invalid_argument& e) {
     throw CommandError{kExitBadInput, std::string("apply: ") + e.what()};
@@ -60,7 +96,9 @@ void add_apply_command(CLI::App& app) {
   cmd->add_option("calibration", o->calibration_file, "Calibration JSON (from mgtcal calibrate)")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("input", o->input, "Dataset folder, or a CSV of one sensor's raw x,y,z readings (nT)")
+  cmd->add_option("input", o->input,
+                  "Dataset folder, or a plain table of one sensor's raw readings (in the calibration's unit; other "
+                  "columns, such as time, are passed through unchanged)")
       ->required()
       ->check(CLI::ExistingPath);
   cmd->add_option("--out", o->out,
@@ -68,6 +106,11 @@ void add_apply_command(CLI::App& app) {
                               "its own files) or CSV file") +
                       kOutputTargetHelp)
       ->required();
+  cmd->add_option("--columns", o->columns,
+                  "Plain table: the x, y, z columns by header name or position from 1 (default: the only three, "
+                  "else those the calibration recorded); the output names them in the corrected unit (x_uT)")
+      ->delimiter(',')
+      ->expected(3);
   cmd->add_option("--frame", o->frame, "Frame of the corrected readings: array, ins or nav (datasets only)")
       ->check(CLI::IsMember({"array", "ins", "nav"}))
       ->capture_default_str();

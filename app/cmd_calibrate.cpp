@@ -33,6 +33,8 @@ struct CalibrateOptions {
   bool joint = false;
   app::FieldSource field;
   std::vector<std::string> columns;  // of a plain file: three names or positions from 1
+  std::string unit;                  // of a plain file's readings; empty: the header's or inferred
+  bool heading_only = false;         // a plain file that turned about one axis: the 2-D fit
   std::string out;
 };
 
@@ -100,11 +102,19 @@ Calibration written_calibration(const PipelineResult& r) {
 
 /// Calibration JSON ("sensors": Q, h[, R_inter], "R_ins") plus "stages" with the reports.
 json calibrate_dataset(const CalibrateOptions& o, const KnownField& known, bool* usable) {
+  if (o.heading_only)
+    throw CommandError{kExitBadInput, "calibrate: --heading-only is for a plain table of one sensor's readings"};
+  if (!o.unit.empty() && app::readings_unit(o.unit).name != "nT")
+    throw CommandError{kExitBadInput, "calibrate: --unit " + o.unit +
+                                          " is for a plain table; a dataset folder's readings are in nT "
+                                          "(core/dataset_format.md)"};
   const Dataset dataset = read_dataset(o.input);
   for (const auto& file : dataset_files(o.input))
     refuse_output_over_input("calibrate", o.out, file.string(), "input dataset file");
+  const Experiment* stage1_data = dataset.find(ExperimentKind::Intrinsic);
   const PipelineChoice choice{
-      make_intrinsic_estimator(o.intrinsic, app::estimator_settings(o.intrinsic_settings, "--intrinsic-options")),
+      app::calibrate_intrinsic_estimator(o.intrinsic, o.intrinsic_settings, "--intrinsic-options",
+                                         stage1_data ? stage1_data->samples.size() : 0),
       make_inter_sensor_estimator(o.inter_sensor, app::estimator_settings(o.inter_sensor_settings, "--inter-options")),
       make_ins_estimator(o.ins, app::estimator_settings(o.ins_settings, "--ins-options")),
       o.joint
@@ -127,15 +137,40 @@ json calibrate_dataset(const CalibrateOptions& o, const KnownField& known, bool*
   return out;
 }
 
+/// The declared unit, else the header's, else the one the magnitude suggests.
+app::ReadingsUnit readings_unit_of(const CalibrateOptions& o, const app::PlainReadings& input,
+                                   const KnownField& known) {
+  const std::optional<app::ReadingsUnit> from_header = app::unit_from_header(input.names);
+  if (!o.unit.empty()) {
+    app::ReadingsUnit declared = app::readings_unit(o.unit, "declared");
+    if (from_header && from_header->name != declared.name)
+      throw std::invalid_argument("--unit " + declared.name + " but the header says " + from_header->name + " " +
+                                  from_header->how.substr(from_header->how.find('(')));
+    return declared;
+  }
+  if (from_header) return *from_header;
+  const std::optional<double> model_F_nT =
+      known.B_nav_nT ? std::optional<double>(known.B_nav_nT->norm()) : std::nullopt;
+  return app::inferred_unit(input.xyz, model_F_nT, o.field.magnitude_nT);
+}
+
 /// One sensor's plain x, y, z readings: stage 1 only, against the known field magnitude.
 json calibrate_plain(const CalibrateOptions& o, const KnownField& known, bool* usable) {
   if (o.joint)
     throw CommandError{kExitBadInput, "calibrate: --joint needs a dataset folder (every calibration experiment)"};
-  const double F = app::plain_readings_magnitude_nT(known);
+  if (!o.heading_only) app::plain_readings_magnitude_nT(known);  // a field before the file is read: reported first
   const app::PlainReadings input = app::read_plain_readings(o.input, o.columns);
+  const app::ReadingsUnit unit = readings_unit_of(o, input, known);
+  if (o.heading_only) {
+    app::PlainCalibration c = app::calibrate_plain_heading(input, known, unit);
+    std::cerr << c.text;
+    *usable = c.usable;
+    return std::move(c.json);
+  }
+  const app::PlainField field = app::plain_field(known, o.field.magnitude_nT, unit);
   const IntrinsicEstimator estimator =
-      make_intrinsic_estimator(o.intrinsic, app::estimator_settings(o.intrinsic_settings, "--intrinsic-options"));
-  app::PlainCalibration c = app::calibrate_plain_readings(input, F, estimator);
+      app::calibrate_intrinsic_estimator(o.intrinsic, o.intrinsic_settings, "--intrinsic-options", input.xyz.size());
+  app::PlainCalibration c = app::calibrate_plain_readings(input, field.magnitude, estimator, unit, field.unit);
   std::cerr << c.text;
   *usable = c.usable;
   return std::move(c.json);
@@ -172,9 +207,8 @@ void add_calibrate_command(CLI::App& app) {
   auto o = std::make_shared<CalibrateOptions>();
   CLI::App* cmd = app.add_subcommand(
       "calibrate", "Calibrate a dataset folder (all three stages) or a plain x,y,z CSV of one sensor (stage 1)");
-  cmd->add_option(
-         "input", o->input,
-         "Dataset folder, or a plain table of one sensor's raw x,y,z readings (any unit, that of --field-magnitude)")
+  cmd->add_option("input", o->input,
+                  "Dataset folder, or a plain table of one sensor's raw x,y,z readings (any unit: see --unit)")
       ->required()
       ->check(CLI::ExistingPath);
   cmd->add_option("--intrinsic", o->intrinsic, "Stage 1 estimator: paper_ls, ellipsoid, ml, twostep, diagonal, sphere")
@@ -183,12 +217,24 @@ void add_calibrate_command(CLI::App& app) {
                   "Plain file: the x, y, z columns by header name or position from 1 (e.g. mx,my,mz or 2,3,4)")
       ->delimiter(',')
       ->expected(3);
+  cmd->add_option("--unit", o->unit,
+                  "Plain file: the readings' unit, nT, uT, mG, G or counts (default: a header suffix such as x_uT, "
+                  "else inferred from the magnitude, and said so); --field-magnitude is in it, a field model's is "
+                  "converted to it (counts: fitted against nT, the scale found reported)")
+      ->check(CLI::IsMember(app::readings_unit_names(), CLI::ignore_case));
+  cmd->add_flag("--heading-only", o->heading_only,
+                "Plain file that turned about one axis only (a vehicle, a boat): fit the offsets and scales in the "
+                "plane of the turn, for headings; the horizontal field and vertical offset from --lat/--lon/--height/"
+                "--date when given, else the ellipse's radius and the vertical as recorded (limits in the report)");
   cmd->add_option("--inter", o->inter_sensor,
                   "Stage 2 estimator: paper_lm, paper_lm_nlopt_sbplx, paper_lm_nlopt_lbfgs, kabsch, integrated")
       ->capture_default_str();
   cmd->add_option("--ins", o->ins, "Stage 3 estimator: plane_normal, dot_product, wahba, wahba_known_field")
       ->capture_default_str();
-  cmd->add_option("--intrinsic-options", o->intrinsic_settings, "Stage 1 options as a JSON object");
+  cmd->add_option("--intrinsic-options", o->intrinsic_settings,
+                  "Stage 1 options as a JSON object. Outlier rejection is on unless they set outlier_rounds "
+                  "(0: off): up to 5 refits without the rows whose |B| - F lies farther from the median than the "
+                  "threshold one of N Gaussian residuals passes with 1 % probability (4.6 robust sd for N = 2000)");
   cmd->add_option("--inter-options", o->inter_sensor_settings, "Stage 2 options as a JSON object");
   cmd->add_option("--ins-options", o->ins_settings, "Stage 3 options as a JSON object");
   auto* joint =
@@ -199,7 +245,7 @@ void add_calibrate_command(CLI::App& app) {
   // Any unit (a plain file's readings may be counts, uT or gauss): positive and finite.
   auto* magnitude =
       cmd->add_option("--field-magnitude", o->field.magnitude_nT,
-                      "Known total field, in the readings' unit (nT for datasets), for missing "
+                      "Known total field, in the readings' unit (--unit; nT for datasets), for missing "
                       "scalar-reference readings")
           ->check(finite_in_range(std::numeric_limits<double>::min(), std::numeric_limits<double>::max()));
   auto* lat = cmd->add_option("--lat", o->field.latitude_deg, "Site latitude (deg), for the geomagnetic model")

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "app/readings_unit.hpp"
 #include "core/dataset_io.hpp"
 #include "core/input_file.hpp"
 #include "core/text.hpp"
@@ -74,7 +75,8 @@ std::vector<int> column_positions(const std::vector<std::string>& requested, con
 
 }  // namespace
 
-PlainReadings read_plain_readings(const std::filesystem::path& file, const std::vector<std::string>& columns) {
+PlainReadings read_plain_readings(const std::filesystem::path& file, const std::vector<std::string>& columns,
+                                  KeepCells keep) {
   std::optional<InputLines> lines;
   try {
     lines.emplace(file, kMaxPlainTableBytes, kMaxPlainLineBytes);
@@ -132,8 +134,10 @@ PlainReadings read_plain_readings(const std::filesystem::path& file, const std::
                          " readings (the limit of a plain table; a subsample calibrates as well)");
     out.xyz.push_back(xyz);
     out.line.push_back(number_of_line);
+    if (keep == KeepCells::Yes) out.cells.push_back(cells);
   }
   if (out.xyz.empty()) throw DatasetError(file.string() + ": no readings (expected rows of x, y, z)");
+  out.header = header;
   for (int p : positions) {
     out.columns.push_back(p + 1);
     out.names.push_back(header.empty() ? "" : header[static_cast<std::size_t>(p)]);
@@ -143,10 +147,54 @@ PlainReadings read_plain_readings(const std::filesystem::path& file, const std::
 
 std::vector<Vec3> read_plain_xyz(const std::filesystem::path& file) { return read_plain_readings(file).xyz; }
 
-void write_plain_xyz(const std::filesystem::path& file, const std::vector<Vec3>& xyz) {
-  std::string text = "x_nT,y_nT,z_nT\n";
+void write_plain_xyz(const std::filesystem::path& file, const std::vector<Vec3>& xyz, const std::string& unit) {
+  std::string text = "x_" + unit + ",y_" + unit + ",z_" + unit + "\n";
   for (const Vec3& b : xyz)
     text += format_double(b.x()) + "," + format_double(b.y()) + "," + format_double(b.z()) + "\n";
+  experiment::write_file_atomically(file, text);
+}
+
+namespace {
+
+/// A cell as RFC 4180 writes it: quoted, its quotes doubled, where it holds a comma or a quote.
+std::string csv_cell(const std::string& cell) {
+  if (cell.find_first_of(",\"") == std::string::npos) return cell;
+  std::string quoted = "\"";
+  for (char c : cell) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
+/// A column's name in `unit`: its unit suffix (_uT, " (uT)", [uT]) replaced.
+std::string named_in(const std::string& name, const std::string& unit) {
+  return split_unit_suffix(name).base + "_" + unit;
+}
+
+std::string csv_row(const std::vector<std::string>& cells) {
+  std::string row;
+  for (std::size_t j = 0; j < cells.size(); ++j) row += (j == 0 ? "" : ",") + csv_cell(cells[j]);
+  return row + "\n";
+}
+
+}  // namespace
+
+void write_plain_table(const std::filesystem::path& file, const PlainReadings& input, const std::vector<Vec3>& xyz,
+                       const std::string& unit) {
+  const std::size_t width = input.cells.empty() ? 3 : input.cells[0].size();
+  std::vector<std::string> header = input.header;
+  if (header.empty())
+    for (std::size_t j = 0; j < width; ++j) header.push_back("column" + std::to_string(j + 1));
+  const char* axis[] = {"x", "y", "z"};
+  for (int k = 0; k < 3; ++k) {
+    std::string& name = header[static_cast<std::size_t>(input.columns[static_cast<std::size_t>(k)] - 1)];
+    name = named_in(input.header.empty() ? axis[k] : name, unit);
+  }
+  std::string text = csv_row(header);
+  for (std::size_t i = 0; i < xyz.size(); ++i) {
+    std::vector<std::string> cells = input.cells[i];
+    for (int k = 0; k < 3; ++k)
+      cells[static_cast<std::size_t>(input.columns[static_cast<std::size_t>(k)] - 1)] = format_double(xyz[i](k));
+    text += csv_row(cells);
+  }
   experiment::write_file_atomically(file, text);
 }
 

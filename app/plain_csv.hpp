@@ -24,20 +24,34 @@ constexpr std::size_t kMaxPlainLineBytes = std::size_t{64} << 10;
 constexpr std::size_t kMaxPlainRows = 2000000;  ///< 5.5 hours at 100 Hz; a subsample calibrates as well
 
 struct PlainReadings {
-  std::vector<Vec3> xyz;           ///< the readings, in the file's unit
-  std::vector<int> line;           ///< the file line of each reading (from 1)
-  std::vector<std::string> names;  ///< the header's names of the three columns read ("" without a header)
-  std::vector<int> columns;        ///< their positions, from 1
+  std::vector<Vec3> xyz;            ///< the readings, in the file's unit
+  std::vector<int> line;            ///< the file line of each reading (from 1)
+  std::vector<std::string> names;   ///< the header's names of the three columns read ("" without a header)
+  std::vector<int> columns;         ///< their positions, from 1
+  std::vector<std::string> header;  ///< the header row's cells (empty without one)
+  /// Every cell of every reading's row as written (quotes removed), when asked to keep them.
+  std::vector<std::vector<std::string>> cells;
 };
+
+/// Whether read_plain_readings keeps every row's cells (apply passes the other columns through).
+enum class KeepCells { No, Yes };
 
 /// columns: three header names or positions from 1 (empty: the file must have exactly three).
 /// Throws DatasetError naming the file and the line for unreadable files and rows: more than three
 /// numeric columns without `columns`, a column that `columns` names twice, a row of another width,
 /// a cell that is not a number.
-PlainReadings read_plain_readings(const std::filesystem::path& file, const std::vector<std::string>& columns = {});
+PlainReadings read_plain_readings(const std::filesystem::path& file, const std::vector<std::string>& columns = {},
+                                  KeepCells keep = KeepCells::No);
 /// The readings of read_plain_readings with its default columns.
 std::vector<Vec3> read_plain_xyz(const std::filesystem::path& file);
-/// Writes "x_nT,y_nT,z_nT" rows in the shortest round-trip form (temporary file, then rename).
-void write_plain_xyz(const std::filesystem::path& file, const std::vector<Vec3>& xyz_nT);
+/// Writes "x_<unit>,y_<unit>,z_<unit>" rows in the shortest round-trip form (temporary file, then rename).
+void write_plain_xyz(const std::filesystem::path& file, const std::vector<Vec3>& xyz, const std::string& unit = "nT");
+/// Writes `input` (read with KeepCells::Yes) with its x, y, z columns replaced by `xyz` (shortest
+/// round-trip form) and named in `unit` (x_uT: the header's name, any unit suffix replaced; x, y,
+/// z without a header), every other cell as it was; comma-separated, a cell quoted where it holds
+/// a comma or a quote (RFC 4180). A table without a header gets one, its other columns named
+/// column<k>.
+void write_plain_table(const std::filesystem::path& file, const PlainReadings& input, const std::vector<Vec3>& xyz,
+                       const std::string& unit);
 
 }  // namespace mgtcal::app

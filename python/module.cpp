@@ -137,7 +137,7 @@ py::dict calibrate_intrinsic(const py::object& raw_nT, std::optional<double> fie
     data.time_s = time;
     data.gyro_rad_s = gyro;
     const IntrinsicEstimator estimator =
-        make_intrinsic_estimator(method, app::estimator_settings(settings, "--intrinsic-options"));
+        app::calibrate_intrinsic_estimator(method, settings, "--intrinsic-options", raw.size());
     IntrinsicResult result;
     {
       py::gil_scoped_release release;
@@ -229,8 +229,10 @@ py::dict calibrate(const py::object& data, const std::string& intrinsic, const s
   return as_command("calibrate", [&] {
     const KnownField known = app::known_field(source);
     return with_dataset(data, [&](const Dataset& dataset) {
+      const Experiment* stage1_data = dataset.find(ExperimentKind::Intrinsic);
       const PipelineChoice choice{
-          make_intrinsic_estimator(intrinsic, app::estimator_settings(settings[0], "--intrinsic-options")),
+          app::calibrate_intrinsic_estimator(intrinsic, settings[0], "--intrinsic-options",
+                                             stage1_data ? stage1_data->samples.size() : 0),
           make_inter_sensor_estimator(inter_sensor, app::estimator_settings(settings[1], "--inter-options")),
           make_ins_estimator(ins, app::estimator_settings(settings[2], "--ins-options"))};
       PipelineResult result;
@@ -377,7 +379,8 @@ void define_module(py::module_& m) {
         "options"_a = none, "lat_deg"_a = none, "lon_deg"_a = none, "height_m"_a = none, "date"_a = "",
         "model"_a = sim::GeomagneticModel::kBuiltinName, "time_s"_a = none, "gyro_rad_s"_a = none,
         "Stage 1 on one sensor's raw readings (N x 3, nT) against a known field magnitude (or a site and "
-        "date): Q, h_nT (B = Q (raw - h)), status, reason, iterations, costs, condition_number, covariance. "
+        "date): Q, h_nT (B = Q (raw - h)), status, reason, iterations, costs, condition_number, covariance, "
+        "rejected; outliers are rejected as by mgtcal calibrate unless options set outlier_rounds (0: off). "
         "The gyro-aided methods (gyro_aided, gyro_offsets) take a moving recording's time stamps (N, s) and "
         "INS-frame gyro rates (N x 3, rad/s) too, and add R_ins_sensor and gyro_bias_rad_s");
   m.def("calibrate_inter_sensor", &calibrate_inter_sensor, "B_reference_nT"_a, "B_sensor_nT"_a, "method"_a = "paper_lm",

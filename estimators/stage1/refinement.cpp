@@ -55,6 +55,17 @@ void OutlierRejection::read(OptionReader& reader) {
   reader.read("outlier_threshold", &outlier_threshold);
 }
 
+double gaussian_outlier_threshold(std::size_t samples, double false_alarm) {
+  const double tail = false_alarm / static_cast<double>(std::max<std::size_t>(samples, 1));
+  // erfc falls monotonically; bisection to the last bit of [0, 40] (erfc(40 / sqrt 2) underflows).
+  double low = 0.0, high = 40.0;
+  while (high - low > 4 * std::numeric_limits<double>::epsilon() * high) {
+    const double mid = 0.5 * (low + high);
+    (std::erfc(mid / std::sqrt(2.0)) > tail ? low : high) = mid;
+  }
+  return 0.5 * (low + high);
+}
+
 namespace {
 
 double median(std::vector<double> values) {

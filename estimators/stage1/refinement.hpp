@@ -58,6 +58,12 @@ struct OutlierRejection {
   void read(OptionReader& reader);  ///< keys "outlier_rounds", "outlier_threshold"
 };
 
+/// The threshold, in standard deviations, that one of `samples` Gaussian residuals exceeds with
+/// probability `false_alarm` in all (Chauvenet's rule with a Bonferroni bound: the two-sided
+/// tail erfc(t / sqrt 2) = false_alarm / samples). A residual beyond it is evidence of a heavier
+/// tail than the noise's rather than the noise's own extreme: 4.6 for 2000 samples at 1 %.
+double gaussian_outlier_threshold(std::size_t samples, double false_alarm);
+
 /// Runs fit on all samples, then refits without the outliers as configured. F_nT: the field
 /// magnitude of every sample of data. min_samples: fewest samples fit accepts. The result's
 /// iterations are the kept fit's own (its solver's; 1 for a closed form) plus one per accepted

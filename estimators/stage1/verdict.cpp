@@ -17,8 +17,6 @@ namespace mgtcal::stage1 {
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
-/// Directions within this rms distance of a plane (about 6 degrees) trace one circle.
-constexpr double kOneCircleSpread = 0.1;
 
 /// r_i / F and its Jacobian in units of F (ml's magnitude model at p).
 Eigen::MatrixXd magnitude_jacobian(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT,
@@ -75,7 +73,9 @@ std::string vector_text(const Vec3& v) {
 
 const char* const kOneAxisAdvice =
     "rotate the sensor about a second axis as well (the sphere and diagonal models need two axes, the full model "
-    "three or a tumble through all orientations)";
+    "three or a tumble through all orientations); a sensor that can only turn about this axis (a vehicle, a boat) "
+    "can be calibrated for heading alone: mgtcal calibrate --heading-only (offsets and scales in the plane of the "
+    "turn, the vertical from a field model or as recorded)";
 
 /// The calibrated directions Q (Bm - h) / |Q (Bm - h)|, the non-finite ones left out.
 std::vector<Vec3> unit_directions(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT) {
@@ -370,6 +370,13 @@ FitVerdict fit_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT
   }
   return out;
 }
+
+TurnPlane turn_plane(const std::vector<Vec3>& raw_nT) {
+  const Plane plane = raw_plane(about_their_mean(raw_nT, spread_of(raw_nT)));
+  return {plane.normal, plane.rms};
+}
+
+std::string direction_text(const Vec3& v) { return vector_text(v); }
 
 std::string advice_without_fit(const std::vector<Vec3>& raw_nT) {
   const Spread spread = spread_of(raw_nT);

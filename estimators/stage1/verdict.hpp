@@ -99,6 +99,20 @@ enum class Diagnosis { Explain, Skip };
 FitVerdict fit_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT, const std::vector<double>& F_nT,
                        ModelOrder model, const ConditioningLimits& limits, Diagnosis diagnosis = Diagnosis::Explain);
 
+/// Directions within this rms distance of a plane (about 6 degrees) trace one circle.
+constexpr double kOneCircleSpread = 0.1;
+
+/// The plane of the directions of the readings about their mean (sensor frame), whatever a fit
+/// made of them: one rotation axis leaves the raw readings on a planar ellipse, normal to it.
+struct TurnPlane {
+  Vec3 normal = Vec3::UnitZ();
+  double rms = 0.0;  ///< rms distance of the directions from the plane: below kOneCircleSpread for one axis
+};
+TurnPlane turn_plane(const std::vector<Vec3>& raw_nT);
+
+/// A direction as text, unit length, its sign making its largest component positive.
+std::string direction_text(const Vec3& v);
+
 /// What to do when a method produced no fit at all (its design rank deficient, no ellipsoid):
 /// from the readings' directions about their mean.
 std::string advice_without_fit(const std::vector<Vec3>& raw_nT);

@@ -2,6 +2,7 @@
 // iterations of a fit kept after outlier rejection.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <string>
 #include <vector>
@@ -14,6 +15,16 @@ namespace mgtcal {
 namespace {
 
 using namespace stage1_test;
+
+TEST(Stage1Refinement, TheOutlierThresholdIsChauvenetsForTheSampleCount) {
+  // erfc(t / sqrt 2) = false_alarm / N: the two-sided Gaussian tail, to the bisection's last bits.
+  for (std::size_t n : {36u, 2000u, 1000000u}) {
+    const double t = stage1::gaussian_outlier_threshold(n, 0.01);
+    EXPECT_NEAR(std::erfc(t / std::sqrt(2.0)) * static_cast<double>(n), 0.01, 1e-9);
+  }
+  EXPECT_NEAR(stage1::gaussian_outlier_threshold(2000, 0.01), 4.56, 0.01);
+  EXPECT_LT(stage1::gaussian_outlier_threshold(36, 0.01), stage1::gaussian_outlier_threshold(2000, 0.01));
+}
 
 TEST(Stage1Refinement, EveryReasonOfEveryMethodBeginsWithItsName) {
   std::mt19937_64 rng(71);
