@@ -80,8 +80,8 @@ std::optional<ReadingsUnit> unit_from_header(const std::vector<std::string>& nam
     const KnownUnit* u = unit.empty() ? nullptr : find_unit(unit);
     if (u == nullptr) return std::nullopt;  // a column without a unit: the header says none
     if (found && found->name != u->name)
-      throw std::invalid_argument("the header's columns are in different units (" + found->name + " and " +
-                                  u->name + "); convert them to one, or say which with --unit");
+      throw std::invalid_argument("the header's columns are in different units (" + found->name + " and " + u->name +
+                                  "); convert them to one, or say which with --unit");
     if (!found) found = ReadingsUnit{u->name, u->nT_per_unit, "from the header (" + name + ")"};
   }
   return found;

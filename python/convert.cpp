@@ -150,7 +150,9 @@ py::dict to_dict(const IntrinsicResult& r) {
   if (r.R_ins_sensor) d["R_ins_sensor"] = to_array(*r.R_ins_sensor);
   if (r.gyro_bias_rad_s) d["gyro_bias_rad_s"] = to_array(*r.gyro_bias_rad_s);
   add_summary(r.summary, &d);
-  d["rejected"] = r.rejected;  // the samples outlier rejection set aside, indices from 0
+  py::list rejected;  // the samples outlier rejection set aside, indices from 0
+  for (std::size_t i : r.rejected) rejected.append(i);
+  d["rejected"] = rejected;
   return d;
 }
 

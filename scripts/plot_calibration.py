@@ -70,13 +70,19 @@ def main():
     if sensor["Q"] is None:
         sys.exit(f"{args.calibration}: the calibration has no estimate to draw "
                  f"({cal['stages']['intrinsic']['sensors'][0]['reason']})")
-    Q, h, F = np.array(sensor["Q"]), np.array(sensor["h"]), cal["field_magnitude_nT"]
     stage = cal["stages"]["intrinsic"]["sensors"][0]
+    if "coverage" not in stage:
+        sys.exit(f"{args.calibration}: a {cal['stages']['intrinsic']['estimator']} calibration has no sphere to draw")
+    # "field_magnitude" in the calibrated unit ("unit"), "field_magnitude_nT" before units were carried.
+    Q, h = np.array(sensor["Q"]), np.array(sensor["h"])
+    F = cal.get("field_magnitude", cal.get("field_magnitude_nT"))
+    unit = cal.get("unit", {"calibrated": "nT"})
+    before_scale = unit.get("scale_nT_per_count", 1.0)  # counts against a model's nT: "before" in nT
     table = read_table(args.input, cal["input"]["columns"]["positions"])
     lines, raw = table[:, 0].astype(int), table[:, 1:]
     calibrated = (raw - h) @ Q.T
     rejected = np.isin(lines, [r["line"] for r in stage["rejected"]["rows"]])
-    before, after = np.linalg.norm(raw, axis=1), np.linalg.norm(calibrated, axis=1)
+    before, after = before_scale * np.linalg.norm(raw, axis=1), np.linalg.norm(calibrated, axis=1)
 
     fig = plt.figure(figsize=(13, 9))
     title = (f"{cal['stages']['intrinsic']['estimator']}: {stage['status']}, "
@@ -102,14 +108,14 @@ def main():
     ax.plot(after, ".", ms=3, label="|calibrated|")
     ax.axhline(F, color="k", linewidth=0.8, label="F")
     ax.set_xlabel("sample")
-    ax.set_ylabel("magnitude")
+    ax.set_ylabel(f"magnitude ({unit['calibrated']})")
     ax.set_title("magnitude per sample, before and after")
     ax.legend()
     ax = fig.add_subplot(2, 2, 4)
     ax.hist(after[~rejected] - F, bins=40, color="C1", label="kept")
     if rejected.any():
         ax.hist(after[rejected] - F, bins=40, color="C3", label="rejected")
-    ax.set_xlabel("|B| - F after calibration")
+    ax.set_xlabel(f"|B| - F after calibration ({unit['calibrated']})")
     ax.set_ylabel("samples")
     ax.set_title("total-field residual")
     ax.legend()

@@ -29,10 +29,10 @@ namespace mgtcal::stage1::heading {
 struct Result {
   SolveSummary summary;  ///< status, reason (the figures and, if not usable, why)
   bool estimated = false;
-  IntrinsicParams params;        ///< B = Q (Bm - h): Q a full 3 x 3 (the plane's basis), h in the readings' unit
-  Vec3 axis = Vec3::UnitZ();     ///< n, sensor frame
-  double plane_rms = 0.0;        ///< rms distance of the readings' directions from their plane (turn_plane)
-  double horizontal_field = 0;   ///< H the horizontal components are scaled to
+  IntrinsicParams params;       ///< B = Q (Bm - h): Q a full 3 x 3 (the plane's basis), h in the readings' unit
+  Vec3 axis = Vec3::UnitZ();    ///< n, sensor frame
+  double plane_rms = 0.0;       ///< rms distance of the readings' directions from their plane (turn_plane)
+  double horizontal_field = 0;  ///< H the horizontal components are scaled to
   bool horizontal_from_model = false;
   bool vertical_from_model = false;
   double rms_radial_residual = 0.0;  ///< rms of |B_horizontal| - H, in the unit of H

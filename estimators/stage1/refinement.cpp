@@ -108,6 +108,7 @@ IntrinsicResult fit_rejecting_outliers(const IntrinsicData& data, const std::vec
                                        const OutlierRejection& rejection, std::size_t min_samples,
                                        const std::function<IntrinsicResult(const IntrinsicData&)>& fit) {
   IntrinsicResult result = fit(data);
+  const IntrinsicResult first = result;
   std::vector<bool> keep(data.raw_nT.size(), true);
   double limit_nT = kNaN;
   std::string stop;
@@ -129,6 +130,14 @@ IntrinsicResult fit_rejecting_outliers(const IntrinsicData& data, const std::vec
     result = std::move(refit);
     keep = next;
     limit_nT = next_limit_nT;
+  }
+  // Rows that a fit which is not usable calls outliers are not shown to be: without a usable
+  // refit, the fit of all the rows stands, and its verdict says what the recording lacks.
+  if (refits > 0 && !result.summary.usable()) {
+    result = first;
+    keep.assign(keep.size(), true);
+    stop = ", stopped: no refit without the outliers was usable, so none is left out";
+    refits = 0;
   }
   result.summary.iterations += refits;
   if (!result.summary.usable() && result.advice.empty()) result.advice = advice_without_fit(data.raw_nT);

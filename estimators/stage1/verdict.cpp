@@ -358,6 +358,12 @@ FitVerdict fit_verdict(const IntrinsicParams& p, const std::vector<Vec3>& raw_nT
     out.advice =
         "check that the field magnitude is in the readings' unit and that the field was steady (no magnet "
         "or vehicle moving nearby), or reject outliers (outlier_rounds)";
+    // A one-axis turn lets a full fit wander off the ellipse: the missing motion is the finding.
+    if (const Plane raw = raw_plane(about_their_mean(raw_nT, spread_of(raw_nT)));
+        diagnosis == Diagnosis::Explain && raw.rms < kOneCircleSpread) {
+      out.reason += "; " + one_axis_finding(raw);
+      out.advice = kOneAxisAdvice;
+    }
     return out;
   }
   if (out.status == Status::Converged && !(out.max_relative_sd <= limits.max_parameter_sd)) {

@@ -14,10 +14,10 @@ namespace mgtcal::app::testing {
 
 struct MemsRecording {
   PlainReadings readings;
-  IntrinsicParams truth;           ///< B = Q (raw - h), raw and h in the readings' unit
-  double field_magnitude = 0.0;    ///< in the readings' unit
-  std::vector<int> spike_lines;    ///< file lines of the spikes (the header is line 1)
-  double noise_sd = 0.0;           ///< per axis, in the readings' unit
+  IntrinsicParams truth;         ///< B = Q (raw - h), raw and h in the readings' unit
+  double field_magnitude = 0.0;  ///< in the readings' unit
+  std::vector<int> spike_lines;  ///< file lines of the spikes (the header is line 1)
+  double noise_sd = 0.0;         ///< per axis, in the readings' unit
 };
 
 constexpr double kMemsField_uT = 48.0;
@@ -27,14 +27,13 @@ constexpr double kMemsSpike_uT = 40.0;
 /// unit_uT: the size of one of the recording's units in uT (1 for microtesla, 0.15 for counts
 /// of 0.15 uT). spikes: how many (the six; 0 for a clean recording). cap_z: the lowest
 /// z of a field direction (-0.4: 70 % of the sphere).
-inline MemsRecording mems_recording(double unit_uT = 1.0, int spikes = 6, double cap_z = -0.4,
-                                    unsigned seed = 28) {
+inline MemsRecording mems_recording(double unit_uT = 1.0, int spikes = 6, double cap_z = -0.4, unsigned seed = 28) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal;
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   MemsRecording r;
   r.truth.Q << 1.03, 0.0, 0.02, -0.015, 0.97, 0.03, 0.0, 0.0, 1.04;  // 5 % soft iron, eq. (8)'s pattern
-  r.truth.h_nT = Vec3(9.0, -6.0, 4.5) / unit_uT;                      // 11.7 uT: 25 % of the field
+  r.truth.h_nT = Vec3(9.0, -6.0, 4.5) / unit_uT;                     // 11.7 uT: 25 % of the field
   r.field_magnitude = kMemsField_uT / unit_uT;
   r.noise_sd = kMemsNoise_uT / unit_uT;
   const Mat3 Q_inverse = r.truth.Q.inverse();

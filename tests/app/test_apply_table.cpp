@@ -56,7 +56,8 @@ TEST(ApplyTable, TheTimeColumnPassesThroughAndTheHeaderSaysTheUnit) {
   // The model's field at the site, converted to the readings' unit.
   const Outcome field = run_mgtcal("field --lat 30.95 --lon 113.55 --height 50 --date 2025-06-01");
   ASSERT_EQ(field.exit_code, 0) << field.output;
-  EXPECT_DOUBLE_EQ(document["field_magnitude"].get<double>(), nlohmann::json::parse(field.output)["F_nT"].get<double>() / 1e3);
+  EXPECT_DOUBLE_EQ(document["field_magnitude"].get<double>(),
+                   nlohmann::json::parse(field.output)["F_nT"].get<double>() / 1e3);
 
   // No --columns: apply takes those the calibration recorded.
   const fs::path out = dir / "corrected.csv";
@@ -124,9 +125,8 @@ TEST(ApplyTable, CalibrateRefusesAUnitTheHeaderContradictsAndAUnitForADataset) {
   EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
   // Inferred from the given magnitude without a header's unit, and said so.
   const fs::path bare = write_timed(dir / "bare.csv", rec, "");
-  const Outcome inferred =
-      run_mgtcal("calibrate " + bare.string() + " --columns x,y,z --field-magnitude 48 --out " +
-                 (dir / "c.json").string());
+  const Outcome inferred = run_mgtcal("calibrate " + bare.string() + " --columns x,y,z --field-magnitude 48 --out " +
+                                      (dir / "c.json").string());
   EXPECT_EQ(inferred.exit_code, 0) << inferred.output;
   EXPECT_TRUE(contains(inferred.output, "readings in uT (inferred from the magnitude")) << inferred.output;
 }

@@ -32,7 +32,7 @@ std::vector<double> errors_in_sd(const ordered_json& sensor, const IntrinsicPara
   const ordered_json& h = sensor["estimate"]["h"];
   const std::vector<double> value = {Q[0][0], Q[0][2], Q[1][0], Q[1][1], Q[1][2], Q[2][2], h[0], h[1], h[2]};
   const std::vector<double> exact = {truth.Q(0, 0), truth.Q(0, 2), truth.Q(1, 0), truth.Q(1, 1), truth.Q(1, 2),
-                                     truth.Q(2, 2), truth.h_nT(0),  truth.h_nT(1),  truth.h_nT(2)};
+                                     truth.Q(2, 2), truth.h_nT(0), truth.h_nT(1), truth.h_nT(2)};
   std::vector<double> z;
   for (std::size_t i = 0; i < value.size(); ++i)
     z.push_back((value[i] - exact[i]) / sensor["parameter_sd_by_name"][intrinsic_parameter_names()[i]].get<double>());
@@ -43,9 +43,8 @@ constexpr std::size_t kFirstOffset = 6;  // hx, hy, hz follow Q's six entries
 /// Largest |estimate - truth| / sd of the offsets.
 double worst_offset_in_sd(const ordered_json& sensor, const IntrinsicParams& truth) {
   const std::vector<double> z = errors_in_sd(sensor, truth);
-  return std::abs(*std::max_element(z.begin() + kFirstOffset, z.end(), [](double a, double b) {
-    return std::abs(a) < std::abs(b);
-  }));
+  return std::abs(*std::max_element(z.begin() + kFirstOffset, z.end(),
+                                    [](double a, double b) { return std::abs(a) < std::abs(b); }));
 }
 
 std::vector<int> rejected_lines(const ordered_json& sensor) {
@@ -101,10 +100,9 @@ TEST(OwnRecording, TheStatedSdIsTheErrorsOverRecordingsAndRejectionOffIsNot) {
       const MemsRecording rec = mems_recording(1.0, 6, -0.4, static_cast<unsigned>(seed));
       const std::vector<double> z =
           errors_in_sd(calibrate_with_defaults(rec, method).json["stages"]["intrinsic"]["sensors"][0], rec.truth);
-      const std::vector<double> z_off =
-          errors_in_sd(calibrate_with_defaults(rec, method, R"({"outlier_rounds": 0})")
-                           .json["stages"]["intrinsic"]["sensors"][0],
-                       rec.truth);
+      const std::vector<double> z_off = errors_in_sd(
+          calibrate_with_defaults(rec, method, R"({"outlier_rounds": 0})").json["stages"]["intrinsic"]["sensors"][0],
+          rec.truth);
       for (std::size_t i = 0; i < z.size(); ++i) {
         (i < kFirstOffset ? scales : offsets) += z[i] * z[i];
         if (i >= kFirstOffset) offsets_without_rejection += z_off[i] * z_off[i];

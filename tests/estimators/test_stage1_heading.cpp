@@ -27,7 +27,7 @@ Turn level_turn(double span_deg, unsigned seed = 5, int samples = 400) {
   std::normal_distribution<double> normal;
   Turn t;
   t.truth.Q << 1.04, 0.0, 0.03, -0.02, 0.96, 0.02, 0.0, 0.0, 1.01;  // eq. (8)'s pattern
-  t.truth.h_nT = Vec3(8000.0, -5000.0, 3000.0);                    // hard iron
+  t.truth.h_nT = Vec3(8000.0, -5000.0, 3000.0);                     // hard iron
   for (int i = 0; i < samples; ++i) {
     const double psi = span_deg * kPi / 180.0 * i / samples;
     const Vec3 B_sensor(kH * std::sin(psi), kH * std::cos(psi), kV);  // north turned by -psi
