@@ -42,7 +42,14 @@ nlohmann::json robust_intrinsic_settings(nlohmann::json settings, std::size_t sa
 
 IntrinsicEstimator calibrate_intrinsic_estimator(const std::string& name, const std::string& settings_text,
                                                  const std::string& flag, std::size_t samples) {
-  return make_intrinsic_estimator(name, robust_intrinsic_settings(estimator_settings(settings_text, flag), samples));
+  const nlohmann::json given = estimator_settings(settings_text, flag);
+  try {
+    return make_intrinsic_estimator(name, robust_intrinsic_settings(given, samples));
+  } catch (const std::invalid_argument&) {
+    // A method without outlier rejection (gyro_aided, gyro_offsets) takes its own settings alone,
+    // and bad settings are refused with their own message.
+    return make_intrinsic_estimator(name, given);
+  }
 }
 
 double plain_readings_magnitude_nT(const KnownField& known) {
