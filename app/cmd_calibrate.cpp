@@ -227,9 +227,12 @@ void add_calibrate_command(CLI::App& app) {
                 "plane of the turn, for headings; the horizontal field and vertical offset from --lat/--lon/--height/"
                 "--date when given, else the ellipse's radius and the vertical as recorded (limits in the report)");
   cmd->add_option("--inter", o->inter_sensor,
-                  "Stage 2 estimator: paper_lm, paper_lm_nlopt_sbplx, paper_lm_nlopt_lbfgs, kabsch, integrated")
+                  "Stage 2 estimator: paper_lm, paper_lm_nlopt_sbplx, paper_lm_nlopt_lbfgs, kabsch, integrated, "
+                  "paper_lm_skew (moving records)")
       ->capture_default_str();
-  cmd->add_option("--ins", o->ins, "Stage 3 estimator: plane_normal, dot_product, wahba, wahba_known_field")
+  cmd->add_option(
+         "--ins", o->ins,
+         "Stage 3 estimator: plane_normal, dot_product, wahba, wahba_known_field, wahba_latency (moving records)")
       ->capture_default_str();
   cmd->add_option("--intrinsic-options", o->intrinsic_settings,
                   "Stage 1 options as a JSON object. Outlier rejection is on unless they set outlier_rounds "

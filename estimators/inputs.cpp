@@ -26,6 +26,8 @@ InterSensorData inter_sensor_data(const Experiment& experiment, const Calibratio
   for (const auto& s : experiment.samples) {
     data.B_reference_nT.push_back(c.intrinsic.at(0).apply(s.raw_nT.at(0)));
     data.B_sensor_nT.push_back(c.intrinsic.at(sensor).apply(s.raw_nT.at(sensor)));
+    data.time_s.push_back(s.time_s);
+    data.sweep.push_back(s.sweep);
   }
   return data;
 }
@@ -45,7 +47,10 @@ InsData ins_data(const Experiment& experiment, const Calibration& c) {
     data.B_array_nT.push_back(c.array_mean(s.raw_nT));
     data.ins_deg.push_back(s.ins_deg);
     data.sweep.push_back(s.sweep);
+    data.time_s.push_back(s.time_s);
+    if (s.gyro_ins_rad_s) data.gyro_ins_rad_s.push_back(*s.gyro_ins_rad_s);
   }
+  if (data.gyro_ins_rad_s.size() != data.B_array_nT.size()) data.gyro_ins_rad_s.clear();
   return data;
 }
 

@@ -26,6 +26,8 @@ IntrinsicData intrinsic_data(const Experiment& experiment, std::size_t sensor);
 struct InterSensorData {
   std::vector<Vec3> B_reference_nT;  ///< sensor 1, its own (= array) frame
   std::vector<Vec3> B_sensor_nT;     ///< sensor v, its own frame
+  std::vector<double> time_s;        ///< each sample's time stamp (the skew estimator's; the others ignore it)
+  std::vector<int> sweep;            ///< each sample's sweep, which cuts a moving record (time_series.hpp)
 };
 InterSensorData inter_sensor_data(const Experiment& experiment, const Calibration& intrinsic_only, std::size_t sensor);
 
@@ -42,6 +44,8 @@ struct InsData {
   std::vector<Vec3> B_array_nT;         ///< field in the array frame (mean of sensors or sensor 1)
   std::vector<InsAttitudeDeg> ins_deg;  ///< INS-reported attitude
   std::vector<int> sweep;               ///< single-axis sweep index of each sample
+  std::vector<double> time_s;           ///< each sample's time stamp (the latency estimator's; the others ignore it)
+  std::vector<Vec3> gyro_ins_rad_s;     ///< the INS's gyro rates at each sample; empty unless every sample has them
   std::optional<Vec3> B_nav_nT;         ///< the navigation-frame field where known (a model)
 };
 /// Uses the mean over sensors of the array-frame readings, which cancels a linear gradient.

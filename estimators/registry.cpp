@@ -15,10 +15,12 @@
 #include "estimators/stage2/integrated.hpp"
 #include "estimators/stage2/kabsch.hpp"
 #include "estimators/stage2/paper_lm.hpp"
+#include "estimators/stage2/paper_lm_skew.hpp"
 #include "estimators/stage3/dot_product.hpp"
 #include "estimators/stage3/plane_normal.hpp"
 #include "estimators/stage3/wahba.hpp"
 #include "estimators/stage3/wahba_known_field.hpp"
+#include "estimators/stage3/wahba_latency.hpp"
 
 namespace mgtcal {
 namespace {
@@ -44,7 +46,8 @@ std::function<Result(const Data&)> bind(Result (*estimate)(const Data&, const Op
 template <class Factory>
 struct Entry {
   Factory make;
-  nlohmann::json preset;  ///< fixed settings of a named variant (e.g. another solver)
+  nlohmann::json preset;          ///< fixed settings of a named variant (e.g. another solver)
+  bool fits_time_offset = false;  ///< a moving record's estimator, which fits a skew or a latency too
 };
 
 using IntrinsicFactory = std::function<IntrinsicEstimator(const nlohmann::json&, const std::string&)>;
@@ -57,7 +60,7 @@ InterSensorEstimator::Fn rotation_inter_sensor(RotationResult (*estimate)(const 
   const auto fit = bind(estimate, settings, name);
   return [fit](const Experiment& experiment, const Calibration& intrinsic_only, std::size_t sensor) {
     const RotationResult r = fit(inter_sensor_data(experiment, intrinsic_only, sensor));
-    return InterSensorOutcome{r.R, std::nullopt, r.summary};
+    return InterSensorOutcome{r.R, std::nullopt, r.summary, r.time_offset_s};
   };
 }
 
@@ -98,6 +101,8 @@ const std::map<std::string, Entry<InterFactory>>& inter_sensor_table() {
       {"paper_lm_nlopt_lbfgs", {paper, {{"solver", "nlopt_lbfgs"}}}},
       {"kabsch", {[](const auto& s, const auto& n) { return rotation_inter_sensor(&kabsch::estimate, s, n); }, {}}},
       {"integrated", {integrated_inter_sensor, {}}},
+      {"paper_lm_skew",
+       {[](const auto& s, const auto& n) { return rotation_inter_sensor(&paper_lm_skew::estimate, s, n); }, {}, true}},
   };
   return table;
 }
@@ -109,6 +114,7 @@ const std::map<std::string, Entry<InsFactory>>& ins_table() {
       {"wahba", {[](const auto& s, const auto& n) { return bind(&wahba::estimate, s, n); }, {}}},
       {"wahba_known_field",
        {[](const auto& s, const auto& n) { return bind(&wahba_known_field::estimate, s, n); }, {}}},
+      {"wahba_latency", {[](const auto& s, const auto& n) { return bind(&wahba_latency::estimate, s, n); }, {}, true}},
   };
   return table;
 }
@@ -154,12 +160,12 @@ IntrinsicEstimator make_intrinsic_estimator(const std::string& name, const nlohm
 
 InterSensorEstimator make_inter_sensor_estimator(const std::string& name, const nlohmann::json& settings) {
   const auto& entry = lookup(inter_sensor_table(), name, "inter-sensor");
-  return {name, entry.make(merged(entry.preset, settings), name)};
+  return {name, entry.make(merged(entry.preset, settings), name), entry.fits_time_offset};
 }
 
 InsEstimator make_ins_estimator(const std::string& name, const nlohmann::json& settings) {
   const auto& entry = lookup(ins_table(), name, "INS alignment");
-  return {name, entry.make(merged(entry.preset, settings), name)};
+  return {name, entry.make(merged(entry.preset, settings), name), entry.fits_time_offset};
 }
 
 JointEstimator make_joint_estimator(const std::string& name, const nlohmann::json& settings) {

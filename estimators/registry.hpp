@@ -22,6 +22,7 @@ struct InterSensorOutcome {
   Mat3 R_array_sensor = Mat3::Identity();
   std::optional<IntrinsicParams> replaces_intrinsic;
   SolveSummary summary;
+  std::optional<double> skew_s;  ///< the sensor's sampling skew after sensor 1, where the estimator fits one
 };
 
 struct IntrinsicEstimator {
@@ -36,12 +37,14 @@ struct InterSensorEstimator {
       std::function<InterSensorOutcome(const Experiment&, const Calibration& intrinsic_only, std::size_t sensor)>;
   std::string name;
   Fn estimate;
+  bool fits_skew = false;  ///< the outcome holds skew_s (a moving record's estimator)
 };
 
 struct InsEstimator {
   using Fn = std::function<RotationResult(const InsData&)>;
   std::string name;
   Fn estimate;
+  bool fits_latency = false;  ///< the result holds time_offset_s, the latency (a moving record's estimator)
 };
 
 /// The whole calibration at once from a staged start (estimators/joint/joint.hpp).

@@ -50,10 +50,14 @@ struct IntrinsicResult {
 };
 
 /// Stage 2 (R_array_sensor for one sensor) or stage 3 (R_ins_array) result.
-/// Covariance, where given, is of the rotation vector of a small rotation on the left of R.
+/// Covariance, where given, is of the rotation vector of a small rotation on the left of R (rad^2),
+/// followed, for an estimator that fits a time offset, by that offset (s^2): 4 x 4.
 struct RotationResult {
   Mat3 R = Mat3::Identity();
   SolveSummary summary;
+  /// The time offset fitted with R, where the estimator fits one: stage 2's skew of the sensor
+  /// after sensor 1, stage 3's latency of the INS attitude after the array's readings (s).
+  std::optional<double> time_offset_s;
 };
 
 }  // namespace mgtcal

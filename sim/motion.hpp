@@ -17,6 +17,10 @@ namespace mgtcal::sim {
 /// avoid it for the same reason (sim/plans.hpp).
 struct ContinuousMotion {
   double rate_deg_per_s = 10.0;  ///< table rate; default 10 deg/s
+  /// true: every second axis turns the other way (a table turned back), so that the nav-frame
+  /// rate changes sign, which an INS latency needs to show with the field free
+  /// (estimators/stage3/wahba_latency.hpp); default false: every axis turns the same way.
+  bool alternate = false;
 };
 
 /// A hand-held tumble: each body-axis rate (array frame) a sum of kTumbleTones sinusoids with

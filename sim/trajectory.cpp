@@ -130,10 +130,12 @@ MotionState Trajectory::at(double t_s) const {
   if (const auto* c = std::get_if<Continuous>(&kind_)) {
     const auto last = static_cast<double>(c->mounted.size() - 1);
     const double axis = std::clamp(std::floor(t_s / c->axis_s), 0.0, last);
-    const double angle_rad = c->rate_rad_s * (t_s - axis * c->axis_s);
-    const Mat3& mounted = c->mounted[static_cast<std::size_t>(axis)];
+    const auto index = static_cast<std::size_t>(axis);
+    const double rate_rad_s = c->alternate && index % 2 == 1 ? -c->rate_rad_s : c->rate_rad_s;
+    const double angle_rad = rate_rad_s * (t_s - axis * c->axis_s);
+    const Mat3& mounted = c->mounted[index];
     // C = Rz(rate t) M: the body rate is M^T e_z rate, constant on each axis.
-    return array_state(Rz(angle_rad) * mounted, mounted.transpose() * Vec3::UnitZ() * c->rate_rad_s,
+    return array_state(Rz(angle_rad) * mounted, mounted.transpose() * Vec3::UnitZ() * rate_rad_s,
                        static_cast<int>(axis));
   }
   if (const auto* m = std::get_if<Manoeuvres>(&kind_)) {
@@ -164,6 +166,7 @@ Trajectory realize_trajectory(const ExperimentPlan& plan, const Mat3& R_ins_arra
     Trajectory::Continuous c;
     for (const ArrayAxis axis : sweep->axes) c.mounted.push_back(draw_mounting(*sweep, axis, rng));
     c.rate_rad_s = deg_to_rad(continuous->rate_deg_per_s);
+    c.alternate = continuous->alternate;
     c.axis_s = duration_s / static_cast<double>(c.mounted.size());
     return Trajectory(std::move(c), R_ins_array, plan.center_nav_m, duration_s);
   }

@@ -45,7 +45,8 @@ class Trajectory {
   struct Continuous {
     std::vector<Mat3> mounted;  ///< C_nav_array at table angle 0, per axis
     double rate_rad_s = 0.0;
-    double axis_s = 0.0;  ///< time on each axis
+    double axis_s = 0.0;     ///< time on each axis
+    bool alternate = false;  ///< odd axes turn at -rate_rad_s
   };
   struct Tumble {
     double amplitude_rad_s = 0.0;

@@ -128,9 +128,19 @@ EulerPoint euler_point(const double* e) {
   return {euler_zyx_matrix_from_trig(ca, sa, cb, sb, cg, sg), G};
 }
 
-Mat3 rotation_vector_covariance(const Vec3& e, const Mat3& euler_covariance) {
-  const Mat3 G = euler_left_jacobian(e);
-  return G * euler_covariance * G.transpose();
+Eigen::MatrixXd rotation_covariance(const Eigen::VectorXd& x, const Eigen::MatrixXd& parameter_covariance,
+                                    const std::optional<TimeOffsetParameter>& offset) {
+  // The rotation vector moves by G de, the offset by seconds_per_unit dx(index).
+  const Mat3 G = euler_left_jacobian(x.head<3>());
+  const Mat3 angles = parameter_covariance.topLeftCorner<3, 3>();
+  if (!offset) return Eigen::MatrixXd(G * angles * G.transpose());
+  const double unit = offset->seconds_per_unit;
+  Eigen::MatrixXd out(4, 4);
+  out.topLeftCorner<3, 3>() = G * angles * G.transpose();
+  out.topRightCorner<3, 1>() = unit * G * parameter_covariance.block<3, 1>(0, offset->index);
+  out.bottomLeftCorner<1, 3>() = out.topRightCorner<3, 1>().transpose();
+  out(3, 3) = unit * unit * parameter_covariance(offset->index, offset->index);
+  return out;
 }
 
 std::string non_finite(const std::vector<Vec3>& values, const std::string& name) {

@@ -90,21 +90,33 @@ struct EulerPoint {
   Mat3 G;
 };
 EulerPoint euler_point(const double* euler_rad);
-/// Covariance of the left rotation vector from the covariance of the Euler angles at e.
-Mat3 rotation_vector_covariance(const Vec3& euler_rad, const Mat3& euler_covariance);
+
+/// A model's parameter that is a time offset: x(index) seconds_per_unit seconds (an offset is
+/// fitted in a unit that makes its Jacobian column of the order of the angles', the time the
+/// rig takes to turn a radian).
+struct TimeOffsetParameter {
+  int index = 0;
+  double seconds_per_unit = 1.0;
+};
+
+/// The covariance of the left rotation vector from that of the parameters at x, whose first three
+/// are the Euler angles; with a time offset, of (rotation vector, offset in s), 4 x 4.
+Eigen::MatrixXd rotation_covariance(const Eigen::VectorXd& x, const Eigen::MatrixXd& parameter_covariance,
+                                    const std::optional<TimeOffsetParameter>& offset);
 
 /// Minimises a model whose first three parameters are the Euler angles above, from *x (updated):
-/// R from those angles, the costs back in nT^2 (residuals divided by scale_nT), and the
-/// covariance of the left rotation vector (the angles' block converted).
+/// R from those angles, the costs back in nT^2 (residuals divided by scale_nT), the covariance
+/// of rotation_covariance, and the time offset where the model has one.
 template <class Model>
-RotationResult minimize_rotation(const Model& model, double scale_nT, const SolverOptions& solver, Eigen::VectorXd* x) {
+RotationResult minimize_rotation(const Model& model, double scale_nT, const SolverOptions& solver, Eigen::VectorXd* x,
+                                 const std::optional<TimeOffsetParameter>& offset = std::nullopt) {
   RotationResult result;
   result.summary = minimize(model, solver, x);
   result.R = euler_rotation(x->data());
+  if (offset) result.time_offset_s = (*x)(offset->index) * offset->seconds_per_unit;
   scale_costs(scale_nT, &result.summary);
   if (result.summary.covariance)
-    result.summary.covariance =
-        Eigen::MatrixXd(rotation_vector_covariance(x->head<3>(), result.summary.covariance->topLeftCorner<3, 3>()));
+    result.summary.covariance = rotation_covariance(*x, *result.summary.covariance, offset);
   return result;
 }
 

@@ -41,6 +41,17 @@ void Options::read(OptionReader& reader) {
   observability.read(reader);
 }
 
+void check_local_minimum(double scale_nT, double max_relative_residual, const std::string& advice,
+                         SolveSummary* summary) {
+  // The cost is the mean squared residual norm.
+  const double relative_residual = std::sqrt(summary->final_cost) / scale_nT;
+  if (summary->status == Status::Converged && !(relative_residual <= max_relative_residual)) {
+    summary->status = Status::NotConverged;
+    summary->reason += "; a spurious local minimum: the RMS residual is " + std::to_string(relative_residual) +
+                       " of the field (max_relative_residual)" + advice;
+  }
+}
+
 RotationResult estimate(const InsData& data, const Options& options) {
   const auto start = std::chrono::steady_clock::now();
   const std::vector<Mat3> C = observability::ins_rotations(data);
@@ -70,13 +81,7 @@ RotationResult estimate(const InsData& data, const Options& options) {
   RotationResult result = rotation_fit::minimize_rotation(model, model.scale_nT(), options.solver, &x);
   SolveSummary& summary = result.summary;
   summary.reason = start_note + "; " + summary.reason;
-  // The cost is the mean squared residual norm.
-  const double relative_residual = std::sqrt(summary.final_cost) / model.scale_nT();
-  if (summary.status == Status::Converged && !(relative_residual <= options.max_relative_residual)) {
-    summary.status = Status::NotConverged;
-    summary.reason += "; a spurious local minimum: the RMS residual is " + std::to_string(relative_residual) +
-                      " of the field (max_relative_residual); try start_from_dot_product";
-  }
+  check_local_minimum(model.scale_nT(), options.max_relative_residual, "; try start_from_dot_product", &summary);
   rotation_fit::check_condition(options.max_condition_number, &summary);
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

@@ -85,4 +85,10 @@ struct Options {
 /// R = R_ins_array: B_ins = R B_array.
 RotationResult estimate(const InsData& data, const Options& options = {});
 
+/// Downgrades a Converged solve of a free-field model (costs the mean squared residual, nT^2) to
+/// NotConverged when its RMS residual exceeds max_relative_residual of scale_nT: a spurious local
+/// minimum (the file comment). `advice` ends the reason.
+void check_local_minimum(double scale_nT, double max_relative_residual, const std::string& advice,
+                         SolveSummary* summary);
+
 }  // namespace mgtcal::wahba

@@ -138,7 +138,10 @@ std::vector<T> permuted(const std::vector<T>& values, const std::vector<std::siz
 
 inline InterSensorData shuffled(const InterSensorData& d, std::uint64_t seed) {
   const auto order = permutation(d.B_sensor_nT.size(), seed);
-  return {permuted(d.B_reference_nT, order), permuted(d.B_sensor_nT, order)};
+  InterSensorData out;
+  out.B_reference_nT = permuted(d.B_reference_nT, order);
+  out.B_sensor_nT = permuted(d.B_sensor_nT, order);
+  return out;
 }
 
 inline InsData shuffled(const InsData& d, std::uint64_t seed) {

@@ -4,6 +4,9 @@
 //   3. data that is already calibrated calibrates to the identity;
 //   4. on the paper's own plans, an estimator either recovers the truth or says why it cannot:
 //      a usable status with a wrong answer is the one outcome that is never acceptable.
+// The estimators of a time offset (paper_lm_skew, wahba_latency) take a continuous record, not
+// static poses: they see the same plans turned continuously (for_estimator), and law 2 does not apply
+// to them (the order of a time series is part of its data).
 // Data come from the simulator with every noise, drift and anomaly switched off, so the field
 // is the same at every sensor and pose and the measurement model holds exactly.
 #include <gtest/gtest.h>
@@ -49,6 +52,25 @@ sim::SimConfig well_conditioned() {
 sim::SimConfig paper_plans() {
   return noiseless_config(sim::paper_intrinsic_plan().poses, sim::paper_inter_sensor_plan().poses,
                           sim::paper_ins_alignment_plan().poses);
+}
+
+bool takes_a_record(const std::string& estimator) {
+  return estimator == "paper_lm_skew" || estimator == "wahba_latency";
+}
+
+/// The stage-2 and stage-3 experiments turned continuously at 10 deg/s, one turn per sweep axis
+/// (every second one back, which a latency needs: wahba_latency.hpp),
+/// sampled at 10 Hz (random attitudes replaced by the paper's stage-2 sweeps), for an estimator
+/// that takes a record; the config unchanged for any other.
+sim::SimConfig for_estimator(sim::SimConfig c, const std::string& estimator) {
+  if (!takes_a_record(estimator)) return c;
+  if (!std::holds_alternative<sim::SweepPlan>(c.experiments[1].poses))
+    c.experiments[1].poses = sim::paper_inter_sensor_plan().poses;
+  for (std::size_t e : {1, 2}) {
+    const auto& sweep = std::get<sim::SweepPlan>(c.experiments[e].poses);
+    c.experiments[e].motion = sim::MotionPlan{sim::ContinuousMotion{10.0, true}, 10.0, 36.0 * sweep.axes.size()};
+  }
+  return c;
 }
 
 Dataset trial(const sim::SimConfig& config, std::uint64_t k) {
@@ -184,7 +206,7 @@ class InterSensorLaws : public ::testing::TestWithParam<std::string> {
 
 TEST_P(InterSensorLaws, NoiselessDataRecoversTheTruth) {
   for (std::uint64_t k = 0; k < 3; ++k) {
-    const Dataset d = trial(well_conditioned(), k);
+    const Dataset d = trial(for_estimator(well_conditioned(), GetParam()), k);
     const Calibration& truth = d.truth->calibration;
     const Experiment& e = experiment(d, ExperimentKind::InterSensor);
     for (std::size_t v = 1; v < d.geometry.sensor_count(); ++v) {
@@ -197,7 +219,8 @@ TEST_P(InterSensorLaws, NoiselessDataRecoversTheTruth) {
 }
 
 TEST_P(InterSensorLaws, ShuffledSamplesGiveTheSameAnswer) {
-  const Dataset d = trial(well_conditioned(), 4);
+  if (takes_a_record(GetParam())) GTEST_SKIP() << "a time series: the order of its samples is data";
+  const Dataset d = trial(for_estimator(well_conditioned(), GetParam()), 4);
   const Calibration upstream = intrinsic_only(d.truth->calibration);
   const Experiment& e = experiment(d, ExperimentKind::InterSensor);
   const InterSensorOutcome a = estimator.estimate(e, upstream, 3);
@@ -208,7 +231,7 @@ TEST_P(InterSensorLaws, ShuffledSamplesGiveTheSameAnswer) {
 }
 
 TEST_P(InterSensorLaws, CalibratedDataCalibratesToIdentity) {
-  const Dataset d = trial(well_conditioned(), 5);
+  const Dataset d = trial(for_estimator(well_conditioned(), GetParam()), 5);
   const Calibration& truth = d.truth->calibration;
   Experiment e = experiment(d, ExperimentKind::InterSensor);
   for (Sample& s : e.samples) {
@@ -223,7 +246,7 @@ TEST_P(InterSensorLaws, CalibratedDataCalibratesToIdentity) {
 }
 
 TEST_P(InterSensorLaws, OnThePaperPlanRecoversOrSaysWhyNot) {
-  const Dataset d = trial(paper_plans(), 6);
+  const Dataset d = trial(for_estimator(paper_plans(), GetParam()), 6);
   const Calibration& truth = d.truth->calibration;
   const Experiment& e = experiment(d, ExperimentKind::InterSensor);
   for (std::size_t v = 1; v < d.geometry.sensor_count(); ++v) {
@@ -254,7 +277,7 @@ class InsLaws : public ::testing::TestWithParam<std::string> {
 
 TEST_P(InsLaws, NoiselessDataRecoversTheTruth) {
   for (std::uint64_t k = 0; k < 3; ++k) {
-    const Dataset d = trial(well_conditioned(), k);
+    const Dataset d = trial(for_estimator(well_conditioned(), GetParam()), k);
     const RotationResult r =
         estimator.estimate(data_of(d, experiment(d, ExperimentKind::InsAlignment), d.truth->calibration));
     ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
@@ -263,7 +286,8 @@ TEST_P(InsLaws, NoiselessDataRecoversTheTruth) {
 }
 
 TEST_P(InsLaws, ShuffledSamplesGiveTheSameAnswer) {
-  const Dataset d = trial(well_conditioned(), 4);
+  if (takes_a_record(GetParam())) GTEST_SKIP() << "a time series: the order of its samples is data";
+  const Dataset d = trial(for_estimator(well_conditioned(), GetParam()), 4);
   const Experiment& e = experiment(d, ExperimentKind::InsAlignment);
   const RotationResult a = estimator.estimate(data_of(d, e, d.truth->calibration));
   const RotationResult b = estimator.estimate(data_of(d, shuffled(e), d.truth->calibration));
@@ -272,7 +296,7 @@ TEST_P(InsLaws, ShuffledSamplesGiveTheSameAnswer) {
 }
 
 TEST_P(InsLaws, CalibratedDataCalibratesToIdentity) {
-  const Dataset d = trial(well_conditioned(), 5);
+  const Dataset d = trial(for_estimator(well_conditioned(), GetParam()), 5);
   Calibration aligned = d.truth->calibration;
   Experiment e = experiment(d, ExperimentKind::InsAlignment);
   for (Sample& s : e.samples) {
@@ -289,7 +313,7 @@ TEST_P(InsLaws, OneSweepAxisIsReportedUnobservable) {
   one_axis.axes = {sim::ArrayAxis::Z};
   one_axis.step_deg = 10.0;
   c.experiments[2].poses = one_axis;
-  const Dataset d = trial(c, 7);
+  const Dataset d = trial(for_estimator(c, GetParam()), 7);
   const RotationResult r =
       estimator.estimate(data_of(d, experiment(d, ExperimentKind::InsAlignment), d.truth->calibration));
   if (GetParam() == "wahba_known_field") {

@@ -105,7 +105,7 @@ TEST(Stage2Kabsch, BadInputFailsWithAReason) {
   std::mt19937_64 rng(5);
   const InterSensorData good = synthetic::inter_sensor(synthetic::sweeps("xz", 30.0), Mat3::Identity(), 1.0, rng);
 
-  InterSensorData one_sample{{good.B_reference_nT[0]}, {good.B_sensor_nT[0]}};
+  InterSensorData one_sample{{good.B_reference_nT[0]}, {good.B_sensor_nT[0]}, {}, {}};
   EXPECT_EQ(kabsch::estimate(one_sample).summary.status, Status::TooFewSamples);
 
   InterSensorData with_nan = good;

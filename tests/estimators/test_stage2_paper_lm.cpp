@@ -131,7 +131,7 @@ TEST(Stage2PaperLm, DegenerateDataFailsWithAReason) {
   EXPECT_NE(nan_result.summary.reason.find("B_reference_nT[3]"), std::string::npos);
 
   const InterSensorData full = noisy_data(9);
-  const InterSensorData one{{full.B_reference_nT[0]}, {full.B_sensor_nT[0]}};
+  const InterSensorData one{{full.B_reference_nT[0]}, {full.B_sensor_nT[0]}, {}, {}};
   EXPECT_EQ(paper_lm::estimate(one).summary.status, Status::TooFewSamples);
 }
 

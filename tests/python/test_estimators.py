@@ -34,6 +34,9 @@ def truth_calibration(trial, rotations=True):
 
 
 FULL_MODELS = ["paper_ls", "ellipsoid", "ml", "twostep"]
+# The estimators of a time offset take a continuous record with its time stamps, not the paper's
+# static poses (tests/estimators/test_stage2_paper_lm_skew.cpp, test_stage3_wahba_latency.cpp).
+MOVING_RECORD = ["paper_lm_skew", "wahba_latency"]
 # The lower-order stage-1 models, each with the per-axis scales of a sensor it describes.
 LOWER_ORDER_SCALES = {"diagonal": np.array([1.002, 0.997, 1.001]), "sphere": np.full(3, 1.002)}
 # The gyro-aided methods: a moving recording's readings with its time stamps and gyro rates.
@@ -43,8 +46,8 @@ GYRO_MODELS = ["gyro_aided", "gyro_offsets"]
 def test_the_registry_is_complete():
     assert set(NAMES["intrinsic"]) == set(FULL_MODELS) | set(LOWER_ORDER_SCALES) | set(GYRO_MODELS)
     assert set(NAMES["inter_sensor"]) == {"paper_lm", "paper_lm_nlopt_sbplx", "paper_lm_nlopt_lbfgs", "kabsch",
-                                          "integrated"}
-    assert set(NAMES["ins"]) == {"plane_normal", "dot_product", "wahba", "wahba_known_field"}
+                                          "integrated"} | set(MOVING_RECORD)
+    assert set(NAMES["ins"]) == {"plane_normal", "dot_product", "wahba", "wahba_known_field"} | set(MOVING_RECORD)
 
 
 @pytest.mark.parametrize("method", FULL_MODELS)
@@ -71,7 +74,7 @@ def test_stage_1_lower_order(trial, method):
     assert np.max(np.abs(np.diag(r["Q"]) - d)) < SCALE_TOLERANCE
 
 
-@pytest.mark.parametrize("method", NAMES["inter_sensor"])
+@pytest.mark.parametrize("method", [m for m in NAMES["inter_sensor"] if m not in MOVING_RECORD])
 def test_stage_2(trial, method):
     intrinsic_only = mgtcal.apply(truth_calibration(trial, rotations=False), trial, frame="array")
     B = experiment(intrinsic_only, "inter_sensor")["raw_nT"]
@@ -88,7 +91,7 @@ def test_stage_2(trial, method):
             assert rotation_angle_rad(r["R_array_sensor"], true["R_inter"]) < STAGE2_TOLERANCE_RAD
 
 
-@pytest.mark.parametrize("method", NAMES["ins"])
+@pytest.mark.parametrize("method", [m for m in NAMES["ins"] if m not in MOVING_RECORD])
 def test_stage_3(trial, method):
     truth = trial.truth
     stages_1_and_2 = dict(truth_calibration(trial), R_ins=np.eye(3))

@@ -80,6 +80,21 @@ TEST(Trajectory, ContinuousTurnsEachAxisAtTheTableRate) {
   expect_rate_is_derivative(t, 0.0);
 }
 
+// Alternate: the second axis turns the other way, nav up at -rate; the rates stay the derivative.
+TEST(Trajectory, ContinuousAlternateTurnsEverySecondAxisBack) {
+  const double rate_deg_s = 20.0;
+  RandomStream rng(StreamId{1, 0, 0}, 1);
+  const Trajectory t =
+      realize_trajectory(moving_plan(ContinuousMotion{rate_deg_s, true}, 36.0, 100.0), Mat3::Identity(), rng);
+  const auto nav_rate = [&](double time_s) {
+    const MotionState s = t.at(time_s);
+    return Vec3(s.C_nav_ins * s.omega_ins_rad_s);
+  };
+  EXPECT_LT((nav_rate(5.0) - Vec3::UnitZ() * deg_to_rad(rate_deg_s)).norm(), 1e-15);
+  EXPECT_LT((nav_rate(25.0) + Vec3::UnitZ() * deg_to_rad(rate_deg_s)).norm(), 1e-15);
+  expect_rate_is_derivative(t, 0.0);
+}
+
 TEST(Trajectory, TumbleHasItsRmsRateAndBandwidthAndIntegratesItsRates) {
   const TumbleMotion m{40.0, 0.5};
   const double duration_s = 4000.0;
