@@ -67,6 +67,21 @@ IntrinsicData intrinsic_data(const Experiment& experiment, std::size_t sensor, c
   return data;
 }
 
+IntrinsicData stage_one_data(const Dataset& dataset, std::size_t sensor, const KnownField& known, StageOneData which) {
+  if (which == StageOneData::Intrinsic) {
+    const Experiment* own = dataset.find(ExperimentKind::Intrinsic);
+    return own != nullptr ? intrinsic_data(*own, sensor, known) : IntrinsicData{};
+  }
+  IntrinsicData out;
+  for (const Experiment& e : dataset.experiments) {
+    if (e.kind == ExperimentKind::Validation) continue;
+    const IntrinsicData one = intrinsic_data(e, sensor, known);
+    out.raw_nT.insert(out.raw_nT.end(), one.raw_nT.begin(), one.raw_nT.end());
+    out.scalar_nT.insert(out.scalar_nT.end(), one.scalar_nT.begin(), one.scalar_nT.end());
+  }
+  return out;
+}
+
 bool PipelineResult::usable() const {
   if (joint) return joint->usable();
   const auto ok = [](const auto& r) { return r.summary.usable(); };
@@ -75,14 +90,14 @@ bool PipelineResult::usable() const {
 }
 
 std::vector<IntrinsicResult> run_intrinsic(const Dataset& dataset, const IntrinsicEstimator& estimator,
-                                           const KnownField& known) {
-  const Experiment* experiment = dataset.find(ExperimentKind::Intrinsic);
+                                           const KnownField& known, StageOneData which) {
+  const bool missing = dataset.find(ExperimentKind::Intrinsic) == nullptr;
   std::vector<IntrinsicResult> out(dataset.geometry.sensor_count());
   for (std::size_t v = 0; v < out.size(); ++v) {
-    if (experiment == nullptr) {
+    if (missing) {
       out[v].summary = missing_experiment(ExperimentKind::Intrinsic);
     } else {
-      out[v] = estimator.estimate(intrinsic_data(*experiment, v, known));
+      out[v] = estimator.estimate(stage_one_data(dataset, v, known, which));
     }
   }
   return out;

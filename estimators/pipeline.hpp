@@ -41,10 +41,21 @@ struct KnownField {
 /// Stage 1's data for one sensor, missing scalar readings filled from the known magnitude.
 IntrinsicData intrinsic_data(const Experiment& experiment, std::size_t sensor, const KnownField& known);
 
-/// Stage 1 of `estimator` on each sensor's data (intrinsic_data with the known field); BadInput
+/// Which samples stage 1 fits: the intrinsic experiment's (the paper's chain), or those of every
+/// calibration experiment (intrinsic, inter-sensor, INS alignment) pooled, with their scalar
+/// readings: the data the joint estimate sees, for a staged chain that differs from it only in
+/// the model.
+enum class StageOneData { Intrinsic, Pooled };
+
+/// Stage 1's data for one sensor from `which` experiments of the dataset (intrinsic_data of each,
+/// in dataset order), missing scalar readings filled from the known magnitude; empty when the
+/// dataset has none of them.
+IntrinsicData stage_one_data(const Dataset& dataset, std::size_t sensor, const KnownField& known, StageOneData which);
+
+/// Stage 1 of `estimator` on each sensor's data (stage_one_data with the known field); BadInput
 /// for every sensor when the dataset has no intrinsic experiment.
 std::vector<IntrinsicResult> run_intrinsic(const Dataset& dataset, const IntrinsicEstimator& estimator,
-                                           const KnownField& known = {});
+                                           const KnownField& known = {}, StageOneData which = StageOneData::Intrinsic);
 
 /// The pipeline from stage 1's results per sensor (choice.intrinsic's, run_intrinsic): stages 2
 /// and 3 and, with choice.joint, the joint estimate, which starts from the staged calibration

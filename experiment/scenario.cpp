@@ -607,6 +607,7 @@ void read_pipelines(MapReader& root, Scenario* s) {
     p.ins = read_stage_label(map, "ins", s->ins);
     p.label = pipeline_label(p);
     map.read("label", &p.label);
+    map.read("pool_stage1", &p.pool_stage1);
     if (const auto joint = map.get("joint")) {
       if (!joint->is_map() && !joint->is_null())
         joint->fail("must be a mapping of the joint estimator's options ({} for its defaults)");

@@ -38,6 +38,9 @@ struct PipelineSpec {
   /// three estimators above is the start of a joint estimate, which is the pipeline's answer.
   /// Default unset: the staged pipeline.
   std::optional<nlohmann::json> joint;
+  /// True: stage 1 fits the samples of every calibration experiment pooled (their scalar
+  /// readings too: StageOneData::Pooled), not the intrinsic experiment's alone. Default false.
+  bool pool_stage1 = false;
 };
 
 /// A scenario file as read, shared by every copy of its Scenario and by every sweep point read

@@ -644,7 +644,9 @@ void score_pipelines(const Trial& t, const Scenario& scenario, const EstimatorSe
                                 estimators.inter_sensor[index_of_label(estimators.inter_sensor, spec.inter_sensor)],
                                 estimators.ins[index_of_label(estimators.ins, spec.ins)],
                                 k < estimators.joint.size() ? estimators.joint[k] : std::nullopt};
-    const bool reuse = stage1.same_data && intrinsic < stage1.results.size();
+    // A pooled stage 1 fits other data than the stage's own estimators: it is never served their results.
+    const bool reuse = stage1.same_data && !spec.pool_stage1 && intrinsic < stage1.results.size();
+    const StageOneData data = spec.pool_stage1 ? StageOneData::Pooled : StageOneData::Intrinsic;
     PipelineResult r;
     r.calibration = Calibration::identity(t.sensors);
     Status status = Status::BadInput;
@@ -652,7 +654,7 @@ void score_pipelines(const Trial& t, const Scenario& scenario, const EstimatorSe
     try {
       if (!sheet->laying_out()) {
         r = reuse ? run_pipeline(t.data, stage1.results[intrinsic], choice, known)
-                  : run_pipeline(t.data, choice, known);
+                  : run_pipeline(t.data, run_intrinsic(t.data, choice.intrinsic, known, data), choice, known);
         status = pipeline_status(r);
       }
     } catch (const std::exception&) {

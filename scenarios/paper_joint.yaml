@@ -29,4 +29,7 @@ estimators:
 pipelines:
   - {label: paper, intrinsic: paper_ls, inter_sensor: paper_lm, ins: plane_normal}
   - {label: ml+kabsch+wahba, intrinsic: ml, inter_sensor: kabsch, ins: wahba}
+  # The staged chain on the joint estimate's data: stage 1 pools every calibration experiment's
+  # readings (and their scalar readings), so that it differs from the joint estimate only in the model.
+  - {label: staged_pooled, intrinsic: ml, inter_sensor: kabsch, ins: wahba, pool_stage1: true}
   - {label: joint, intrinsic: ml, inter_sensor: kabsch, ins: wahba, joint: {}}

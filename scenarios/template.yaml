@@ -85,6 +85,7 @@ pipelines:                       # end to end, each with its own upstream answer
   - {label: paper, intrinsic: paper_ls, inter_sensor: paper_lm, ins: plane_normal}
   - {label: ml+kabsch+wahba, intrinsic: ml, inter_sensor: kabsch, ins: wahba}
   # - {label: joint, intrinsic: ml, inter_sensor: kabsch, ins: wahba, joint: {}}  # the joint ML estimate (slow)
+  # - {label: pooled, intrinsic: ml, inter_sensor: kabsch, ins: wahba, pool_stage1: true}  # stage 1 on every calibration experiment's readings and scalar readings; DEFAULT false
 outputs: {per_trial_csv: false}  # write trials.csv (the report's bootstrap intervals need it); DEFAULT false
 
 # A sweep: each point is this scenario with the axes' values put in. A value REPLACES the setting

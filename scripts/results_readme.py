@@ -13,6 +13,8 @@ import math
 import os
 import sys
 
+import yaml
+
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from mgtcal_results import (COMMON_SD, JUDGED, OFFSETS, PAPER, RMSD, Run, fmt, localisation_data,  # noqa: E402
                             xyz)
@@ -316,6 +318,35 @@ def pooled_pipeline(run, name, metrics, data, sensor):
     return run.pooled("pipeline", name, metrics, data, sensor=sensor)
 
 
+def pooled_competitor(run):
+    """(pooled, staged) labels: a staged pipeline whose stage 1 pools every calibration experiment
+    (pool_stage1 in the run's scenario.yaml) and the pipeline of the same estimators that does not;
+    None when the scenario has no such pair."""
+    with open(os.path.join(run.folder, "scenario.yaml")) as f:
+        pipelines = (yaml.safe_load(f) or {}).get("pipelines")
+    if not isinstance(pipelines, list):
+        return None
+    stages = lambda p: (p.get("intrinsic"), p.get("inter_sensor"), p.get("ins"))
+    staged = [p for p in pipelines if isinstance(p, dict) and "joint" not in p]
+    for pooled in (p for p in staged if p.get("pool_stage1")):
+        for other in staged:
+            if not other.get("pool_stage1") and stages(other) == stages(pooled):
+                return pooled.get("label"), other.get("label")
+    return None
+
+
+def data_against_model(split, ratio):
+    """How much of the joint estimate's gain over the staged chain of the same estimators is the
+    data (the staged chain with stage 1 on every experiment's readings) and how much the model."""
+    pooled, staged = split
+    if not all(k in ratio for k in (pooled, staged, "joint")):
+        return None
+    gain = ratio[staged] - ratio["joint"]
+    if not gain > 0:
+        return None
+    return (ratio[staged] - ratio[pooled]) / gain
+
+
 def joint_against_bound(run):
     """For a run with a joint pipeline: every pipeline's RMSE against the whole-system bound, and
     what the paper's staged chain loses against the joint estimate, computed from the files."""
@@ -327,7 +358,8 @@ def joint_against_bound(run):
            "Cramer-Rao bound (`experiment/crlb.hpp`) is that of the joint model of every parameter and every calibration "
            "experiment; RMSE / bound in brackets.", "",
            "| quantity | bound | " + " | ".join(pipelines) + " |", "|---" * (len(pipelines) + 2) + "|"]
-    losses = []
+    losses, shares = [], []
+    split = pooled_competitor(run)
     for name, metrics, data, sensor, unit, digits in system_bound_quantities(run):
         cells, ratio = [], {}
         bound = math.nan
@@ -342,6 +374,8 @@ def joint_against_bound(run):
         out.append(f"| {name} {unit} | {fmt(bound, digits)} | " + " | ".join(cells) + " |")
         if "paper" in ratio and "joint" in ratio:
             losses.append((ratio["paper"] / ratio["joint"], name, ratio["paper"], ratio["joint"]))
+        if split and (share := data_against_model(split, ratio)) is not None:
+            shares.append((name, share, ratio[split[1]], ratio[split[0]], ratio["joint"]))
     out.append("")
     losses.sort(reverse=True)
     if losses:
@@ -349,6 +383,15 @@ def joint_against_bound(run):
         out.append(f"The paper's staged chain loses most in the {worst[1]}: {fmt(worst[2], 2)} times the whole-system "
                    f"bound, where the joint estimate is at {fmt(worst[3], 2)} times it. In every quantity: "
                    + "; ".join(f"{n} {fmt(pr, 2)} against {fmt(jr, 2)}" for _, n, pr, jr in losses) + ".")
+        out.append("")
+    if shares:
+        pooled, staged = split
+        out.append(f"Data or model: `{pooled}` is `{staged}` with stage 1 fitted to the readings and scalar readings of "
+                   "every calibration experiment (`pool_stage1`), the data the joint estimate sees. Of the joint "
+                   f"estimate's gain over `{staged}` (RMSE / bound, {staged} minus joint), the share that the pooled "
+                   "data gives a staged chain, the rest being the joint model's: "
+                   + "; ".join(f"{n} {fmt(100 * sh, 0)} % ({fmt(s, 2)}, pooled {fmt(p, 2)}, joint {fmt(j, 2)})"
+                               for n, sh, s, p, j in shares) + ".")
         out.append("")
     return out
 

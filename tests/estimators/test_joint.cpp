@@ -154,5 +154,31 @@ TEST(Joint, AsAPipelineItStartsFromTheStagedAnswerAndReplacesIt) {
   EXPECT_GT(max_relative(joint.calibration, staged.calibration), 0.0);
 }
 
+// The staged competitor on the joint estimate's data (StageOneData::Pooled): stage 1 gets every
+// calibration experiment's samples in dataset order, the intrinsic one's first, and none of the
+// validation ones; on noiseless data its fit is still the truth (the pooled readings and scalar
+// readings belong together), and the default stays the intrinsic experiment alone.
+TEST(Joint, PooledStageOneFitsEveryCalibrationExperiment) {
+  const Dataset d = sim::TrialGenerator(config(false)).generate(sim::StreamId{35, 0, 0});
+  std::size_t calibration_samples = 0;
+  for (const Experiment& e : d.experiments) {
+    if (e.kind != ExperimentKind::Validation) calibration_samples += e.samples.size();
+  }
+  const Experiment& own = *d.find(ExperimentKind::Intrinsic);
+  ASSERT_GT(calibration_samples, own.samples.size());
+  const IntrinsicEstimator ml = make_intrinsic_estimator("ml");
+  for (std::size_t v = 0; v < d.geometry.sensor_count(); ++v) {
+    const IntrinsicData pooled = stage_one_data(d, v, {}, StageOneData::Pooled);
+    const IntrinsicData alone = stage_one_data(d, v, {}, StageOneData::Intrinsic);
+    EXPECT_EQ(pooled.raw_nT.size(), calibration_samples);
+    EXPECT_EQ(pooled.scalar_nT.size(), calibration_samples);
+    EXPECT_EQ(alone.raw_nT, intrinsic_data(own, v).raw_nT);
+    EXPECT_TRUE(std::equal(alone.raw_nT.begin(), alone.raw_nT.end(), pooled.raw_nT.begin()));
+    const IntrinsicResult r = ml.estimate(pooled);
+    ASSERT_TRUE(r.summary.usable()) << r.summary.reason;
+    EXPECT_LT((r.params.h_nT - d.truth->calibration.intrinsic[v].h_nT).norm() / 5e4, kExact) << v;  // |B| scale
+  }
+}
+
 }  // namespace
 }  // namespace mgtcal

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -92,6 +93,41 @@ TEST(TrialScorer, MlHandedItsStartScoresAsMlComputingIt) {
   const TrialResult b = TrialScorer(alone, alone_estimators, generator).score(sim::StreamId{7, 0, 0});
   ASSERT_FALSE(values_of(a, "ml").empty());
   EXPECT_TRUE(identical(values_of(a, "ml"), values_of(b, "ml")));
+}
+
+// pool_stage1: the pipeline's stage 1 fits the readings (and scalar readings) of every calibration
+// experiment, so its offsets differ from the same estimators' on the intrinsic experiment alone;
+// both converge, and the pooled one is not served the stage's own (intrinsic-only) results.
+TEST(TrialScorer, PooledStageOneIsFittedToEveryCalibrationExperiment) {
+  const Scenario s = parse_scenario("name: pooled\ntrials: 1\nseed: 7\n" + test::kSmallExperiments + R"(
+estimators: {intrinsic: [ml], inter_sensor: [kabsch], ins: [wahba]}
+pipelines:
+  - {label: alone, intrinsic: ml, inter_sensor: kabsch, ins: wahba}
+  - {label: pooled, intrinsic: ml, inter_sensor: kabsch, ins: wahba, pool_stage1: true}
+)",
+                                    "pooled.yaml");
+  ASSERT_EQ(s.pipelines.size(), 2u);
+  EXPECT_FALSE(s.pipelines[0].pool_stage1);
+  EXPECT_TRUE(s.pipelines[1].pool_stage1);
+  const sim::TrialGenerator generator(s.sim);
+  const EstimatorSet estimators = make_estimators(s);
+  const TrialResult r = TrialScorer(s, estimators, generator).score(sim::StreamId{7, 0, 0});
+  std::vector<double> offsets[2];  // alone, pooled: every sensor's offset errors
+  for (std::size_t i = 0; i < r.keys->size(); ++i) {
+    const MetricKey& k = (*r.keys)[i];
+    const EstimatorKey& solve = r.solves[k.solve].key;
+    if (solve.stage != "pipeline" || k.data != "parameters" || k.metric.rfind("offset_error_", 0) != 0) continue;
+    ASSERT_EQ(r.solves[k.solve].status, Status::Converged) << solve.estimator;
+    if (solve.estimator == "alone" || solve.estimator == "pooled") {
+      offsets[solve.estimator == "pooled"].push_back(r.values[i]);
+    }
+  }
+  ASSERT_EQ(offsets[0].size(), 12u);  // 4 sensors, 3 axes
+  ASSERT_EQ(offsets[1].size(), offsets[0].size());
+  for (std::size_t i = 0; i < offsets[0].size(); ++i) {
+    EXPECT_TRUE(std::isfinite(offsets[1][i]));
+    EXPECT_NE(offsets[1][i], offsets[0][i]) << i;  // other data, another fit
+  }
 }
 
 }  // namespace
