@@ -19,6 +19,7 @@
 #include "estimators/stage1/ml.hpp"
 #include "experiment/crlb.hpp"
 #include "experiment/paper_metrics.hpp"
+#include "experiment/stats.hpp"
 
 namespace mgtcal::experiment {
 
@@ -37,7 +38,7 @@ constexpr double kPatternTolerance = 1e-12;
 /// Per sample: the true field at each sensor in the array frame, the tensor at the origin, the
 /// true array attitude and, on validation data (what users see is scored there only), the
 /// background field at the sample's time (what a base station records); and there the dipole
-/// nearest to the experiment's centre, the target to localise.
+/// nearest to the experiment's centre, the target to localise, with its signal-to-noise ratio.
 struct ExperimentTruth {
   std::vector<std::vector<Vec3>> B_array_nT;
   std::vector<Mat3> G_array_nT_per_m;
@@ -48,15 +49,75 @@ struct ExperimentTruth {
   std::vector<double> heading_rad;    ///< magnetic heading from sensor 1's true field and attitude
   Vec3 center_nav_m = Vec3::Zero();
   std::optional<Vec3> target_nav_m;
+  double target_snr = kNaN;  ///< target_snr(): the trial's, over its poses
 };
 
-std::optional<Vec3> nearest_dipole_nav_m(const sim::MagneticEnvironment& environment, const Vec3& point_nav_m) {
-  std::optional<Vec3> nearest;
+std::optional<sim::Dipole> nearest_dipole(const sim::MagneticEnvironment& environment, const Vec3& point_nav_m) {
+  std::optional<sim::Dipole> nearest;
   for (const sim::Dipole& d : environment.dipoles()) {
-    if (!nearest || (d.position_nav_m - point_nav_m).norm() < (*nearest - point_nav_m).norm())
-      nearest = d.position_nav_m;
+    if (!nearest || (d.position_nav_m - point_nav_m).norm() < (nearest->position_nav_m - point_nav_m).norm())
+      nearest = d;
   }
   return nearest;
+}
+
+/// The RMS Frobenius norm of the tensor error that the fluxgates' white noise (sd noise_nT[v] on
+/// each axis of sensor v) gives: the tensor is linear in the readings, so its variance is the sum,
+/// over every reading's axis, of that axis' variance times the squared norm of its unit response.
+double tensor_noise_nT_per_m(const ArrayGeometry& geometry, const std::vector<double>& noise_nT) {
+  const GradientTensor tensor(geometry);
+  std::vector<Vec3> unit(geometry.sensor_count(), Vec3::Zero());
+  double variance = 0.0;
+  for (std::size_t v = 0; v < unit.size(); ++v) {
+    for (int k = 0; k < 3; ++k) {
+      unit[v](k) = 1.0;
+      variance += noise_nT[v] * noise_nT[v] * tensor(unit).squaredNorm();
+      unit[v](k) = 0.0;
+    }
+  }
+  return std::sqrt(variance);
+}
+
+/// The variance (nT^2, summed over axes) of the error in one pose's anomaly field at the centre
+/// (user_errors): the background is removed through the reported attitude, so its white noise
+/// (sd per Euler angle) turns the background by the angle vector delta = e_z d_yaw + Rz(yaw) e_x
+/// d_pitch + Rz(yaw) Rx(pitch) e_y d_roll (C_nav_ins = Rz Rx Ry), an error |delta x B|: each angle's
+/// axis projected off the field; plus the fluxgates' noise in the centroid of the readings.
+double anomaly_field_variance_nT2(const InsAttitudeDeg& attitude_deg, const InsAttitudeDeg& noise_deg,
+                                  const Vec3& B_background_nav_nT, const std::vector<double>& fluxgate_noise_nT) {
+  const Mat3 yaw = Rz(deg_to_rad(attitude_deg.yaw_deg));
+  const Mat3 yaw_pitch = yaw * Rx(deg_to_rad(attitude_deg.pitch_deg));
+  const std::pair<Vec3, double> axes[] = {{Vec3::UnitZ(), noise_deg.yaw_deg},
+                                          {yaw * Vec3::UnitX(), noise_deg.pitch_deg},
+                                          {yaw_pitch * Vec3::UnitY(), noise_deg.roll_deg}};
+  double variance = 0.0;
+  for (const auto& [axis, sd_deg] : axes)
+    variance += std::pow(deg_to_rad(sd_deg), 2) * axis.cross(B_background_nav_nT).squaredNorm();
+  const double n = static_cast<double>(fluxgate_noise_nT.size());
+  for (double sd : fluxgate_noise_nT) variance += 3.0 * sd * sd / (n * n);
+  return variance;
+}
+
+/// Whether a dipole can be localised from one pose (p_dipole = p + 3 G^-1 B_anomaly,
+/// dipole_offset_m): its gradient's Frobenius norm at the centre over the noise of what the
+/// estimate is made of. Differentiating G d = 3 B, an error dG and dB move the offset d by
+/// G^-1 (3 dB - dG d): a field error dB weighs as a tensor error 3 |dB| / range. The noise is the
+/// root sum of squares of the fluxgates' tensor noise and 3 / range times the anomaly field's
+/// (the reported attitude's error times the background field, and the fluxgates' noise), RMS over
+/// the poses; the noise alone then moves the estimate by about range / SNR.
+double target_snr(const Experiment& experiment, const ExperimentTruth& truth, const sim::Dipole& target,
+                  const sim::TrialErrors& errors, const ArrayGeometry& geometry) {
+  const double range_m = (target.position_nav_m - truth.center_nav_m).norm();
+  double field_variance_nT2 = 0.0;
+  for (std::size_t i = 0; i < experiment.samples.size(); ++i) {
+    const Sample& s = experiment.samples[i];
+    field_variance_nT2 += anomaly_field_variance_nT2(s.true_deg.value_or(s.ins_deg), errors.attitude_noise_deg,
+                                                     truth.B_background_nav_nT[i], errors.fluxgate_noise_nT);
+  }
+  field_variance_nT2 /= static_cast<double>(std::max<std::size_t>(1, experiment.samples.size()));
+  const double tensor_noise = tensor_noise_nT_per_m(geometry, errors.fluxgate_noise_nT);
+  const double noise = std::sqrt(tensor_noise * tensor_noise + 9.0 * field_variance_nT2 / (range_m * range_m));
+  return sim::dipole_gradient_nT_per_m(target, truth.center_nav_m).norm() / noise;
 }
 
 ExperimentTruth experiment_truth(const Experiment& experiment, const sim::ExperimentPlan& plan,
@@ -65,7 +126,8 @@ ExperimentTruth experiment_truth(const Experiment& experiment, const sim::Experi
   ExperimentTruth truth;
   truth.center_nav_m = plan.center_nav_m;
   const bool validation = experiment.kind == ExperimentKind::Validation;
-  if (validation) truth.target_nav_m = nearest_dipole_nav_m(environment, plan.center_nav_m);
+  const std::optional<sim::Dipole> target = validation ? nearest_dipole(environment, plan.center_nav_m) : std::nullopt;
+  if (target) truth.target_nav_m = target->position_nav_m;
   // The array's origin stays at the center: one tensor in nav, turned into each pose's array frame.
   const Mat3 G_nav = environment.gradient_nav_nT_per_m(plan.center_nav_m);
   for (const Sample& s : experiment.samples) {
@@ -89,6 +151,7 @@ ExperimentTruth experiment_truth(const Experiment& experiment, const sim::Experi
       truth.heading_rad.push_back(magnetic_heading_rad(errors.R_ins_array * B_sensors[0], true_deg));
     }
   }
+  if (target) truth.target_snr = target_snr(experiment, truth, *target, errors, geometry);
   return truth;
 }
 
@@ -127,11 +190,15 @@ double tensor_error_rms(const CalibratedReadings& r, const ArrayGeometry& g, con
   return rms(ss, samples);
 }
 
-/// What a user of the calibrated system sees on one experiment, RMS over its samples:
-///   target_m     the dipole's position from the calibrated tensor and field at the array's
+/// What a user of the calibrated system sees on one experiment:
+///   target       the dipole's position from the calibrated tensor and field at the array's
 ///                centre (dipole_offset_m, core/tensor.hpp) after removing the background field
 ///                turned into the array frame by the reported attitude and R_ins_array, against the
-///                true position, metres in nav;
+///                true position, metres in nav: where the target is detectable (target_snr at least
+///                kDetectableTargetSnr; NaN elsewhere) the median and 95th percentile over the
+///                poses and the fraction of poses within kTargetRangeShare of the range. Not an
+///                RMS: a pose where the tensor is nearly singular holds most of a sum of squares;
+/// and RMS over its samples:
 ///   heading_deg  sensor 1's tilt-compensated magnetic heading (magnetic_heading_rad, from its
 ///                ins-frame reading and the reported roll and pitch) against the heading the
 ///                true field and attitude give;
@@ -139,7 +206,9 @@ double tensor_error_rms(const CalibratedReadings& r, const ArrayGeometry& g, con
 ///                true one, per ENU axis (what geomagnetic matching navigation consumes).
 /// The field at the centre is centroid_field_nT of the sensors' array-frame readings.
 struct UserErrors {
-  double target_m = kNaN;
+  double target_median_m = kNaN;
+  double target_p95_m = kNaN;
+  double target_within_share = kNaN;
   double heading_deg = kNaN;
   Vec3 nav_field_nT = Vec3::Constant(kNaN);
 };
@@ -148,7 +217,10 @@ UserErrors user_errors(const Experiment& x, const CalibratedReadings& r, const C
                        const std::vector<Mat3>& C_nav_ins_reported, const ArrayGeometry& geometry,
                        const ExperimentTruth& t) {
   const std::size_t samples = x.samples.size(), sensors = r.array_nT.size();
-  double target_ss = 0.0, heading_ss = 0.0;
+  const bool detectable = t.target_nav_m && t.target_snr >= kDetectableTargetSnr;
+  StreamingSummary target_m;  // its quantiles exact up to StreamingSummary::kExactCount poses
+  std::size_t within_share = 0;
+  double heading_ss = 0.0;
   Vec3 nav_ss = Vec3::Zero();
   const GradientTensor tensor(geometry);
   std::vector<Vec3> B_array_nT(sensors);
@@ -159,13 +231,22 @@ UserErrors user_errors(const Experiment& x, const CalibratedReadings& r, const C
     nav_ss += (C_nav_array * B_center_nT - t.B_center_nav_nT[i]).cwiseAbs2();
     const Vec3 B_anomaly_nT = B_center_nT - C_nav_array.transpose() * t.B_background_nav_nT[i];
     const Vec3 offset_m = dipole_offset_m(tensor(B_array_nT), B_anomaly_nT);
-    if (t.target_nav_m) target_ss += (t.center_nav_m + C_nav_array * offset_m - *t.target_nav_m).squaredNorm();
+    if (detectable) {
+      const double error_m = (t.center_nav_m + C_nav_array * offset_m - *t.target_nav_m).norm();
+      target_m.add(error_m);  // not where the tensor is singular (NaN), which is not within the share either
+      within_share += error_m <= kTargetRangeShare * (*t.target_nav_m - t.center_nav_m).norm();
+    }
     const Sample& s = x.samples[i];
     const double heading = magnetic_heading_rad(c.R_ins_array * r.array_nT[0][i], s.ins_deg);
     heading_ss += std::pow(std::remainder(heading - t.heading_rad[i], 2.0 * kPi), 2);
   }
   UserErrors e;
-  if (t.target_nav_m) e.target_m = rms(target_ss, samples);
+  if (detectable) {
+    const std::vector<double> q = target_m.quantiles({0.5, 0.95});
+    e.target_median_m = q[0];
+    e.target_p95_m = q[1];
+    e.target_within_share = static_cast<double>(within_share) / static_cast<double>(samples);
+  }
   e.heading_deg = rad_to_deg(rms(heading_ss, samples));
   for (int k = 0; k < 3; ++k) e.nav_field_nT(k) = rms(nav_ss(k), samples);
   return e;
@@ -609,7 +690,12 @@ void score_pipeline_one(const Trial& t, std::size_t solve, const Calibration& c,
                vb ? vb->tensor_nT2_per_m2 : kNaN);
     if (x.kind != ExperimentKind::Validation) continue;
     const UserErrors user = user_errors(x, r, c, t.reported_C_nav_ins_of(x), t.data.geometry, truth);
-    if (truth.target_nav_m) sheet->put(solve, 0, "target_error_rms_m", x.name, user.target_m);
+    if (truth.target_nav_m) {
+      sheet->put(solve, 0, "target_snr", x.name, truth.target_snr);
+      sheet->put(solve, 0, "target_error_median_m", x.name, user.target_median_m);
+      sheet->put(solve, 0, "target_error_p95_m", x.name, user.target_p95_m);
+      sheet->put(solve, 0, "target_within_share_fraction", x.name, user.target_within_share);
+    }
     sheet->put(solve, 1, "heading_error_rms_deg", x.name, user.heading_deg);
     sheet->put_xyz(solve, 0, "nav_field_error_rms", "nT", x.name, user.nav_field_nT, Vec3::Constant(kNaN), "enu");
   }

@@ -27,8 +27,11 @@
 //                          vector_error_rms_nT (array frame), total_field_error_rms_nT, and for
 //                          the system tensor_error_rms_nT_per_m (Frobenius norm of G_est - G_true,
 //                          eq. 5 or least squares, in the array frame); and on validation
-//                          experiments what users see: target_error_rms_m (single-point dipole
-//                          localisation, where the scenario has a dipole), heading_error_rms_deg
+//                          experiments what users see: where the scenario has a dipole,
+//                          target_snr (kDetectableTargetSnr) and, where the target is detectable
+//                          (else NaN), single-point localisation's target_error_median_m and
+//                          target_error_p95_m over the poses and target_within_share_fraction (of
+//                          the poses within kTargetRangeShare of the range); heading_error_rms_deg
 //                          (sensor 1's compass) and nav_field_error_rms_{e,n,u}_nT
 // Cramer-Rao bounds (experiment/crlb.hpp) go with the parameter errors of the intrinsic estimators
 // and the rotation errors of the inter_sensor and ins estimators (not the references). The
@@ -49,6 +52,15 @@
 #include "sim/generator.hpp"
 
 namespace mgtcal::experiment {
+
+/// Localisation is scored where the target is detectable: where its gradient at the array (the
+/// Frobenius norm) is at least kDetectableTargetSnr times the noise floor of what the estimate is
+/// made of, the tensor and the anomaly field at the centre (scoring.cpp, target_snr: the
+/// fluxgates' white noise, and the reported attitude's noise turning the background field that is
+/// removed). The noise alone then moves an estimate by about a 1 / SNR share of the range, so at
+/// this ratio a calibration that adds nothing keeps most poses within kTargetRangeShare of it.
+constexpr double kDetectableTargetSnr = 10.0;
+constexpr double kTargetRangeShare = 1.0 / kDetectableTargetSnr;
 
 /// Which estimator a solve or a metric belongs to.
 struct EstimatorKey {

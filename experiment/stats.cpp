@@ -138,4 +138,10 @@ double StreamingSummary::quantile_error_bound(double p) const {
   return bin_width();
 }
 
+double largest_share_of_squares(const StreamingSummary& s) {
+  const double sum_of_squares = s.rms() * s.rms() * static_cast<double>(s.count());
+  if (!(sum_of_squares > 0.0)) return kNaN;
+  return std::max(s.min() * s.min(), s.max() * s.max()) / sum_of_squares;
+}
+
 }  // namespace mgtcal::experiment

@@ -68,4 +68,14 @@ class StreamingSummary {
   std::size_t above_ = 0;
 };
 
+/// A metric is heavy-tailed (its RMSE a poor summary of it) when one trial holds more than this
+/// share of the sum of squares: for n normal errors the largest holds about 2 ln(n) / n of it
+/// (12 % of 100, 1.4 % of 1000), so a half is far outside what normal errors give. The same rule
+/// as scripts/mgtcal_stats.py's HEAVY_TAIL_SHARE, which the report applies to every trial's value.
+constexpr double kHeavyTailShare = 0.5;
+
+/// The share of the sum of squares of the values that the largest in magnitude holds; NaN
+/// without values or when every value is 0.
+double largest_share_of_squares(const StreamingSummary& s);
+
 }  // namespace mgtcal::experiment

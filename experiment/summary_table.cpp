@@ -63,17 +63,26 @@ class Table {
     return {std::sqrt(rmse2 / n), bounded ? std::sqrt(bound2 / n) : kNaN, mean / n};
   }
 
-  /// The p-quantile over trials of one metric of one sensor; NaN when the run has none.
-  double quantile(const std::string& stage, const std::string& estimator, const std::string& metric,
-                  const std::string& data, int sensor, double p) const {
+  /// One metric of one sensor over the trials; nullptr when the run has none.
+  const StreamingSummary* values(const std::string& stage, const std::string& estimator, const std::string& metric,
+                                 const std::string& data, int sensor) const {
     for (std::size_t i = 0; i < acc_.keys().size(); ++i) {
       const MetricKey& k = acc_.keys()[i];
       const EstimatorKey& e = acc_.solves()[k.solve].key;
       if (e.stage == stage && e.estimator == estimator && k.data == data && k.metric == metric && k.sensor == sensor)
-        return acc_.metrics()[i].values.quantile(p);
+        return &acc_.metrics()[i].values;
     }
-    return kNaN;
+    return nullptr;
   }
+
+  /// The p-quantile over trials of one metric of one sensor; NaN when the run has none.
+  double quantile(const std::string& stage, const std::string& estimator, const std::string& metric,
+                  const std::string& data, int sensor, double p) const {
+    const StreamingSummary* v = values(stage, estimator, metric, data, sensor);
+    return v != nullptr ? v->quantile(p) : kNaN;
+  }
+
+  std::size_t trials() const { return acc_.trials(); }
 
  private:
   const PointAccumulator& acc_;
@@ -144,36 +153,76 @@ std::string rotation_stage(const Table& t, const std::string& stage, const std::
   return render(title, {"estimator", "failed", "rotation arcsec", "CRLB", "eff", spread.header}, rows) + "\n";
 }
 
+/// A user-facing error over trials: its RMSE where no trial holds more than kHeavyTailShare of
+/// the sum of squares of any of `metrics` (its axes), else the median / 95th percentile of the
+/// axis whose largest trial holds the most, marked "heavy".
+std::string typical_error(const Table& t, const std::string& estimator, const std::vector<std::string>& metrics,
+                          const std::string& data, int sensor, int precision) {
+  const StreamingSummary* heaviest = nullptr;
+  double share = 0.0;
+  for (const auto& m : metrics) {
+    const StreamingSummary* v = t.values("pipeline", estimator, m, data, sensor);
+    if (v != nullptr && largest_share_of_squares(*v) > share) {
+      share = largest_share_of_squares(*v);
+      heaviest = v;
+    }
+  }
+  if (heaviest == nullptr || share <= kHeavyTailShare) {
+    return cell(t.pool("pipeline", estimator, metrics, data, sensor).rmse, precision);
+  }
+  return cell(heaviest->quantile(0.5), precision) + " / " + cell(heaviest->quantile(0.95), precision) + " heavy";
+}
+
 /// What users of the calibrated system see on the validation experiments (scoring.hpp): the
-/// dipole's position and sensor 1's compass heading as the median and 95th percentile over trials
-/// (a position error's tail is heavy where the target is barely detectable: one trial can hold
-/// most of the sum of squares, so its RMSE says nothing typical), and the nav-frame field's RMSE;
-/// empty without pipelines.
+/// dipole's position over the trials where it is detectable (the scorer's signal-to-noise rule,
+/// kDetectableTargetSnr), as the median of the trials' medians over the poses, the 95th
+/// percentile of their 95th percentiles and the mean share of poses within kTargetRangeShare of
+/// the range, never an RMSE (one pose near a singular tensor can hold most of a sum of squares);
+/// sensor 1's compass heading and the nav-frame field as RMSEs where the run's values pass the
+/// heavy-tail check (typical_error), else as median / 95th percentile. Empty without pipelines.
 std::string user_errors_table(const Table& t, const std::vector<std::string>& validation) {
   std::vector<std::string> header{"pipeline"};
-  for (const auto& v : validation) {
-    header.push_back("target m " + v);
+  std::vector<bool> target(validation.size());
+  for (std::size_t j = 0; j < validation.size(); ++j) {
+    const std::string& v = validation[j];
+    target[j] = t.values("pipeline", "truth", "target_snr", v, 0) != nullptr;
+    if (target[j]) {
+      header.push_back("detectable " + v);
+      header.push_back("target m " + v);
+      header.push_back("within " + percent(kTargetRangeShare) + " " + v);
+    }
     header.push_back("heading deg " + v);
     header.push_back("nav field nT " + v);
   }
-  const auto median_p95 = [&](const std::string& e, const std::string& metric, const std::string& v, int sensor) {
-    return cell(t.quantile("pipeline", e, metric, v, sensor, 0.5), 3) + " / " +
-           cell(t.quantile("pipeline", e, metric, v, sensor, 0.95), 3);
-  };
   std::vector<std::vector<std::string>> rows;
   for (const auto& e : t.estimators("pipeline")) {
     std::vector<std::string> row{e};
-    for (const auto& v : validation) {
-      row.push_back(median_p95(e, "target_error_rms_m", v, 0));
-      row.push_back(median_p95(e, "heading_error_rms_deg", v, 1));
-      row.push_back(cell(t.pool("pipeline", e, xyz("nav_field_error_rms", "nT", "enu"), v).rmse, 1));
+    for (std::size_t j = 0; j < validation.size(); ++j) {
+      const std::string& v = validation[j];
+      if (target[j]) {
+        const StreamingSummary* median = t.values("pipeline", e, "target_error_median_m", v, 0);
+        const StreamingSummary* within = t.values("pipeline", e, "target_within_share_fraction", v, 0);
+        row.push_back(std::to_string(median != nullptr ? median->count() : 0) + "/" + std::to_string(t.trials()));
+        row.push_back(cell(t.quantile("pipeline", e, "target_error_median_m", v, 0, 0.5), 3) + " / " +
+                      cell(t.quantile("pipeline", e, "target_error_p95_m", v, 0, 0.95), 3));
+        row.push_back(percent(within != nullptr ? within->mean() : kNaN));
+      }
+      row.push_back(typical_error(t, e, {"heading_error_rms_deg"}, v, 1, 3));
+      row.push_back(typical_error(t, e, xyz("nav_field_error_rms", "nT", "enu"), v, 0, 1));
     }
     rows.push_back(row);
   }
   if (rows.empty()) return "";
   return "\n" + render(
-                    "What users see (validation data; target position and sensor 1's heading: median / 95th "
-                    "percentile over trials; nav field: RMSE)",
+                    "What users see (validation data)\n  target position, in the trials where the target is "
+                    "detectable (its gradient at least " +
+                        cell(kDetectableTargetSnr, 0) +
+                        " times the noise of the tensor and anomaly field): median of the trials' medians over "
+                        "the poses / 95th percentile of their 95th percentiles, and the poses within " +
+                        percent(kTargetRangeShare) +
+                        " of the range;\n  heading (sensor 1) and nav field: RMSE over trials, or median / 95th "
+                        "percentile marked heavy where one trial holds over " +
+                        percent(kHeavyTailShare) + " of the sum of squares",
                     header, rows);
 }
 

@@ -225,16 +225,15 @@ class Layout:
         return xs, labels, log
 
 
-# A run localises a dipole where the exact calibration's median position error is below this at
-# some sweep point: elsewhere (a target tens of metres away) the figure is noise, not a result.
-LOCALISABLE_M = 1.0
+# Per trial, the median over poses of the position error where the target is detectable (the
+# scorer's signal-to-noise rule, experiment/scoring.hpp; NaN elsewhere, so not counted in "n").
+TARGET_MEDIAN = "target_error_median_m"
 
 
 def localisation_data(run):
-    """The validation experiment on which the run localises a dipole, or None (see LOCALISABLE_M)."""
-    for data in run.data_names("pipeline", "target_error_rms_m"):
-        rows = run.select("pipeline", "truth", "target_error_rms_m", data)
-        if any(r["median"] < LOCALISABLE_M for r in rows):
+    """The validation experiment on which the run localises a dipole, detectable in some trial, or None."""
+    for data in run.data_names("pipeline", TARGET_MEDIAN):
+        if any(r["n"] > 0 for r in run.select("pipeline", "truth", TARGET_MEDIAN, data)):
             return data
     return None
 

@@ -21,7 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from mgtcal_results import ANGLES, JUDGED, OFFSETS, PAPER, REFERENCES, SCALES, localisation_data  # noqa: E402
+from mgtcal_results import ANGLES, JUDGED, OFFSETS, PAPER, REFERENCES, SCALES, TARGET_MEDIAN, localisation_data  # noqa: E402
 
 # The paper's published figures (Tables 1 to 3), for comparison marks on the bars.
 PAPER_TABLE1 = {  # sensor -> (before test 1, before test 2, after test 1, after test 2), nT
@@ -489,7 +489,7 @@ def user_error_figures(d):
     columns = layout.multiples() if len(layout.names) > 1 else [()]
     pipelines = [n for n in run.estimators("pipeline") if n != "uncalibrated"]
     palette = colors(run.estimators("pipeline"))
-    metrics = [("target_error_rms_m", 0, "dipole position error (m)"), ("heading_error_rms_deg", 1, "S1 heading error (deg)")]
+    metrics = [(TARGET_MEDIAN, 0, "dipole position error, median over poses (m)"), ("heading_error_rms_deg", 1, "S1 heading error (deg)")]
     fig, axes = plt.subplots(len(metrics), len(columns), figsize=(6.0 * len(columns), 4.2 * len(metrics)), squeeze=False)
     line_styles = ["-o", "--s", ":^", "-.v"]
     for j, rest in enumerate(columns):

@@ -25,7 +25,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot_results  # noqa: E402
 import results_readme as readme  # noqa: E402
-from mgtcal_results import ANGLES, JUDGED, OFFSETS, PAPER, SCALES, Layout, Run, fmt  # noqa: E402
+from mgtcal_results import ANGLES, JUDGED, OFFSETS, PAPER, SCALES, TARGET_MEDIAN, Layout, Run, fmt  # noqa: E402
 from mgtcal_stats import HEAVY_TAIL_SHARE, Intervals  # noqa: E402
 
 PARAMETER_COLUMNS = {
@@ -174,7 +174,11 @@ def who_wins(run, ci):
                 against = fmt(dict(ranked)[paper]["rmse"] / bc["rmse"], 2)
             rows.append([point_title(run, point), f"{stage} ({what}, {unit})", f"{best}, {ci_text(bc)}",
                          ", ".join(tied) or "none", against])
-    return lines + table(header, rows)
+    failing = readme.failing_pipelines(run)
+    if failing:  # a pipeline that fails is scored on its other trials only: say so beside who wins
+        failing = [f"Pipelines that fail in at least {100 * readme.FAILURES:g} % of a point's trials (their RMSEs "
+                   "are over the trials they passed):", ""] + [f"- {f}" for f in failing] + [""]
+    return lines + table(header, rows) + failing
 
 
 def paired_table(run, ci):
@@ -193,27 +197,63 @@ def paired_table(run, ci):
     return lines
 
 
+NAV_FIELD = [f"nav_field_error_rms_{axis}_nT" for axis in "enu"]
+
+
+def target_cells(run, n, data, p):
+    """Detectable trials, the position's median of medians, p95 of p95s and mean share within a tenth."""
+    median = run.select("pipeline", n, TARGET_MEDIAN, data, 0, p)
+    p95 = run.select("pipeline", n, "target_error_p95_m", data, 0, p)
+    within = run.select("pipeline", n, "target_within_share_fraction", data, 0, p)
+    if not median:
+        return ["-"] * 4
+    detected = median[0]["n"] > 0
+    return [f"{int(median[0]['n'])} / {int(median[0]['trials'])}", fmt(median[0]["median"], 3) if detected else "-",
+            fmt(p95[0]["p95"], 3) if p95 and detected else "-",
+            fmt(100 * within[0]["mean"], 1) + " %" if within and detected else "-"]
+
+
 def user_errors(run, ci):
-    """What users see on the experiment where the run localises a dipole: robust summaries, and
-    whether the RMSE is a fair one (heavy tails checked)."""
-    data = plot_results.localisation_data(run)
-    if data is None:
-        return []
-    lines = [f"## What users see on '{data}'", "",
-             "Medians and 95th percentiles over trials; the RMSE is marked heavy-tailed where a few trials dominate "
-             f"it (it exceeds its own 5 % and 95 % quantiles, or one trial holds more than {100 * HEAVY_TAIL_SHARE:g} % "
-             "of the sum of squares) and should not be read as a typical error.", ""]
-    header = ["point", "pipeline", "position m: median", "p95", "RMSE", "heading deg: median", "p95", "RMSE"]
-    rows = []
-    for p in run.points:
-        for n in run.estimators("pipeline"):
-            cells = [point_title(run, p), n]
-            for metric, sensor in (("target_error_rms_m", 0), ("heading_error_rms_deg", 1)):
-                r = run.select("pipeline", n, metric, data, sensor, p)
-                c = ci.rmse("pipeline", n, [metric], data, p, sensor)
-                cells += [fmt(r[0]["median"], 3) if r else "-", fmt(r[0]["p95"], 3) if r else "-", ci_text(c, 3)]
-            rows.append(cells)
-    return lines + table(header, rows)
+    """What users see on each validation experiment: the dipole's position where the target is
+    detectable, robustly; the heading and the nav field as RMSEs with intervals, heavy tails checked
+    (then the median and 95th percentile are the figures to read)."""
+    lines = []
+    for data in run.data_names("pipeline", "heading_error_rms_deg"):
+        target = bool(run.select("pipeline", "truth", "target_snr", data))
+        lines += [f"## What users see on '{data}'", ""]
+        if target:
+            lines += ["The dipole's position is scored only in the trials where it is detectable: its gradient at "
+                      "the array at least 10 times the noise of what the estimate is made of, the tensor (the "
+                      "fluxgates' noise) and the anomaly field at the centre (the reported attitude's noise turning "
+                      "the background field that is removed, weighed as a tensor error 3 |dB| / range), so that the "
+                      "noise alone moves an estimate by about a tenth of the range (`experiment/scoring.hpp`; "
+                      "\"SNR\" is its median over the trials, \"detectable\" counts the trials at 10 or more). Then "
+                      "the median over "
+                      "those trials of each trial's median error over the poses, the 95th percentile of the trials' "
+                      "95th percentiles and the mean share of poses within a tenth of the range; no RMSE, whose tail "
+                      "is heavy.", ""]
+        lines += ["Heading (sensor 1) and nav field (east, north, up pooled): RMSE over trials with its interval, "
+                  "marked heavy-tailed where a few trials dominate it (it exceeds its own 5 % and 95 % quantiles, or "
+                  f"one trial holds more than {100 * HEAVY_TAIL_SHARE:g} % of the sum of squares); there the median "
+                  "and 95th percentile are the typical figures.", ""]
+        header = ["point", "pipeline"]
+        if target:
+            header += ["SNR", "detectable", "position m: median", "p95", "within 10 %"]
+        header += ["heading deg: median", "p95", "RMSE", "nav field nT: RMSE"]
+        rows = []
+        for p in run.points:
+            snr_p = run.select("pipeline", "truth", "target_snr", data, 0, p)
+            for n in run.estimators("pipeline"):
+                cells = [point_title(run, p), n]
+                if target:
+                    cells += [f"{snr_p[0]['median']:.2g}" if snr_p else "-"] + target_cells(run, n, data, p)
+                r = run.select("pipeline", n, "heading_error_rms_deg", data, 1, p)
+                c = ci.rmse("pipeline", n, ["heading_error_rms_deg"], data, p, 1)
+                cells += [fmt(r[0]["median"], 3) if r else "-", fmt(r[0]["p95"], 3) if r else "-", ci_text(c, 3),
+                          ci_text(ci.rmse("pipeline", n, NAV_FIELD, data, p, 0), 1)]
+                rows.append(cells)
+        lines += table(header, rows)
+    return lines
 
 
 def failures(run):

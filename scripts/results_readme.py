@@ -16,8 +16,8 @@ import sys
 import yaml
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from mgtcal_results import (COMMON_SD, JUDGED, OFFSETS, PAPER, RMSD, Run, fmt, localisation_data,  # noqa: E402
-                            xyz)
+from mgtcal_results import (COMMON_SD, JUDGED, OFFSETS, PAPER, RMSD, TARGET_MEDIAN, Run, fmt,  # noqa: E402
+                            localisation_data, xyz)
 from plot_results import PAPER_TABLE1, PAPER_TABLE2, PAPER_TABLE3  # noqa: E402
 
 # Table 2's static row: RMSD between the sensors with the rig at rest, per sensor (x, y, z), nT.
@@ -262,7 +262,7 @@ def failing_pipelines(run):
     return out
 
 
-USER_METRICS = [("target_error_rms_m", 0, "m", 3, "dipole position"), ("heading_error_rms_deg", 1, "deg", 4, "S1 heading"),
+USER_METRICS = [(TARGET_MEDIAN, 0, "m", 3, "dipole position"), ("heading_error_rms_deg", 1, "deg", 4, "S1 heading"),
                 ("nav_field_error_rms_e_nT", 0, "nT", 1, "east field")]
 
 
@@ -286,7 +286,7 @@ def user_errors(run):
                 median[(metric, n)] = rows[0]["median"] if rows else math.nan
                 values.append(fmt(median[(metric, n)], digits))
             cells.append(", ".join(values))
-        ratio = median.get(("target_error_rms_m", "paper"), math.nan) / median.get(("target_error_rms_m", "truth"), math.nan)
+        ratio = median.get((TARGET_MEDIAN, "paper"), math.nan) / median.get((TARGET_MEDIAN, "truth"), math.nan)
         out.append(f"| {', '.join(run.labels[p])} | " + " | ".join(cells) + f" | {fmt(ratio, 2)} |")
     return out + [""]
 
@@ -390,7 +390,8 @@ def joint_against_bound(run):
                    "every calibration experiment (`pool_stage1`), the data the joint estimate sees. Of the joint "
                    f"estimate's gain over `{staged}` (RMSE / bound, {staged} minus joint), the share that the pooled "
                    "data gives a staged chain, the rest being the joint model's: "
-                   + "; ".join(f"{n} {fmt(100 * sh, 0)} % ({fmt(s, 2)}, pooled {fmt(p, 2)}, joint {fmt(j, 2)})"
+                   + "; ".join(f"{n} {fmt(100 * sh + 0.0 if round(100 * sh) else 0.0, 0)} % ({fmt(s, 2)}, pooled "
+                               f"{fmt(p, 2)}, joint {fmt(j, 2)})"
                                for n, sh, s, p, j in shares) + ".")
         out.append("")
     return out

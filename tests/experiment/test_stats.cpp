@@ -110,5 +110,18 @@ TEST(StreamingSummary, IgnoresNonFiniteValuesAndEmptyIsNaN) {
   EXPECT_TRUE(std::isnan(s.sd()));
 }
 
+// The heavy-tail check: the largest value's share of the sum of squares, either sign; normal
+// errors stay far below kHeavyTailShare, one huge trial among 99 ordinary ones does not.
+TEST(StreamingSummary, LargestShareOfSquaresFlagsOneDominantTrial) {
+  StreamingSummary normal, one_huge;
+  for (double x : normal_values(1000, 0.0, 1.0)) normal.add(x);
+  EXPECT_LT(largest_share_of_squares(normal), 2.0 * 2.0 * std::log(1000.0) / 1000.0);
+  for (int i = 0; i < 99; ++i) one_huge.add(1.0);
+  one_huge.add(-10.0);  // 100 of a sum of 199
+  EXPECT_NEAR(largest_share_of_squares(one_huge), 100.0 / 199.0, 64 * std::numeric_limits<double>::epsilon());
+  EXPECT_GT(largest_share_of_squares(one_huge), kHeavyTailShare);
+  EXPECT_TRUE(std::isnan(largest_share_of_squares(StreamingSummary{})));
+}
+
 }  // namespace
 }  // namespace mgtcal::experiment
