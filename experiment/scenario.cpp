@@ -542,7 +542,7 @@ std::vector<EstimatorSpec> read_stage(MapReader& estimators, const std::string& 
     try {
       make(spec.name, spec.options);
     } catch (const std::invalid_argument& e) {
-      item.fail(e.what());
+      item.fail_quoting_override(e.what());
     }
     specs.push_back(spec);
   }
@@ -615,7 +615,7 @@ void read_pipelines(MapReader& root, Scenario* s) {
       try {
         make_joint_estimator("joint", *p.joint);
       } catch (const std::invalid_argument& e) {
-        joint->fail(e.what());
+        joint->fail_quoting_override(e.what());
       }
     }
     for (const auto& other : s->pipelines) {

@@ -63,12 +63,21 @@ std::string join_path(const std::string& parent, const std::string& key) {
   return parent.empty() ? key : parent + "." + key;
 }
 
+/// The overrides below `path` (at path.*), in key order.
+std::vector<Overrides::const_iterator> overrides_below(const Overrides& overrides, const std::string& path) {
+  const std::string prefix = path + ".";
+  std::vector<Overrides::const_iterator> out;
+  for (auto it = overrides.lower_bound(prefix);
+       it != overrides.end() && it->first.compare(0, prefix.size(), prefix) == 0; ++it) {
+    out.push_back(it);
+  }
+  return out;
+}
+
 /// The first override below `path`, or null.
 const Override* first_override_below(const Overrides& overrides, const std::string& path) {
-  const std::string prefix = path + ".";
-  const auto it = overrides.lower_bound(prefix);
-  if (it == overrides.end() || it->first.compare(0, prefix.size(), prefix) != 0) return nullptr;
-  return &it->second;
+  const auto below = overrides_below(overrides, path);
+  return below.empty() ? nullptr : &below.front()->second;
 }
 
 /// Walks the file's parse events before it is loaded. yaml-cpp turns an alias into a second
@@ -160,6 +169,18 @@ ScenarioNode ScenarioNode::child(YAML::Node node, const std::string& path) const
 
 void ScenarioNode::fail(const std::string& problem) const { throw ScenarioError(where(), path_, problem); }
 
+void ScenarioNode::fail_quoting_override(const std::string& problem) const {
+  for (const auto& it : overrides_below(context_->overrides, path_)) {
+    const std::string key = it->first.substr(it->first.rfind('.') + 1);
+    if (problem.find("'" + key + "'") == std::string::npos && problem.find("." + key + " ") == std::string::npos)
+      continue;
+    const Override& o = it->second;
+    throw ScenarioError(o.value.Mark().is_null() ? o.where : location_of(o.value.Mark(), context_->file), it->first,
+                        problem);
+  }
+  fail(problem);
+}
+
 double ScenarioNode::as_double() const {
   double value = 0.0;
   if (!node_.IsScalar() || !YAML::convert<double>::decode(node_, value)) fail("must be a number");
@@ -192,7 +213,10 @@ std::vector<ScenarioNode> ScenarioNode::items() const {
 }
 
 nlohmann::json ScenarioNode::as_json() const {
-  if (node_.IsNull() || !node_.IsDefined()) return nullptr;
+  if (node_.IsNull() || !node_.IsDefined()) {
+    if (first_override_below(context_->overrides, path_) == nullptr) return nullptr;
+    return ScenarioNode(YAML::Node(YAML::NodeType::Map), path_, context_, where()).as_json();
+  }
   if (node_.IsSequence()) {
     nlohmann::json list = nlohmann::json::array();
     for (const auto& item : items()) list.push_back(item.as_json());
@@ -203,6 +227,12 @@ nlohmann::json ScenarioNode::as_json() const {
     for (const auto& kv : node_) {
       const std::string key = kv.first.Scalar();
       map[key] = child(kv.second, join_path(path_, key)).as_json();
+    }
+    // The overrides below this mapping at keys the file leaves out (an option at its default).
+    const std::size_t start = path_.size() + 1;
+    for (const auto& it : overrides_below(context_->overrides, path_)) {
+      const std::string key = it->first.substr(start, it->first.find('.', start) - start);
+      if (!map.contains(key)) map[key] = child(YAML::Node(), join_path(path_, key)).as_json();
     }
     return map;
   }

@@ -97,8 +97,15 @@ class ScenarioNode {
   std::string as_string() const;
   /// A sequence's elements, with paths "path.0", "path.1", ... (an override of an element first).
   std::vector<ScenarioNode> items() const;
-  /// The node as JSON (numbers, booleans, strings, null, lists, maps), for estimator options.
+  /// The node as JSON (numbers, booleans, strings, null, lists, maps), for estimator options. An
+  /// override below a mapping (or below a null, read as an empty mapping) at a key that the file
+  /// leaves out adds that key, so that one option can be a sweep axis; the estimator that reads
+  /// the options refuses a name it does not know (fail_quoting_override).
   nlohmann::json as_json() const;
+  /// Fails with `problem` at the override below this node whose key the problem names (as an
+  /// estimator's option reader does: "unknown option 'key'", "joint.key must be an integer"), so
+  /// that a swept option is blamed at its sweep axis and full path; else at this node.
+  [[noreturn]] void fail_quoting_override(const std::string& problem) const;
   const YAML::Node& yaml() const { return node_; }
   /// A node below this one, at `path`: an override if one is registered there, else `node`.
   ScenarioNode child(YAML::Node node, const std::string& path) const;

@@ -309,6 +309,42 @@ TEST(Scenario, ATenThousandPointSweepOfAOneMegabyteFileReadsInSeconds) {
   EXPECT_EQ(point.sim.experiments[0].pose_count(), test::kLargeSweepAttitudes);
 }
 
+// A key inside a pipeline's or an estimator's options is a sweep axis: it replaces that option,
+// or adds it where the file leaves it at its default (options absent, null or a mapping without
+// it), and keeps the others; an option the estimator does not know, or a value it refuses, is an
+// error at the sweep axis naming the option's full path, when the file is read.
+TEST(Scenario, SweepAnOptionInsideAnEstimatorsOptions) {
+  const std::string head = R"(
+estimators:
+  intrinsic: [ml, {name: paper_ls, label: robust, options: {outlier_rounds: 3}}, {name: ml, label: plain, options: null}]
+pipelines:
+  - {label: joint, intrinsic: ml, inter_sensor: kabsch, ins: wahba, joint: {max_iterations: 7}}
+  - {label: joint_default, intrinsic: ml, inter_sensor: kabsch, ins: wahba, joint: null}
+sweep:
+  axes:
+)";
+  const Scenario s = parse_scenario(head + R"(    - {key: pipelines.0.joint.fluxgate_noise_nT, values: [0.5, 2]}
+    - {key: estimators.intrinsic.1.options.outlier_rounds, values: [1]}
+    - {key: pipelines.1.joint.max_iterations, values: [9]}
+    - {key: estimators.intrinsic.2.options.outlier_rounds, values: [2]}
+)",
+                                    "options.yaml");
+  ASSERT_EQ(point_count(s.sweep), 2u);
+  const Scenario second = point_scenario(s, sweep_point(s.sweep, 1), RunOptions{});
+  ASSERT_TRUE(second.pipelines[0].joint.has_value());
+  EXPECT_EQ(*second.pipelines[0].joint, (nlohmann::json{{"max_iterations", 7}, {"fluxgate_noise_nT", 2}}));
+  ASSERT_TRUE(second.pipelines[1].joint.has_value());
+  EXPECT_EQ(*second.pipelines[1].joint, (nlohmann::json{{"max_iterations", 9}}));
+  EXPECT_EQ(second.intrinsic[1].options, (nlohmann::json{{"outlier_rounds", 1}}));
+  EXPECT_EQ(second.intrinsic[2].options, (nlohmann::json{{"outlier_rounds", 2}}));
+  EXPECT_EQ(s.pipelines[0].joint, (nlohmann::json{{"max_iterations", 7}}));  // the file's own scenario
+  EXPECT_TRUE(s.intrinsic[2].options.is_null());
+  expect_error(head + "    - {key: pipelines.0.joint.fluxgate_noise_nt, values: [1]}\n", 9, 59,
+               "pipelines.0.joint.fluxgate_noise_nt", "unknown option 'fluxgate_noise_nt'");
+  expect_error(head + "    - {key: estimators.intrinsic.1.options.outlier_rounds, values: [1.5]}\n", 9, 69,
+               "estimators.intrinsic.1.options.outlier_rounds", "outlier_rounds must be an integer");
+}
+
 TEST(Scenario, RangesIncludeTheirEnds) {
   EXPECT_EQ(range_by_step(0.1, 0.5, 0.1).size(), 5u);
   EXPECT_DOUBLE_EQ(range_by_step(0.1, 0.5, 0.1).back(), 0.5);
