@@ -274,10 +274,15 @@ def user_errors(run):
         return []
     pipelines = [p for p in run.estimators("pipeline") if p != "uncalibrated"]
     out = [f"#### {run.name}: what users see on '{data}' (median over trials)", "",
-           "| point | " + " | ".join(f"{what} {unit}: " + ", ".join(pipelines) for _, _, unit, _, what in USER_METRICS)
-           + " | paper / truth, position |", "|---" * (len(USER_METRICS) + 2) + "|"]
+           "The position only in the trials where the target is detectable (its gradient at least 10 times the noise "
+           "of the tensor and of the anomaly field, `experiment/scoring.hpp`), as the median of each trial's median "
+           "over the poses; \"-\" where it is detectable in no trial.", "",
+           "| point | detectable trials | " + " | ".join(f"{what} {unit}: " + ", ".join(pipelines)
+                                                     for _, _, unit, _, what in USER_METRICS)
+           + " | paper / truth, position |", "|---" * (len(USER_METRICS) + 3) + "|"]
     for p in run.points:
-        cells = []
+        truth = run.select("pipeline", "truth", TARGET_MEDIAN, data, 0, p)
+        cells = [f"{int(truth[0]['n'])} / {int(truth[0]['trials'])}" if truth else "-"]
         median = {}
         for metric, sensor, _, digits, _ in USER_METRICS:
             values = []
