@@ -72,13 +72,22 @@ IntrinsicData stage_one_data(const Dataset& dataset, std::size_t sensor, const K
     const Experiment* own = dataset.find(ExperimentKind::Intrinsic);
     return own != nullptr ? intrinsic_data(*own, sensor, known) : IntrinsicData{};
   }
+  // Each experiment's sweeps get numbers of their own: readings of two experiments are no interval
+  // of one motion. Gyro rates only where every pooled experiment has them.
   IntrinsicData out;
+  bool gyro = true;
   for (const Experiment& e : dataset.experiments) {
     if (e.kind == ExperimentKind::Validation) continue;
     const IntrinsicData one = intrinsic_data(e, sensor, known);
+    const int first_sweep = out.sweep.empty() ? 0 : *std::max_element(out.sweep.begin(), out.sweep.end()) + 1;
     out.raw_nT.insert(out.raw_nT.end(), one.raw_nT.begin(), one.raw_nT.end());
     out.scalar_nT.insert(out.scalar_nT.end(), one.scalar_nT.begin(), one.scalar_nT.end());
+    out.time_s.insert(out.time_s.end(), one.time_s.begin(), one.time_s.end());
+    for (int w : one.sweep) out.sweep.push_back(first_sweep + w);
+    gyro = gyro && one.gyro_rad_s.size() == one.raw_nT.size();
+    out.gyro_rad_s.insert(out.gyro_rad_s.end(), one.gyro_rad_s.begin(), one.gyro_rad_s.end());
   }
+  if (!gyro) out.gyro_rad_s.clear();
   return out;
 }
 

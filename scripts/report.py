@@ -206,10 +206,10 @@ def target_cells(run, n, data, p):
     p95 = run.select("pipeline", n, "target_error_p95_m", data, 0, p)
     within = run.select("pipeline", n, "target_within_share_fraction", data, 0, p)
     if not median:
-        return ["-"] * 4
+        return ["-"] * 3
     detected = median[0]["n"] > 0
-    return [f"{int(median[0]['n'])} / {int(median[0]['trials'])}", fmt(median[0]["median"], 3) if detected else "-",
-            fmt(p95[0]["p95"], 3) if p95 and detected else "-",
+    position = f"{fmt(median[0]['median'], 3)} / {fmt(p95[0]['p95'], 3) if p95 else '-'}" if detected else "-"
+    return [f"{int(median[0]['n'])} / {int(median[0]['trials'])}", position,
             fmt(100 * within[0]["mean"], 1) + " %" if within and detected else "-"]
 
 
@@ -222,24 +222,18 @@ def user_errors(run, ci):
         target = bool(run.select("pipeline", "truth", "target_snr", data))
         lines += [f"## What users see on '{data}'", ""]
         if target:
-            lines += ["The dipole's position is scored only in the trials where it is detectable: its gradient at "
-                      "the array at least 10 times the noise of what the estimate is made of, the tensor (the "
-                      "fluxgates' noise) and the anomaly field at the centre (the reported attitude's noise turning "
-                      "the background field that is removed, weighed as a tensor error 3 |dB| / range), so that the "
-                      "noise alone moves an estimate by about a tenth of the range (`experiment/scoring.hpp`; "
-                      "\"SNR\" is its median over the trials, \"detectable\" counts the trials at 10 or more). Then "
-                      "the median over "
-                      "those trials of each trial's median error over the poses, the 95th percentile of the trials' "
-                      "95th percentiles and the mean share of poses within a tenth of the range; no RMSE, whose tail "
-                      "is heavy.", ""]
-        lines += ["Heading (sensor 1) and nav field (east, north, up pooled): RMSE over trials with its interval, "
-                  "marked heavy-tailed where a few trials dominate it (it exceeds its own 5 % and 95 % quantiles, or "
-                  f"one trial holds more than {100 * HEAVY_TAIL_SHARE:g} % of the sum of squares); there the median "
-                  "and 95th percentile are the typical figures.", ""]
+            lines += ["Position only in the trials where the target is detectable: its gradient at least 10 times the "
+                      "noise of the tensor and of the anomaly field (the INS attitude's noise turning the removed "
+                      "background; `experiment/scoring.hpp`). SNR: median over trials; then the median of the "
+                      "trials' medians over the poses / 95th percentile of their 95th percentiles, and the share of "
+                      "poses within a tenth of the range; no RMSE.", ""]
+        lines += ["Heading (sensor 1) and nav field: RMSE with its interval, marked heavy-tailed where a few trials "
+                  f"dominate it (over {100 * HEAVY_TAIL_SHARE:g} % of the sum of squares in one, or beyond its 5 % "
+                  "and 95 % quantiles): then read the median / 95th percentile.", ""]
         header = ["point", "pipeline"]
         if target:
-            header += ["SNR", "detectable", "position m: median", "p95", "within 10 %"]
-        header += ["heading deg: median", "p95", "RMSE", "nav field nT: RMSE"]
+            header += ["SNR", "detectable", "position m", "within 10 %"]
+        header += ["heading deg", "RMSE", "nav field nT RMSE"]
         rows = []
         for p in run.points:
             snr_p = run.select("pipeline", "truth", "target_snr", data, 0, p)
@@ -249,7 +243,7 @@ def user_errors(run, ci):
                     cells += [f"{snr_p[0]['median']:.2g}" if snr_p else "-"] + target_cells(run, n, data, p)
                 r = run.select("pipeline", n, "heading_error_rms_deg", data, 1, p)
                 c = ci.rmse("pipeline", n, ["heading_error_rms_deg"], data, p, 1)
-                cells += [fmt(r[0]["median"], 3) if r else "-", fmt(r[0]["p95"], 3) if r else "-", ci_text(c, 3),
+                cells += [f"{fmt(r[0]['median'], 3)} / {fmt(r[0]['p95'], 3)}" if r else "-", ci_text(c, 3),
                           ci_text(ci.rmse("pipeline", n, NAV_FIELD, data, p, 0), 1)]
                 rows.append(cells)
         lines += table(header, rows)
