@@ -88,29 +88,40 @@ Normal normal_equations(const Problem& p, const FitVector& x, bool with_noise) {
   return n;
 }
 
-/// |(M, c)| of every iterate: that of the identity's M.
+/// |M|_F of every iterate: that of the identity. The gauge fixes M alone because the readings'
+/// noise adds sigma^2 |M|_F^2 per interval to the expected cost whatever c is: at fixed |M|_F that
+/// share is a constant and the minimiser is consistent; at fixed |(M, c)| it would pull the
+/// minimiser towards small M (measured: 22 mG of hard-iron error on MAGYC's 10 mG data).
 const double kGaugeNorm = std::sqrt(3.0);
 
 FitVector on_gauge(FitVector x) {
-  x.head<12>() *= kGaugeNorm / x.head<12>().norm();
+  x.head<12>() *= kGaugeNorm / x.head<9>().norm();
   return x;
 }
 
-/// An orthonormal basis of the gauge's tangent plane at x: the directions that change the fit.
+/// An orthonormal basis of the gauge's tangent plane at x (orthogonal to the gradient of
+/// |M|_F^2): the directions a step may take.
 Eigen::Matrix<double, kFit, kGauge> tangent_basis(const FitVector& x) {
   FitVector u = FitVector::Zero();
-  u.head<12>() = x.head<12>().normalized();
+  u.head<9>() = x.head<9>().normalized();
   const FitMatrix Q = Eigen::HouseholderQR<FitVector>(u).householderQ();
   return Q.rightCols<kGauge>();
 }
 
-/// The exact minimiser at w = 0: r is linear in (M, c), so it is the smallest eigenvector of its
-/// 12 x 12 normal matrix (which does not depend on M or c); det M > 0.
+/// The exact minimiser at w = 0 under the gauge: r is linear in (M, c), with a 12 x 12 normal
+/// matrix G that does not depend on them; c = -G_cc^-1 G_cM vec M minimises for each M, and
+/// vec M is the smallest eigenvector of the Schur complement; det M > 0.
 FitVector start(const Problem& p) {
   const Normal n = normal_equations(p, on_gauge(FitVector::Ones()), false);
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 12, 12>> eigen(n.H.topLeftCorner<12, 12>());
+  const Eigen::Matrix<double, 9, 9> G_MM = n.H.topLeftCorner<9, 9>();
+  const Eigen::Matrix<double, 3, 9> G_cM = n.H.block<3, 9>(9, 0);
+  const Eigen::Matrix<double, 3, 3> G_cc = n.H.block<3, 3>(9, 9);
+  const Eigen::LDLT<Eigen::Matrix<double, 3, 3>> cc(G_cc);
+  const Eigen::Matrix<double, 9, 9> schur = G_MM - G_cM.transpose() * cc.solve(G_cM);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> eigen(schur);
   FitVector x = FitVector::Zero();
-  x.head<12>() = eigen.eigenvectors().col(0);
+  x.head<9>() = eigen.eigenvectors().col(0);
+  x.segment<3>(9) = -cc.solve(G_cM * x.head<9>());
   if (matrix_of(x).determinant() < 0.0) x.head<12>() = -x.head<12>();
   return on_gauge(x);
 }
@@ -281,10 +292,11 @@ IntrinsicResult fit(const IntrinsicData& data, const std::vector<double>& F_nT, 
     result.advice = motion::missing_motion(motion::motion_spread(data, p.starts, a.w_rad_s));
     summary.reason = std::move(why) + "; " + figures + "; " + result.advice;
   };
-  if (!converged) {
+  if (!converged) {  // steps that do not settle are a flat direction of the cost: too little motion
     summary.status = Status::NotConverged;
-    summary.reason =
-        "the steps did not settle in " + std::to_string(options.max_iterations) + " iterations; " + figures;
+    result.advice = motion::missing_motion(motion::motion_spread(data, p.starts, a.w_rad_s));
+    summary.reason = "the steps did not settle in " + std::to_string(options.max_iterations) + " iterations; " +
+                     figures + "; " + result.advice;
   } else if (!(summary.condition_number <= limits.max_condition)) {
     not_usable("condition number above max_condition " + stage1::format(limits.max_condition));
   } else if (!(misfit <= limits.max_misfit)) {

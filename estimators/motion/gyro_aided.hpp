@@ -10,12 +10,14 @@
 //   r_i = M m_{i+1} - c - R_i(w)^T (M m_i - c),  c = M h,
 // linear in (M, c) for a given w. Estimate: min sum_i |r_i|^2 over (M, c, w) by Gauss-Newton on
 // the accumulated 15 x 15 normal equations (no stacked Jacobian: memory does not grow with the
-// samples), started at w = 0 from the exact minimiser there (the smallest eigenvector of the
-// 12 x 12 normal matrix of (M, c)).
+// samples), started at w = 0 from the exact minimiser there (c eliminated from the 12 x 12 normal
+// matrix of (M, c), M the smallest eigenvector of the rest).
 //
 // What it cannot observe: the overall scale. r is homogeneous in (M, c), so any s M fits as
-// well; the gyro sees directions only. The fit fixes the gauge |(M, c)| = const (a step in the
-// tangent plane of the current point), and the scale is set afterwards so that the calibrated
+// well; the gyro sees directions only. The fit fixes the gauge |M|_F = sqrt(3) (steps in its
+// tangent plane; the readings' noise adds the same sigma^2 |M|_F^2 to every interval's expected
+// cost, so at fixed |M|_F the fit is consistent where a gauge on |(M, c)| is biased towards a
+// small M), and the scale is set afterwards so that the calibrated
 // readings' rms magnitude, less the noise's share (sigma^2 |M|_F^2), is the rms of the field
 // magnitude F: each sample's scalar reading (field_source scalar, default), their mean, or a
 // given F (field_source option: from the site and date's geomagnetic model, what a recording
