@@ -290,6 +290,20 @@ TEST(Scenario, APointsErrorInWhatItDidNotReadAgainIsPlacedInTheFile) {
   EXPECT_NE(e.problem().find("within reach"), std::string::npos) << e.what();
 }
 
+// A sanitizer's instrumentation (ASan, TSan) makes the code many times slower: such a build checks
+// memory and races, and a time bound is a plain build's property.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kInstrumentedBuild = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr bool kInstrumentedBuild = true;
+#else
+constexpr bool kInstrumentedBuild = false;
+#endif
+#else
+constexpr bool kInstrumentedBuild = false;
+#endif
+
 TEST(Scenario, ATenThousandPointSweepOfAOneMegabyteFileReadsInSeconds) {
   // Each point reads only the fluxgates again, not the file's 80,000 attitudes: the cost of a
   // point is what it changes. (Reading the whole file at every point took minutes.) The target,
@@ -302,7 +316,7 @@ TEST(Scenario, ATenThousandPointSweepOfAOneMegabyteFileReadsInSeconds) {
   const Scenario s = parse_scenario(text, "large.yaml");
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ASSERT_EQ(point_count(s.sweep), limits::kMaxSweepPoints);
-  EXPECT_LT(seconds, 30.0);
+  if (!kInstrumentedBuild) EXPECT_LT(seconds, 30.0);
   const std::size_t last = limits::kMaxSweepPoints - 1;
   const Scenario point = point_scenario(s, sweep_point(s.sweep, last), RunOptions{});
   EXPECT_DOUBLE_EQ(point.sim.fluxgates.noise_nT[0].a, std::stod(test::large_sweep_noise(last)));

@@ -46,8 +46,8 @@ GYRO_MODELS = ["gyro_aided", "gyro_offsets"]
 def test_the_registry_is_complete():
     assert set(NAMES["intrinsic"]) == set(FULL_MODELS) | set(LOWER_ORDER_SCALES) | set(GYRO_MODELS)
     assert set(NAMES["inter_sensor"]) == {"paper_lm", "paper_lm_nlopt_sbplx", "paper_lm_nlopt_lbfgs", "kabsch",
-                                          "integrated"} | set(MOVING_RECORD)
-    assert set(NAMES["ins"]) == {"plane_normal", "dot_product", "wahba", "wahba_known_field"} | set(MOVING_RECORD)
+                                          "integrated", "paper_lm_skew"}
+    assert set(NAMES["ins"]) == {"plane_normal", "dot_product", "wahba", "wahba_known_field", "wahba_latency"}
 
 
 @pytest.mark.parametrize("method", FULL_MODELS)

@@ -29,9 +29,8 @@ TEST(SimConfig, AProblemCarriesTheKeyPathOfItsValue) {
 
   SimConfig step;
   std::get<SweepPlan>(step.experiments.front().poses).step_deg = 7.0;
-  EXPECT_EQ(problem_of(step), "experiments[" + step.experiments.front().name +
-                                  "].poses.step_deg: experiment '" + step.experiments.front().name +
-                                  "': step_deg must divide 360");
+  EXPECT_EQ(problem_of(step), "experiments[" + step.experiments.front().name + "].poses.step_deg: experiment '" +
+                                  step.experiments.front().name + "': step_deg must divide 360");
 
   SimConfig twice;
   twice.experiments.push_back(twice.experiments.front());
