@@ -48,6 +48,9 @@ struct Entry {
   Factory make;
   nlohmann::json preset;          ///< fixed settings of a named variant (e.g. another solver)
   bool fits_time_offset = false;  ///< a moving record's estimator, which fits a skew or a latency too
+  bool needs_gyro = false;        ///< a moving record's estimator, which fits from the gyro rates
+  /// A static scenario's defaults leave out what needs a moving record: it would fail every trial.
+  bool needs_motion() const { return fits_time_offset || needs_gyro; }
 };
 
 using IntrinsicFactory = std::function<IntrinsicEstimator(const nlohmann::json&, const std::string&)>;
@@ -68,7 +71,7 @@ InterSensorEstimator::Fn integrated_inter_sensor(const nlohmann::json& settings,
   const auto fit = bind(&integrated::estimate, settings, name);
   return [fit](const Experiment& experiment, const Calibration& intrinsic_only, std::size_t sensor) {
     const IntegratedResult r = fit(integrated_data(experiment, intrinsic_only, sensor));
-    return InterSensorOutcome{Mat3::Identity(), r.params, r.summary};
+    return InterSensorOutcome{Mat3::Identity(), r.params, r.summary, std::nullopt};
   };
 }
 
@@ -87,8 +90,8 @@ const std::map<std::string, Entry<IntrinsicFactory>>& intrinsic_table() {
       {"twostep", {intrinsic(&twostep::estimate), {}}},
       {"diagonal", {intrinsic(&diagonal::estimate), {}}},
       {"sphere", {intrinsic(&sphere::estimate), {}}},
-      {"gyro_aided", {intrinsic(&gyro_aided::estimate), {}}},
-      {"gyro_offsets", {intrinsic(&gyro_offsets::estimate), {}}},
+      {"gyro_aided", {intrinsic(&gyro_aided::estimate), {}, false, true}},
+      {"gyro_offsets", {intrinsic(&gyro_offsets::estimate), {}, false, true}},
   };
   return table;
 }
@@ -129,9 +132,11 @@ const std::map<std::string, Entry<JointFactory>>& joint_table() {
 }
 
 template <class Table>
-std::vector<std::string> names_of(const Table& table) {
+std::vector<std::string> names_of(const Table& table, bool with_moving_only = true) {
   std::vector<std::string> names;
-  for (const auto& [name, entry] : table) names.push_back(name);
+  for (const auto& [name, entry] : table) {
+    if (with_moving_only || !entry.needs_motion()) names.push_back(name);
+  }
   return names;
 }
 
@@ -152,6 +157,12 @@ std::vector<std::string> intrinsic_estimator_names() { return names_of(intrinsic
 std::vector<std::string> inter_sensor_estimator_names() { return names_of(inter_sensor_table()); }
 std::vector<std::string> ins_estimator_names() { return names_of(ins_table()); }
 std::vector<std::string> joint_estimator_names() { return names_of(joint_table()); }
+
+std::vector<std::string> default_intrinsic_estimator_names(bool moving) { return names_of(intrinsic_table(), moving); }
+std::vector<std::string> default_inter_sensor_estimator_names(bool moving) {
+  return names_of(inter_sensor_table(), moving);
+}
+std::vector<std::string> default_ins_estimator_names(bool moving) { return names_of(ins_table(), moving); }
 
 IntrinsicEstimator make_intrinsic_estimator(const std::string& name, const nlohmann::json& settings) {
   const auto& entry = lookup(intrinsic_table(), name, "intrinsic");

@@ -58,6 +58,11 @@ std::vector<std::string> intrinsic_estimator_names();
 std::vector<std::string> inter_sensor_estimator_names();
 std::vector<std::string> ins_estimator_names();
 std::vector<std::string> joint_estimator_names();
+/// The estimators a scenario runs where it names none: every one, but those that need a moving
+/// record (time stamps, gyro rates) only when `moving` (the scenario has a moving experiment).
+std::vector<std::string> default_intrinsic_estimator_names(bool moving);
+std::vector<std::string> default_inter_sensor_estimator_names(bool moving);
+std::vector<std::string> default_ins_estimator_names(bool moving);
 
 /// `settings` are the estimator's options by field name (null for the defaults).
 IntrinsicEstimator make_intrinsic_estimator(const std::string& name, const nlohmann::json& settings = {});

@@ -505,11 +505,12 @@ void check_model(const sim::SimConfig& c, const ScenarioNode& root, const Locati
 
 template <class Make>
 std::vector<EstimatorSpec> read_stage(MapReader& estimators, const std::string& stage,
-                                      const std::vector<std::string>& names, const Make& make) {
+                                      const std::vector<std::string>& names, const std::vector<std::string>& defaults,
+                                      const Make& make) {
   std::vector<EstimatorSpec> specs;
   const auto node = estimators.get(stage);
   if (!node) {
-    for (const auto& name : names) specs.push_back(EstimatorSpec{name, name, nullptr});
+    for (const auto& name : defaults) specs.push_back(EstimatorSpec{name, name, nullptr});
     return specs;
   }
   for (const auto& item : bounded_items(*node, limits::kMaxEstimatorsPerStage, "estimators")) {
@@ -631,9 +632,13 @@ void read_estimators(MapReader& root, Scenario* s) {
   YAML::Node empty(YAML::NodeType::Map);
   const ScenarioNode section = node ? *node : root.node().child(empty, "estimators");
   MapReader map(section);
-  s->intrinsic = read_stage(map, "intrinsic", intrinsic_estimator_names(), make_intrinsic_estimator);
-  s->inter_sensor = read_stage(map, "inter_sensor", inter_sensor_estimator_names(), make_inter_sensor_estimator);
-  s->ins = read_stage(map, "ins", ins_estimator_names(), make_ins_estimator);
+  const auto& experiments = s->sim.experiments;
+  const bool moving = std::any_of(experiments.begin(), experiments.end(), [](const auto& e) { return e.motion; });
+  s->intrinsic = read_stage(map, "intrinsic", intrinsic_estimator_names(), default_intrinsic_estimator_names(moving),
+                            make_intrinsic_estimator);
+  s->inter_sensor = read_stage(map, "inter_sensor", inter_sensor_estimator_names(),
+                               default_inter_sensor_estimator_names(moving), make_inter_sensor_estimator);
+  s->ins = read_stage(map, "ins", ins_estimator_names(), default_ins_estimator_names(moving), make_ins_estimator);
   map.read("ins_reference_field", &s->ins_reference_field);
   map.read("system_bound", &s->system_bound);
   map.finish();
@@ -786,7 +791,8 @@ const std::vector<Section>& sections() {
          m.read("seconds_between_experiments", &s->sim.seconds_between_experiments,
                 in_range(0.0, limits::kMaxDurationSeconds));
        }},
-      {"estimators", {}, read_estimators},
+      // A moving experiment adds the moving records' estimators to the defaults.
+      {"estimators", {"experiments"}, read_estimators},
       {"pipelines", {"estimators"}, read_pipelines},
       {"outputs", {}, read_outputs},
   };

@@ -1,9 +1,11 @@
 // Scenario files: every documented error (scenarios/README.md, "Errors") from a bad file, with
 // its file, line, column and key; and the values a good file sets.
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -158,15 +160,42 @@ TEST(ScenarioErrors, ValidationProblemsAtTheirKeysAndLines) {
   expect_error("fluxgates:\n  noise_nT: [1, 1, -1, 1]\n", 2, 20, "fluxgates.noise_nT.2", "fluxgates.noise_nT[2]: ");
 }
 
-TEST(Scenario, DefaultsAreThePapersScenarioWithEveryEstimator) {
+std::vector<std::string> names_of(const std::vector<EstimatorSpec>& specs) {
+  std::vector<std::string> names;
+  for (const auto& spec : specs) names.push_back(spec.name);
+  return names;
+}
+
+bool contains(const std::vector<std::string>& names, const std::string& name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+// The defaults are every estimator that can run on the scenario's data: a static scenario leaves
+// out the moving records' methods (gyro rates, time offsets), which would fail every trial.
+TEST(Scenario, DefaultsAreThePapersScenarioWithEveryStaticEstimator) {
   const Scenario s = parse_scenario("", "empty.yaml");
   EXPECT_EQ(s.name, "empty");
   EXPECT_EQ(s.sim.experiments.size(), sim::SimConfig{}.experiments.size());
-  EXPECT_EQ(s.intrinsic.size(), intrinsic_estimator_names().size());
-  EXPECT_EQ(s.inter_sensor.size(), inter_sensor_estimator_names().size());
-  EXPECT_EQ(s.ins.size(), ins_estimator_names().size());
+  EXPECT_EQ(names_of(s.intrinsic), default_intrinsic_estimator_names(false));
+  EXPECT_EQ(names_of(s.inter_sensor), default_inter_sensor_estimator_names(false));
+  EXPECT_EQ(names_of(s.ins), default_ins_estimator_names(false));
+  for (const char* moving_only : {"gyro_aided", "gyro_offsets"})
+    EXPECT_FALSE(contains(names_of(s.intrinsic), moving_only));
+  EXPECT_FALSE(contains(names_of(s.inter_sensor), "paper_lm_skew"));
+  EXPECT_FALSE(contains(names_of(s.ins), "wahba_latency"));
+  EXPECT_TRUE(contains(names_of(s.intrinsic), "ml"));
   ASSERT_EQ(s.pipelines.size(), 1u);
   EXPECT_TRUE(s.sweep.axes.empty());
+}
+
+TEST(Scenario, AMovingScenarioDefaultsToEveryEstimator) {
+  const Scenario s = parse_scenario(
+      "experiments:\n  intrinsic:\n"
+      "    motion: {kind: continuous, rate_deg_per_s: 10, duration_s: 108, sample_rate_Hz: 20}\n",
+      "moving.yaml");
+  EXPECT_EQ(names_of(s.intrinsic), intrinsic_estimator_names());
+  EXPECT_EQ(names_of(s.inter_sensor), inter_sensor_estimator_names());
+  EXPECT_EQ(names_of(s.ins), ins_estimator_names());
 }
 
 TEST(Scenario, ReadsValuesSpreadsAndExperiments) {
